@@ -1,0 +1,252 @@
+//! Running a Moving AI scenario file through a planner and checking every answer.
+
+use crate::{PlanError, PlanRequest, Planner};
+use shared::moves::check_path;
+use shared::movingai::{Scenario, ScenarioFile};
+use shared::{Cell, Heuristic, Path};
+use std::path::PathBuf;
+
+/// How many mismatches a report lists in full.
+pub const LISTED_MISMATCHES: usize = 10;
+
+/// A scenario whose answer differs from the published optimum.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Mismatch {
+    /// Line in the scenario file.
+    pub line: usize,
+    pub start: Cell,
+    pub goal: Cell,
+    pub expected: f64,
+    /// `None` when the planner found no path.
+    pub found: Option<f64>,
+    /// What is wrong with the answer.
+    pub problem: String,
+}
+
+/// How one answer compares with the published optimum.
+enum Verdict {
+    Matched,
+    /// A valid path, checked move by move against the map, that is shorter than the published
+    /// length: proof that the published length is not the optimum on this map.
+    ShorterThanPublished,
+    Mismatch(String),
+}
+
+/// Summary of a benchmark run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BenchReport {
+    pub scen: PathBuf,
+    pub mode: &'static str,
+    pub heuristic: Heuristic,
+    pub scenarios: usize,
+    pub matched: usize,
+    pub mismatched: usize,
+    /// The first [`LISTED_MISMATCHES`] mismatches.
+    pub mismatches: Vec<Mismatch>,
+    /// Answers that are valid paths shorter than the published length (errata of the data,
+    /// not failures of the planner).
+    pub shorter_than_published: usize,
+    pub shorter: Vec<Mismatch>,
+    pub mean_ms: f64,
+    pub median_ms: f64,
+    pub p99_ms: f64,
+    pub total_ms: f64,
+    pub expansions: u64,
+    pub expansions_per_s: f64,
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("{}:{line}: scenario is for a {scen_width}x{scen_height} map, the map is {map_width}x{map_height}", scen.display())]
+    MapSize {
+        scen: PathBuf,
+        line: usize,
+        scen_width: u32,
+        scen_height: u32,
+        map_width: u32,
+        map_height: u32,
+    },
+    #[error("{}:{line}", scen.display())]
+    Query {
+        scen: PathBuf,
+        line: usize,
+        #[source]
+        source: PlanError,
+    },
+}
+
+/// `limit` scenarios spread evenly over the file (every k-th row), or all of them. Scenario
+/// files are sorted by path length, so a short run still covers short and long paths.
+pub fn select(file: &ScenarioFile, limit: Option<usize>) -> Vec<&Scenario> {
+    let all = &file.scenarios;
+    match limit {
+        Some(n) if n < all.len() => (0..n).map(|i| &all[i * all.len() / n]).collect(),
+        _ => all.iter().collect(),
+    }
+}
+
+/// Runs `scenarios` through `planner`, calling `progress` after each one.
+pub fn run(
+    planner: &mut dyn Planner,
+    file: &ScenarioFile,
+    scenarios: &[&Scenario],
+    heuristic: Heuristic,
+    progress: &mut dyn FnMut(),
+) -> Result<BenchReport, BenchError> {
+    let (map_width, map_height) = (planner.grid().width(), planner.grid().height());
+    let mut times_ms = Vec::with_capacity(scenarios.len());
+    let mut expansions = 0u64;
+    let mut mismatches = Vec::new();
+    let mut shorter = Vec::new();
+    for scenario in scenarios {
+        if (scenario.width, scenario.height) != (map_width, map_height) {
+            return Err(BenchError::MapSize {
+                scen: file.path.clone(),
+                line: scenario.line,
+                scen_width: scenario.width,
+                scen_height: scenario.height,
+                map_width,
+                map_height,
+            });
+        }
+        let request = PlanRequest {
+            start: scenario.start,
+            goal: scenario.goal,
+            heuristic,
+        };
+        let outcome = planner.plan(request).map_err(|source| BenchError::Query {
+            scen: file.path.clone(),
+            line: scenario.line,
+            source,
+        })?;
+        times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
+        expansions += outcome.expansions;
+        let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
+        let entry = |problem: String| Mismatch {
+            line: scenario.line,
+            start: scenario.start,
+            goal: scenario.goal,
+            expected: scenario.optimal_length,
+            found: outcome.path.as_ref().map(|p| p.cost),
+            problem,
+        };
+        match verdict {
+            Verdict::Matched => {}
+            Verdict::ShorterThanPublished => shorter.push(entry(
+                "valid path shorter than the published optimum".to_string(),
+            )),
+            Verdict::Mismatch(problem) => mismatches.push(entry(problem)),
+        }
+        progress();
+    }
+    let total_ms: f64 = times_ms.iter().sum();
+    let mismatched = mismatches.len();
+    let shorter_than_published = shorter.len();
+    mismatches.truncate(LISTED_MISMATCHES);
+    shorter.truncate(LISTED_MISMATCHES);
+    times_ms.sort_by(f64::total_cmp);
+    Ok(BenchReport {
+        scen: file.path.clone(),
+        mode: planner.mode(),
+        heuristic,
+        scenarios: scenarios.len(),
+        matched: scenarios.len() - mismatched - shorter_than_published,
+        mismatched,
+        mismatches,
+        shorter_than_published,
+        shorter,
+        mean_ms: if times_ms.is_empty() {
+            0.0
+        } else {
+            total_ms / times_ms.len() as f64
+        },
+        median_ms: percentile(&times_ms, 0.5),
+        p99_ms: percentile(&times_ms, 0.99),
+        total_ms,
+        expansions,
+        expansions_per_s: if total_ms > 0.0 {
+            expansions as f64 / (total_ms / 1e3)
+        } else {
+            0.0
+        },
+    })
+}
+
+/// Checks the path move by move against the map, then its cost against the published one.
+fn judge(
+    planner: &dyn Planner,
+    file: &ScenarioFile,
+    scenario: &Scenario,
+    path: Option<&Path>,
+) -> Verdict {
+    let Some(path) = path else {
+        return Verdict::Mismatch("no path found".to_string());
+    };
+    if path.cells.first() != Some(&scenario.start) || path.cells.last() != Some(&scenario.goal) {
+        return Verdict::Mismatch("path does not join start and goal".to_string());
+    }
+    if let Err(e) = check_path(planner.grid(), planner.rules(), &path.cells) {
+        return Verdict::Mismatch(format!("invalid path: {e}"));
+    }
+    let (straight, diagonal) = path.move_counts();
+    if file.matches(scenario, straight, diagonal) {
+        Verdict::Matched
+    } else if path.cost < scenario.optimal_length {
+        Verdict::ShorterThanPublished
+    } else {
+        Verdict::Mismatch("cost differs from the published optimum".to_string())
+    }
+}
+
+/// Nearest-rank percentile of sorted values (0 for none).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::InProcessPlanner;
+    use shared::movingai::parse_scenarios;
+    use shared::{Grid, MoveRules};
+    use std::path::Path;
+
+    #[test]
+    fn percentiles_use_nearest_rank() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(percentile(&v, 0.5), 50.0);
+        assert_eq!(percentile(&v, 0.99), 99.0);
+        assert_eq!(percentile(&[3.0], 0.99), 3.0);
+        assert_eq!(percentile(&[], 0.5), 0.0);
+    }
+
+    #[test]
+    fn select_spreads_over_the_file() {
+        let text: String = std::iter::once("version 1\n".to_string())
+            .chain((0..10).map(|i| format!("0 a.map 9 9 0 0 {i} 0 {i}.00000000\n")))
+            .collect();
+        let file = parse_scenarios(&text, Path::new("a.map.scen")).unwrap();
+        let lines: Vec<usize> = select(&file, Some(3)).iter().map(|s| s.line).collect();
+        assert_eq!(lines, vec![2, 5, 8]);
+        assert_eq!(select(&file, Some(50)).len(), 10);
+        assert_eq!(select(&file, None).len(), 10);
+    }
+
+    #[test]
+    fn wrong_answers_are_counted_as_mismatches() {
+        // 3x1 corridor: (0,0) -> (2,0) costs 2; the second row claims 3.
+        let text = "version 1\n0 a.map 3 1 0 0 2 0 2.00000000\n0 a.map 3 1 0 0 2 0 3.00000000\n";
+        let file = parse_scenarios(text, Path::new("a.map.scen")).unwrap();
+        let mut planner = InProcessPlanner::new(Grid::new(3, 1).unwrap(), MoveRules::default());
+        let all = select(&file, None);
+        let report = run(&mut planner, &file, &all, Heuristic::Octile, &mut || {}).unwrap();
+        assert_eq!((report.matched, report.mismatched), (1, 1));
+        assert_eq!(report.mismatches[0].line, 3);
+        assert_eq!(report.mismatches[0].found, Some(2.0));
+    }
+}

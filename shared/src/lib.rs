@@ -1,0 +1,17 @@
+//! The library every twinstar process links: the occupancy grid and its move rules, map
+//! formats, heuristics and the step-by-step A* engine.
+
+pub mod default_map;
+pub mod error;
+pub mod generate;
+pub mod grid;
+pub mod heuristic;
+pub mod moves;
+pub mod movingai;
+pub mod search;
+
+pub use error::{GridError, LoadError, ParseErrorKind, QueryError};
+pub use grid::{Cell, Grid, NodeId};
+pub use heuristic::Heuristic;
+pub use moves::{Connectivity, Graph, GraphView, MoveRules};
+pub use search::{Path, Search, SearchSpec, Status, astar};

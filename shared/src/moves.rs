@@ -1,0 +1,405 @@
+//! Move rules and the search graph they induce on a [`Grid`].
+//!
+//! The graph stores one byte per node: bit `d` is set when the move in direction `d` is
+//! allowed from that node. Computing the rules once per map turns each neighbour test of the
+//! search into a bit test, with no bounds checks and no corner-cutting logic on the hot path.
+//! The byte table is also what the process group shares, so it is kept as a plain slice.
+
+use crate::grid::{Cell, Grid, NodeId};
+use std::f64::consts::SQRT_2;
+
+/// 4- or 8-connected moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Connectivity {
+    Four,
+    #[default]
+    Eight,
+}
+
+/// How the robot may move between cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub struct MoveRules {
+    pub connectivity: Connectivity,
+    /// Allow a diagonal move past one blocked orthogonal neighbour. Never allowed past two:
+    /// a robot cannot squeeze between two diagonally touching obstacles. Moving AI answers
+    /// assume `false` (a diagonal needs both orthogonal neighbours free).
+    pub corner_cutting: bool,
+}
+
+/// Number of move directions.
+pub const DIRECTIONS: usize = 8;
+
+/// Direction vectors: 0..4 orthogonal (N, E, S, W), 4..8 diagonal (NE, SE, SW, NW).
+pub const DELTAS: [(i32, i32); DIRECTIONS] = [
+    (0, -1),
+    (1, 0),
+    (0, 1),
+    (-1, 0),
+    (1, -1),
+    (1, 1),
+    (-1, 1),
+    (-1, -1),
+];
+
+/// Cost of the move in each direction.
+pub const COSTS: [f64; DIRECTIONS] = [1.0, 1.0, 1.0, 1.0, SQRT_2, SQRT_2, SQRT_2, SQRT_2];
+
+/// The two orthogonal directions a diagonal passes between.
+const DIAGONAL_SIDES: [(usize, usize); 4] = [(0, 1), (2, 1), (2, 3), (0, 3)];
+
+/// Smallest edge cost (the `eps` of the bidirectional stopping rules).
+pub const MIN_EDGE_COST: f64 = 1.0;
+
+/// Owned search graph: move masks over the padded grid.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Graph {
+    width: u32,
+    height: u32,
+    rules: MoveRules,
+    masks: Vec<u8>,
+}
+
+impl Graph {
+    pub fn new(grid: &Grid, rules: MoveRules) -> Self {
+        let stride = grid.stride() as i64;
+        let offsets = offsets(grid.stride());
+        let mut masks = vec![0u8; grid.node_count()];
+        for y in 0..grid.height() {
+            for x in 0..grid.width() {
+                let node = grid.node(Cell::new(x, y));
+                if !grid.is_passable_node(node) {
+                    continue;
+                }
+                // A move, and each side a diagonal passes, needs the terrain moved on.
+                let terrain = grid.terrain_node(node);
+                let free =
+                    |d: usize| grid.terrain_node((node as i64 + offsets[d]) as NodeId) == terrain;
+                let mut mask = 0u8;
+                for (d, &free_d) in [free(0), free(1), free(2), free(3)].iter().enumerate() {
+                    mask |= (free_d as u8) << d;
+                }
+                if rules.connectivity == Connectivity::Eight {
+                    for (i, &(a, b)) in DIAGONAL_SIDES.iter().enumerate() {
+                        let d = 4 + i;
+                        let sides = free(a) as u8 + free(b) as u8;
+                        let needed = if rules.corner_cutting { 1 } else { 2 };
+                        if free(d) && sides >= needed {
+                            mask |= 1 << d;
+                        }
+                    }
+                }
+                masks[node as usize] = mask;
+            }
+        }
+        debug_assert_eq!(stride * (grid.height() as i64 + 2), masks.len() as i64);
+        Self {
+            width: grid.width(),
+            height: grid.height(),
+            rules,
+            masks,
+        }
+    }
+
+    pub fn rules(&self) -> MoveRules {
+        self.rules
+    }
+
+    /// A borrowed view, the form the search engine works on.
+    pub fn view(&self) -> GraphView<'_> {
+        GraphView::new(self.width, self.height, &self.masks)
+    }
+}
+
+/// Borrowed search graph: what a search needs and nothing more, so that it can equally sit on
+/// memory shared between processes.
+#[derive(Debug, Clone, Copy)]
+pub struct GraphView<'a> {
+    width: u32,
+    height: u32,
+    stride: u32,
+    masks: &'a [u8],
+    offsets: [i64; DIRECTIONS],
+}
+
+impl<'a> GraphView<'a> {
+    /// A view over a mask table laid out as [`Graph`] builds it.
+    ///
+    /// # Panics
+    /// If `masks` does not have `(width + 2) * (height + 2)` entries.
+    pub fn new(width: u32, height: u32, masks: &'a [u8]) -> Self {
+        let stride = width + 2;
+        assert_eq!(
+            masks.len(),
+            stride as usize * (height as usize + 2),
+            "mask table does not match the map size"
+        );
+        Self {
+            width,
+            height,
+            stride,
+            masks,
+            offsets: offsets(stride),
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn stride(&self) -> u32 {
+        self.stride
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.masks.len()
+    }
+
+    pub fn contains(&self, cell: Cell) -> bool {
+        cell.x < self.width && cell.y < self.height
+    }
+
+    pub fn node(&self, cell: Cell) -> NodeId {
+        (cell.y + 1) * self.stride + cell.x + 1
+    }
+
+    pub fn cell(&self, node: NodeId) -> Cell {
+        Cell::new(node % self.stride - 1, node / self.stride - 1)
+    }
+
+    /// Allowed-move bits of a node.
+    #[inline(always)]
+    pub fn mask(&self, node: NodeId) -> u8 {
+        self.masks[node as usize]
+    }
+
+    /// Node id offset of a move in direction `d`.
+    #[inline(always)]
+    pub fn offset(&self, d: usize) -> i64 {
+        self.offsets[d]
+    }
+
+    /// The raw mask table.
+    pub fn masks(&self) -> &'a [u8] {
+        self.masks
+    }
+
+    /// Neighbours of `node` with the cost of the move there.
+    pub fn neighbours(&self, node: NodeId) -> impl Iterator<Item = (NodeId, f64)> + '_ {
+        let mask = self.mask(node);
+        (0..DIRECTIONS)
+            .filter(move |d| mask & (1 << d) != 0)
+            .map(move |d| ((node as i64 + self.offsets[d]) as NodeId, COSTS[d]))
+    }
+}
+
+/// Whether one move from `from` to `to` is allowed, decided from the terrain directly.
+///
+/// This is the rule [`Graph`] tabulates, written independently of the table so that paths can
+/// be checked against the map itself.
+pub fn is_move_allowed(grid: &Grid, rules: MoveRules, from: Cell, to: Cell) -> bool {
+    let terrain = grid.terrain(from);
+    let same =
+        |x: i64, y: i64| x >= 0 && y >= 0 && grid.terrain(Cell::new(x as u32, y as u32)) == terrain;
+    let (dx, dy) = (to.x as i64 - from.x as i64, to.y as i64 - from.y as i64);
+    if !terrain.is_passable() || dx.abs() > 1 || dy.abs() > 1 || (dx, dy) == (0, 0) {
+        return false;
+    }
+    if !same(to.x as i64, to.y as i64) {
+        return false;
+    }
+    if dx == 0 || dy == 0 {
+        return true;
+    }
+    if rules.connectivity == Connectivity::Four {
+        return false;
+    }
+    let sides = same(to.x as i64, from.y as i64) as u8 + same(from.x as i64, to.y as i64) as u8;
+    sides >= if rules.corner_cutting { 1 } else { 2 }
+}
+
+/// A path that breaks the move rules.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum InvalidPath {
+    #[error("the path is empty")]
+    Empty,
+    #[error("move {index} from {from} to {to} is not allowed")]
+    Move { index: usize, from: Cell, to: Cell },
+}
+
+/// Checks every move of `cells` against the map and returns the path's cost.
+pub fn check_path(grid: &Grid, rules: MoveRules, cells: &[Cell]) -> Result<f64, InvalidPath> {
+    let first = cells.first().ok_or(InvalidPath::Empty)?;
+    if !grid.is_passable(*first) {
+        return Err(InvalidPath::Move {
+            index: 0,
+            from: *first,
+            to: *first,
+        });
+    }
+    let mut cost = 0.0;
+    for (index, w) in cells.windows(2).enumerate() {
+        if !is_move_allowed(grid, rules, w[0], w[1]) {
+            return Err(InvalidPath::Move {
+                index,
+                from: w[0],
+                to: w[1],
+            });
+        }
+        cost += if w[0].x != w[1].x && w[0].y != w[1].y {
+            SQRT_2
+        } else {
+            1.0
+        };
+    }
+    Ok(cost)
+}
+
+fn offsets(stride: u32) -> [i64; DIRECTIONS] {
+    DELTAS.map(|(dx, dy)| dx as i64 + dy as i64 * stride as i64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 3x3 map with the cells listed blocked; returns the allowed directions from the centre.
+    fn centre_moves(blocked: &[(u32, u32)], rules: MoveRules) -> Vec<(i32, i32)> {
+        let mut grid = Grid::new(3, 3).unwrap();
+        for &(x, y) in blocked {
+            grid.set_passable(Cell::new(x, y), false);
+        }
+        let graph = Graph::new(&grid, rules);
+        let view = graph.view();
+        let centre = view.node(Cell::new(1, 1));
+        (0..DIRECTIONS)
+            .filter(|d| view.mask(centre) & (1 << d) != 0)
+            .map(|d| DELTAS[d])
+            .collect()
+    }
+
+    #[test]
+    fn open_centre_has_eight_moves() {
+        assert_eq!(centre_moves(&[], MoveRules::default()).len(), 8);
+    }
+
+    #[test]
+    fn diagonal_needs_both_sides_without_corner_cutting() {
+        // Block the north neighbour: NE and NW lose a side.
+        let moves = centre_moves(&[(1, 0)], MoveRules::default());
+        assert!(!moves.contains(&(1, -1)));
+        assert!(!moves.contains(&(-1, -1)));
+        assert!(moves.contains(&(1, 1)));
+        assert_eq!(moves.len(), 5);
+    }
+
+    #[test]
+    fn corner_cutting_passes_one_blocked_side_but_not_two() {
+        let rules = MoveRules {
+            corner_cutting: true,
+            ..MoveRules::default()
+        };
+        let moves = centre_moves(&[(1, 0)], rules);
+        assert!(moves.contains(&(1, -1)));
+        assert!(moves.contains(&(-1, -1)));
+        // North and east blocked: NE would squeeze between two obstacles.
+        let moves = centre_moves(&[(1, 0), (2, 1)], rules);
+        assert!(!moves.contains(&(1, -1)));
+        assert!(moves.contains(&(-1, -1)));
+    }
+
+    #[test]
+    fn four_connected_has_no_diagonals() {
+        let rules = MoveRules {
+            connectivity: Connectivity::Four,
+            corner_cutting: false,
+        };
+        let moves = centre_moves(&[], rules);
+        assert_eq!(moves, vec![(0, -1), (1, 0), (0, 1), (-1, 0)]);
+    }
+
+    #[test]
+    fn blocked_cell_and_border_have_no_moves() {
+        let mut grid = Grid::new(2, 1).unwrap();
+        grid.set_passable(Cell::new(1, 0), false);
+        let graph = Graph::new(&grid, MoveRules::default());
+        let view = graph.view();
+        assert_eq!(view.mask(view.node(Cell::new(0, 0))), 0);
+        assert_eq!(view.mask(view.node(Cell::new(1, 0))), 0);
+        assert_eq!(view.mask(0), 0);
+    }
+
+    #[test]
+    fn terrains_do_not_mix() {
+        use crate::grid::Terrain;
+        let mut grid = Grid::new(3, 3).unwrap();
+        grid.set_terrain(Cell::new(1, 1), Terrain::Water);
+        grid.set_terrain(Cell::new(2, 1), Terrain::Water);
+        let graph = Graph::new(&grid, MoveRules::default());
+        let view = graph.view();
+        let water: Vec<Cell> = view
+            .neighbours(view.node(Cell::new(1, 1)))
+            .map(|(n, _)| view.cell(n))
+            .collect();
+        assert_eq!(water, vec![Cell::new(2, 1)]);
+        assert!(!is_move_allowed(
+            &grid,
+            MoveRules::default(),
+            Cell::new(0, 1),
+            Cell::new(1, 1)
+        ));
+        // Ground may not pass a diagonal between water cells either.
+        assert!(!is_move_allowed(
+            &grid,
+            MoveRules::default(),
+            Cell::new(1, 0),
+            Cell::new(2, 1)
+        ));
+    }
+
+    #[test]
+    fn check_path_finds_illegal_moves() {
+        let mut grid = Grid::new(3, 3).unwrap();
+        grid.set_passable(Cell::new(1, 0), false);
+        let rules = MoveRules::default();
+        let ok = [Cell::new(0, 0), Cell::new(0, 1), Cell::new(1, 2)];
+        assert!((check_path(&grid, rules, &ok).unwrap() - (1.0 + SQRT_2)).abs() < 1e-12);
+        let cut = [Cell::new(0, 0), Cell::new(1, 1)];
+        assert_eq!(
+            check_path(&grid, rules, &cut),
+            Err(InvalidPath::Move {
+                index: 0,
+                from: cut[0],
+                to: cut[1]
+            })
+        );
+        let jump = [Cell::new(0, 0), Cell::new(0, 2)];
+        assert!(check_path(&grid, rules, &jump).is_err());
+        assert_eq!(check_path(&grid, rules, &[]), Err(InvalidPath::Empty));
+    }
+
+    #[test]
+    fn neighbours_carry_move_costs() {
+        let grid = Grid::new(3, 3).unwrap();
+        let graph = Graph::new(&grid, MoveRules::default());
+        let view = graph.view();
+        let corner = view.node(Cell::new(0, 0));
+        let mut got: Vec<(Cell, f64)> = view
+            .neighbours(corner)
+            .map(|(n, c)| (view.cell(n), c))
+            .collect();
+        got.sort_by_key(|(c, _)| (c.y, c.x));
+        assert_eq!(
+            got,
+            vec![
+                (Cell::new(1, 0), 1.0),
+                (Cell::new(0, 1), 1.0),
+                (Cell::new(1, 1), SQRT_2)
+            ]
+        );
+    }
+}

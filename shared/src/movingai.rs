@@ -1,0 +1,510 @@
+//! Moving AI benchmark formats: `.map` grids and `.scen` scenario lists.
+//!
+//! Quirks handled (see the data README): CRLF line endings, `version 1` and `version 1.0`
+//! (the latter space separated), map fields carrying a directory (the map is found by base
+//! name), swamp `S` passable, blank trailing lines, start == goal rows. Water `W` follows the
+//! format's own definition, and so do trees `T`: crossable from the same terrain, not enterable
+//! from ground. For a robot on ground both are obstacles; scenarios that start in water or
+//! among trees stay there.
+
+use crate::error::{LoadError, ParseErrorKind};
+use crate::grid::{Cell, Grid, Terrain, check_size};
+use std::path::{Path, PathBuf};
+
+/// Reads a `.map` file.
+pub fn read_map(path: &Path) -> Result<Grid, LoadError> {
+    parse_map(&read_text(path)?, path)
+}
+
+/// Parses `.map` text; `path` only names the source in errors.
+pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
+    let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
+        path: path.to_path_buf(),
+        line,
+        kind,
+    };
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let (mut width, mut height) = (None, None);
+    let mut map_line = 0;
+    for (number, line) in lines.by_ref() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let (key, value) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
+        let value = value.trim();
+        match key {
+            "map" if value.is_empty() => {
+                map_line = number;
+                break;
+            }
+            "type" if value == "octile" => {}
+            "type" => return Err(fail(number, ParseErrorKind::MapType(value.to_string()))),
+            "height" | "width" => {
+                let field = if key == "height" { "height" } else { "width" };
+                let n: u32 = value.parse().map_err(|_| {
+                    fail(
+                        number,
+                        ParseErrorKind::BadHeaderNumber {
+                            field,
+                            value: value.to_string(),
+                        },
+                    )
+                })?;
+                *(if field == "height" {
+                    &mut height
+                } else {
+                    &mut width
+                }) = Some((n, number));
+            }
+            _ => return Err(fail(number, ParseErrorKind::BadHeader(line.to_string()))),
+        }
+    }
+    if map_line == 0 {
+        let last = text.lines().count().max(1);
+        let kind = if text.trim().is_empty() {
+            ParseErrorKind::Empty
+        } else {
+            ParseErrorKind::MissingHeader("map")
+        };
+        return Err(fail(last, kind));
+    }
+    let (width, _) = width.ok_or_else(|| fail(map_line, ParseErrorKind::MissingHeader("width")))?;
+    let (height, height_line) =
+        height.ok_or_else(|| fail(map_line, ParseErrorKind::MissingHeader("height")))?;
+    check_size(width, height).map_err(|e| fail(height_line, e.into()))?;
+
+    let mut grid = Grid::new(width, height).map_err(|e| fail(height_line, e.into()))?;
+    let mut last_line = map_line;
+    for y in 0..height {
+        let Some((number, row)) = lines.next() else {
+            return Err(fail(
+                last_line,
+                ParseErrorKind::MissingRows {
+                    found: y,
+                    expected: height,
+                },
+            ));
+        };
+        last_line = number;
+        let row = row.strip_suffix('\r').unwrap_or(row);
+        let found = row.chars().count();
+        if found != width as usize {
+            return Err(fail(
+                number,
+                ParseErrorKind::RowLength {
+                    found,
+                    expected: width,
+                },
+            ));
+        }
+        for (x, ch) in row.chars().enumerate() {
+            let terrain = match ch {
+                '.' | 'G' | 'S' => Terrain::Ground,
+                'W' => Terrain::Water,
+                'T' => Terrain::Trees,
+                '@' | 'O' => Terrain::Blocked,
+                _ => {
+                    return Err(fail(
+                        number,
+                        ParseErrorKind::Terrain {
+                            found: ch,
+                            column: x + 1,
+                        },
+                    ));
+                }
+            };
+            if terrain != Terrain::Ground {
+                grid.set_terrain(Cell::new(x as u32, y), terrain);
+            }
+        }
+    }
+    if let Some((number, _)) = lines.find(|(_, l)| !l.trim().is_empty()) {
+        return Err(fail(number, ParseErrorKind::TrailingText));
+    }
+    Ok(grid)
+}
+
+/// The `.map` text of a grid (`.` ground, `W` water, `@` blocked).
+pub fn format_map(grid: &Grid) -> String {
+    let mut out = format!(
+        "type octile\nheight {}\nwidth {}\nmap\n",
+        grid.height(),
+        grid.width()
+    );
+    out.reserve((grid.width() as usize + 1) * grid.height() as usize);
+    for y in 0..grid.height() {
+        out.extend(
+            (0..grid.width()).map(|x| match grid.terrain(Cell::new(x, y)) {
+                Terrain::Ground => '.',
+                Terrain::Water => 'W',
+                Terrain::Trees => 'T',
+                Terrain::Blocked => '@',
+            }),
+        );
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes a grid as a `.map` file.
+pub fn write_map(grid: &Grid, path: &Path) -> Result<(), LoadError> {
+    std::fs::write(path, format_map(grid)).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// How a scenario file prints its optimal lengths, which sets how closely a cost must match.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// A fixed number of decimals (`%.8f`, `%.2f`).
+    Decimals(u32),
+    /// A number of significant digits (`%.6g` in older releases).
+    Significant(u32),
+}
+
+/// One row of a `.scen` file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// 1-based line in the scenario file.
+    pub line: usize,
+    pub bucket: u32,
+    /// The map field as written (it may carry a directory).
+    pub map: String,
+    pub width: u32,
+    pub height: u32,
+    pub start: Cell,
+    pub goal: Cell,
+    pub optimal_length: f64,
+}
+
+/// A parsed `.scen` file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioFile {
+    pub path: PathBuf,
+    pub scenarios: Vec<Scenario>,
+    pub precision: Precision,
+}
+
+impl ScenarioFile {
+    /// The map file these scenarios name, looked up by base name beside the scenario file.
+    pub fn map_path(&self) -> Option<PathBuf> {
+        let name = self.scenarios.first()?.map.rsplit(['/', '\\']).next()?;
+        Some(self.path.with_file_name(name))
+    }
+
+    /// Whether a path of `straight` unit moves and `diagonal` diagonal moves has the printed
+    /// optimal length of `scenario`.
+    ///
+    /// The published lengths were not computed with an exact sqrt(2): the 8-decimal files
+    /// match `1.414213562` and the older 6-digit files single-precision `1.4142135`, which
+    /// moves long paths off by more than the printed precision. So the test is whether the
+    /// printed length equals `straight + diagonal * c` for some `c` between
+    /// [`SQRT_2_LOW`] and sqrt(2), within half a unit of the last printed digit. The widest
+    /// such window (below 4e-5 cells on a 1024-cell path) is far narrower than the gap between
+    /// two distinct path costs (about 1e-4 or more), so a wrong cost never matches.
+    pub fn matches(&self, scenario: &Scenario, straight: u64, diagonal: u64) -> bool {
+        let expected = scenario.optimal_length;
+        let half_unit = match self.precision {
+            Precision::Decimals(d) => 0.5 * 10f64.powi(-(d as i32)),
+            Precision::Significant(_) if expected == 0.0 => 0.0,
+            Precision::Significant(s) => {
+                0.5 * 10f64.powi(expected.abs().log10().floor() as i32 - (s as i32 - 1))
+            }
+        };
+        // Slack for the binary representation of the bounds themselves.
+        let slack = half_unit * 1e-6 + 1e-12;
+        let low = straight as f64 + diagonal as f64 * SQRT_2_LOW;
+        let high = straight as f64 + diagonal as f64 * std::f64::consts::SQRT_2;
+        expected >= low - half_unit - slack && expected <= high + half_unit + slack
+    }
+}
+
+/// Single-precision sqrt(2), the lowest value of sqrt(2) the published lengths are
+/// computed with.
+pub const SQRT_2_LOW: f64 = std::f32::consts::SQRT_2 as f64;
+
+/// Reads a `.scen` file.
+pub fn read_scenarios(path: &Path) -> Result<ScenarioFile, LoadError> {
+    parse_scenarios(&read_text(path)?, path)
+}
+
+/// Parses `.scen` text; `path` names the source in errors and locates the map.
+pub fn parse_scenarios(text: &str, path: &Path) -> Result<ScenarioFile, LoadError> {
+    let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
+        path: path.to_path_buf(),
+        line,
+        kind,
+    };
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end()));
+    let (_, version) = lines
+        .by_ref()
+        .find(|(_, l)| !l.is_empty())
+        .ok_or_else(|| fail(1, ParseErrorKind::Empty))?;
+    let version_value = version.strip_prefix("version").map(str::trim);
+    if !matches!(version_value, Some("1" | "1.0")) {
+        return Err(fail(1, ParseErrorKind::Version(version.to_string())));
+    }
+    let mut scenarios = Vec::new();
+    let mut decimals = Vec::new();
+    let mut max_significant = 0u32;
+    for (number, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = if line.contains('\t') {
+            line.split('\t').map(str::trim).collect()
+        } else {
+            line.split_whitespace().collect()
+        };
+        if fields.len() != 9 {
+            return Err(fail(number, ParseErrorKind::FieldCount(fields.len())));
+        }
+        let int = |i: usize, field: &'static str| -> Result<u32, LoadError> {
+            fields[i].parse().map_err(|_| {
+                fail(
+                    number,
+                    ParseErrorKind::BadField {
+                        field,
+                        value: fields[i].to_string(),
+                        expected: "whole number",
+                    },
+                )
+            })
+        };
+        let length_text = fields[8];
+        let optimal_length: f64 = length_text
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite() && *v >= 0.0)
+            .ok_or_else(|| {
+                fail(
+                    number,
+                    ParseErrorKind::BadField {
+                        field: "optimal_length",
+                        value: length_text.to_string(),
+                        expected: "non-negative number",
+                    },
+                )
+            })?;
+        decimals.push(
+            length_text
+                .split_once('.')
+                .map_or(0, |(_, f)| f.len() as u32),
+        );
+        max_significant = max_significant.max(significant_digits(length_text));
+        scenarios.push(Scenario {
+            line: number,
+            bucket: int(0, "bucket")?,
+            map: fields[1].to_string(),
+            width: int(2, "width")?,
+            height: int(3, "height")?,
+            start: Cell::new(int(4, "start_x")?, int(5, "start_y")?),
+            goal: Cell::new(int(6, "goal_x")?, int(7, "goal_y")?),
+            optimal_length,
+        });
+    }
+    // Fixed-decimal files print every length with the same number of decimals; `%g` files
+    // drop trailing zeros, so their decimal counts vary.
+    let precision = match decimals.first() {
+        Some(&d) if d > 0 && decimals.iter().all(|&x| x == d) => Precision::Decimals(d),
+        _ => Precision::Significant(max_significant.max(1)),
+    };
+    Ok(ScenarioFile {
+        path: path.to_path_buf(),
+        scenarios,
+        precision,
+    })
+}
+
+fn significant_digits(number: &str) -> u32 {
+    let digits: String = number.chars().filter(char::is_ascii_digit).collect();
+    let trimmed = digits.trim_start_matches('0');
+    trimmed.len() as u32
+}
+
+fn read_text(path: &Path) -> Result<String, LoadError> {
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let before = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        LoadError::Parse {
+            path: path.to_path_buf(),
+            line: before.iter().filter(|&&b| b == b'\n').count() + 1,
+            kind: ParseErrorKind::NotText,
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(text: &str) -> Result<Grid, LoadError> {
+        parse_map(text, Path::new("test.map"))
+    }
+
+    fn parse_error(result: Result<Grid, LoadError>) -> (usize, ParseErrorKind) {
+        match result {
+            Err(LoadError::Parse { line, kind, .. }) => (line, kind),
+            other => panic!("expected a parse error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn reads_terrain_and_crlf() {
+        let grid = map("type octile\r\nheight 2\r\nwidth 4\r\nmap\r\n.GS@\r\nOTW.\r\n").unwrap();
+        let row = |y| {
+            (0..4)
+                .map(|x| grid.terrain(Cell::new(x, y)))
+                .collect::<Vec<_>>()
+        };
+        use Terrain::*;
+        assert_eq!(row(0), [Ground, Ground, Ground, Blocked]);
+        assert_eq!(row(1), [Blocked, Trees, Water, Ground]);
+    }
+
+    #[test]
+    fn round_trips_through_the_writer() {
+        let text = "type octile\nheight 3\nwidth 3\nmap\n.@.\n.WW\n@T.\n";
+        let grid = map(text).unwrap();
+        assert_eq!(format_map(&grid), text);
+    }
+
+    #[test]
+    fn malformed_maps_name_the_line() {
+        assert_eq!(parse_error(map("")), (1, ParseErrorKind::Empty));
+        assert_eq!(
+            parse_error(map("type hex\nheight 1\nwidth 1\nmap\n.\n")),
+            (1, ParseErrorKind::MapType("hex".into()))
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight x\nwidth 1\nmap\n.\n")).0,
+            2
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight 2\nwidth 3\nmap\n...\n..\n")),
+            (
+                6,
+                ParseErrorKind::RowLength {
+                    found: 2,
+                    expected: 3
+                }
+            )
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight 1\nwidth 3\nmap\n.x.\n")),
+            (
+                5,
+                ParseErrorKind::Terrain {
+                    found: 'x',
+                    column: 2
+                }
+            )
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight 3\nwidth 1\nmap\n.\n.\n")),
+            (
+                6,
+                ParseErrorKind::MissingRows {
+                    found: 2,
+                    expected: 3
+                }
+            )
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight 1\nwidth 1\nmap\n.\nextra\n")),
+            (6, ParseErrorKind::TrailingText)
+        );
+        assert_eq!(
+            parse_error(map("type octile\nwidth 1\nmap\n.\n")),
+            (3, ParseErrorKind::MissingHeader("height"))
+        );
+        assert_eq!(
+            parse_error(map("type octile\nheight 1\nwidth 1\n")),
+            (3, ParseErrorKind::MissingHeader("map"))
+        );
+    }
+
+    #[test]
+    fn absurd_sizes_are_refused_before_allocating() {
+        let (line, kind) = parse_error(map("type octile\nheight 1000000000\nwidth 5\nmap\n"));
+        assert_eq!(line, 2);
+        assert!(matches!(kind, ParseErrorKind::Size(_)));
+    }
+
+    fn scen(text: &str) -> Result<ScenarioFile, LoadError> {
+        parse_scenarios(text, Path::new("/data/x.map.scen"))
+    }
+
+    #[test]
+    fn reads_tab_and_space_separated_rows() {
+        let file = scen("version 1\n0\tmaps/dao/x.map\t4\t3\t0\t1\t2\t2\t2.41421356\n").unwrap();
+        assert_eq!(file.precision, Precision::Decimals(8));
+        let s = &file.scenarios[0];
+        assert_eq!((s.line, s.width, s.height), (2, 4, 3));
+        assert_eq!((s.start, s.goal), (Cell::new(0, 1), Cell::new(2, 2)));
+        assert_eq!(file.map_path().unwrap(), Path::new("/data/x.map"));
+
+        let file = scen("version 1.0\n17 maps/wc3maps/x.map 5 5 1 1 2 2 1.41\n\n").unwrap();
+        assert_eq!(file.precision, Precision::Decimals(2));
+        assert_eq!(file.scenarios.len(), 1);
+    }
+
+    #[test]
+    fn precision_follows_the_printed_digits() {
+        let fixed =
+            scen("version 1\n0 a.map 9 9 0 0 3 3 4.24264069\n0 a.map 9 9 0 0 1 0 1.00000000\n")
+                .unwrap();
+        assert!(fixed.matches(&fixed.scenarios[0], 0, 3));
+        assert!(!fixed.matches(&fixed.scenarios[0], 2, 1));
+        assert!(fixed.matches(&fixed.scenarios[1], 1, 0));
+        assert!(!fixed.matches(&fixed.scenarios[1], 0, 1));
+
+        let g = scen("version 1\n0 a.map 9 9 0 0 1 0 1\n0 a.map 9 9 0 0 5 3 6.24264\n0 a.map 9 9 0 0 0 0 0\n")
+            .unwrap();
+        assert_eq!(g.precision, Precision::Significant(6));
+        assert!(g.matches(&g.scenarios[0], 1, 0));
+        assert!(!g.matches(&g.scenarios[0], 2, 0));
+        assert!(g.matches(&g.scenarios[1], 2, 3));
+        assert!(!g.matches(&g.scenarios[1], 3, 2));
+        assert!(g.matches(&g.scenarios[2], 0, 0));
+        assert!(!g.matches(&g.scenarios[2], 1, 0));
+    }
+
+    #[test]
+    fn published_sqrt2_approximations_match_and_nothing_else_does() {
+        // Real rows: 8room_000 line 965 (242 straight + 102 diagonal moves, computed with
+        // sqrt(2) ~ 1.414213562) and lak303d line 589 (100 + 96, single precision).
+        let fixed =
+            scen("version 1\n0 a.map 9 9 0 0 3 3 386.24978332\n0 a.map 9 9 0 0 3 3 1.00000000\n")
+                .unwrap();
+        assert!(fixed.matches(&fixed.scenarios[0], 242, 102));
+        assert!(!fixed.matches(&fixed.scenarios[0], 243, 101));
+        let g =
+            scen("version 1\n0 a.map 9 9 0 0 1 0 235.764\n0 a.map 9 9 0 0 5 3 6.24264\n").unwrap();
+        assert!(g.matches(&g.scenarios[0], 100, 96));
+        assert!(!g.matches(&g.scenarios[0], 101, 95));
+    }
+
+    #[test]
+    fn malformed_scenarios_name_the_line() {
+        let line_of = |r: Result<ScenarioFile, LoadError>| match r {
+            Err(LoadError::Parse { line, .. }) => line,
+            other => panic!("expected a parse error, got {other:?}"),
+        };
+        assert_eq!(line_of(scen("")), 1);
+        assert_eq!(line_of(scen("version 2\n")), 1);
+        assert_eq!(line_of(scen("version 1\n0 a.map 9 9 0 0 3 3\n")), 2);
+        assert_eq!(
+            line_of(scen(
+                "version 1\n0 a.map 9 9 0 0 3 3 1.0\n0 a.map 9 9 -1 0 3 3 1.0\n"
+            )),
+            3
+        );
+        assert_eq!(line_of(scen("version 1\n0 a.map 9 9 0 0 3 3 abc\n")), 2);
+    }
+}

@@ -1,0 +1,421 @@
+//! The A* engine: one search direction, driven step by step.
+//!
+//! A worker process owns one [`Search`] for its lifetime and runs many queries through it.
+//! Per-node state lives in one array indexed by [`NodeId`]; a generation stamp marks which
+//! entries belong to the current query, so starting a query costs nothing however large the
+//! map is. The open list is a binary heap with lazy deletion: an improved node is pushed again
+//! and its outdated entry is skipped when it surfaces.
+//!
+//! On an undirected grid the backward search is the same search rooted at the goal, so one
+//! engine serves both directions.
+
+use crate::grid::{Cell, NodeId};
+use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
+use crate::moves::{COSTS, GraphView};
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
+
+/// Improvements below this are floating-point noise between equal sums of 1 and sqrt(2):
+/// distinct path costs on maps of up to 32768 cells a side differ by far more.
+const COST_EPS: f64 = 1e-9;
+
+/// Where a search stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// The open list is not empty and the target has not been reached.
+    Searching,
+    /// The target was taken off the open list: its cost is final.
+    Reached,
+    /// The open list ran empty without reaching the target: the target is unreachable.
+    Exhausted,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct NodeState {
+    g: f64,
+    parent: NodeId,
+    /// `generation << 1 | closed`. Entries from older queries have another generation.
+    stamp: u32,
+}
+
+/// An open-list entry; the heap's top is the smallest `f`, ties going to the larger `g`
+/// (the deeper node, which is closer to the target).
+#[derive(Debug, Clone, Copy)]
+struct OpenEntry {
+    f: f64,
+    g: f64,
+    node: NodeId,
+}
+
+impl Ord for OpenEntry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| self.g.total_cmp(&other.g))
+    }
+}
+
+impl PartialOrd for OpenEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for OpenEntry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for OpenEntry {}
+
+/// An entry of the optional g-ordered copy of the open list.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GEntry(f64, NodeId);
+
+impl Eq for GEntry {}
+
+impl Ord for GEntry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+impl PartialOrd for GEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Query {
+    target: NodeId,
+    /// Target in padded coordinates (only differences are used).
+    target_x: f64,
+    target_y: f64,
+    heuristic: Heuristic,
+    track_gmin: bool,
+}
+
+/// One search direction, reusable across queries.
+#[derive(Debug, Default)]
+pub struct Search {
+    nodes: Vec<NodeState>,
+    open: BinaryHeap<OpenEntry>,
+    open_by_g: BinaryHeap<Reverse<GEntry>>,
+    generation: u32,
+    query: Option<Query>,
+    status: Option<Status>,
+    expansions: u64,
+}
+
+/// What to search for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchSpec {
+    /// Where the search starts (the goal, for a backward search).
+    pub root: Cell,
+    /// What it heads for.
+    pub target: Cell,
+    pub heuristic: Heuristic,
+    /// Keep a second heap so that [`Search::gmin`] is available (bidirectional stopping rules
+    /// need it; a plain A* does not pay for it).
+    pub track_gmin: bool,
+}
+
+impl Search {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Starts a new query on `graph`. The same graph must be passed to every later call.
+    ///
+    /// # Panics
+    /// If `root` or `target` lies outside the graph.
+    pub fn begin(&mut self, graph: GraphView<'_>, spec: SearchSpec) {
+        assert!(graph.contains(spec.root) && graph.contains(spec.target));
+        if self.nodes.len() != graph.node_count() {
+            self.nodes = vec![NodeState::default(); graph.node_count()];
+            self.generation = 0;
+        }
+        self.generation += 1;
+        if self.generation >= 1 << 31 {
+            self.nodes.fill(NodeState::default());
+            self.generation = 1;
+        }
+        self.open.clear();
+        self.open_by_g.clear();
+        self.expansions = 0;
+        let root = graph.node(spec.root);
+        let target = graph.node(spec.target);
+        let stride = graph.stride();
+        let query = Query {
+            target,
+            target_x: (target % stride) as f64,
+            target_y: (target / stride) as f64,
+            heuristic: spec.heuristic,
+            track_gmin: spec.track_gmin,
+        };
+        self.query = Some(query);
+        self.status = Some(Status::Searching);
+        let stamp = self.open_stamp();
+        self.nodes[root as usize] = NodeState {
+            g: 0.0,
+            parent: root,
+            stamp,
+        };
+        let h = Self::heuristic_at(&query, graph, root);
+        self.push(root, 0.0, h);
+    }
+
+    /// Expands up to `budget` nodes and says where the search stands.
+    pub fn expand(&mut self, graph: GraphView<'_>, budget: u64) -> Status {
+        let query = self.query.expect("expand called before begin");
+        if self.status != Some(Status::Searching) {
+            return self.status();
+        }
+        let status = match query.heuristic {
+            Heuristic::Octile => self.expand_with::<Octile>(graph, budget),
+            Heuristic::Euclidean => self.expand_with::<Euclidean>(graph, budget),
+            Heuristic::Chebyshev => self.expand_with::<Chebyshev>(graph, budget),
+            Heuristic::Manhattan => self.expand_with::<Manhattan>(graph, budget),
+            Heuristic::Zero => self.expand_with::<Zero>(graph, budget),
+        };
+        self.status = Some(status);
+        status
+    }
+
+    /// Runs the query to the end.
+    pub fn run(&mut self, graph: GraphView<'_>) -> Status {
+        self.expand(graph, u64::MAX)
+    }
+
+    /// Current status (searching before the first expansion).
+    pub fn status(&self) -> Status {
+        self.status.unwrap_or(Status::Searching)
+    }
+
+    /// Nodes expanded in this query (the target itself is not expanded).
+    pub fn expansions(&self) -> u64 {
+        self.expansions
+    }
+
+    /// Cost from the root to `node`, if this query has reached it.
+    pub fn g(&self, node: NodeId) -> Option<f64> {
+        let state = self.nodes.get(node as usize)?;
+        (state.stamp >> 1 == self.generation).then_some(state.g)
+    }
+
+    /// Whether `node` has been expanded (closed) in this query.
+    pub fn is_closed(&self, node: NodeId) -> bool {
+        self.nodes
+            .get(node as usize)
+            .is_some_and(|s| s.stamp == self.closed_stamp())
+    }
+
+    /// Smallest `f` on the open list, or `None` when it is empty.
+    pub fn fmin(&mut self) -> Option<f64> {
+        while let Some(top) = self.open.peek() {
+            if self.is_live(top.node, top.g) {
+                return Some(top.f);
+            }
+            self.open.pop();
+        }
+        None
+    }
+
+    /// Smallest `g` on the open list, or `None` when it is empty.
+    ///
+    /// # Panics
+    /// If the query was started without `track_gmin`.
+    pub fn gmin(&mut self) -> Option<f64> {
+        assert!(
+            self.query.is_some_and(|q| q.track_gmin),
+            "gmin needs track_gmin"
+        );
+        while let Some(Reverse(GEntry(g, node))) = self.open_by_g.peek().copied() {
+            if self.is_live(node, g) {
+                return Some(g);
+            }
+            self.open_by_g.pop();
+        }
+        None
+    }
+
+    /// Nodes on the open list (each once), for checks and pictures.
+    pub fn open_nodes(&self) -> Vec<NodeId> {
+        let mut nodes: Vec<NodeId> = self
+            .open
+            .iter()
+            .filter(|e| self.is_live(e.node, e.g))
+            .map(|e| e.node)
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        nodes
+    }
+
+    /// Nodes from the root to `node` along parent links, if the query has reached `node`.
+    pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
+        self.g(node)?;
+        let mut path = vec![node];
+        let mut at = node;
+        loop {
+            let parent = self.nodes[at as usize].parent;
+            if parent == at {
+                break;
+            }
+            path.push(parent);
+            at = parent;
+        }
+        path.reverse();
+        Some(path)
+    }
+
+    fn open_stamp(&self) -> u32 {
+        self.generation << 1
+    }
+
+    fn closed_stamp(&self) -> u32 {
+        self.generation << 1 | 1
+    }
+
+    /// An open-list entry still describes an open node.
+    fn is_live(&self, node: NodeId, g: f64) -> bool {
+        let state = &self.nodes[node as usize];
+        state.stamp == self.open_stamp() && state.g == g
+    }
+
+    fn heuristic_at(query: &Query, graph: GraphView<'_>, node: NodeId) -> f64 {
+        let stride = graph.stride();
+        let dx = ((node % stride) as f64 - query.target_x).abs();
+        let dy = ((node / stride) as f64 - query.target_y).abs();
+        query.heuristic.estimate(dx, dy)
+    }
+
+    #[inline(always)]
+    fn push(&mut self, node: NodeId, g: f64, h: f64) {
+        self.open.push(OpenEntry { f: g + h, g, node });
+        if self.query.is_some_and(|q| q.track_gmin) {
+            self.open_by_g.push(Reverse(GEntry(g, node)));
+        }
+    }
+
+    fn expand_with<H: Estimate>(&mut self, graph: GraphView<'_>, budget: u64) -> Status {
+        let query = self.query.expect("query begun");
+        let stride = graph.stride();
+        let open_stamp = self.open_stamp();
+        let closed_stamp = self.closed_stamp();
+        let generation = self.generation;
+        let mut done = 0u64;
+        while done < budget {
+            let Some(top) = self.open.pop() else {
+                return Status::Exhausted;
+            };
+            let node = top.node;
+            let state = &mut self.nodes[node as usize];
+            // Outdated: the node was improved (pushed again) or already expanded.
+            if state.stamp != open_stamp || state.g != top.g {
+                continue;
+            }
+            state.stamp = closed_stamp;
+            if node == query.target {
+                return Status::Reached;
+            }
+            done += 1;
+            self.expansions += 1;
+            let x = (node % stride) as f64;
+            let y = (node / stride) as f64;
+            let mut mask = graph.mask(node);
+            while mask != 0 {
+                let d = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let next = (node as i64 + graph.offset(d)) as NodeId;
+                let g = top.g + COSTS[d];
+                let next_state = &mut self.nodes[next as usize];
+                let seen = next_state.stamp >> 1 == generation;
+                if seen && g >= next_state.g - COST_EPS {
+                    continue;
+                }
+                *next_state = NodeState {
+                    g,
+                    parent: node,
+                    stamp: open_stamp,
+                };
+                let (dx, dy) = crate::moves::DELTAS[d];
+                let h = H::estimate(
+                    (x + dx as f64 - query.target_x).abs(),
+                    (y + dy as f64 - query.target_y).abs(),
+                );
+                self.push(next, g, h);
+            }
+        }
+        Status::Searching
+    }
+}
+
+/// A path found by a search.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Path {
+    /// Cells from start to goal, both included.
+    pub cells: Vec<Cell>,
+    /// Sum of move costs, in cells.
+    pub cost: f64,
+}
+
+impl Path {
+    /// Numbers of unit (straight) and diagonal moves along the path.
+    pub fn move_counts(&self) -> (u64, u64) {
+        self.cells
+            .windows(2)
+            .fold((0, 0), |(straight, diagonal), w| {
+                if w[0].x != w[1].x && w[0].y != w[1].y {
+                    (straight, diagonal + 1)
+                } else {
+                    (straight + 1, diagonal)
+                }
+            })
+    }
+}
+
+/// Outcome of a single-direction A* query.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AstarOutcome {
+    /// `None` when the goal is unreachable.
+    pub path: Option<Path>,
+    pub expansions: u64,
+}
+
+/// Plain A* from `start` to `goal` (Dijkstra with [`Heuristic::Zero`]), reusing `search`.
+pub fn astar(
+    search: &mut Search,
+    graph: GraphView<'_>,
+    start: Cell,
+    goal: Cell,
+    heuristic: Heuristic,
+) -> AstarOutcome {
+    search.begin(
+        graph,
+        SearchSpec {
+            root: start,
+            target: goal,
+            heuristic,
+            track_gmin: false,
+        },
+    );
+    let status = search.run(graph);
+    let goal_node = graph.node(goal);
+    let path = (status == Status::Reached).then(|| Path {
+        cells: search
+            .path_to(goal_node)
+            .expect("reached goal has a path")
+            .into_iter()
+            .map(|n| graph.cell(n))
+            .collect(),
+        cost: search.g(goal_node).expect("reached goal has a cost"),
+    });
+    AstarOutcome {
+        path,
+        expansions: search.expansions(),
+    }
+}

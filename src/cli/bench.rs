@@ -1,0 +1,116 @@
+//! `twinstar bench`.
+
+use super::{Mode, SearchArgs};
+use crate::exit::Exit;
+use clap::Args;
+use coordinator::bench::{self, BenchReport, Mismatch};
+use coordinator::{InProcessPlanner, Planner};
+use indicatif::{ProgressBar, ProgressStyle};
+use shared::movingai::{read_map, read_scenarios};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Moving AI `.scen` file.
+    #[arg(long)]
+    scen: PathBuf,
+    /// The map; by default the scenario file's map, found beside it by base name.
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Run only N scenarios, spread evenly over the file (every k-th row).
+    #[arg(long, value_name = "N")]
+    limit: Option<usize>,
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
+    let file = read_scenarios(&args.scen)?;
+    let map_path = match args.map.clone().or_else(|| file.map_path()) {
+        Some(path) => path,
+        None => anyhow::bail!("{} has no scenarios", args.scen.display()),
+    };
+    let grid = read_map(&map_path)?;
+    let mut planner: Box<dyn Planner> = match args.search.mode {
+        Mode::Inproc => Box::new(InProcessPlanner::new(grid, args.search.rules())),
+    };
+    let scenarios = bench::select(&file, args.limit);
+    let bar = ProgressBar::new(scenarios.len() as u64).with_style(
+        ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
+            .expect("valid progress template"),
+    );
+    bar.set_prefix(
+        args.scen
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    );
+    let report = bench::run(
+        &mut *planner,
+        &file,
+        &scenarios,
+        args.search.heuristic(),
+        &mut || bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_text(&report);
+    }
+    Ok(if report.mismatched == 0 {
+        Exit::Success
+    } else {
+        Exit::Mismatch
+    })
+}
+
+fn print_listed(listed: &[Mismatch], total: usize) {
+    for m in listed {
+        let found = m.found.map_or("no path".to_string(), |c| format!("{c:.8}"));
+        println!(
+            "  line {}: {} -> {}: published {:.8}, found {found}: {}",
+            m.line, m.start, m.goal, m.expected, m.problem
+        );
+    }
+    if total > listed.len() {
+        println!("  ... and {} more", total - listed.len());
+    }
+}
+
+fn print_text(report: &BenchReport) {
+    println!(
+        "{}: {} scenarios ({}, {})",
+        report.scen.display(),
+        report.scenarios,
+        report.mode,
+        report.heuristic
+    );
+    println!(
+        "matched     {} / {} (mismatched {})",
+        report.matched, report.scenarios, report.mismatched
+    );
+    print_listed(&report.mismatches, report.mismatched);
+    if report.shorter_than_published > 0 {
+        println!(
+            "shorter     {} valid paths shorter than the published optimum (errata of the data)",
+            report.shorter_than_published
+        );
+        print_listed(&report.shorter, report.shorter_than_published);
+    }
+    println!(
+        "time/query  mean {:.3} ms, median {:.3} ms, p99 {:.3} ms (total {:.2} s)",
+        report.mean_ms,
+        report.median_ms,
+        report.p99_ms,
+        report.total_ms / 1e3
+    );
+    println!(
+        "expansions  {} ({:.2} M/s)",
+        report.expansions,
+        report.expansions_per_s / 1e6
+    );
+}

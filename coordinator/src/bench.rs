@@ -238,15 +238,25 @@ mod tests {
     }
 
     #[test]
-    fn wrong_answers_are_counted_as_mismatches() {
-        // 3x1 corridor: (0,0) -> (2,0) costs 2; the second row claims 3.
-        let text = "version 1\n0 a.map 3 1 0 0 2 0 2.00000000\n0 a.map 3 1 0 0 2 0 3.00000000\n";
+    fn answers_are_judged_against_the_published_length() {
+        // 3x1 corridor: (0,0) -> (2,0) costs 2. The second row claims 1 (impossible: a
+        // mismatch), the third claims 3 (our valid path of 2 proves it wrong).
+        let text = "version 1\n0 a.map 3 1 0 0 2 0 2.00000000\n0 a.map 3 1 0 0 2 0 1.00000000\n\
+                    0 a.map 3 1 0 0 2 0 3.00000000\n";
         let file = parse_scenarios(text, Path::new("a.map.scen")).unwrap();
         let mut planner = InProcessPlanner::new(Grid::new(3, 1).unwrap(), MoveRules::default());
         let all = select(&file, None);
         let report = run(&mut planner, &file, &all, Heuristic::Octile, &mut || {}).unwrap();
-        assert_eq!((report.matched, report.mismatched), (1, 1));
+        assert_eq!(
+            (
+                report.matched,
+                report.mismatched,
+                report.shorter_than_published
+            ),
+            (1, 1, 1)
+        );
         assert_eq!(report.mismatches[0].line, 3);
         assert_eq!(report.mismatches[0].found, Some(2.0));
+        assert_eq!(report.shorter[0].line, 4);
     }
 }

@@ -38,21 +38,46 @@ struct NodeState {
     stamp: u32,
 }
 
-/// An open-list entry; the heap's top is the smallest `f`, ties going to the larger `g`
-/// (the deeper node, which is closer to the target).
-#[derive(Debug, Clone, Copy)]
+/// An open-list entry, 16 bytes. The heap's top is the smallest `f`, ties going to the
+/// larger `g` (the deeper node, which is closer to the target).
+///
+/// `f` is rounded to a multiple of 2^-20 so that equal sums of 1 and sqrt(2) computed in
+/// different orders tie exactly (distinct costs differ by far more), and the order is one
+/// integer comparison: non-negative floats order like their bit patterns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct OpenEntry {
-    f: f64,
-    g: f64,
+    /// Bits of the rounded `f`.
+    f_bits: u64,
+    /// Bitwise complement of the bits of `g` as `f32`: larger `g`, smaller value.
+    tie: u32,
     node: NodeId,
+}
+
+const F_GRAIN: f64 = (1u64 << 20) as f64;
+
+impl OpenEntry {
+    fn new(f: f64, g: f64, node: NodeId) -> Self {
+        Self {
+            f_bits: ((f * F_GRAIN).round() / F_GRAIN).to_bits(),
+            tie: !(g as f32).to_bits(),
+            node,
+        }
+    }
+
+    fn f(&self) -> f64 {
+        f64::from_bits(self.f_bits)
+    }
+
+    /// Whether the entry was pushed with this `g` (to single precision).
+    fn has_g(&self, g: f64) -> bool {
+        !self.tie == (g as f32).to_bits()
+    }
 }
 
 impl Ord for OpenEntry {
     fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
+        // BinaryHeap is a max-heap: the smaller key is the greater entry.
+        (other.f_bits, other.tie).cmp(&(self.f_bits, self.tie))
     }
 }
 
@@ -61,14 +86,6 @@ impl PartialOrd for OpenEntry {
         Some(self.cmp(other))
     }
 }
-
-impl PartialEq for OpenEntry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for OpenEntry {}
 
 /// An entry of the optional g-ordered copy of the open list.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,8 +233,8 @@ impl Search {
     /// Smallest `f` on the open list, or `None` when it is empty.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(top) = self.open.peek() {
-            if self.is_live(top.node, top.g) {
-                return Some(top.f);
+            if self.is_open(top.node) && top.has_g(self.nodes[top.node as usize].g) {
+                return Some(top.f());
             }
             self.open.pop();
         }
@@ -234,7 +251,7 @@ impl Search {
             "gmin needs track_gmin"
         );
         while let Some(Reverse(GEntry(g, node))) = self.open_by_g.peek().copied() {
-            if self.is_live(node, g) {
+            if self.is_open(node) && self.nodes[node as usize].g == g {
                 return Some(g);
             }
             self.open_by_g.pop();
@@ -247,7 +264,7 @@ impl Search {
         let mut nodes: Vec<NodeId> = self
             .open
             .iter()
-            .filter(|e| self.is_live(e.node, e.g))
+            .filter(|e| self.is_open(e.node))
             .map(|e| e.node)
             .collect();
         nodes.sort_unstable();
@@ -280,10 +297,8 @@ impl Search {
         self.generation << 1 | 1
     }
 
-    /// An open-list entry still describes an open node.
-    fn is_live(&self, node: NodeId, g: f64) -> bool {
-        let state = &self.nodes[node as usize];
-        state.stamp == self.open_stamp() && state.g == g
+    fn is_open(&self, node: NodeId) -> bool {
+        self.nodes[node as usize].stamp == self.open_stamp()
     }
 
     fn heuristic_at(query: &Query, graph: GraphView<'_>, node: NodeId) -> f64 {
@@ -295,7 +310,7 @@ impl Search {
 
     #[inline(always)]
     fn push(&mut self, node: NodeId, g: f64, h: f64) {
-        self.open.push(OpenEntry { f: g + h, g, node });
+        self.open.push(OpenEntry::new(g + h, g, node));
         if self.query.is_some_and(|q| q.track_gmin) {
             self.open_by_g.push(Reverse(GEntry(g, node)));
         }
@@ -314,8 +329,9 @@ impl Search {
             };
             let node = top.node;
             let state = &mut self.nodes[node as usize];
-            // Outdated: the node was improved (pushed again) or already expanded.
-            if state.stamp != open_stamp || state.g != top.g {
+            let g = state.g;
+            // Outdated: the node was expanded since, or improved and pushed again.
+            if state.stamp != open_stamp || !top.has_g(state.g) {
                 continue;
             }
             state.stamp = closed_stamp;
@@ -331,7 +347,7 @@ impl Search {
                 let d = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let next = (node as i64 + graph.offset(d)) as NodeId;
-                let g = top.g + COSTS[d];
+                let g = g + COSTS[d];
                 let next_state = &mut self.nodes[next as usize];
                 let seen = next_state.stamp >> 1 == generation;
                 if seen && g >= next_state.g - COST_EPS {

@@ -7,6 +7,7 @@ pub mod generate;
 pub mod grid;
 pub mod heuristic;
 pub mod moves;
+mod open_list;
 pub mod movingai;
 pub mod search;
 

@@ -12,6 +12,7 @@
 use crate::grid::{Cell, NodeId};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
 use crate::moves::{COSTS, GraphView};
+use crate::open_list::{Keyed, OpenList};
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
@@ -58,19 +59,22 @@ const F_GRAIN: f64 = (1u64 << 20) as f64;
 impl OpenEntry {
     fn new(f: f64, g: f64, node: NodeId) -> Self {
         Self {
-            f_bits: ((f * F_GRAIN).round() / F_GRAIN).to_bits(),
+            // Round half up by truncation: `f` is non-negative and far below 2^43.
+            f_bits: (((f * F_GRAIN + 0.5) as u64) as f64 / F_GRAIN).to_bits(),
             tie: !(g as f32).to_bits(),
             node,
         }
     }
 
-    fn f(&self) -> f64 {
-        f64::from_bits(self.f_bits)
-    }
-
     /// Whether the entry was pushed with this `g` (to single precision).
     fn has_g(&self, g: f64) -> bool {
         !self.tie == (g as f32).to_bits()
+    }
+}
+
+impl Keyed for OpenEntry {
+    fn f(&self) -> f64 {
+        f64::from_bits(self.f_bits)
     }
 }
 
@@ -119,7 +123,7 @@ struct Query {
 #[derive(Debug, Default)]
 pub struct Search {
     nodes: Vec<NodeState>,
-    open: BinaryHeap<OpenEntry>,
+    open: OpenList<OpenEntry>,
     open_by_g: BinaryHeap<Reverse<GEntry>>,
     generation: u32,
     query: Option<Query>,
@@ -232,7 +236,7 @@ impl Search {
 
     /// Smallest `f` on the open list, or `None` when it is empty.
     pub fn fmin(&mut self) -> Option<f64> {
-        while let Some(top) = self.open.peek() {
+        while let Some(&top) = self.open.peek() {
             if self.is_open(top.node) && top.has_g(self.nodes[top.node as usize].g) {
                 return Some(top.f());
             }
@@ -340,8 +344,19 @@ impl Search {
             }
             done += 1;
             self.expansions += 1;
-            let x = (node % stride) as f64;
-            let y = (node / stride) as f64;
+            // The next node to expand is usually the open list's top now: start loading its
+            // neighbourhood while this one is expanded. Its rows lie a stride apart, beyond the
+            // hardware prefetcher's reach.
+            if let Some(next) = self.open.peek() {
+                let at = next.node as usize;
+                let s = stride as usize;
+                prefetch(&self.nodes, at - s);
+                prefetch(&self.nodes, at);
+                prefetch(&self.nodes, at + s);
+            }
+            let row = node / stride;
+            let x = (node - row * stride) as f64;
+            let y = row as f64;
             let mut mask = graph.mask(node);
             while mask != 0 {
                 let d = mask.trailing_zeros() as usize;
@@ -368,6 +383,20 @@ impl Search {
         }
         Status::Searching
     }
+}
+
+/// Hints the processor to load `slice[index]` into cache (a no-op where unsupported).
+#[inline(always)]
+fn prefetch<T>(slice: &[T], index: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(item) = slice.get(index) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: prefetching never faults and reads nothing observable; the pointer comes
+        // from a live reference.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((item as *const T).cast::<i8>()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (slice, index);
 }
 
 /// A path found by a search.

@@ -1,0 +1,134 @@
+//! The open list: a monotone bucket queue of small binary heaps.
+//!
+//! With a consistent heuristic, `f` never decreases along the search, and a node's children
+//! have `f` at most `2 * sqrt(2)` above their parent's (cost plus heuristic increase, each at
+//! most the move cost; Manhattan's at most `sqrt(2) + 2`). So every live entry lies within
+//! [`WINDOW`] cells of the smallest. Entries go to the bucket of `floor(f * BUCKETS_PER_CELL)`
+//! in a ring of buckets covering that window, and each bucket is a binary heap: popping
+//! touches one small heap instead of one large one. An entry below the current bucket (only
+//! an inconsistent heuristic produces one) joins the current bucket, whose heap still puts it
+//! first, so the order stays exact.
+
+use std::collections::BinaryHeap;
+
+/// Buckets per unit of `f`.
+const BUCKETS_PER_CELL: f64 = 16.0;
+/// Ring size: covers `f` values up to 4 cells above the current bucket.
+const RING: u64 = 64;
+
+/// What the open list stores: ordered by the trait, bucketed by [`Keyed::f`].
+pub trait Keyed: Ord {
+    fn f(&self) -> f64;
+}
+
+#[derive(Debug)]
+pub struct OpenList<T> {
+    buckets: Vec<BinaryHeap<T>>,
+    /// Absolute bucket number of the current (lowest non-empty) bucket.
+    base: u64,
+    len: usize,
+}
+
+impl<T> Default for OpenList<T> {
+    fn default() -> Self {
+        Self {
+            buckets: (0..RING).map(|_| BinaryHeap::new()).collect(),
+            base: 0,
+            len: 0,
+        }
+    }
+}
+
+impl<T: Keyed> OpenList<T> {
+    pub fn clear(&mut self) {
+        self.buckets.iter_mut().for_each(BinaryHeap::clear);
+        self.len = 0;
+    }
+
+    #[inline]
+    pub fn push(&mut self, entry: T) {
+        let bucket = (entry.f() * BUCKETS_PER_CELL) as u64;
+        if self.len == 0 {
+            self.base = bucket;
+        }
+        let bucket = bucket.max(self.base);
+        debug_assert!(bucket < self.base + RING, "f beyond the open-list window");
+        let bucket = bucket.min(self.base + RING - 1);
+        self.buckets[(bucket % RING) as usize].push(entry);
+        self.len += 1;
+    }
+
+    #[inline]
+    pub fn pop(&mut self) -> Option<T> {
+        if self.len == 0 {
+            return None;
+        }
+        loop {
+            if let Some(entry) = self.buckets[(self.base % RING) as usize].pop() {
+                self.len -= 1;
+                return Some(entry);
+            }
+            self.base += 1;
+        }
+    }
+
+    pub fn peek(&mut self) -> Option<&T> {
+        if self.len == 0 {
+            return None;
+        }
+        while self.buckets[(self.base % RING) as usize].is_empty() {
+            self.base += 1;
+        }
+        self.buckets[(self.base % RING) as usize].peek()
+    }
+
+    /// All entries, in no particular order.
+    pub fn iter(&self) -> impl Iterator<Item = &T> {
+        self.buckets.iter().flat_map(|b| b.iter())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+    struct Min(std::cmp::Reverse<u64>);
+
+    impl Keyed for Min {
+        fn f(&self) -> f64 {
+            self.0.0 as f64 / 1000.0
+        }
+    }
+
+    proptest! {
+        /// Interleaved pushes and pops come out as from one heap, as long as pushes stay
+        /// within the window above the last pop (the A* invariant); pushes below it are allowed.
+        #[test]
+        fn pops_in_heap_order(ops in prop::collection::vec((any::<bool>(), 0u64..3_900), 1..400)) {
+            let mut list = OpenList::default();
+            let mut reference = BinaryHeap::new();
+            let mut floor = 0u64;
+            for (is_pop, delta) in ops {
+                if is_pop {
+                    let got = list.pop();
+                    prop_assert_eq!(got, reference.pop());
+                    if let Some(Min(std::cmp::Reverse(v))) = got {
+                        floor = v;
+                    }
+                } else {
+                    // Keys from 1 cell below the last pop to 2.9 cells above it.
+                    let key = (floor + delta).saturating_sub(1_000);
+                    list.push(Min(std::cmp::Reverse(key)));
+                    reference.push(Min(std::cmp::Reverse(key)));
+                }
+                prop_assert_eq!(list.len, reference.len());
+            }
+            while let Some(e) = reference.pop() {
+                prop_assert_eq!(list.pop(), Some(e));
+            }
+            prop_assert_eq!(list.len, 0);
+        }
+    }
+}

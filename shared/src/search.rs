@@ -344,16 +344,6 @@ impl Search {
             }
             done += 1;
             self.expansions += 1;
-            // The next node to expand is usually the open list's top now: start loading its
-            // neighbourhood while this one is expanded. Its rows lie a stride apart, beyond the
-            // hardware prefetcher's reach.
-            if let Some(next) = self.open.peek() {
-                let at = next.node as usize;
-                let s = stride as usize;
-                prefetch(&self.nodes, at - s);
-                prefetch(&self.nodes, at);
-                prefetch(&self.nodes, at + s);
-            }
             let row = node / stride;
             let x = (node - row * stride) as f64;
             let y = row as f64;
@@ -383,20 +373,6 @@ impl Search {
         }
         Status::Searching
     }
-}
-
-/// Hints the processor to load `slice[index]` into cache (a no-op where unsupported).
-#[inline(always)]
-fn prefetch<T>(slice: &[T], index: usize) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(item) = slice.get(index) {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: prefetching never faults and reads nothing observable; the pointer comes
-        // from a live reference.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>((item as *const T).cast::<i8>()) };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (slice, index);
 }
 
 /// A path found by a search.

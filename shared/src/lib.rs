@@ -7,8 +7,8 @@ pub mod generate;
 pub mod grid;
 pub mod heuristic;
 pub mod moves;
-mod open_list;
 pub mod movingai;
+mod open_list;
 pub mod search;
 
 pub use error::{GridError, LoadError, ParseErrorKind, QueryError};

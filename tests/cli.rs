@@ -1,0 +1,343 @@
+//! The `twinstar` command line as a user runs it: outputs, JSON and exit codes.
+
+use std::f64::consts::SQRT_2;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn twinstar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_twinstar"))
+        .args(args)
+        .output()
+        .expect("twinstar runs")
+}
+
+fn code(output: &Output) -> i32 {
+    output
+        .status
+        .code()
+        .expect("exited normally, not by a signal")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A 6x4 map: a wall at x = 2 with a gap at the bottom row, and a walled-in cell at (5, 0).
+const MAP: &str = "type octile\nheight 4\nwidth 6\nmap\n..@.@.\n..@.@@\n..@...\n......\n";
+
+fn json(output: &Output) -> serde_json::Value {
+    serde_json::from_str(&stdout(output)).expect("valid JSON on stdout")
+}
+
+#[test]
+fn plan_works_with_no_arguments_on_the_embedded_map() {
+    let out = twinstar(&["plan"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("embedded:warehouse-64x48"), "{text}");
+    assert!(text.contains("cost"), "{text}");
+    assert!(text.contains("admissible"), "{text}");
+}
+
+#[test]
+fn plan_json_gives_a_valid_optimal_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "3,0",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    // Through the gap at the bottom, with no corner cutting at the wall's end:
+    // (0,0) -> (1,1) diagonal, then (1,2) (1,3) (2,3) (3,3) (3,2) (3,1) (3,0): 7 + sqrt 2.
+    let cost = v["cost"].as_f64().unwrap();
+    assert!((cost - (7.0 + SQRT_2)).abs() < 1e-9, "cost {cost}");
+    assert_eq!(v["found"], true);
+    assert_eq!(v["optimal"], true);
+    let path: Vec<(i64, i64)> = v["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c[0].as_i64().unwrap(), c[1].as_i64().unwrap()))
+        .collect();
+    assert_eq!(path.first(), Some(&(0, 0)));
+    assert_eq!(path.last(), Some(&(3, 0)));
+    assert_eq!(v["path_cells"].as_u64().unwrap() as usize, path.len());
+    for w in path.windows(2) {
+        assert!((w[0].0 - w[1].0).abs() <= 1 && (w[0].1 - w[1].1).abs() <= 1);
+    }
+    assert!(v["expansions"].as_u64().unwrap() > 0);
+    assert!(v["time_ms"].as_f64().is_some());
+
+    // Corner cutting passes the wall's end diagonally: (1,2) -> (2,3) -> (3,2).
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "3,0",
+        "--json",
+        "--corner-cutting",
+    ]);
+    let cost = json(&out)["cost"].as_f64().unwrap();
+    assert!((cost - (3.0 + 3.0 * SQRT_2)).abs() < 1e-9, "cost {cost}");
+    // 4-connected: no diagonals at all.
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "3,0",
+        "--json",
+        "--connectivity",
+        "4",
+    ]);
+    assert_eq!(json(&out)["cost"].as_f64(), Some(9.0));
+}
+
+#[test]
+fn manhattan_is_flagged_as_possibly_not_optimal() {
+    let out = twinstar(&["plan", "--heuristic", "manhattan", "--json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(json(&out)["optimal"], false);
+    let text = stdout(&twinstar(&["plan", "--heuristic", "manhattan"]));
+    assert!(text.contains("may not be optimal"), "{text}");
+}
+
+#[test]
+fn unreachable_goal_exits_5() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let map = map.to_str().unwrap();
+    let out = twinstar(&["plan", "--map", map, "--start", "0,0", "--goal", "5,0"]);
+    assert_eq!(code(&out), 5, "{}", stdout(&out));
+    assert!(stdout(&out).contains("no path"));
+    let out = twinstar(&[
+        "plan", "--map", map, "--start", "0,0", "--goal", "5,0", "--json",
+    ]);
+    assert_eq!(code(&out), 5);
+    assert_eq!(json(&out)["found"], false);
+    assert_eq!(json(&out)["cost"], serde_json::Value::Null);
+}
+
+#[test]
+fn bad_queries_exit_4_and_name_the_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let map = map.to_str().unwrap();
+    let out = twinstar(&["plan", "--map", map, "--start", "2,0", "--goal", "0,0"]);
+    assert_eq!(code(&out), 4);
+    assert!(
+        stderr(&out).contains("start (2, 0) is a blocked cell"),
+        "{}",
+        stderr(&out)
+    );
+    let out = twinstar(&["plan", "--map", map, "--start", "0,0", "--goal", "6,1"]);
+    assert_eq!(code(&out), 4);
+    assert!(
+        stderr(&out).contains("goal (6, 1) is outside the 6x4 map"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn bad_files_exit_3_and_name_the_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.map");
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        missing.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
+    assert_eq!(code(&out), 3);
+    assert!(stderr(&out).contains("missing.map"), "{}", stderr(&out));
+
+    let bad = write(
+        dir.path(),
+        "bad.map",
+        "type octile\nheight 2\nwidth 2\nmap\n..\n.?\n",
+    );
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        bad.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
+    assert_eq!(code(&out), 3);
+    assert!(
+        stderr(&out).contains("bad.map:6: unknown terrain '?' at column 2"),
+        "{}",
+        stderr(&out)
+    );
+
+    let scen = write(
+        dir.path(),
+        "bad.map.scen",
+        "version 1\n0\tbad.map\t2\t2\t0\t0\t1\n",
+    );
+    let out = twinstar(&["bench", "--scen", scen.to_str().unwrap()]);
+    assert_eq!(code(&out), 3);
+    assert!(
+        stderr(&out).contains("bad.map.scen:2: expected 9 fields"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn bad_arguments_are_usage_errors() {
+    let out = twinstar(&["plan", "--start", "1;2"]);
+    assert_eq!(code(&out), 2);
+    let out = twinstar(&["plan", "--map", "x.map"]);
+    assert_ne!(code(&out), 0);
+    assert!(
+        stderr(&out).contains("--start and --goal are required"),
+        "{}",
+        stderr(&out)
+    );
+    let out = twinstar(&[
+        "gen-map",
+        "--size",
+        "10",
+        "--density",
+        "1.5",
+        "--out",
+        "x.map",
+    ]);
+    assert_eq!(code(&out), 2);
+}
+
+/// Hand-checked optimal lengths on an empty 10x10 map, and one wrong row.
+fn scen_rows(rows: &[(u32, u32, u32, u32, f64)]) -> String {
+    let mut text = "version 1\n".to_string();
+    for &(sx, sy, gx, gy, len) in rows {
+        text.push_str(&format!(
+            "0\tmaps/x/open.map\t10\t10\t{sx}\t{sy}\t{gx}\t{gy}\t{len:.8}\n"
+        ));
+    }
+    text
+}
+
+#[test]
+fn bench_checks_costs_and_reports_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = twinstar(&[
+        "gen-map",
+        "--size",
+        "10",
+        "--density",
+        "0",
+        "--out",
+        dir.path().join("open.map").to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let rows = [
+        (0, 0, 9, 9, 9.0 * SQRT_2),
+        (0, 0, 9, 0, 9.0),
+        (0, 0, 3, 7, 4.0 + 3.0 * SQRT_2),
+        (4, 4, 4, 4, 0.0),
+    ];
+    let scen = write(dir.path(), "open.map.scen", &scen_rows(&rows));
+    let out = twinstar(&["bench", "--scen", scen.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["scenarios"], 4);
+    assert_eq!(v["matched"], 4);
+    assert_eq!(v["mismatched"], 0);
+    assert_eq!(v["mode"], "inproc");
+    for field in [
+        "mean_ms",
+        "median_ms",
+        "p99_ms",
+        "expansions",
+        "expansions_per_s",
+    ] {
+        assert!(v[field].as_f64().is_some(), "{field} missing");
+    }
+
+    // --limit spreads the rows: 2 of 4 takes rows 1 and 3.
+    let out = twinstar(&[
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--limit",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(json(&out)["scenarios"], 2);
+
+    // A row that claims less than the optimum is a mismatch: exit 6, listed with its line.
+    let wrong = write(
+        dir.path(),
+        "wrong.map.scen",
+        &scen_rows(&[(0, 0, 9, 0, 8.0), (0, 0, 9, 9, 9.0 * SQRT_2)]),
+    );
+    let out = twinstar(&["bench", "--scen", wrong.to_str().unwrap()]);
+    assert_eq!(code(&out), 6);
+    assert!(stdout(&out).contains("line 2"), "{}", stdout(&out));
+    assert!(
+        stdout(&out).contains("matched     1 / 2"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+#[test]
+fn gen_map_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.map");
+    let b = dir.path().join("b.map");
+    for p in [&a, &b] {
+        let out = twinstar(&[
+            "gen-map",
+            "--size",
+            "30",
+            "--density",
+            "0.25",
+            "--seed",
+            "42",
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+    }
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert_eq!(text, std::fs::read_to_string(&b).unwrap());
+    assert!(text.starts_with("type octile\nheight 30\nwidth 30\nmap\n"));
+    let blocked = text
+        .lines()
+        .skip(4)
+        .flat_map(|l| l.chars())
+        .filter(|&c| c == '@')
+        .count();
+    assert!((150..300).contains(&blocked), "{blocked} blocked of 900");
+}

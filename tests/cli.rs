@@ -26,6 +26,19 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// `twinstar plan` on a map file.
+fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["plan", "--map", map, "--start", start, "--goal", goal];
+    args.extend_from_slice(extra);
+    twinstar(&args)
+}
+
+/// The command failed with `expected` and said `message` on stderr.
+fn assert_fails(output: &Output, expected: i32, message: &str) {
+    assert_eq!(code(output), expected, "{}", stderr(output));
+    assert!(stderr(output).contains(message), "{}", stderr(output));
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
@@ -53,16 +66,7 @@ fn plan_works_with_no_arguments_on_the_embedded_map() {
 fn plan_json_gives_a_valid_optimal_path() {
     let dir = tempfile::tempdir().unwrap();
     let map = write(dir.path(), "m.map", MAP);
-    let out = twinstar(&[
-        "plan",
-        "--map",
-        map.to_str().unwrap(),
-        "--start",
-        "0,0",
-        "--goal",
-        "3,0",
-        "--json",
-    ]);
+    let out = plan_on(map.to_str().unwrap(), "0,0", "3,0", &["--json"]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let v = json(&out);
     // Through the gap at the bottom, with no corner cutting at the wall's end:
@@ -87,32 +91,21 @@ fn plan_json_gives_a_valid_optimal_path() {
     assert!(v["time_ms"].as_f64().is_some());
 
     // Corner cutting passes the wall's end diagonally: (1,2) -> (2,3) -> (3,2).
-    let out = twinstar(&[
-        "plan",
-        "--map",
+    let out = plan_on(
         map.to_str().unwrap(),
-        "--start",
         "0,0",
-        "--goal",
         "3,0",
-        "--json",
-        "--corner-cutting",
-    ]);
+        &["--json", "--corner-cutting"],
+    );
     let cost = json(&out)["cost"].as_f64().unwrap();
     assert!((cost - (3.0 + 3.0 * SQRT_2)).abs() < 1e-9, "cost {cost}");
     // 4-connected: no diagonals at all.
-    let out = twinstar(&[
-        "plan",
-        "--map",
+    let out = plan_on(
         map.to_str().unwrap(),
-        "--start",
         "0,0",
-        "--goal",
         "3,0",
-        "--json",
-        "--connectivity",
-        "4",
-    ]);
+        &["--json", "--connectivity", "4"],
+    );
     assert_eq!(json(&out)["cost"].as_f64(), Some(9.0));
 }
 
@@ -130,12 +123,10 @@ fn unreachable_goal_exits_5() {
     let dir = tempfile::tempdir().unwrap();
     let map = write(dir.path(), "m.map", MAP);
     let map = map.to_str().unwrap();
-    let out = twinstar(&["plan", "--map", map, "--start", "0,0", "--goal", "5,0"]);
+    let out = plan_on(map, "0,0", "5,0", &[]);
     assert_eq!(code(&out), 5, "{}", stdout(&out));
     assert!(stdout(&out).contains("no path"));
-    let out = twinstar(&[
-        "plan", "--map", map, "--start", "0,0", "--goal", "5,0", "--json",
-    ]);
+    let out = plan_on(map, "0,0", "5,0", &["--json"]);
     assert_eq!(code(&out), 5);
     assert_eq!(json(&out)["found"], false);
     assert_eq!(json(&out)["cost"], serde_json::Value::Null);
@@ -146,58 +137,26 @@ fn bad_queries_exit_4_and_name_the_cell() {
     let dir = tempfile::tempdir().unwrap();
     let map = write(dir.path(), "m.map", MAP);
     let map = map.to_str().unwrap();
-    let out = twinstar(&["plan", "--map", map, "--start", "2,0", "--goal", "0,0"]);
-    assert_eq!(code(&out), 4);
-    assert!(
-        stderr(&out).contains("start (2, 0) is a blocked cell"),
-        "{}",
-        stderr(&out)
-    );
-    let out = twinstar(&["plan", "--map", map, "--start", "0,0", "--goal", "6,1"]);
-    assert_eq!(code(&out), 4);
-    assert!(
-        stderr(&out).contains("goal (6, 1) is outside the 6x4 map"),
-        "{}",
-        stderr(&out)
-    );
+    let out = plan_on(map, "2,0", "0,0", &[]);
+    assert_fails(&out, 4, "start (2, 0) is a blocked cell");
+    let out = plan_on(map, "0,0", "6,1", &[]);
+    assert_fails(&out, 4, "goal (6, 1) is outside the 6x4 map");
 }
 
 #[test]
 fn bad_files_exit_3_and_name_the_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing.map");
-    let out = twinstar(&[
-        "plan",
-        "--map",
-        missing.to_str().unwrap(),
-        "--start",
-        "0,0",
-        "--goal",
-        "1,1",
-    ]);
-    assert_eq!(code(&out), 3);
-    assert!(stderr(&out).contains("missing.map"), "{}", stderr(&out));
+    let out = plan_on(missing.to_str().unwrap(), "0,0", "1,1", &[]);
+    assert_fails(&out, 3, "missing.map");
 
     let bad = write(
         dir.path(),
         "bad.map",
         "type octile\nheight 2\nwidth 2\nmap\n..\n.?\n",
     );
-    let out = twinstar(&[
-        "plan",
-        "--map",
-        bad.to_str().unwrap(),
-        "--start",
-        "0,0",
-        "--goal",
-        "1,1",
-    ]);
-    assert_eq!(code(&out), 3);
-    assert!(
-        stderr(&out).contains("bad.map:6: unknown terrain '?' at column 2"),
-        "{}",
-        stderr(&out)
-    );
+    let out = plan_on(bad.to_str().unwrap(), "0,0", "1,1", &[]);
+    assert_fails(&out, 3, "bad.map:6: unknown terrain '?' at column 2");
 
     let scen = write(
         dir.path(),
@@ -205,12 +164,7 @@ fn bad_files_exit_3_and_name_the_file_and_line() {
         "version 1\n0\tbad.map\t2\t2\t0\t0\t1\n",
     );
     let out = twinstar(&["bench", "--scen", scen.to_str().unwrap()]);
-    assert_eq!(code(&out), 3);
-    assert!(
-        stderr(&out).contains("bad.map.scen:2: expected 9 fields"),
-        "{}",
-        stderr(&out)
-    );
+    assert_fails(&out, 3, "bad.map.scen:2: expected 9 fields");
 }
 
 #[test]
@@ -218,12 +172,7 @@ fn bad_arguments_are_usage_errors() {
     let out = twinstar(&["plan", "--start", "1;2"]);
     assert_eq!(code(&out), 2);
     let out = twinstar(&["plan", "--map", "x.map"]);
-    assert_ne!(code(&out), 0);
-    assert!(
-        stderr(&out).contains("--start and --goal are required"),
-        "{}",
-        stderr(&out)
-    );
+    assert_fails(&out, 2, "--start <START>");
     let out = twinstar(&[
         "gen-map",
         "--size",

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 pub struct PlanArgs {
     /// Moving AI `.map` file; without it the embedded warehouse map is used.
-    #[arg(long)]
+    #[arg(long, requires_all = ["start", "goal"])]
     map: Option<PathBuf>,
     /// Start cell X,Y (column, row; 0,0 is the top left). Defaults only on the embedded map.
     #[arg(long, value_parser = parse_cell)]
@@ -53,6 +53,7 @@ struct PlanJson<'a> {
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     let (grid, map_name, start, goal) = match &args.map {
         Some(path) => {
+            // clap enforces both with --map.
             let (Some(start), Some(goal)) = (args.start, args.goal) else {
                 bail!("--start and --goal are required with --map");
             };

@@ -105,13 +105,12 @@ impl Grid {
     /// Node id of an in-map cell.
     pub fn node(&self, cell: Cell) -> NodeId {
         debug_assert!(self.contains(cell));
-        (cell.y + 1) * self.stride() + cell.x + 1
+        padded_node(self.stride(), cell)
     }
 
     /// Map cell of a node id (inverse of [`Grid::node`]).
     pub fn cell(&self, node: NodeId) -> Cell {
-        let stride = self.stride();
-        Cell::new(node % stride - 1, node / stride - 1)
+        padded_cell(self.stride(), node)
     }
 
     /// Passability of an in-map cell; cells outside the map are blocked.
@@ -193,6 +192,16 @@ impl Grid {
             (i / self.width as u64) as u32,
         ))
     }
+}
+
+/// Node id of a cell in a padded array with rows of `stride` entries.
+pub(crate) fn padded_node(stride: u32, cell: Cell) -> NodeId {
+    (cell.y + 1) * stride + cell.x + 1
+}
+
+/// Cell of a node id in a padded array with rows of `stride` entries.
+pub(crate) fn padded_cell(stride: u32, node: NodeId) -> Cell {
+    Cell::new(node % stride - 1, node / stride - 1)
 }
 
 /// Refuses sizes that are empty or too large, before anything is allocated.

@@ -164,11 +164,11 @@ impl<'a> GraphView<'a> {
     }
 
     pub fn node(&self, cell: Cell) -> NodeId {
-        (cell.y + 1) * self.stride + cell.x + 1
+        crate::grid::padded_node(self.stride, cell)
     }
 
     pub fn cell(&self, node: NodeId) -> Cell {
-        Cell::new(node % self.stride - 1, node / self.stride - 1)
+        crate::grid::padded_cell(self.stride, node)
     }
 
     /// Allowed-move bits of a node.

@@ -2,6 +2,7 @@
 
 use coordinator::PlanError;
 use coordinator::bench::BenchError;
+use coordinator::group::GroupError;
 use shared::{GridError, LoadError, QueryError};
 use std::process::ExitCode;
 
@@ -21,6 +22,10 @@ pub enum Exit {
     NoPath = 5,
     /// A benchmark answer differs from the published optimum.
     Mismatch = 6,
+    /// The process group failed: a worker could not start or died, or broke the protocol.
+    GroupFailure = 7,
+    /// Stopped by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
+    Interrupted = 130,
 }
 
 impl From<Exit> for ExitCode {
@@ -35,14 +40,22 @@ pub fn classify(error: &anyhow::Error) -> Exit {
         if cause.is::<LoadError>() || cause.is::<GridError>() {
             return Exit::BadInput;
         }
-        if cause.is::<QueryError>() || cause.is::<PlanError>() {
+        if cause.is::<QueryError>() {
             return Exit::BadQuery;
         }
-        if let Some(bench) = cause.downcast_ref::<BenchError>() {
-            return match bench {
-                BenchError::MapSize { .. } => Exit::BadInput,
-                BenchError::Query { .. } => Exit::BadQuery,
+        let group = match cause.downcast_ref::<PlanError>() {
+            Some(PlanError::Query(_)) => return Exit::BadQuery,
+            Some(PlanError::Group(group)) => Some(group),
+            None => cause.downcast_ref::<GroupError>(),
+        };
+        if let Some(group) = group {
+            return match group {
+                GroupError::Interrupted => Exit::Interrupted,
+                _ => Exit::GroupFailure,
             };
+        }
+        if let Some(BenchError::MapSize { .. }) = cause.downcast_ref::<BenchError>() {
+            return Exit::BadInput;
         }
     }
     Exit::Failure

@@ -222,7 +222,7 @@ fn bench_checks_costs_and_reports_json() {
     assert_eq!(v["scenarios"], 4);
     assert_eq!(v["matched"], 4);
     assert_eq!(v["mismatched"], 0);
-    assert_eq!(v["mode"], "inproc");
+    assert_eq!(v["mode"], "group");
     for field in [
         "mean_ms",
         "median_ms",

@@ -1,10 +1,11 @@
 //! Running a Moving AI scenario file through a planner and checking every answer.
 
-use crate::{PlanError, PlanRequest, Planner};
+use crate::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use shared::moves::check_path;
 use shared::movingai::{Scenario, ScenarioFile};
 use shared::{Cell, Heuristic, Path};
 use std::path::PathBuf;
+use std::time::Instant;
 
 /// How many mismatches a report lists in full.
 pub const LISTED_MISMATCHES: usize = 10;
@@ -50,9 +51,30 @@ pub struct BenchReport {
     pub mean_ms: f64,
     pub median_ms: f64,
     pub p99_ms: f64,
+    /// Sum of the query times.
     pub total_ms: f64,
+    /// Time from the first query handed out to the last answer (less than `total_ms` when
+    /// several queries run at once).
+    pub wall_ms: f64,
+    pub queries_per_s: f64,
     pub expansions: u64,
+    /// Expansions per second of query time.
     pub expansions_per_s: f64,
+    /// How the process group shared the work (group mode only).
+    pub group: Option<GroupSummary>,
+}
+
+/// The process group's share of the work over a run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GroupSummary {
+    pub expansions_fwd: u64,
+    pub expansions_bwd: u64,
+    pub messages_per_query: f64,
+    pub batches_per_query: f64,
+    pub reports_per_query: f64,
+    pub nodes_streamed_per_query: f64,
+    /// Share of the workers' busy time spent sending and receiving.
+    pub messaging_share: f64,
 }
 
 /// Why a benchmark could not run.
@@ -66,6 +88,12 @@ pub enum BenchError {
         scen_height: u32,
         map_width: u32,
         map_height: u32,
+    },
+    #[error("{}", scen.display())]
+    Planner {
+        scen: PathBuf,
+        #[source]
+        source: PlanError,
     },
     #[error("{}:{line}", scen.display())]
     Query {
@@ -95,33 +123,58 @@ pub fn run(
     progress: &mut dyn FnMut(),
 ) -> Result<BenchReport, BenchError> {
     let (map_width, map_height) = (planner.grid().width(), planner.grid().height());
+    if let Some(scenario) = scenarios
+        .iter()
+        .find(|s| (s.width, s.height) != (map_width, map_height))
+    {
+        return Err(BenchError::MapSize {
+            scen: file.path.clone(),
+            line: scenario.line,
+            scen_width: scenario.width,
+            scen_height: scenario.height,
+            map_width,
+            map_height,
+        });
+    }
+    let requests: Vec<PlanRequest> = scenarios
+        .iter()
+        .map(|scenario| PlanRequest {
+            start: scenario.start,
+            goal: scenario.goal,
+            heuristic,
+        })
+        .collect();
+    let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =
+        (0..requests.len()).map(|_| None).collect();
+    let wall = Instant::now();
+    planner
+        .plan_all(&requests, &mut |index, outcome| {
+            outcomes[index] = Some(outcome);
+            progress();
+        })
+        .map_err(|source| BenchError::Planner {
+            scen: file.path.clone(),
+            source,
+        })?;
+    let wall_ms = wall.elapsed().as_secs_f64() * 1e3;
     let mut times_ms = Vec::with_capacity(scenarios.len());
     let mut expansions = 0u64;
     let mut mismatches = Vec::new();
     let mut shorter = Vec::new();
-    for scenario in scenarios {
-        if (scenario.width, scenario.height) != (map_width, map_height) {
-            return Err(BenchError::MapSize {
+    let mut group = GroupTotals::default();
+    for (scenario, outcome) in scenarios.iter().zip(outcomes) {
+        let outcome = outcome
+            .expect("the planner answers every request")
+            .map_err(|source| BenchError::Query {
                 scen: file.path.clone(),
                 line: scenario.line,
-                scen_width: scenario.width,
-                scen_height: scenario.height,
-                map_width,
-                map_height,
-            });
-        }
-        let request = PlanRequest {
-            start: scenario.start,
-            goal: scenario.goal,
-            heuristic,
-        };
-        let outcome = planner.plan(request).map_err(|source| BenchError::Query {
-            scen: file.path.clone(),
-            line: scenario.line,
-            source,
-        })?;
+                source,
+            })?;
         times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
         expansions += outcome.expansions;
+        if let Some(stats) = &outcome.group {
+            group.add(stats);
+        }
         let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
         let entry = |problem: String| Mismatch {
             line: scenario.line,
@@ -138,7 +191,6 @@ pub fn run(
             )),
             Verdict::Mismatch(problem) => mismatches.push(entry(problem)),
         }
-        progress();
     }
     let total_ms: f64 = times_ms.iter().sum();
     let mismatched = mismatches.len();
@@ -164,13 +216,59 @@ pub fn run(
         median_ms: percentile(&times_ms, 0.5),
         p99_ms: percentile(&times_ms, 0.99),
         total_ms,
+        wall_ms,
+        queries_per_s: per_second(scenarios.len() as f64, wall_ms),
         expansions,
-        expansions_per_s: if total_ms > 0.0 {
-            expansions as f64 / (total_ms / 1e3)
-        } else {
-            0.0
-        },
+        expansions_per_s: per_second(expansions as f64, total_ms),
+        group: group.summary(),
     })
+}
+
+fn per_second(count: f64, ms: f64) -> f64 {
+    if ms > 0.0 { count / (ms / 1e3) } else { 0.0 }
+}
+
+/// Sums of [`GroupStats`] over a run.
+#[derive(Debug, Default)]
+struct GroupTotals {
+    queries: u64,
+    sum: GroupStats,
+}
+
+impl GroupTotals {
+    fn add(&mut self, stats: &GroupStats) {
+        self.queries += 1;
+        let sum = &mut self.sum;
+        sum.expansions_fwd += stats.expansions_fwd;
+        sum.expansions_bwd += stats.expansions_bwd;
+        sum.batches += stats.batches;
+        sum.nodes_streamed += stats.nodes_streamed;
+        sum.reports += stats.reports;
+        sum.messages += stats.messages;
+        sum.messaging_ns += stats.messaging_ns;
+        sum.search_ns += stats.search_ns;
+    }
+
+    fn summary(&self) -> Option<GroupSummary> {
+        (self.queries > 0).then(|| {
+            let q = self.queries as f64;
+            let s = &self.sum;
+            let busy = (s.messaging_ns + s.search_ns) as f64;
+            GroupSummary {
+                expansions_fwd: s.expansions_fwd,
+                expansions_bwd: s.expansions_bwd,
+                messages_per_query: s.messages as f64 / q,
+                batches_per_query: s.batches as f64 / q,
+                reports_per_query: s.reports as f64 / q,
+                nodes_streamed_per_query: s.nodes_streamed as f64 / q,
+                messaging_share: if busy > 0.0 {
+                    s.messaging_ns as f64 / busy
+                } else {
+                    0.0
+                },
+            }
+        })
+    }
 }
 
 /// Checks the path move by move against the map, then its cost against the published one.

@@ -1,9 +1,11 @@
 //! The coordinator: serves planning queries and runs benchmark scenario files.
 //!
-//! Today it serves queries with the single-process A* ([`InProcessPlanner`]); the process
-//! group of forward and backward workers plugs in behind the same [`Planner`] trait.
+//! Queries are answered either by the single-process A* ([`InProcessPlanner`]) or by the
+//! process group of forward and backward workers ([`group::GroupPlanner`]), behind the same
+//! [`Planner`] trait.
 
 pub mod bench;
+pub mod group;
 mod planner;
 
-pub use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
+pub use planner::{GroupStats, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};

@@ -1,5 +1,7 @@
 //! Answering one query at a time.
 
+use crate::group::GroupError;
+use shared::ipc::HalfHeader;
 use shared::{Cell, Graph, Grid, Heuristic, MoveRules, Path, QueryError, Search, astar};
 use std::time::{Duration, Instant};
 
@@ -20,8 +22,46 @@ pub struct PlanOutcome {
     pub expansions: u64,
     /// Time spent answering, validation included.
     pub elapsed: Duration,
-    /// The heuristic is admissible under the move rules, so the cost is the optimum.
+    /// The cost is provably the optimum: the heuristic is admissible under the move rules
+    /// (and, in the group, the stopping rule is the optimal one).
     pub optimal: bool,
+    /// How the two sides shared the work, when the process group answered.
+    pub group: Option<GroupStats>,
+}
+
+/// How a query was shared between the two workers of a pair.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct GroupStats {
+    pub expansions_fwd: u64,
+    pub expansions_bwd: u64,
+    /// Batches of closed nodes, both directions.
+    pub batches: u64,
+    /// Closed nodes streamed, both directions.
+    pub nodes_streamed: u64,
+    /// Frontier reports received by the coordinator.
+    pub reports: u64,
+    /// Every message of the query: the start and stop commands (to two workers each),
+    /// the batches, the reports sent and the two half paths.
+    pub messages: u64,
+    /// Worker time spent sending and receiving, and spent expanding (both workers).
+    pub messaging_ns: u64,
+    pub search_ns: u64,
+}
+
+impl GroupStats {
+    pub fn from_halves(fwd: &HalfHeader, bwd: &HalfHeader, reports_received: u64) -> Self {
+        let batches = fwd.batches_sent + bwd.batches_sent;
+        Self {
+            expansions_fwd: fwd.expansions,
+            expansions_bwd: bwd.expansions,
+            batches,
+            nodes_streamed: fwd.nodes_sent + bwd.nodes_sent,
+            reports: reports_received,
+            messages: 4 + batches + fwd.reports_sent + bwd.reports_sent + 2,
+            messaging_ns: fwd.messaging_ns + bwd.messaging_ns,
+            search_ns: fwd.search_ns + bwd.search_ns,
+        }
+    }
 }
 
 /// Why a query could not be answered.
@@ -29,6 +69,8 @@ pub struct PlanOutcome {
 pub enum PlanError {
     #[error(transparent)]
     Query(#[from] QueryError),
+    #[error("process group failed")]
+    Group(#[from] GroupError),
 }
 
 /// Something that answers planning queries on one map.
@@ -37,6 +79,23 @@ pub trait Planner {
     fn rules(&self) -> MoveRules;
     fn mode(&self) -> &'static str;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
+
+    /// Answers many queries, calling `done` with each request's index as its answer is
+    /// ready (not necessarily in order: a planner may work on several at once). Errors of
+    /// one query go to `done`; an error that stops the planner itself is returned.
+    fn plan_all(
+        &mut self,
+        requests: &[PlanRequest],
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), PlanError> {
+        for (index, request) in requests.iter().enumerate() {
+            match self.plan(*request) {
+                Err(PlanError::Group(e)) => return Err(PlanError::Group(e)),
+                outcome => done(index, outcome),
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Single-process A*: the baseline and the reference for every other mode.
@@ -85,6 +144,7 @@ impl Planner for InProcessPlanner {
             expansions: outcome.expansions,
             elapsed: started.elapsed(),
             optimal: request.heuristic.is_admissible(self.graph.rules()),
+            group: None,
         })
     }
 }

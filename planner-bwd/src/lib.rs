@@ -1,2 +1,11 @@
-//! Backward search worker (`twinstar planner-bwd`). It arrives with the process group; the
-//! search it will drive is `shared::search`, rooted at the goal.
+//! The backward search worker: A* from the goal back towards the start, one half of a pair of the
+//! process group. The loop itself is [`shared::worker`], shared with the other side; this
+//! crate fixes the side.
+
+use shared::ipc::Side;
+pub use shared::worker::{WorkerArgs, WorkerError};
+
+/// Runs the worker until the coordinator shuts it down or goes away.
+pub fn run(args: &WorkerArgs) -> Result<(), WorkerError> {
+    shared::worker::run(Side::Backward, args)
+}

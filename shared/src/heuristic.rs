@@ -43,6 +43,15 @@ impl Heuristic {
         }
     }
 
+    /// The code carried in messages between processes.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    pub fn from_code(code: u32) -> Option<Heuristic> {
+        Self::ALL.get(code as usize).copied()
+    }
+
     /// Never overestimates under these move rules, so A* returns optimal paths.
     /// The admissible heuristics here are also consistent.
     pub fn is_admissible(self, rules: MoveRules) -> bool {
@@ -117,6 +126,14 @@ impl Estimate for Zero {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn codes_round_trip() {
+        for h in Heuristic::ALL {
+            assert_eq!(Heuristic::from_code(h.code()), Some(h));
+        }
+        assert_eq!(Heuristic::from_code(5), None);
+    }
 
     #[test]
     fn formulas() {

@@ -56,6 +56,11 @@ struct OpenEntry {
 
 const F_GRAIN: f64 = (1u64 << 20) as f64;
 
+/// How far [`Search::fmin`] may lie from the exact smallest `f`: `f` is rounded to the
+/// nearest multiple of 2^-20. Bounds compared with path costs must allow for it; distinct
+/// path costs on maps up to the size limit differ by far more (about 1e-5 or more).
+pub const F_TOLERANCE: f64 = 1.0 / F_GRAIN;
+
 impl OpenEntry {
     fn new(f: f64, g: f64, node: NodeId) -> Self {
         Self {
@@ -117,6 +122,7 @@ struct Query {
     target_y: f64,
     heuristic: Heuristic,
     track_gmin: bool,
+    record_closed: bool,
 }
 
 /// One search direction, reusable across queries.
@@ -129,6 +135,8 @@ pub struct Search {
     query: Option<Query>,
     status: Option<Status>,
     expansions: u64,
+    /// Nodes closed since the last [`Search::drain_closed`], when the spec asks for it.
+    closed_log: Vec<NodeId>,
 }
 
 /// What to search for.
@@ -142,6 +150,9 @@ pub struct SearchSpec {
     /// Keep a second heap so that [`Search::gmin`] is available (bidirectional stopping rules
     /// need it; a plain A* does not pay for it).
     pub track_gmin: bool,
+    /// Log every node as it is closed, for [`Search::drain_closed`] (a bidirectional worker
+    /// streams its closed set to the other side).
+    pub record_closed: bool,
 }
 
 impl Search {
@@ -166,6 +177,7 @@ impl Search {
         }
         self.open.clear();
         self.open_by_g.clear();
+        self.closed_log.clear();
         self.expansions = 0;
         let root = graph.node(spec.root);
         let target = graph.node(spec.target);
@@ -176,6 +188,7 @@ impl Search {
             target_y: (target / stride) as f64,
             heuristic: spec.heuristic,
             track_gmin: spec.track_gmin,
+            record_closed: spec.record_closed,
         };
         self.query = Some(query);
         self.status = Some(Status::Searching);
@@ -227,6 +240,20 @@ impl Search {
         (state.stamp >> 1 == self.generation).then_some(state.g)
     }
 
+    /// The node `node` was reached from (the root is its own parent), if the query has
+    /// reached it.
+    pub fn parent(&self, node: NodeId) -> Option<NodeId> {
+        self.g(node)?;
+        Some(self.nodes[node as usize].parent)
+    }
+
+    /// Moves the nodes closed since the last call into `into`, in the order they were closed
+    /// (a node closed again after an improvement appears again). Nothing unless the spec set
+    /// `record_closed`.
+    pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
+        into.append(&mut self.closed_log);
+    }
+
     /// Whether `node` has been expanded (closed) in this query.
     pub fn is_closed(&self, node: NodeId) -> bool {
         self.nodes
@@ -234,7 +261,7 @@ impl Search {
             .is_some_and(|s| s.stamp == self.closed_stamp())
     }
 
-    /// Smallest `f` on the open list, or `None` when it is empty.
+    /// Smallest `f` on the open list (within [`F_TOLERANCE`]), or `None` when it is empty.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(&top) = self.open.peek() {
             if self.is_open(top.node) && top.has_g(self.nodes[top.node as usize].g) {
@@ -339,6 +366,9 @@ impl Search {
                 continue;
             }
             state.stamp = closed_stamp;
+            if query.record_closed {
+                self.closed_log.push(node);
+            }
             if node == query.target {
                 return Status::Reached;
             }
@@ -422,6 +452,7 @@ pub fn astar(
             target: goal,
             heuristic,
             track_gmin: false,
+            record_closed: false,
         },
     );
     let status = search.run(graph);

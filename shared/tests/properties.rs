@@ -183,7 +183,9 @@ proptest! {
         let view = graph.view();
         let mut search = Search::new();
         let heuristic = Heuristic::Octile;
-        search.begin(view, SearchSpec { root: start, target: goal, heuristic, track_gmin: true });
+        search.begin(view, SearchSpec { root: start, target: goal, heuristic, track_gmin: true, record_closed: true });
+        // Every closed node is logged once (the heuristic is consistent: nothing reopens).
+        let mut logged = 0u64;
         loop {
             let open = search.open_nodes();
             let g_of = |n| search.g(n).unwrap();
@@ -197,7 +199,13 @@ proptest! {
                 (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-6),
                 (a, b) => prop_assert_eq!(a, b),
             }
-            if search.expand(view, batch) != Status::Searching {
+            let status = search.expand(view, batch);
+            let mut closed = Vec::new();
+            search.take_closed(&mut closed);
+            prop_assert!(closed.iter().all(|&n| search.is_closed(n)));
+            logged += closed.len() as u64;
+            prop_assert_eq!(logged, search.expansions() + u64::from(status == Status::Reached));
+            if status != Status::Searching {
                 break;
             }
         }

@@ -1,10 +1,9 @@
 //! `twinstar bench`.
 
-use super::{Mode, SearchArgs};
+use super::SearchArgs;
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::{self, BenchReport, Mismatch};
-use coordinator::{InProcessPlanner, Planner};
 use indicatif::{ProgressBar, ProgressStyle};
 use shared::movingai::{read_map, read_scenarios};
 use std::path::PathBuf;
@@ -34,9 +33,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
     let grid = read_map(&map_path)?;
-    let mut planner: Box<dyn Planner> = match args.search.mode {
-        Mode::Inproc => Box::new(InProcessPlanner::new(grid, args.search.rules())),
-    };
+    let mut planner = args.search.planner(grid)?;
     let scenarios = bench::select(&file, args.limit);
     let bar = ProgressBar::new(scenarios.len() as u64).with_style(
         ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
@@ -109,8 +106,26 @@ fn print_text(report: &BenchReport) {
         report.total_ms / 1e3
     );
     println!(
+        "throughput  {:.1} queries/s (wall {:.2} s)",
+        report.queries_per_s,
+        report.wall_ms / 1e3
+    );
+    println!(
         "expansions  {} ({:.2} M/s)",
         report.expansions,
         report.expansions_per_s / 1e6
     );
+    if let Some(g) = &report.group {
+        println!(
+            "sides       forward {} / backward {} expansions; per query {:.1} messages \
+             ({:.1} batches, {:.1} reports, {:.0} nodes streamed); messaging {:.1} % of worker time",
+            g.expansions_fwd,
+            g.expansions_bwd,
+            g.messages_per_query,
+            g.batches_per_query,
+            g.reports_per_query,
+            g.nodes_streamed_per_query,
+            g.messaging_share * 100.0
+        );
+    }
 }

@@ -3,10 +3,14 @@
 mod bench;
 mod gen_map;
 mod plan;
+mod worker;
 
 use crate::exit::Exit;
+use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use shared::{Cell, Connectivity, Heuristic, MoveRules};
+use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
+use coordinator::{InProcessPlanner, Planner};
+use shared::{Cell, Connectivity, Grid, Heuristic, MoveRules};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -27,6 +31,12 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Write a random obstacle map in Moving AI format.
     GenMap(gen_map::GenMapArgs),
+    /// Forward search worker of a process group (started by the coordinator).
+    #[command(hide = true)]
+    PlannerFwd(worker::WorkerCli),
+    /// Backward search worker of a process group (started by the coordinator).
+    #[command(hide = true)]
+    PlannerBwd(worker::WorkerCli),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
@@ -34,6 +44,8 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Plan(args) => plan::run(args),
         Command::Bench(args) => bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
+        Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
+        Command::PlannerBwd(args) => worker::run(&args, planner_bwd::run),
     }
 }
 
@@ -50,8 +62,19 @@ struct SearchArgs {
     #[arg(long)]
     corner_cutting: bool,
     /// How the query is answered.
-    #[arg(long, value_enum, default_value_t = Mode::Inproc)]
+    #[arg(long, value_enum, default_value_t = Mode::Group)]
     mode: Mode,
+    /// When the group may stop: `optimal` proves the cost optimal; `paper` is the paper's
+    /// d1 + d2 < d test followed by the first node closed on both sides (not optimal).
+    #[arg(long, value_enum, default_value_t = MeetArg::Optimal)]
+    meet: MeetArg,
+    /// Forward/backward pairs in the group (default: one per two cores).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..=64))]
+    pairs: Option<u32>,
+    /// Expansions between two batches of closed nodes sent to the other side.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_BATCH,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    batch: u32,
 }
 
 impl SearchArgs {
@@ -63,6 +86,28 @@ impl SearchArgs {
             },
             corner_cutting: self.corner_cutting,
         }
+    }
+
+    /// The planner these options ask for, on `grid`.
+    fn planner(&self, grid: Grid) -> anyhow::Result<Box<dyn Planner>> {
+        Ok(match self.mode {
+            Mode::Inproc => Box::new(InProcessPlanner::new(grid, self.rules())),
+            Mode::Group => {
+                let options = GroupOptions {
+                    pairs: self
+                        .pairs
+                        .map_or_else(GroupOptions::default_pairs, |k| k as usize),
+                    meet: match self.meet {
+                        MeetArg::Optimal => MeetRule::Optimal,
+                        MeetArg::Paper => MeetRule::Paper,
+                    },
+                    batch: self.batch,
+                    executable: std::env::current_exe()
+                        .context("cannot find the twinstar executable to start workers from")?,
+                };
+                Box::new(GroupPlanner::start(grid, self.rules(), options)?)
+            }
+        })
     }
 
     fn heuristic(&self) -> Heuristic {
@@ -94,10 +139,18 @@ enum ConnectivityArg {
 }
 
 /// Where the search runs.
-#[derive(Debug, Clone, Copy, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Mode {
+    /// Bidirectional search by a forward and a backward worker process per pair.
+    Group,
     /// Single-process A* in this process.
     Inproc,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum MeetArg {
+    Optimal,
+    Paper,
 }
 
 /// Parses `X,Y` into a cell.

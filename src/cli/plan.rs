@@ -1,10 +1,10 @@
 //! `twinstar plan`.
 
-use super::{Mode, SearchArgs, parse_cell};
+use super::{SearchArgs, parse_cell};
 use crate::exit::Exit;
 use anyhow::bail;
 use clap::Args;
-use coordinator::{InProcessPlanner, PlanOutcome, PlanRequest, Planner};
+use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
 use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use shared::movingai::read_map;
 use shared::{Cell, Heuristic, MoveRules};
@@ -48,6 +48,8 @@ struct PlanJson<'a> {
     path_cells: usize,
     expansions: u64,
     time_ms: f64,
+    /// How the group's two sides shared the work (`null` in inproc mode).
+    group: Option<GroupStats>,
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
@@ -67,9 +69,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         ),
     };
     let heuristic = args.search.heuristic();
-    let mut planner: Box<dyn Planner> = match args.search.mode {
-        Mode::Inproc => Box::new(InProcessPlanner::new(grid, args.search.rules())),
-    };
+    // A bad query is refused before any worker is started for it.
+    grid.check_query(start, goal)?;
+    let mut planner = args.search.planner(grid)?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
@@ -117,6 +119,7 @@ fn to_json<'a>(
         path,
         expansions: outcome.expansions,
         time_ms: outcome.elapsed.as_secs_f64() * 1e3,
+        group: outcome.group,
     }
 }
 
@@ -138,7 +141,13 @@ fn print_text(
         }
         None => println!("no path     the goal cannot be reached from the start"),
     }
-    println!("expanded    {} nodes", outcome.expansions);
+    match &outcome.group {
+        Some(g) => println!(
+            "expanded    {} nodes (forward {}, backward {}; {} messages)",
+            outcome.expansions, g.expansions_fwd, g.expansions_bwd, g.messages
+        ),
+        None => println!("expanded    {} nodes", outcome.expansions),
+    }
     println!(
         "time        {:.3} ms ({})",
         outcome.elapsed.as_secs_f64() * 1e3,

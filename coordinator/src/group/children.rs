@@ -1,0 +1,112 @@
+//! The worker processes: started from this very executable, watched, and always reaped.
+
+use shared::ipc::{GroupId, Side};
+use std::path::Path;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long workers get to leave after a shutdown command before they are killed.
+const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
+
+/// One worker process.
+#[derive(Debug)]
+struct Worker {
+    role: String,
+    child: Child,
+    exited: Option<ExitStatus>,
+}
+
+/// A worker that is gone.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("worker {role} exited unexpectedly ({status})")]
+pub struct WorkerExit {
+    pub role: String,
+    pub status: String,
+}
+
+/// All workers of a group. Dropping it kills and reaps whatever is still running, so no
+/// path out of the coordinator leaves a zombie or an orphan.
+#[derive(Debug, Default)]
+pub struct Children {
+    workers: Vec<Worker>,
+}
+
+impl Children {
+    /// Starts the two workers of every pair as `<executable> planner-fwd|planner-bwd ...`.
+    pub fn spawn(executable: &Path, group: &GroupId, pairs: usize) -> Result<Self, std::io::Error> {
+        let mut children = Children::default();
+        for pair in 0..pairs {
+            for side in Side::BOTH {
+                let role = format!("planner-{}", side.name());
+                let child = Command::new(executable)
+                    .arg(&role)
+                    .args(["--group", group.as_str()])
+                    .args(["--pair", &pair.to_string()])
+                    .args(["--parent", &std::process::id().to_string()])
+                    .stdin(Stdio::null())
+                    .stdout(Stdio::null())
+                    .spawn()?;
+                children.workers.push(Worker {
+                    role: format!("{role} {pair} (pid {})", child.id()),
+                    child,
+                    exited: None,
+                });
+            }
+        }
+        Ok(children)
+    }
+
+    /// Reaps any worker that has exited; the first one is an error.
+    pub fn check(&mut self) -> Result<(), WorkerExit> {
+        for worker in &mut self.workers {
+            if worker.exited.is_none()
+                && let Ok(Some(status)) = worker.child.try_wait()
+            {
+                worker.exited = Some(status);
+                return Err(WorkerExit {
+                    role: worker.role.clone(),
+                    status: status.to_string(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Waits for every worker to leave (after a shutdown command), killing the ones that
+    /// overstay.
+    pub fn wait_all(&mut self) {
+        let deadline = Instant::now() + SHUTDOWN_GRACE;
+        for worker in &mut self.workers {
+            while worker.exited.is_none() {
+                match worker.child.try_wait() {
+                    Ok(Some(status)) => worker.exited = Some(status),
+                    Ok(None) if Instant::now() < deadline => {
+                        std::thread::sleep(Duration::from_millis(2))
+                    }
+                    _ => {
+                        tracing::warn!(role = %worker.role, "worker did not leave; killing it");
+                        let _ = worker.child.kill();
+                        worker.exited = worker.child.wait().ok();
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Process ids of the workers, for tests and tools.
+    pub fn pids(&self) -> Vec<u32> {
+        self.workers.iter().map(|w| w.child.id()).collect()
+    }
+}
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for worker in &mut self.workers {
+            if worker.exited.is_none() {
+                let _ = worker.child.kill();
+                let _ = worker.child.wait();
+            }
+        }
+    }
+}

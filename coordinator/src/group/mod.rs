@@ -1,0 +1,550 @@
+//! The process group: K pairs of forward and backward workers, each a process of this same
+//! executable, fed over iceoryx2. The coordinator (this process) shares the map once, hands
+//! each query to a free pair, applies the stopping rule to the pair's reports, and joins the
+//! two half paths it gets back.
+
+mod children;
+pub mod stopping;
+
+use crate::planner::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
+use children::{Children, WorkerExit};
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2_bb_posix::signal::SignalHandler;
+use shared::ipc::*;
+use shared::meeting::Connection;
+use shared::moves::check_path;
+use shared::{Cell, Graph, Grid, MoveRules, NodeId, Path};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+pub use stopping::MeetRule;
+use stopping::{Decision, Frontiers};
+
+/// How long the coordinator sleeps at most before it checks on its workers.
+const SUPERVISION_PERIOD: Duration = Duration::from_millis(50);
+/// How long workers may take to come up.
+const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
+/// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
+pub const DEFAULT_BATCH: u32 = 1024;
+
+/// How to run the group.
+#[derive(Debug, Clone)]
+pub struct GroupOptions {
+    /// Forward/backward pairs, each answering one query at a time.
+    pub pairs: usize,
+    pub meet: MeetRule,
+    /// Expansions between two batches of closed nodes (and two reports).
+    pub batch: u32,
+    /// The twinstar executable the workers are started from.
+    pub executable: PathBuf,
+}
+
+impl GroupOptions {
+    /// One pair per two cores: each pair keeps two cores busy.
+    pub fn default_pairs() -> usize {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        (cores / 2).max(1)
+    }
+}
+
+/// What can go wrong with the group itself (as opposed to one query).
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum GroupError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("cannot start a worker from {executable}: {message}")]
+    Spawn { executable: String, message: String },
+    #[error(transparent)]
+    WorkerExit(#[from] WorkerExit),
+    #[error("the workers did not come up within {0:?}")]
+    StartupTimeout(Duration),
+    #[error("interrupted")]
+    Interrupted,
+    #[error("protocol error: {0}")]
+    Protocol(String),
+}
+
+/// The coordinator's ports.
+struct Ports {
+    map: Publisher<Ipc, [u8], MapHeader>,
+    commands: Vec<Publisher<Ipc, Command, ()>>,
+    reports: Subscriber<Ipc, Report, ()>,
+    halves: Subscriber<Ipc, [NodeId], HalfHeader>,
+    wake: Listener<Ipc>,
+    /// Per pair, the forward and the backward worker's wake-up.
+    wake_workers: Vec<[Notifier<Ipc>; 2]>,
+    /// The closed-set streams run between workers only; the coordinator keeps them alive.
+    _closed: Vec<ClosedService>,
+}
+
+impl Ports {
+    fn create(node: &IpcNode, pairs: usize, map_len: usize) -> Result<Self, IpcError> {
+        let access = Access::Create { pairs };
+        let mut ports = Ports {
+            map: map_service(node, access)?
+                .publisher_builder()
+                .initial_max_slice_len(map_len)
+                .create()
+                .map_err(ipc_err("publish the map"))?,
+            commands: Vec::new(),
+            reports: report_service(node, access)?
+                .subscriber_builder()
+                .create()
+                .map_err(ipc_err("subscribe to reports"))?,
+            halves: half_service(node, access)?
+                .subscriber_builder()
+                .create()
+                .map_err(ipc_err("subscribe to half paths"))?,
+            wake: wake_service(node, names::COORDINATOR_WAKE, access)?
+                .listener_builder()
+                .create()
+                .map_err(ipc_err("listen for wake-ups"))?,
+            wake_workers: Vec::new(),
+            _closed: Vec::new(),
+        };
+        for pair in 0..pairs as u32 {
+            ports.commands.push(
+                command_service(node, pair, access)?
+                    .publisher_builder()
+                    .create()
+                    .map_err(ipc_err("publish commands"))?,
+            );
+            let notifier = |side| -> Result<Notifier<Ipc>, IpcError> {
+                wake_service(node, &names::wake(pair, side), access)?
+                    .notifier_builder()
+                    .create()
+                    .map_err(ipc_err("notify a worker"))
+            };
+            ports
+                .wake_workers
+                .push([notifier(Side::Forward)?, notifier(Side::Backward)?]);
+            for side in Side::BOTH {
+                ports
+                    ._closed
+                    .push(closed_service(node, pair, side, access)?);
+            }
+        }
+        Ok(ports)
+    }
+
+    /// Sends a command to both workers of a pair and wakes them.
+    fn command(&self, pair: usize, command: Command) -> Result<(), GroupError> {
+        let delivered = self.commands[pair]
+            .send_copy(command)
+            .map_err(ipc_err("send a command"))?;
+        if delivered != 2 {
+            return Err(GroupError::Protocol(format!(
+                "pair {pair}: a command reached {delivered} of its 2 workers"
+            )));
+        }
+        for notifier in &self.wake_workers[pair] {
+            wake(notifier)?;
+        }
+        Ok(())
+    }
+}
+
+/// A half path as a worker sent it.
+#[derive(Debug)]
+struct Half {
+    header: HalfHeader,
+    nodes: Vec<NodeId>,
+}
+
+/// A query a pair is working on.
+#[derive(Debug)]
+struct Active {
+    index: usize,
+    query: u64,
+    request: PlanRequest,
+    started: Instant,
+    frontiers: Frontiers,
+    /// Set once the stop command is out.
+    meet: Option<Connection>,
+    reports: u64,
+    halves: [Option<Half>; 2],
+}
+
+/// Answers queries with the process group.
+pub struct GroupPlanner {
+    grid: Grid,
+    rules: MoveRules,
+    options: GroupOptions,
+    group: GroupId,
+    pairs: Vec<Option<Active>>,
+    next_query: u64,
+    /// Set after a group error: every later query fails with it.
+    broken: Option<GroupError>,
+    // Dropped in this order: the shutdown in `Drop` runs first, then the ports close, then
+    // any worker still running is killed and reaped, then the node goes, then the group's
+    // last file.
+    ports: Ports,
+    children: Children,
+    _node: IpcNode,
+    _files: GroupFiles,
+}
+
+impl GroupPlanner {
+    /// Starts the workers and shares the map with them.
+    pub fn start(grid: Grid, rules: MoveRules, options: GroupOptions) -> Result<Self, GroupError> {
+        // Take over SIGINT/SIGTERM so that Ctrl-C ends the group cleanly.
+        let _ = SignalHandler::termination_requested();
+        let graph = Graph::new(&grid, rules);
+        let pairs = options.pairs.max(1);
+        let group = GroupId::fresh();
+        let files = GroupFiles::new(&group)?;
+        let node = group.node("coordinator")?;
+        let ports = Ports::create(&node, pairs, graph.view().masks().len())?;
+        let children =
+            Children::spawn(&options.executable, &group, pairs).map_err(|e| GroupError::Spawn {
+                executable: options.executable.display().to_string(),
+                message: e.to_string(),
+            })?;
+        let mut planner = Self {
+            grid,
+            rules,
+            options: GroupOptions { pairs, ..options },
+            group,
+            pairs: (0..pairs).map(|_| None).collect(),
+            next_query: 0,
+            broken: None,
+            ports,
+            children,
+            _node: node,
+            _files: files,
+        };
+        planner.await_workers()?;
+        planner.share_map(&graph)?;
+        Ok(planner)
+    }
+
+    pub fn group_id(&self) -> &GroupId {
+        &self.group
+    }
+
+    pub fn worker_pids(&self) -> Vec<u32> {
+        self.children.pids()
+    }
+
+    pub fn options(&self) -> &GroupOptions {
+        &self.options
+    }
+
+    fn await_workers(&mut self) -> Result<(), GroupError> {
+        let deadline = Instant::now() + STARTUP_TIMEOUT;
+        let mut ready = vec![[false; 2]; self.pairs.len()];
+        while ready.iter().flatten().any(|r| !r) {
+            if Instant::now() > deadline {
+                return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
+            }
+            self.sleep()?;
+            while let Some(sample) = self
+                .ports
+                .reports
+                .receive()
+                .map_err(ipc_err("receive a report"))?
+            {
+                let report = sample.payload();
+                if report.state == STATE_READY
+                    && let Some(side) = Side::from_code(report.side)
+                    && let Some(pair) = ready.get_mut(report.pair as usize)
+                {
+                    pair[side.index()] = true;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn share_map(&self, graph: &Graph) -> Result<(), GroupError> {
+        let masks = graph.view().masks();
+        let mut sample = self
+            .ports
+            .map
+            .loan_slice_uninit(masks.len())
+            .map_err(ipc_err("loan the map"))?;
+        *sample.user_header_mut() = MapHeader {
+            width: self.grid.width(),
+            height: self.grid.height(),
+        };
+        sample
+            .write_from_slice(masks)
+            .send()
+            .map_err(ipc_err("send the map"))?;
+        for notifiers in &self.ports.wake_workers {
+            for notifier in notifiers {
+                wake(notifier)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sleeps until a worker has news or the supervision period ends, then checks on the
+    /// workers and on Ctrl-C.
+    fn sleep(&mut self) -> Result<(), GroupError> {
+        match self.ports.wake.timed_wait(|_| {}, SUPERVISION_PERIOD) {
+            // A signal cut the wait short: a termination request is seen just below.
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+            Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
+        }
+        if SignalHandler::termination_requested() {
+            return Err(GroupError::Interrupted);
+        }
+        self.children.check()?;
+        Ok(())
+    }
+
+    fn dispatch(
+        &mut self,
+        pair: usize,
+        index: usize,
+        request: PlanRequest,
+    ) -> Result<(), GroupError> {
+        self.next_query += 1;
+        let query = self.next_query;
+        tracing::debug!(query, pair, ?request, "dispatch");
+        self.ports.command(
+            pair,
+            Command {
+                kind: COMMAND_START,
+                heuristic: request.heuristic.code(),
+                query,
+                start: self.grid.node(request.start),
+                goal: self.grid.node(request.goal),
+                meet: NO_NODE,
+                meet_rule: match self.options.meet {
+                    MeetRule::Optimal => MEET_OPTIMAL,
+                    MeetRule::Paper => MEET_PAPER,
+                },
+                batch: self.options.batch.max(1),
+                reserved: 0,
+            },
+        )?;
+        let distance = {
+            let dx = f64::from(request.start.x) - f64::from(request.goal.x);
+            let dy = f64::from(request.start.y) - f64::from(request.goal.y);
+            dx.hypot(dy)
+        };
+        self.pairs[pair] = Some(Active {
+            index,
+            query,
+            request,
+            started: Instant::now(),
+            frontiers: Frontiers::new(self.options.meet, distance),
+            meet: None,
+            reports: 0,
+            halves: [None, None],
+        });
+        Ok(())
+    }
+
+    /// Applies the stopping rule to every report that has arrived.
+    fn take_reports(&mut self) -> Result<(), GroupError> {
+        while let Some(sample) = self
+            .ports
+            .reports
+            .receive()
+            .map_err(ipc_err("receive a report"))?
+        {
+            let report = *sample.payload();
+            let Some(side) = Side::from_code(report.side) else {
+                tracing::error!(?report, "rejected a report from an unknown side");
+                continue;
+            };
+            let pair = report.pair as usize;
+            let Some(Some(active)) = self.pairs.get_mut(pair) else {
+                continue;
+            };
+            if active.query != report.query || active.meet.is_some() {
+                continue; // late news of a query that has ended or is ending
+            }
+            active.reports += 1;
+            if let Decision::Stop(meet) = active.frontiers.add(side, report) {
+                tracing::debug!(query = active.query, pair, ?meet, "stop");
+                active.meet = Some(meet);
+                let command = Command {
+                    kind: COMMAND_STOP,
+                    query: active.query,
+                    meet: meet.node,
+                    ..Command::default()
+                };
+                self.ports.command(pair, command)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Collects half paths; returns the queries that are complete.
+    fn take_halves(&mut self) -> Result<Vec<Active>, GroupError> {
+        let mut complete = Vec::new();
+        while let Some(sample) = self
+            .ports
+            .halves
+            .receive()
+            .map_err(ipc_err("receive a half path"))?
+        {
+            let header = *sample.user_header();
+            let (Some(side), Some(slot)) = (
+                Side::from_code(header.side),
+                self.pairs.get_mut(header.pair as usize),
+            ) else {
+                tracing::error!(?header, "rejected a half path from an unknown worker");
+                continue;
+            };
+            let Some(active) = slot.as_mut().filter(|a| a.query == header.query) else {
+                continue;
+            };
+            active.halves[side.index()] = Some(Half {
+                header,
+                nodes: sample.payload().to_vec(),
+            });
+            if active.halves.iter().all(Option::is_some) {
+                complete.extend(slot.take());
+            }
+        }
+        Ok(complete)
+    }
+
+    /// Joins the halves of a finished query into the answer.
+    fn finish(&self, active: Active) -> Result<PlanOutcome, GroupError> {
+        let [Some(fwd), Some(bwd)] = &active.halves else {
+            unreachable!("finish is called with both halves");
+        };
+        let meet = active.meet.expect("halves follow the stop command");
+        let path = if meet.exists() {
+            Some(self.join(&active, meet.node, fwd, bwd)?)
+        } else {
+            None
+        };
+        let stats = GroupStats::from_halves(&fwd.header, &bwd.header, active.reports);
+        Ok(PlanOutcome {
+            path,
+            expansions: fwd.header.expansions + bwd.header.expansions,
+            elapsed: active.started.elapsed(),
+            optimal: self.options.meet == MeetRule::Optimal
+                && active.request.heuristic.is_admissible(self.rules),
+            group: Some(stats),
+        })
+    }
+
+    fn join(
+        &self,
+        active: &Active,
+        meet: NodeId,
+        fwd: &Half,
+        bwd: &Half,
+    ) -> Result<Path, GroupError> {
+        let start = self.grid.node(active.request.start);
+        let goal = self.grid.node(active.request.goal);
+        let joins = |half: &Half, root: NodeId| {
+            half.header.found == 1
+                && half.nodes.first() == Some(&root)
+                && half.nodes.last() == Some(&meet)
+                && half
+                    .nodes
+                    .iter()
+                    .all(|&n| (n as usize) < self.grid.node_count())
+        };
+        if !joins(fwd, start) || !joins(bwd, goal) {
+            return Err(GroupError::Protocol(format!(
+                "query {}: the half paths do not join start, {} and goal",
+                active.query,
+                self.grid.cell(meet)
+            )));
+        }
+        let cells: Vec<Cell> = fwd
+            .nodes
+            .iter()
+            .chain(bwd.nodes.iter().rev().skip(1))
+            .map(|&n| self.grid.cell(n))
+            .collect();
+        let cost = check_path(&self.grid, self.rules, &cells).map_err(|e| {
+            GroupError::Protocol(format!(
+                "query {}: merged path is invalid: {e}",
+                active.query
+            ))
+        })?;
+        Ok(Path { cells, cost })
+    }
+
+    /// Serves `requests`, keeping every pair busy.
+    fn serve(
+        &mut self,
+        requests: &[PlanRequest],
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), GroupError> {
+        let mut next = 0;
+        loop {
+            while next < requests.len()
+                && let Some(pair) = self.pairs.iter().position(Option::is_none)
+            {
+                let request = requests[next];
+                match self.grid.check_query(request.start, request.goal) {
+                    Ok(()) => self.dispatch(pair, next, request)?,
+                    Err(e) => done(next, Err(e.into())),
+                }
+                next += 1;
+            }
+            if next == requests.len() && self.pairs.iter().all(Option::is_none) {
+                return Ok(());
+            }
+            self.sleep()?;
+            self.take_reports()?;
+            for active in self.take_halves()? {
+                let index = active.index;
+                done(index, Ok(self.finish(active)?));
+            }
+        }
+    }
+}
+
+impl Planner for GroupPlanner {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn rules(&self) -> MoveRules {
+        self.rules
+    }
+
+    fn mode(&self) -> &'static str {
+        "group"
+    }
+
+    fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {
+        let mut answer = None;
+        self.plan_all(&[request], &mut |_, outcome| answer = Some(outcome))?;
+        answer.expect("every request is answered")
+    }
+
+    fn plan_all(
+        &mut self,
+        requests: &[PlanRequest],
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), PlanError> {
+        if let Some(error) = &self.broken {
+            return Err(error.clone().into());
+        }
+        self.serve(requests, done).map_err(|error| {
+            self.broken = Some(error.clone());
+            error.into()
+        })
+    }
+}
+
+impl Drop for GroupPlanner {
+    fn drop(&mut self) {
+        let shutdown = Command {
+            kind: COMMAND_SHUTDOWN,
+            ..Command::default()
+        };
+        for pair in 0..self.pairs.len() {
+            if let Err(e) = self.ports.command(pair, shutdown) {
+                tracing::debug!(%e, "shutdown command not delivered");
+            }
+        }
+        self.children.wait_all();
+    }
+}

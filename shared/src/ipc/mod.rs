@@ -1,0 +1,331 @@
+//! The process group's iceoryx2 services: their names, their payload types and their quality
+//! of service, defined once here so that the coordinator, which creates every service, and
+//! the workers, which open them, always agree.
+//!
+//! All files of a group carry the group's prefix, so two groups on one host never see each
+//! other's services and a group's leftovers (after a crash) can be told apart.
+
+pub mod messages;
+
+use crate::grid::NodeId;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+pub use messages::*;
+use std::fmt::Debug;
+
+/// The iceoryx2 service flavour: shared memory between processes.
+pub type Ipc = iceoryx2::service::ipc::Service;
+pub type IpcNode = Node<Ipc>;
+pub type MapService = publish_subscribe::PortFactory<Ipc, [u8], MapHeader>;
+pub type CommandService = publish_subscribe::PortFactory<Ipc, Command, ()>;
+pub type ClosedService = publish_subscribe::PortFactory<Ipc, [ClosedNode], BatchHeader>;
+pub type ReportService = publish_subscribe::PortFactory<Ipc, Report, ()>;
+pub type HalfService = publish_subscribe::PortFactory<Ipc, [NodeId], HalfHeader>;
+pub type WakeService = event::PortFactory<Ipc>;
+
+/// Batches a subscriber can hold before the sender has to wait (and drain its own input).
+pub const CLOSED_BUFFER: usize = 64;
+/// Commands a worker can have pending.
+const COMMAND_BUFFER: usize = 16;
+/// Reports the coordinator can have pending per worker. Older ones are overwritten, which
+/// is safe: the stopping rule only ever gets more conservative with fewer reports.
+const REPORT_BUFFER: usize = 256;
+/// Extra ports on every service, for tools and fault-injection tests.
+const SPARE_PORTS: usize = 2;
+
+/// A failed iceoryx2 operation, with what was being done.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{context}: {message}")]
+pub struct IpcError {
+    pub context: String,
+    pub message: String,
+}
+
+impl IpcError {
+    pub fn new(context: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            context: context.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Maps an iceoryx2 error into an [`IpcError`] that says what was being done.
+pub fn ipc_err<E: Debug>(context: impl Into<String>) -> impl FnOnce(E) -> IpcError {
+    move |e| IpcError::new(context, format!("{e:?}"))
+}
+
+/// A process group's identity: lowercase letters and digits, short enough for file names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GroupId(String);
+
+impl GroupId {
+    /// A fresh id, unique on this host: the coordinator's pid and a random part.
+    pub fn fresh() -> Self {
+        Self(format!(
+            "{:x}x{:08x}",
+            std::process::id(),
+            rand::random::<u32>()
+        ))
+    }
+
+    /// Parses an id given on a command line.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let valid = !text.is_empty()
+            && text.len() <= 32
+            && text
+                .bytes()
+                .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
+        if valid {
+            Ok(Self(text.to_string()))
+        } else {
+            Err(format!(
+                "`{text}` is not a group id (1-32 lowercase letters and digits)"
+            ))
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// The prefix of every file the group's iceoryx2 resources use.
+    pub fn file_prefix(&self) -> String {
+        format!("iox2_ts{}_", self.0)
+    }
+
+    /// iceoryx2 configuration for this group: the defaults (no config file is read, so no
+    /// host-wide file changes a group's behaviour) with the group's prefix.
+    pub fn config(&self) -> Result<Config, IpcError> {
+        let mut config = Config::default();
+        config.global.prefix =
+            FileName::new(self.file_prefix().as_bytes()).map_err(ipc_err("group file prefix"))?;
+        Ok(config)
+    }
+
+    /// A node of this group (one per process).
+    pub fn node(&self, name: &str) -> Result<IpcNode, IpcError> {
+        let config = self.config()?;
+        let name = NodeName::new(name).map_err(ipc_err("node name"))?;
+        NodeBuilder::new()
+            .name(&name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+            .create::<Ipc>()
+            .map_err(ipc_err("create iceoryx2 node"))
+    }
+}
+
+/// Removes the group's last file when dropped: iceoryx2 keeps one small persistent segment
+/// per prefix (a node counter), which would otherwise outlive every group. Must be dropped
+/// after every process of the group has left; the coordinator holds it as its last field.
+#[derive(Debug)]
+pub struct GroupFiles {
+    config: Config,
+}
+
+impl GroupFiles {
+    pub fn new(group: &GroupId) -> Result<Self, IpcError> {
+        Ok(Self {
+            config: group.config()?,
+        })
+    }
+}
+
+impl Drop for GroupFiles {
+    fn drop(&mut self) {
+        // SAFETY: the owner guarantees that no process of the group is left (the function's
+        // precondition: nothing else uses this prefix, and the prefix is the group's own).
+        if let Err(e) =
+            unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(&self.config) }
+        {
+            tracing::warn!(?e, "could not remove the group's management segment");
+        }
+    }
+}
+
+impl std::fmt::Display for GroupId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Whether to create a service with its quality of service (the coordinator) or open the
+/// existing one (the workers).
+#[derive(Debug, Clone, Copy)]
+pub enum Access {
+    Create { pairs: usize },
+    Open,
+}
+
+fn service_name(path: &str) -> Result<ServiceName, IpcError> {
+    ServiceName::new(&format!("twinstar/{path}")).map_err(ipc_err(format!("service name {path}")))
+}
+
+/// Service names of one group. Names need not carry the group: the file prefix separates
+/// groups already.
+pub mod names {
+    use super::Side;
+
+    pub const MAP: &str = "map";
+    pub const REPORTS: &str = "reports";
+    pub const HALVES: &str = "halves";
+    pub const COORDINATOR_WAKE: &str = "coordinator/wake";
+
+    pub fn commands(pair: u32) -> String {
+        format!("pair/{pair}/commands")
+    }
+
+    pub fn closed(pair: u32, side: Side) -> String {
+        format!("pair/{pair}/{}/closed", side.name())
+    }
+
+    pub fn wake(pair: u32, side: Side) -> String {
+        format!("pair/{pair}/{}/wake", side.name())
+    }
+}
+
+/// The map: one sample, kept in history for every worker that connects.
+pub fn map_service(node: &IpcNode, access: Access) -> Result<MapService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::MAP)?)
+        .publish_subscribe::<[u8]>()
+        .user_header::<MapHeader>();
+    match access {
+        Access::Create { pairs } => builder
+            .history_size(1)
+            .subscriber_max_buffer_size(1)
+            .subscriber_max_borrowed_samples(1)
+            .max_publishers(1)
+            .max_subscribers(2 * pairs + SPARE_PORTS)
+            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err("create the map service")),
+        Access::Open => builder.open().map_err(ipc_err("open the map service")),
+    }
+}
+
+/// Commands from the coordinator to one pair.
+pub fn command_service(
+    node: &IpcNode,
+    pair: u32,
+    access: Access,
+) -> Result<CommandService, IpcError> {
+    let name = names::commands(pair);
+    let builder = node
+        .service_builder(&service_name(&name)?)
+        .publish_subscribe::<Command>();
+    match access {
+        Access::Create { .. } => builder
+            .enable_safe_overflow(false)
+            .subscriber_max_buffer_size(COMMAND_BUFFER)
+            .history_size(0)
+            .max_publishers(1 + SPARE_PORTS)
+            .max_subscribers(2 + SPARE_PORTS)
+            .max_nodes(3 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err(format!("create {name}"))),
+        Access::Open => builder.open().map_err(ipc_err(format!("open {name}"))),
+    }
+}
+
+/// The closed-set stream of one side of one pair. Never overwrites: a lost batch would make
+/// the stopping rule unsound, so a full buffer makes the sender wait and retry.
+pub fn closed_service(
+    node: &IpcNode,
+    pair: u32,
+    side: Side,
+    access: Access,
+) -> Result<ClosedService, IpcError> {
+    let name = names::closed(pair, side);
+    let builder = node
+        .service_builder(&service_name(&name)?)
+        .publish_subscribe::<[ClosedNode]>()
+        .user_header::<BatchHeader>();
+    match access {
+        Access::Create { .. } => builder
+            .enable_safe_overflow(false)
+            .subscriber_max_buffer_size(CLOSED_BUFFER)
+            .history_size(0)
+            .max_publishers(1 + SPARE_PORTS)
+            .max_subscribers(1 + SPARE_PORTS)
+            .max_nodes(3 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err(format!("create {name}"))),
+        Access::Open => builder.open().map_err(ipc_err(format!("open {name}"))),
+    }
+}
+
+/// Frontier reports from every worker to the coordinator.
+pub fn report_service(node: &IpcNode, access: Access) -> Result<ReportService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::REPORTS)?)
+        .publish_subscribe::<Report>();
+    match access {
+        Access::Create { pairs } => builder
+            .enable_safe_overflow(true)
+            .subscriber_max_buffer_size(REPORT_BUFFER)
+            .history_size(0)
+            .max_publishers(2 * pairs + SPARE_PORTS)
+            .max_subscribers(1 + SPARE_PORTS)
+            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err("create the report service")),
+        Access::Open => builder.open().map_err(ipc_err("open the report service")),
+    }
+}
+
+/// Half paths from the workers to the coordinator.
+pub fn half_service(node: &IpcNode, access: Access) -> Result<HalfService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::HALVES)?)
+        .publish_subscribe::<[NodeId]>()
+        .user_header::<HalfHeader>();
+    match access {
+        Access::Create { pairs } => builder
+            .enable_safe_overflow(false)
+            .subscriber_max_buffer_size(COMMAND_BUFFER)
+            .history_size(0)
+            .max_publishers(2 * pairs + SPARE_PORTS)
+            .max_subscribers(1 + SPARE_PORTS)
+            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err("create the half-path service")),
+        Access::Open => builder
+            .open()
+            .map_err(ipc_err("open the half-path service")),
+    }
+}
+
+/// The event a process sleeps on. Every message is followed by a notification of its
+/// receiver, so that a process with nothing to do blocks instead of polling.
+pub fn wake_service(node: &IpcNode, name: &str, access: Access) -> Result<WakeService, IpcError> {
+    let builder = node.service_builder(&service_name(name)?).event();
+    match access {
+        Access::Create { pairs } => builder
+            .max_listeners(1 + SPARE_PORTS)
+            .max_notifiers(2 * pairs + 1 + SPARE_PORTS)
+            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
+            .create()
+            .map_err(ipc_err(format!("create {name}"))),
+        Access::Open => builder.open().map_err(ipc_err(format!("open {name}"))),
+    }
+}
+
+/// Removes every pending notification (a WaitSet wakes again at once while any is left).
+pub fn drain(listener: &Listener<Ipc>) -> Result<(), IpcError> {
+    listener
+        .try_wait(|_| {})
+        .map(|_| ())
+        .map_err(ipc_err("drain notifications"))
+}
+
+/// Wakes the receiver of a message just sent.
+pub fn wake(notifier: &Notifier<Ipc>) -> Result<(), IpcError> {
+    notifier
+        .notify()
+        .map(|_| ())
+        .map_err(ipc_err("notify a process of the group"))
+}

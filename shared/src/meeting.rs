@@ -1,0 +1,111 @@
+//! What one side of a bidirectional search knows about the other: a mirror of the other
+//! side's closed g values, and the best connections found through it.
+
+use crate::grid::NodeId;
+use crate::ipc::NO_NODE;
+
+/// The other side's g values, as far as its batches have arrived. Reused across queries
+/// through generation stamps, like [`crate::Search`].
+#[derive(Debug, Default)]
+pub struct Mirror {
+    g: Vec<f64>,
+    stamp: Vec<u32>,
+    generation: u32,
+}
+
+impl Mirror {
+    /// Forgets the previous query.
+    pub fn begin(&mut self, node_count: usize) {
+        if self.g.len() != node_count {
+            self.g = vec![0.0; node_count];
+            self.stamp = vec![0; node_count];
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
+    }
+
+    /// Records the other side's `g` of `node`, keeping the smaller of two reports.
+    pub fn insert(&mut self, node: NodeId, g: f64) {
+        let i = node as usize;
+        if self.stamp[i] != self.generation || g < self.g[i] {
+            self.g[i] = g;
+            self.stamp[i] = self.generation;
+        }
+    }
+
+    /// The other side's `g` of `node`, if it has closed it.
+    pub fn get(&self, node: NodeId) -> Option<f64> {
+        let i = node as usize;
+        (self.stamp.get(i) == Some(&self.generation)).then(|| self.g[i])
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.g.len()
+    }
+}
+
+/// A start-goal connection through one node: `cost = gF(node) + gB(node)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Connection {
+    pub cost: f64,
+    pub node: NodeId,
+}
+
+impl Connection {
+    pub const NONE: Connection = Connection {
+        cost: f64::INFINITY,
+        node: NO_NODE,
+    };
+
+    /// Keeps the cheaper of the two; true when `candidate` was cheaper.
+    pub fn improve(&mut self, candidate: Connection) -> bool {
+        let better = candidate.cost < self.cost;
+        if better {
+            *self = candidate;
+        }
+        better
+    }
+
+    pub fn exists(&self) -> bool {
+        self.node != NO_NODE
+    }
+}
+
+impl Default for Connection {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirror_keeps_the_smaller_g_and_forgets_old_queries() {
+        let mut mirror = Mirror::default();
+        mirror.begin(10);
+        assert_eq!(mirror.get(3), None);
+        mirror.insert(3, 5.0);
+        mirror.insert(3, 7.0);
+        assert_eq!(mirror.get(3), Some(5.0));
+        mirror.insert(3, 4.0);
+        assert_eq!(mirror.get(3), Some(4.0));
+        mirror.begin(10);
+        assert_eq!(mirror.get(3), None);
+        assert_eq!(mirror.get(99), None);
+    }
+
+    #[test]
+    fn connection_keeps_the_cheaper() {
+        let mut best = Connection::NONE;
+        assert!(!best.exists());
+        assert!(best.improve(Connection { cost: 3.0, node: 1 }));
+        assert!(!best.improve(Connection { cost: 4.0, node: 2 }));
+        assert_eq!(best.node, 1);
+    }
+}

@@ -1,0 +1,33 @@
+//! `twinstar planner-fwd` and `twinstar planner-bwd`: the worker roles, started by a
+//! coordinator and never by hand.
+
+use crate::exit::Exit;
+use clap::Args;
+use shared::ipc::GroupId;
+use shared::worker::{WorkerArgs, WorkerError};
+
+#[derive(Debug, Args)]
+pub struct WorkerCli {
+    /// The process group (its iceoryx2 file prefix).
+    #[arg(long, value_parser = GroupId::parse)]
+    group: GroupId,
+    /// Which pair of the group.
+    #[arg(long)]
+    pair: u32,
+    /// The coordinator's pid: the worker leaves when it goes away.
+    #[arg(long)]
+    parent: u32,
+}
+
+pub fn run(
+    cli: &WorkerCli,
+    worker: fn(&WorkerArgs) -> Result<(), WorkerError>,
+) -> anyhow::Result<Exit> {
+    let args = WorkerArgs {
+        group: cli.group.clone(),
+        pair: cli.pair,
+        parent: cli.parent,
+    };
+    worker(&args)?;
+    Ok(Exit::Success)
+}

@@ -5,6 +5,7 @@
 
 pub mod default_map;
 pub mod error;
+mod g_buckets;
 pub mod generate;
 pub mod grid;
 pub mod heuristic;
@@ -20,4 +21,4 @@ pub use error::{GridError, LoadError, ParseErrorKind, QueryError};
 pub use grid::{Cell, Grid, NodeId};
 pub use heuristic::Heuristic;
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};
-pub use search::{Path, Search, SearchSpec, Status, astar};
+pub use search::{Path, Pruning, Search, SearchSpec, Status, astar};

@@ -9,12 +9,13 @@
 //! On an undirected grid the backward search is the same search rooted at the goal, so one
 //! engine serves both directions.
 
+pub use crate::g_buckets::G_RESOLUTION;
+use crate::g_buckets::GBuckets;
 use crate::grid::{Cell, NodeId};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
 use crate::moves::{COSTS, GraphView};
 use crate::open_list::{Keyed, OpenList};
-use std::cmp::{Ordering, Reverse};
-use std::collections::BinaryHeap;
+use std::cmp::Ordering;
 
 /// Improvements below this are floating-point noise between equal sums of 1 and sqrt(2):
 /// distinct path costs on maps of up to 32768 cells a side differ by far more.
@@ -96,30 +97,15 @@ impl PartialOrd for OpenEntry {
     }
 }
 
-/// An entry of the optional g-ordered copy of the open list.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct GEntry(f64, NodeId);
-
-impl Eq for GEntry {}
-
-impl Ord for GEntry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-    }
-}
-
-impl PartialOrd for GEntry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
 #[derive(Debug, Clone, Copy)]
 struct Query {
     target: NodeId,
     /// Target in padded coordinates (only differences are used).
     target_x: f64,
     target_y: f64,
+    /// The root, for the other side's heuristic (which heads here).
+    root_x: f64,
+    root_y: f64,
     heuristic: Heuristic,
     track_gmin: bool,
     record_closed: bool,
@@ -130,13 +116,32 @@ struct Query {
 pub struct Search {
     nodes: Vec<NodeState>,
     open: OpenList<OpenEntry>,
-    open_by_g: BinaryHeap<Reverse<GEntry>>,
+    /// Open nodes counted by g, when the spec asks for gmin.
+    open_by_g: GBuckets,
     generation: u32,
     query: Option<Query>,
     status: Option<Status>,
     expansions: u64,
-    /// Nodes closed since the last [`Search::drain_closed`], when the spec asks for it.
+    /// Nodes closed since the last [`Search::take_closed`], when the spec asks for it.
     closed_log: Vec<NodeId>,
+    /// Nodes pruned since the last [`Search::take_pruned`].
+    pruned_log: Vec<NodeId>,
+    pruning: Option<Pruning>,
+    pruned: u64,
+}
+
+/// Bounds from the other side of a bidirectional search, for NBA*'s pruning (Pijls & Post
+/// 2009): a node popped from the open list is closed without expansion when no path through
+/// it can be cheaper than `best`, either because its `f >= best`, or because
+/// `g + other_fmin - h_other >= best`, where `h_other` estimates the way back to this side's
+/// root (a path through a node the other side has not closed must cross the other side's
+/// frontier). Stale bounds (a larger `best`, a smaller `other_fmin`) only prune less.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pruning {
+    /// Cost of the best start-goal connection known.
+    pub best: f64,
+    /// The other side's smallest f, as reported (rounded like [`Search::fmin`]).
+    pub other_fmin: f64,
 }
 
 /// What to search for.
@@ -147,8 +152,8 @@ pub struct SearchSpec {
     /// What it heads for.
     pub target: Cell,
     pub heuristic: Heuristic,
-    /// Keep a second heap so that [`Search::gmin`] is available (bidirectional stopping rules
-    /// need it; a plain A* does not pay for it).
+    /// Count open nodes by g so that [`Search::gmin`] is available (bidirectional stopping
+    /// rules need it; a plain A* does not pay for it).
     pub track_gmin: bool,
     /// Log every node as it is closed, for [`Search::drain_closed`] (a bidirectional worker
     /// streams its closed set to the other side).
@@ -178,6 +183,9 @@ impl Search {
         self.open.clear();
         self.open_by_g.clear();
         self.closed_log.clear();
+        self.pruned_log.clear();
+        self.pruning = None;
+        self.pruned = 0;
         self.expansions = 0;
         let root = graph.node(spec.root);
         let target = graph.node(spec.target);
@@ -186,6 +194,8 @@ impl Search {
             target,
             target_x: (target % stride) as f64,
             target_y: (target / stride) as f64,
+            root_x: (root % stride) as f64,
+            root_y: (root / stride) as f64,
             heuristic: spec.heuristic,
             track_gmin: spec.track_gmin,
             record_closed: spec.record_closed,
@@ -200,6 +210,9 @@ impl Search {
         };
         let h = Self::heuristic_at(&query, graph, root);
         self.push(root, 0.0, h);
+        if query.track_gmin {
+            self.open_by_g.add(0.0);
+        }
     }
 
     /// Expands up to `budget` nodes and says where the search stands.
@@ -247,11 +260,26 @@ impl Search {
         Some(self.nodes[node as usize].parent)
     }
 
-    /// Moves the nodes closed since the last call into `into`, in the order they were closed
-    /// (a node closed again after an improvement appears again). Nothing unless the spec set
-    /// `record_closed`.
+    /// Moves the nodes expanded since the last call (and the target, once reached) into
+    /// `into`, in the order they were closed (a node closed again after an improvement
+    /// appears again). Nothing unless the spec set `record_closed`.
     pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
         into.append(&mut self.closed_log);
+    }
+
+    /// Moves the nodes pruned since the last call into `into`.
+    pub fn take_pruned(&mut self, into: &mut Vec<NodeId>) {
+        into.append(&mut self.pruned_log);
+    }
+
+    /// Nodes closed without expansion by the pruning test, in this query.
+    pub fn pruned(&self) -> u64 {
+        self.pruned
+    }
+
+    /// Sets (or with `None` clears) the bounds for pruning, used from the next expansion on.
+    pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
+        self.pruning = pruning;
     }
 
     /// Whether `node` has been expanded (closed) in this query.
@@ -272,7 +300,8 @@ impl Search {
         None
     }
 
-    /// Smallest `g` on the open list, or `None` when it is empty.
+    /// A lower bound on the smallest `g` on the open list, at most [`G_RESOLUTION`] below
+    /// it, or `None` when the list is empty.
     ///
     /// # Panics
     /// If the query was started without `track_gmin`.
@@ -281,13 +310,7 @@ impl Search {
             self.query.is_some_and(|q| q.track_gmin),
             "gmin needs track_gmin"
         );
-        while let Some(Reverse(GEntry(g, node))) = self.open_by_g.peek().copied() {
-            if self.is_open(node) && self.nodes[node as usize].g == g {
-                return Some(g);
-            }
-            self.open_by_g.pop();
-        }
-        None
+        self.open_by_g.min()
     }
 
     /// Nodes on the open list (each once), for checks and pictures.
@@ -342,9 +365,6 @@ impl Search {
     #[inline(always)]
     fn push(&mut self, node: NodeId, g: f64, h: f64) {
         self.open.push(OpenEntry::new(g + h, g, node));
-        if self.query.is_some_and(|q| q.track_gmin) {
-            self.open_by_g.push(Reverse(GEntry(g, node)));
-        }
     }
 
     fn expand_with<H: Estimate>(&mut self, graph: GraphView<'_>, budget: u64) -> Status {
@@ -366,17 +386,34 @@ impl Search {
                 continue;
             }
             state.stamp = closed_stamp;
-            if query.record_closed {
-                self.closed_log.push(node);
+            if query.track_gmin {
+                self.open_by_g.remove(g);
             }
             if node == query.target {
+                if query.record_closed {
+                    self.closed_log.push(node);
+                }
                 return Status::Reached;
             }
-            done += 1;
-            self.expansions += 1;
             let row = node / stride;
             let x = (node - row * stride) as f64;
             let y = row as f64;
+            if let Some(bounds) = self.pruning {
+                let h = H::estimate((x - query.target_x).abs(), (y - query.target_y).abs());
+                let h_other = H::estimate((x - query.root_x).abs(), (y - query.root_y).abs());
+                if g + h >= bounds.best
+                    || g + bounds.other_fmin - F_TOLERANCE - h_other >= bounds.best
+                {
+                    self.pruned += 1;
+                    self.pruned_log.push(node);
+                    continue;
+                }
+            }
+            if query.record_closed {
+                self.closed_log.push(node);
+            }
+            done += 1;
+            self.expansions += 1;
             let mut mask = graph.mask(node);
             while mask != 0 {
                 let d = mask.trailing_zeros() as usize;
@@ -387,6 +424,12 @@ impl Search {
                 let seen = next_state.stamp >> 1 == generation;
                 if seen && g >= next_state.g - COST_EPS {
                     continue;
+                }
+                if query.track_gmin {
+                    if next_state.stamp == open_stamp {
+                        self.open_by_g.remove(next_state.g);
+                    }
+                    self.open_by_g.add(g);
                 }
                 *next_state = NodeState {
                     g,

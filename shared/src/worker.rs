@@ -14,7 +14,7 @@ use crate::heuristic::Heuristic;
 use crate::ipc::*;
 use crate::meeting::{Connection, Mirror};
 use crate::moves::GraphView;
-use crate::search::{Search, SearchSpec, Status};
+use crate::search::{Pruning, Search, SearchSpec, Status};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
@@ -290,6 +290,10 @@ struct Job {
     best_closed: Connection,
     reach: f64,
     report_due: bool,
+    prune: bool,
+    /// The other side's fmin and best connection cost, from its latest batch.
+    peer_fmin: f64,
+    peer_best: f64,
 }
 
 #[derive(Default)]
@@ -422,6 +426,9 @@ impl<'map> Worker<'map> {
             best_closed: Connection::NONE,
             reach: 0.0,
             report_due: true,
+            prune: command.prune == 1 && command.meet_rule == MEET_OPTIMAL,
+            peer_fmin: 0.0,
+            peer_best: f64::INFINITY,
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -522,6 +529,9 @@ impl<'map> Worker<'map> {
                 }
             }
         }
+        // Bounds only tighten: fmin grows and the best cost falls on each side.
+        job.peer_fmin = job.peer_fmin.max(header.fmin);
+        job.peer_best = job.peer_best.min(header.best);
         job.seen += 1;
         job.report_due = true;
         self.counters.batches_received += 1;
@@ -534,8 +544,27 @@ impl<'map> Worker<'map> {
         if job.state != STATE_SEARCHING {
             return;
         }
+        let best = job.best.cost.min(job.peer_best);
+        if job.prune && best.is_finite() {
+            self.search.set_pruning(Some(Pruning {
+                best,
+                other_fmin: job.peer_fmin,
+            }));
+        }
         let status = self.search.expand(self.graph, job.batch);
         let mut closed = std::mem::take(&mut self.closed);
+        // A pruned node the other side has closed is still a connection (and must be
+        // counted before the report that shows the pruned frontier).
+        self.search.take_pruned(&mut closed);
+        for &node in &closed {
+            if let Some(other) = self.mirror.get(node) {
+                let cost = self.search.g(node).expect("pruned nodes have g") + other;
+                let candidate = Connection { cost, node };
+                job.best.improve(candidate);
+                job.best_closed.improve(candidate);
+            }
+        }
+        closed.clear();
         self.search.take_closed(&mut closed);
         let last = closed.last().copied();
         for &node in &closed {
@@ -593,6 +622,8 @@ impl<'map> Worker<'map> {
             let header = BatchHeader {
                 query: job.query,
                 seq: job.sent + 1,
+                fmin: self.search.fmin().unwrap_or(f64::INFINITY),
+                best: job.best.cost,
             };
             if !ports.send_batch(header, &self.outbox)? {
                 return Ok(());

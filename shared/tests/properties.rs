@@ -4,6 +4,7 @@
 use proptest::prelude::*;
 use shared::generate::random_grid;
 use shared::moves::{COSTS, DELTAS, check_path, is_move_allowed};
+use shared::search::G_RESOLUTION;
 use shared::{
     Cell, Connectivity, Graph, Grid, Heuristic, MoveRules, Search, SearchSpec, Status, astar,
 };
@@ -174,7 +175,8 @@ proptest! {
         }
     }
 
-    /// fmin and gmin are the minima over the open list at every step of a search.
+    /// fmin is the minimum f over the open list at every step of a search, and gmin a lower
+    /// bound within its resolution on the minimum g.
     #[test]
     fn fmin_and_gmin_track_the_open_list(
         (grid, start, goal, rules) in case(), batch in 1u64..20
@@ -194,7 +196,12 @@ proptest! {
                 .iter()
                 .map(|&n| g_of(n) + estimate(heuristic, view.cell(n), goal))
                 .min_by(f64::total_cmp);
-            prop_assert_eq!(search.gmin(), gmin);
+            match (search.gmin(), gmin) {
+                (Some(bound), Some(exact)) => {
+                    prop_assert!(bound <= exact && exact - bound < G_RESOLUTION, "{bound} vs {exact}")
+                }
+                (a, b) => prop_assert_eq!(a, b),
+            }
             match (search.fmin(), fmin) {
                 (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-6),
                 (a, b) => prop_assert_eq!(a, b),

@@ -75,6 +75,9 @@ struct SearchArgs {
     #[arg(long, value_name = "N", default_value_t = DEFAULT_BATCH,
           value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     batch: u32,
+    /// Turn off the workers' NBA* pruning with the other side's bounds.
+    #[arg(long)]
+    no_prune: bool,
 }
 
 impl SearchArgs {
@@ -102,6 +105,7 @@ impl SearchArgs {
                         MeetArg::Paper => MeetRule::Paper,
                     },
                     batch: self.batch,
+                    prune: !self.no_prune,
                     executable: std::env::current_exe()
                         .context("cannot find the twinstar executable to start workers from")?,
                 };

@@ -37,6 +37,8 @@ pub struct GroupOptions {
     pub meet: MeetRule,
     /// Expansions between two batches of closed nodes (and two reports).
     pub batch: u32,
+    /// NBA* pruning with the other side's bounds (optimal rule only).
+    pub prune: bool,
     /// The twinstar executable the workers are started from.
     pub executable: PathBuf,
 }
@@ -319,7 +321,7 @@ impl GroupPlanner {
                     MeetRule::Paper => MEET_PAPER,
                 },
                 batch: self.options.batch.max(1),
-                reserved: 0,
+                prune: u32::from(self.options.prune),
             },
         )?;
         let distance = {

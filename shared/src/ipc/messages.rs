@@ -93,7 +93,8 @@ pub struct Command {
     pub meet_rule: u32,
     /// Expansions between two batches (and reports).
     pub batch: u32,
-    pub reserved: u32,
+    /// 1: prune with the other side's bounds (NBA*), 0: plain A* on each side.
+    pub prune: u32,
 }
 
 /// One closed node as streamed to the other side.
@@ -114,6 +115,10 @@ pub struct BatchHeader {
     pub query: u64,
     /// 1 for the first batch of a query, then consecutive.
     pub seq: u64,
+    /// The sender's smallest f and best connection cost when it sent the batch: the
+    /// receiver's pruning bounds.
+    pub fmin: f64,
+    pub best: f64,
 }
 
 /// [`Report::state`]: still expanding.

@@ -1,30 +1,10 @@
 //! The `twinstar` command line as a user runs it: outputs, JSON and exit codes.
 
+mod common;
+
+use common::*;
 use std::f64::consts::SQRT_2;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn twinstar(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinstar"))
-        .args(args)
-        .output()
-        .expect("twinstar runs")
-}
-
-fn code(output: &Output) -> i32 {
-    output
-        .status
-        .code()
-        .expect("exited normally, not by a signal")
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use std::process::Output;
 
 /// `twinstar plan` on a map file.
 fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
@@ -39,18 +19,8 @@ fn assert_fails(output: &Output, expected: i32, message: &str) {
     assert!(stderr(output).contains(message), "{}", stderr(output));
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
 /// A 6x4 map: a wall at x = 2 with a gap at the bottom row, and a walled-in cell at (5, 0).
 const MAP: &str = "type octile\nheight 4\nwidth 6\nmap\n..@.@.\n..@.@@\n..@...\n......\n";
-
-fn json(output: &Output) -> serde_json::Value {
-    serde_json::from_str(&stdout(output)).expect("valid JSON on stdout")
-}
 
 #[test]
 fn plan_works_with_no_arguments_on_the_embedded_map() {
@@ -185,15 +155,9 @@ fn bad_arguments_are_usage_errors() {
     assert_eq!(code(&out), 2);
 }
 
-/// Hand-checked optimal lengths on an empty 10x10 map, and one wrong row.
-fn scen_rows(rows: &[(u32, u32, u32, u32, f64)]) -> String {
-    let mut text = "version 1\n".to_string();
-    for &(sx, sy, gx, gy, len) in rows {
-        text.push_str(&format!(
-            "0\tmaps/x/open.map\t10\t10\t{sx}\t{sy}\t{gx}\t{gy}\t{len:.8}\n"
-        ));
-    }
-    text
+/// Rows for the empty 10x10 map of the bench tests.
+fn open_scen(rows: &[(u32, u32, u32, u32, f64)]) -> String {
+    scen_rows("maps/x/open.map", (10, 10), rows)
 }
 
 #[test]
@@ -215,7 +179,7 @@ fn bench_checks_costs_and_reports_json() {
         (0, 0, 3, 7, 4.0 + 3.0 * SQRT_2),
         (4, 4, 4, 4, 0.0),
     ];
-    let scen = write(dir.path(), "open.map.scen", &scen_rows(&rows));
+    let scen = write(dir.path(), "open.map.scen", &open_scen(&rows));
     let out = twinstar(&["bench", "--scen", scen.to_str().unwrap(), "--json"]);
     assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
     let v = json(&out);
@@ -248,7 +212,7 @@ fn bench_checks_costs_and_reports_json() {
     let wrong = write(
         dir.path(),
         "wrong.map.scen",
-        &scen_rows(&[(0, 0, 9, 0, 8.0), (0, 0, 9, 9, 9.0 * SQRT_2)]),
+        &open_scen(&[(0, 0, 9, 0, 8.0), (0, 0, 9, 9, 9.0 * SQRT_2)]),
     );
     let out = twinstar(&["bench", "--scen", wrong.to_str().unwrap()]);
     assert_eq!(code(&out), 6);

@@ -1,0 +1,188 @@
+//! Helpers for tests that run the `twinstar` executable, and with it real process groups.
+//!
+//! Every run goes through [`twinstar`] or [`Run`]: after the coordinator exits, the test
+//! checks that none of its workers and none of its iceoryx2 files are left, and a guard
+//! removes whatever is left even when the test fails.
+
+#![allow(dead_code)] // each test file uses its own subset
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A coordinator started by a test, with its cleanup guard.
+pub struct Run {
+    child: Option<Child>,
+    pid: u32,
+}
+
+impl Run {
+    pub fn start(args: &[&str]) -> Self {
+        let child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("twinstar starts");
+        Self {
+            pid: child.id(),
+            child: Some(child),
+        }
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.pid
+    }
+
+    /// Sends a signal to the coordinator.
+    pub fn signal(&self, signal: i32) {
+        // SAFETY: kill has no memory preconditions; the pid is our own child, not yet reaped.
+        unsafe {
+            libc::kill(self.pid as i32, signal);
+        }
+    }
+
+    /// Waits for the coordinator, then checks that it left nothing behind.
+    pub fn finish(mut self) -> Output {
+        let output = self
+            .child
+            .take()
+            .unwrap()
+            .wait_with_output()
+            .expect("twinstar runs");
+        assert_no_leftovers(self.pid, Duration::from_secs(2));
+        output
+    }
+}
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        remove_leftovers(self.pid);
+    }
+}
+
+/// Runs `twinstar args` to the end and checks it cleaned up after itself.
+pub fn twinstar(args: &[&str]) -> Output {
+    Run::start(args).finish()
+}
+
+/// What a coordinator left behind: worker pids and iceoryx2 files.
+#[derive(Debug, Default, PartialEq)]
+pub struct Leftovers {
+    pub workers: Vec<u32>,
+    pub files: Vec<PathBuf>,
+}
+
+/// The workers whose parent was `coordinator` (they carry `--parent PID`), and the files
+/// under its group prefix (the group id starts with the coordinator's pid in hex).
+pub fn leftovers(coordinator: u32) -> Leftovers {
+    let parent = coordinator.to_string();
+    let mut found = Leftovers::default();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Some(pid) = entry
+            .file_name()
+            .to_str()
+            .and_then(|s| s.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else {
+            continue;
+        };
+        let args: Vec<&[u8]> = cmdline.split(|&b| b == 0).collect();
+        if args
+            .windows(2)
+            .any(|w| w[0] == b"--parent" && w[1] == parent.as_bytes())
+        {
+            found.workers.push(pid);
+        }
+    }
+    let prefix = format!("iox2_ts{coordinator:x}x");
+    for dir in ["/dev/shm", "/tmp/iceoryx2"] {
+        collect_prefixed(Path::new(dir), &prefix, 3, &mut found.files);
+    }
+    found
+}
+
+/// Files under `dir` (to `depth` levels) whose names start with `prefix`.
+fn collect_prefixed(dir: &Path, prefix: &str, depth: u32, into: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let path = entry.path();
+        if entry.file_name().to_string_lossy().starts_with(prefix) {
+            into.push(path);
+        } else if depth > 1 && path.is_dir() {
+            collect_prefixed(&path, prefix, depth - 1, into);
+        }
+    }
+}
+
+/// Waits up to `patience` for the workers to go, then asserts that nothing is left.
+pub fn assert_no_leftovers(coordinator: u32, patience: Duration) {
+    let deadline = Instant::now() + patience;
+    let mut left = leftovers(coordinator);
+    while left != Leftovers::default() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+        left = leftovers(coordinator);
+    }
+    assert_eq!(
+        left,
+        Leftovers::default(),
+        "coordinator {coordinator} left workers or iceoryx2 files behind"
+    );
+}
+
+/// Kills leftover workers and removes leftover files (the guard of a failed test).
+pub fn remove_leftovers(coordinator: u32) {
+    let left = leftovers(coordinator);
+    for pid in left.workers {
+        // SAFETY: as in `Run::signal`.
+        unsafe {
+            libc::kill(pid as i32, libc::SIGKILL);
+        }
+    }
+    for file in left.files {
+        let _ = std::fs::remove_file(&file).or_else(|_| std::fs::remove_dir_all(&file));
+    }
+}
+
+pub fn code(output: &Output) -> i32 {
+    output
+        .status
+        .code()
+        .expect("exited normally, not by a signal")
+}
+
+pub fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+pub fn json(output: &Output) -> serde_json::Value {
+    serde_json::from_slice(&output.stdout).expect("stdout is JSON")
+}
+
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A Moving AI scenario file for a 10x10 map `open.map`: rows of (start, goal, length).
+pub fn scen_rows(map: &str, size: (u32, u32), rows: &[(u32, u32, u32, u32, f64)]) -> String {
+    let mut text = "version 1\n".to_string();
+    for &(sx, sy, gx, gy, length) in rows {
+        text.push_str(&format!(
+            "0\t{map}\t{}\t{}\t{sx}\t{sy}\t{gx}\t{gy}\t{length:.8}\n",
+            size.0, size.1
+        ));
+    }
+    text
+}

@@ -1,0 +1,255 @@
+//! The process group as real processes: coordinator, forward and backward workers over
+//! iceoryx2. Every run checks afterwards that no worker and no iceoryx2 file of its group is
+//! left (see `common`), and cleans up if a test fails.
+
+mod common;
+
+use common::*;
+use proptest::prelude::*;
+use proptest::test_runner::Config;
+use shared::generate::random_grid;
+use shared::movingai::format_map;
+use shared::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
+use std::time::Duration;
+
+/// A scenario file whose lengths are the single-process A*'s costs.
+fn scenarios_from_astar(grid: &Grid, rules: MoveRules, queries: &[(Cell, Cell)]) -> String {
+    let graph = Graph::new(grid, rules);
+    let mut search = Search::new();
+    let rows: Vec<_> = queries
+        .iter()
+        .filter_map(|&(s, g)| {
+            let path = astar(&mut search, graph.view(), s, g, Heuristic::Octile).path?;
+            Some((s.x, s.y, g.x, g.y, path.cost))
+        })
+        .collect();
+    scen_rows("maps/x/random.map", (grid.width(), grid.height()), &rows)
+}
+
+fn free_cells(grid: &Grid) -> Vec<Cell> {
+    (0..grid.height())
+        .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
+        .filter(|&c| grid.is_passable(c))
+        .collect()
+}
+
+fn rules_strategy() -> impl Strategy<Value = MoveRules> {
+    prop_oneof![
+        Just(MoveRules::default()),
+        Just(MoveRules {
+            corner_cutting: true,
+            ..MoveRules::default()
+        }),
+        Just(MoveRules {
+            connectivity: shared::Connectivity::Four,
+            ..MoveRules::default()
+        }),
+    ]
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 6, ..Config::default() })]
+
+    /// On random maps, every answer of the group costs what the single-process A* costs,
+    /// with one pair and with two, and with tiny batches (many messages, long delays
+    /// between the sides) as well as the default.
+    #[test]
+    fn group_costs_equal_single_process_astar(
+        size in 20u32..70,
+        density in 0.0f64..0.35,
+        seed in any::<u64>(),
+        rules in rules_strategy(),
+        picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 40),
+        pairs in 1u32..=2,
+        batch in prop_oneof![Just(3u32), Just(64), Just(1024)],
+    ) {
+        let grid = random_grid(size, size, density, seed).unwrap();
+        let free = free_cells(&grid);
+        let queries: Vec<(Cell, Cell)> =
+            picks.iter().map(|(a, b)| (*a.get(&free), *b.get(&free))).collect();
+        let dir = tempfile::tempdir().unwrap();
+        let map = write(dir.path(), "random.map", &format_map(&grid));
+        let scen = write(dir.path(), "random.map.scen", &scenarios_from_astar(&grid, rules, &queries));
+        let mut args = vec![
+            "bench".to_string(), "--scen".into(), scen.display().to_string(),
+            "--map".into(), map.display().to_string(), "--mode".into(), "group".into(),
+            "--pairs".into(), pairs.to_string(), "--batch".into(), batch.to_string(), "--json".into(),
+        ];
+        if rules.corner_cutting {
+            args.push("--corner-cutting".into());
+        }
+        if rules.connectivity == shared::Connectivity::Four {
+            args.extend(["--connectivity".into(), "4".into()]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = twinstar(&args);
+        prop_assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+        let v = json(&out);
+        prop_assert_eq!(&v["mode"], "group");
+        prop_assert_eq!(&v["mismatched"], 0);
+        prop_assert_eq!(&v["matched"], &v["scenarios"]);
+    }
+}
+
+/// A 3x3 room walled in at the start, in a 300x300 open map: the forward side exhausts its
+/// room at once, and the query ends with "no path" before the backward side floods the map.
+#[test]
+fn unreachable_goal_ends_when_one_side_is_exhausted() {
+    let mut grid = Grid::new(300, 300).unwrap();
+    for i in 0..5 {
+        for (x, y) in [(i, 4), (4, i)] {
+            grid.set_passable(Cell::new(x, y), false);
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "walled.map", &format_map(&grid));
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        map.to_str().unwrap(),
+        "--start",
+        "1,1",
+        "--goal",
+        "299,299",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["found"], false);
+    assert_eq!(v["mode"], "group");
+    let forward = v["group"]["expansions_fwd"].as_u64().unwrap();
+    let backward = v["group"]["expansions_bwd"].as_u64().unwrap();
+    assert!(
+        forward <= 16,
+        "the forward side's room has 16 cells: {forward}"
+    );
+    let outside = 300 * 300 - 25;
+    assert!(
+        backward < outside,
+        "the backward side flooded all {outside} cells of its region before the stop"
+    );
+}
+
+#[test]
+fn start_equal_to_goal_costs_nothing() {
+    let out = twinstar(&["plan", "--start", "5,5", "--goal", "5,5", "--json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["cost"], 0.0);
+    assert_eq!(v["path"], serde_json::json!([[5, 5]]));
+    assert_eq!(v["mode"], "group");
+}
+
+/// The paper's rule runs and returns valid paths; on the embedded map it is marked as not
+/// provably optimal.
+#[test]
+fn paper_rule_returns_a_valid_path() {
+    let out = twinstar(&["plan", "--meet", "paper", "--json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["found"], true);
+    assert_eq!(v["optimal"], false);
+    let optimal = json(&twinstar(&["plan", "--json"]));
+    assert!(v["cost"].as_f64().unwrap() >= optimal["cost"].as_f64().unwrap() - 1e-9);
+}
+
+/// Two groups on one host at once: each has its own services (its own file prefix), so
+/// neither sees the other's messages and both answer everything right.
+#[test]
+fn two_groups_run_at_once() {
+    let grid = random_grid(120, 120, 0.25, 7).unwrap();
+    let free = free_cells(&grid);
+    let queries: Vec<(Cell, Cell)> = (0..150)
+        .map(|i| (free[i * 37 % free.len()], free[i * 91 % free.len()]))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "random.map", &format_map(&grid));
+    let scen = write(
+        dir.path(),
+        "random.map.scen",
+        &scenarios_from_astar(&grid, MoveRules::default(), &queries),
+    );
+    let args = [
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--pairs",
+        "1",
+        "--batch",
+        "16",
+        "--json",
+    ];
+    let first = Run::start(&args);
+    let second = Run::start(&args);
+    for out in [first.finish(), second.finish()] {
+        assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+        let v = json(&out);
+        assert_eq!(v["matched"], v["scenarios"]);
+    }
+}
+
+/// Ctrl-C (SIGINT) or SIGTERM to the coordinator in the middle of a bench: it shuts its
+/// workers down, removes its files and exits with 130.
+#[test]
+fn interrupted_coordinator_cleans_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+        wait_for_workers(run.pid());
+        run.signal(signal);
+        let out = run.finish();
+        assert_eq!(code(&out), 130, "{}", stderr(&out));
+        assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
+    }
+}
+
+/// A coordinator killed outright (SIGKILL) cannot clean up; its workers notice the dead
+/// parent and leave within a second.
+#[test]
+fn workers_leave_when_the_coordinator_is_killed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let pid = run.pid();
+    wait_for_workers(pid);
+    run.signal(libc::SIGKILL);
+    let deadline = std::time::Instant::now() + Duration::from_secs(1);
+    while !leftovers(pid).workers.is_empty() && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(leftovers(pid).workers, Vec::<u32>::new());
+    // The guard (drop of `run`) removes the files the killed coordinator could not.
+}
+
+/// A bench that runs for many seconds (5000 corner-to-corner queries on an open 400x400
+/// map). Its published lengths are placeholders: the tests that use it stop it early.
+fn long_bench(dir: &std::path::Path) -> (String, String) {
+    let grid = Grid::new(400, 400).unwrap();
+    let rows: Vec<_> = (0..5000)
+        .map(|i| (i % 7, 0, 399, 399 - i % 5, 1.0))
+        .collect();
+    let map = write(dir, "open.map", &format_map(&grid));
+    let scen = write(
+        dir,
+        "open.map.scen",
+        &scen_rows("maps/x/open.map", (400, 400), &rows),
+    );
+    (map.display().to_string(), scen.display().to_string())
+}
+
+/// Waits until the coordinator's two workers are running.
+fn wait_for_workers(coordinator: u32) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    while leftovers(coordinator).workers.len() < 2 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "workers did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Let the group get into its queries.
+    std::thread::sleep(Duration::from_millis(200));
+}

@@ -122,106 +122,161 @@ pub fn run(
     heuristic: Heuristic,
     progress: &mut dyn FnMut(),
 ) -> Result<BenchReport, BenchError> {
-    let (map_width, map_height) = (planner.grid().width(), planner.grid().height());
-    if let Some(scenario) = scenarios
-        .iter()
-        .find(|s| (s.width, s.height) != (map_width, map_height))
-    {
-        return Err(BenchError::MapSize {
-            scen: file.path.clone(),
-            line: scenario.line,
-            scen_width: scenario.width,
-            scen_height: scenario.height,
-            map_width,
-            map_height,
-        });
+    let mut tally = Tally::default();
+    tally.run(planner, file, scenarios, heuristic, progress)?;
+    Ok(tally.report(file, planner.mode(), heuristic))
+}
+
+/// Runs the same scenarios through a baseline and a candidate planner, alternating in
+/// chunks of `chunk` scenarios so that both see the same machine load, and reports both.
+pub fn compare(
+    baseline: &mut dyn Planner,
+    candidate: &mut dyn Planner,
+    file: &ScenarioFile,
+    scenarios: &[&Scenario],
+    heuristic: Heuristic,
+    chunk: usize,
+    progress: &mut dyn FnMut(),
+) -> Result<(BenchReport, BenchReport), BenchError> {
+    let (mut base, mut cand) = (Tally::default(), Tally::default());
+    for part in scenarios.chunks(chunk.max(1)) {
+        base.run(baseline, file, part, heuristic, &mut || {})?;
+        cand.run(candidate, file, part, heuristic, progress)?;
     }
-    let requests: Vec<PlanRequest> = scenarios
-        .iter()
-        .map(|scenario| PlanRequest {
-            start: scenario.start,
-            goal: scenario.goal,
-            heuristic,
-        })
-        .collect();
-    let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =
-        (0..requests.len()).map(|_| None).collect();
-    let wall = Instant::now();
-    planner
-        .plan_all(&requests, &mut |index, outcome| {
-            outcomes[index] = Some(outcome);
-            progress();
-        })
-        .map_err(|source| BenchError::Planner {
-            scen: file.path.clone(),
-            source,
-        })?;
-    let wall_ms = wall.elapsed().as_secs_f64() * 1e3;
-    let mut times_ms = Vec::with_capacity(scenarios.len());
-    let mut expansions = 0u64;
-    let mut mismatches = Vec::new();
-    let mut shorter = Vec::new();
-    let mut group = GroupTotals::default();
-    for (scenario, outcome) in scenarios.iter().zip(outcomes) {
-        let outcome = outcome
-            .expect("the planner answers every request")
-            .map_err(|source| BenchError::Query {
+    Ok((
+        base.report(file, baseline.mode(), heuristic),
+        cand.report(file, candidate.mode(), heuristic),
+    ))
+}
+
+/// What one planner's answers add up to, over one or more runs.
+#[derive(Debug, Default)]
+struct Tally {
+    scenarios: usize,
+    times_ms: Vec<f64>,
+    wall_ms: f64,
+    expansions: u64,
+    mismatches: Vec<Mismatch>,
+    shorter: Vec<Mismatch>,
+    group: GroupTotals,
+}
+
+impl Tally {
+    fn run(
+        &mut self,
+        planner: &mut dyn Planner,
+        file: &ScenarioFile,
+        scenarios: &[&Scenario],
+        heuristic: Heuristic,
+        progress: &mut dyn FnMut(),
+    ) -> Result<(), BenchError> {
+        let (map_width, map_height) = (planner.grid().width(), planner.grid().height());
+        if let Some(scenario) = scenarios
+            .iter()
+            .find(|s| (s.width, s.height) != (map_width, map_height))
+        {
+            return Err(BenchError::MapSize {
                 scen: file.path.clone(),
                 line: scenario.line,
+                scen_width: scenario.width,
+                scen_height: scenario.height,
+                map_width,
+                map_height,
+            });
+        }
+        let requests: Vec<PlanRequest> = scenarios
+            .iter()
+            .map(|scenario| PlanRequest {
+                start: scenario.start,
+                goal: scenario.goal,
+                heuristic,
+            })
+            .collect();
+        let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =
+            (0..requests.len()).map(|_| None).collect();
+        let wall = Instant::now();
+        planner
+            .plan_all(&requests, &mut |index, outcome| {
+                outcomes[index] = Some(outcome);
+                progress();
+            })
+            .map_err(|source| BenchError::Planner {
+                scen: file.path.clone(),
                 source,
             })?;
-        times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
-        expansions += outcome.expansions;
-        if let Some(stats) = &outcome.group {
-            group.add(stats);
+        self.wall_ms += wall.elapsed().as_secs_f64() * 1e3;
+        self.scenarios += scenarios.len();
+        for (scenario, outcome) in scenarios.iter().zip(outcomes) {
+            let outcome = outcome
+                .expect("the planner answers every request")
+                .map_err(|source| BenchError::Query {
+                    scen: file.path.clone(),
+                    line: scenario.line,
+                    source,
+                })?;
+            self.times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
+            self.expansions += outcome.expansions;
+            if let Some(stats) = &outcome.group {
+                self.group.add(stats);
+            }
+            let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
+            let entry = |problem: String| Mismatch {
+                line: scenario.line,
+                start: scenario.start,
+                goal: scenario.goal,
+                expected: scenario.optimal_length,
+                found: outcome.path.as_ref().map(|p| p.cost),
+                problem,
+            };
+            match verdict {
+                Verdict::Matched => {}
+                Verdict::ShorterThanPublished => self.shorter.push(entry(
+                    "valid path shorter than the published optimum".to_string(),
+                )),
+                Verdict::Mismatch(problem) => self.mismatches.push(entry(problem)),
+            }
         }
-        let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
-        let entry = |problem: String| Mismatch {
-            line: scenario.line,
-            start: scenario.start,
-            goal: scenario.goal,
-            expected: scenario.optimal_length,
-            found: outcome.path.as_ref().map(|p| p.cost),
-            problem,
-        };
-        match verdict {
-            Verdict::Matched => {}
-            Verdict::ShorterThanPublished => shorter.push(entry(
-                "valid path shorter than the published optimum".to_string(),
-            )),
-            Verdict::Mismatch(problem) => mismatches.push(entry(problem)),
+        Ok(())
+    }
+
+    fn report(
+        mut self,
+        file: &ScenarioFile,
+        mode: &'static str,
+        heuristic: Heuristic,
+    ) -> BenchReport {
+        let total_ms: f64 = self.times_ms.iter().sum();
+        let mismatched = self.mismatches.len();
+        let shorter_than_published = self.shorter.len();
+        self.mismatches.truncate(LISTED_MISMATCHES);
+        self.shorter.truncate(LISTED_MISMATCHES);
+        self.times_ms.sort_by(f64::total_cmp);
+        let times = &self.times_ms;
+        BenchReport {
+            scen: file.path.clone(),
+            mode,
+            heuristic,
+            scenarios: self.scenarios,
+            matched: self.scenarios - mismatched - shorter_than_published,
+            mismatched,
+            mismatches: self.mismatches,
+            shorter_than_published,
+            shorter: self.shorter,
+            mean_ms: if times.is_empty() {
+                0.0
+            } else {
+                total_ms / times.len() as f64
+            },
+            median_ms: percentile(times, 0.5),
+            p99_ms: percentile(times, 0.99),
+            total_ms,
+            wall_ms: self.wall_ms,
+            queries_per_s: per_second(self.scenarios as f64, self.wall_ms),
+            expansions: self.expansions,
+            expansions_per_s: per_second(self.expansions as f64, total_ms),
+            group: self.group.summary(),
         }
     }
-    let total_ms: f64 = times_ms.iter().sum();
-    let mismatched = mismatches.len();
-    let shorter_than_published = shorter.len();
-    mismatches.truncate(LISTED_MISMATCHES);
-    shorter.truncate(LISTED_MISMATCHES);
-    times_ms.sort_by(f64::total_cmp);
-    Ok(BenchReport {
-        scen: file.path.clone(),
-        mode: planner.mode(),
-        heuristic,
-        scenarios: scenarios.len(),
-        matched: scenarios.len() - mismatched - shorter_than_published,
-        mismatched,
-        mismatches,
-        shorter_than_published,
-        shorter,
-        mean_ms: if times_ms.is_empty() {
-            0.0
-        } else {
-            total_ms / times_ms.len() as f64
-        },
-        median_ms: percentile(&times_ms, 0.5),
-        p99_ms: percentile(&times_ms, 0.99),
-        total_ms,
-        wall_ms,
-        queries_per_s: per_second(scenarios.len() as f64, wall_ms),
-        expansions,
-        expansions_per_s: per_second(expansions as f64, total_ms),
-        group: group.summary(),
-    })
 }
 
 fn per_second(count: f64, ms: f64) -> f64 {

@@ -26,6 +26,10 @@ use std::time::{Duration, Instant};
 
 /// How long an idle worker sleeps before it checks on its parent again.
 const IDLE_CHECK: Duration = Duration::from_millis(100);
+/// How long an idle worker polls before it blocks.
+const IDLE_SPIN: Duration = Duration::from_micros(50);
+/// Expansions in a query's first step (the step doubles from there up to the batch size).
+const FIRST_BATCH: u64 = 64;
 /// Slice length a batch publisher starts with (it grows on demand).
 const INITIAL_BATCH_LEN: usize = 4096;
 
@@ -66,18 +70,19 @@ pub fn run(side: Side, args: &WorkerArgs) -> Result<(), WorkerError> {
     let _guard = waitset
         .attach_notification(&ports.wake)
         .map_err(ipc_err("attach the wake listener"))?;
+    // Sleeps until a message arrives; false on a termination request.
     let idle = || -> Result<bool, WorkerError> {
         if !parent_alive(args.parent) {
             return Err(WorkerError::Orphaned(args.parent));
+        }
+        if ports.spin_for_input()? {
+            return Ok(true);
         }
         let result = waitset
             .wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, IDLE_CHECK)
             .map_err(ipc_err("wait for work"))?;
         drain(&ports.wake)?;
-        Ok(!matches!(
-            result,
-            WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
-        ))
+        Ok(result != WaitSetRunResult::TerminationRequest)
     };
 
     ports.send_report(&ready_report(args.pair, side))?;
@@ -222,11 +227,39 @@ impl Ports {
         })
     }
 
+    /// Polls for a command or a batch for a short while before the worker blocks: an idle
+    /// worker is usually about to get its next command, and waking a blocked process costs
+    /// far more (measured: 12 to over 100 us here) than the spin.
+    fn spin_for_input(&self) -> Result<bool, IpcError> {
+        let until = Instant::now() + IDLE_SPIN;
+        while Instant::now() < until {
+            let commands = self.commands.has_samples();
+            let batches = self.closed_in.has_samples();
+            if commands.map_err(ipc_err("poll commands"))?
+                || batches.map_err(ipc_err("poll batches"))?
+            {
+                return Ok(true);
+            }
+            std::hint::spin_loop();
+        }
+        Ok(false)
+    }
+
+    /// Publishes a report, and wakes the coordinator when the report can end the query.
+    /// Until some connection is known and while the side searches, no rule can stop, so the
+    /// coordinator sleeps on (it reads those reports later, for the g test's history): a
+    /// wake-up per batch cost a context switch on a core the workers need.
     fn send_report(&self, report: &Report) -> Result<(), IpcError> {
         self.reports
             .send_copy(*report)
             .map_err(ipc_err("send a report"))?;
-        wake(&self.wake_coordinator)
+        let decisive = report.state != STATE_SEARCHING
+            || report.cost.is_finite()
+            || report.cost_closed.is_finite();
+        if decisive {
+            wake(&self.wake_coordinator)?;
+        }
+        Ok(())
     }
 
     /// Publishes one batch; false when the other side's buffer is full (or it is not
@@ -281,7 +314,10 @@ struct Job {
     query: u64,
     root: Cell,
     meet_rule: u32,
+    /// Expansions in the next step: starts small and doubles up to `batch_max`, so that a
+    /// short query exchanges its first nodes early and a long one sends few messages.
     batch: u64,
+    batch_max: u64,
     state: u32,
     /// Batches published and batches of the other side processed, in this query.
     sent: u64,
@@ -399,6 +435,7 @@ impl<'map> Worker<'map> {
             Side::Forward => (command.start, command.goal),
             Side::Backward => (command.goal, command.start),
         };
+        tracing::trace!(query = command.query, "start");
         let root = self.graph.cell(root);
         let target = self.graph.cell(target);
         self.search.begin(
@@ -418,7 +455,8 @@ impl<'map> Worker<'map> {
             query: command.query,
             root,
             meet_rule: command.meet_rule,
-            batch: u64::from(command.batch),
+            batch: FIRST_BATCH.min(u64::from(command.batch)),
+            batch_max: u64::from(command.batch),
             state: STATE_SEARCHING,
             sent: 0,
             seen: 0,
@@ -457,6 +495,7 @@ impl<'map> Worker<'map> {
                 "asked for a half path through a node this side never reached"
             );
         }
+        tracing::trace!(query = job.query, "stop");
         let c = &self.counters;
         let header = HalfHeader {
             query: job.query,
@@ -552,6 +591,7 @@ impl<'map> Worker<'map> {
             }));
         }
         let status = self.search.expand(self.graph, job.batch);
+        job.batch = (job.batch * 2).min(job.batch_max);
         let mut closed = std::mem::take(&mut self.closed);
         // A pruned node the other side has closed is still a connection (and must be
         // counted before the report that shows the pruned frontier).

@@ -3,6 +3,7 @@
 use super::SearchArgs;
 use crate::exit::Exit;
 use clap::Args;
+use coordinator::InProcessPlanner;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use shared::movingai::{read_map, read_scenarios};
@@ -21,9 +22,40 @@ pub struct BenchArgs {
     limit: Option<usize>,
     #[command(flatten)]
     search: SearchArgs,
+    /// Also run the single-process A* on the same scenarios, alternating with the chosen
+    /// mode in chunks of 50 so both see the same machine load, and report the speed ratio.
+    #[arg(long)]
+    compare: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// Scenarios per turn when `--compare` alternates between the two planners.
+const COMPARE_CHUNK: usize = 50;
+
+/// `--compare` as JSON: both reports and the ratios (baseline over candidate: above 1 means
+/// the candidate is faster).
+#[derive(Debug, serde::Serialize)]
+struct Comparison {
+    baseline: BenchReport,
+    candidate: BenchReport,
+    speedup_mean: f64,
+    speedup_median: f64,
+    throughput_ratio: f64,
+}
+
+impl Comparison {
+    fn new(baseline: BenchReport, candidate: BenchReport) -> Self {
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        Self {
+            speedup_mean: ratio(baseline.mean_ms, candidate.mean_ms),
+            speedup_median: ratio(baseline.median_ms, candidate.median_ms),
+            throughput_ratio: ratio(candidate.queries_per_s, baseline.queries_per_s),
+            baseline,
+            candidate,
+        }
+    }
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
@@ -33,6 +65,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
     let grid = read_map(&map_path)?;
+    let mut baseline = args
+        .compare
+        .then(|| InProcessPlanner::new(grid.clone(), args.search.rules()));
     let mut planner = args.search.planner(grid)?;
     let scenarios = bench::select(&file, args.limit);
     let bar = ProgressBar::new(scenarios.len() as u64).with_style(
@@ -45,20 +80,54 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
     );
-    let report = bench::run(
-        &mut *planner,
-        &file,
-        &scenarios,
-        args.search.heuristic(),
-        &mut || bar.inc(1),
-    )?;
+    let heuristic = args.search.heuristic();
+    let mut progress = || bar.inc(1);
+    let (mismatched, comparison) = match baseline.as_mut() {
+        Some(baseline) => {
+            let (base, cand) = bench::compare(
+                baseline,
+                &mut *planner,
+                &file,
+                &scenarios,
+                heuristic,
+                COMPARE_CHUNK,
+                &mut progress,
+            )?;
+            let mismatched = base.mismatched + cand.mismatched;
+            (mismatched, Some(Comparison::new(base, cand)))
+        }
+        None => {
+            let report = bench::run(&mut *planner, &file, &scenarios, heuristic, &mut progress)?;
+            bar.finish_and_clear();
+            let mismatched = report.mismatched;
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print_text(&report);
+            }
+            (mismatched, None)
+        }
+    };
     bar.finish_and_clear();
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print_text(&report);
+    if let Some(comparison) = comparison {
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&comparison)?);
+        } else {
+            print_text(&comparison.baseline);
+            println!();
+            print_text(&comparison.candidate);
+            println!();
+            println!(
+                "speedup     {:.2}x mean, {:.2}x median ({} against {}, same run); throughput {:.2}x",
+                comparison.speedup_mean,
+                comparison.speedup_median,
+                comparison.candidate.mode,
+                comparison.baseline.mode,
+                comparison.throughput_ratio
+            );
+        }
     }
-    Ok(if report.mismatched == 0 {
+    Ok(if mismatched == 0 {
         Exit::Success
     } else {
         Exit::Mismatch

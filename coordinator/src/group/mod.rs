@@ -495,6 +495,7 @@ impl GroupPlanner {
             self.sleep()?;
             self.take_reports()?;
             for active in self.take_halves()? {
+                tracing::trace!(query = active.query, "halves in");
                 let index = active.index;
                 done(index, Ok(self.finish(active)?));
             }

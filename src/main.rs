@@ -19,7 +19,11 @@ fn main() -> ExitCode {
 }
 
 /// Logs go to stderr, filtered by `TWINSTAR_LOG` (for example `debug`; default `warn`).
+/// iceoryx2's own log shows errors only unless `IOX2_LOG_LEVEL` says otherwise: its
+/// warnings (for example that no iceoryx2 config file exists, which twinstar does not use)
+/// mean nothing to a user, and twinstar's errors carry iceoryx2's message anyway.
 fn init_logging() {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let filter = tracing_subscriber::EnvFilter::try_from_env("TWINSTAR_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
     tracing_subscriber::fmt()

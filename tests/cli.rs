@@ -197,6 +197,30 @@ fn bench_checks_costs_and_reports_json() {
         assert!(v[field].as_f64().is_some(), "{field} missing");
     }
 
+    for field in ["expansions_fwd", "expansions_bwd", "messages_per_query"] {
+        assert!(
+            v["group"][field].as_f64().is_some(),
+            "group.{field} missing"
+        );
+    }
+
+    // --compare runs the single-process A* beside the group on the same rows.
+    let out = twinstar(&[
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--compare",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["baseline"]["mode"], "inproc");
+    assert_eq!(v["candidate"]["mode"], "group");
+    assert_eq!(v["baseline"]["matched"], 4);
+    assert_eq!(v["candidate"]["matched"], 4);
+    assert_eq!(v["baseline"]["group"], serde_json::Value::Null);
+    assert!(v["speedup_mean"].as_f64().unwrap() > 0.0);
+
     // --limit spreads the rows: 2 of 4 takes rows 1 and 3.
     let out = twinstar(&[
         "bench",
@@ -222,6 +246,12 @@ fn bench_checks_costs_and_reports_json() {
         "{}",
         stdout(&out)
     );
+    // The found path (9) is 1 cell over the claimed 8: the worst excess names that row.
+    let out = twinstar(&["bench", "--scen", wrong.to_str().unwrap(), "--json"]);
+    let worst = &json(&out)["worst_excess"];
+    assert_eq!(worst["line"], 2);
+    assert!((worst["cost"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert!((worst["ratio"].as_f64().unwrap() - 0.125).abs() < 1e-9);
 }
 
 #[test]

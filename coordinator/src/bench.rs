@@ -60,6 +60,9 @@ pub struct BenchReport {
     pub expansions: u64,
     /// Expansions per second of query time.
     pub expansions_per_s: f64,
+    /// The path furthest above its published optimum (only the non-optimal `paper` rule
+    /// and inadmissible heuristics produce any beyond the rounding of the published values).
+    pub worst_excess: Excess,
     /// How the process group shared the work (group mode only).
     pub group: Option<GroupSummary>,
 }
@@ -158,7 +161,19 @@ struct Tally {
     expansions: u64,
     mismatches: Vec<Mismatch>,
     shorter: Vec<Mismatch>,
+    excess: Excess,
     group: GroupTotals,
+}
+
+/// The largest amount by which a found path is longer than the published optimum.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Excess {
+    /// In cells.
+    pub cost: f64,
+    /// As a fraction of the optimum.
+    pub ratio: f64,
+    /// The scenario's line (0 when no path was longer).
+    pub line: usize,
 }
 
 impl Tally {
@@ -219,6 +234,16 @@ impl Tally {
             if let Some(stats) = &outcome.group {
                 self.group.add(stats);
             }
+            if let Some(path) = &outcome.path {
+                let over = path.cost - scenario.optimal_length;
+                if over > self.excess.cost {
+                    self.excess = Excess {
+                        cost: over,
+                        ratio: over / scenario.optimal_length.max(f64::MIN_POSITIVE),
+                        line: scenario.line,
+                    };
+                }
+            }
             let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
             let entry = |problem: String| Mismatch {
                 line: scenario.line,
@@ -274,6 +299,7 @@ impl Tally {
             queries_per_s: per_second(self.scenarios as f64, self.wall_ms),
             expansions: self.expansions,
             expansions_per_s: per_second(self.expansions as f64, total_ms),
+            worst_excess: self.excess,
             group: self.group.summary(),
         }
     }

@@ -327,9 +327,8 @@ struct Job {
     reach: f64,
     report_due: bool,
     prune: bool,
-    /// The other side's fmin and best connection cost, from its latest batch.
+    /// The other side's fmin, from its latest batch.
     peer_fmin: f64,
-    peer_best: f64,
 }
 
 #[derive(Default)]
@@ -466,7 +465,6 @@ impl<'map> Worker<'map> {
             report_due: true,
             prune: command.prune == 1 && command.meet_rule == MEET_OPTIMAL,
             peer_fmin: 0.0,
-            peer_best: f64::INFINITY,
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -570,7 +568,12 @@ impl<'map> Worker<'map> {
         }
         // Bounds only tighten: fmin grows and the best cost falls on each side.
         job.peer_fmin = job.peer_fmin.max(header.fmin);
-        job.peer_best = job.peer_best.min(header.best);
+        if header.best_node != NO_NODE && (header.best_node as usize) < n {
+            job.best.improve(Connection {
+                cost: header.best,
+                node: header.best_node,
+            });
+        }
         job.seen += 1;
         job.report_due = true;
         self.counters.batches_received += 1;
@@ -583,10 +586,9 @@ impl<'map> Worker<'map> {
         if job.state != STATE_SEARCHING {
             return;
         }
-        let best = job.best.cost.min(job.peer_best);
-        if job.prune && best.is_finite() {
+        if job.prune && job.best.exists() {
             self.search.set_pruning(Some(Pruning {
-                best,
+                best: job.best.cost,
                 other_fmin: job.peer_fmin,
             }));
         }
@@ -664,6 +666,8 @@ impl<'map> Worker<'map> {
                 seq: job.sent + 1,
                 fmin: self.search.fmin().unwrap_or(f64::INFINITY),
                 best: job.best.cost,
+                best_node: job.best.node,
+                reserved: 0,
             };
             if !ports.send_batch(header, &self.outbox)? {
                 return Ok(());

@@ -167,6 +167,15 @@ fn print_text(report: &BenchReport) {
         );
         print_listed(&report.shorter, report.shorter_than_published);
     }
+    if report.mismatched > 0 {
+        let e = &report.worst_excess;
+        println!(
+            "worst       {:.4} cells ({:.2} %) over the optimum, line {}",
+            e.cost,
+            e.ratio * 100.0,
+            e.line
+        );
+    }
     println!(
         "time/query  mean {:.3} ms, median {:.3} ms, p99 {:.3} ms (total {:.2} s)",
         report.mean_ms,

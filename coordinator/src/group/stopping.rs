@@ -61,6 +61,18 @@ impl Frontiers {
 
     /// Takes in one report (of this query) and decides.
     pub fn add(&mut self, side: Side, report: Report) -> Decision {
+        let pick = match self.rule {
+            MeetRule::Optimal => |r: &Report| (r.cost, r.meet),
+            MeetRule::Paper => |r: &Report| (r.cost_closed, r.meet_closed),
+        };
+        // A side that has closed its target has the answer (A* itself proves that g; and in
+        // the paper's rule its d1 = d). A side that has run out of nodes has proved the other
+        // end unreachable, or, after pruning, that no connection beats the best known one.
+        // Either way the other side is not needed.
+        if report.state == STATE_REACHED || report.state == STATE_EXHAUSTED {
+            let other = self.reports[side.other().index()].last();
+            return Decision::Stop(best_of(std::iter::once(&report).chain(other), pick));
+        }
         self.reports[side.index()].push(report);
         let (Some(f), Some(b)) = (self.reports[0].last(), self.reports[1].last()) else {
             return Decision::Continue;
@@ -72,15 +84,7 @@ impl Frontiers {
     }
 
     fn optimal(&self, f: &Report, b: &Report) -> Decision {
-        let best = best_of(f, b, |r| (r.cost, r.meet));
-        // One side has closed everything it can reach without closing its target: the other
-        // end is unreachable. Or one side has closed its target: A* itself proves that g.
-        if [f, b]
-            .iter()
-            .any(|r| r.state == STATE_EXHAUSTED || r.state == STATE_REACHED)
-        {
-            return Decision::Stop(best);
-        }
+        let best = best_of([f, b], |r| (r.cost, r.meet));
         if best.exists() && best.cost <= f.fmin.max(b.fmin) + F_TOLERANCE {
             return Decision::Stop(best);
         }
@@ -98,20 +102,20 @@ impl Frontiers {
 }
 
 fn paper(distance: f64, f: &Report, b: &Report) -> Decision {
-    let best = best_of(f, b, |r| (r.cost_closed, r.meet_closed));
-    if f.state == STATE_EXHAUSTED || b.state == STATE_EXHAUSTED {
-        return Decision::Stop(best);
-    }
+    let best = best_of([f, b], |r| (r.cost_closed, r.meet_closed));
     if f.reach + b.reach >= distance && best.exists() {
         return Decision::Stop(best);
     }
     Decision::Continue
 }
 
-/// The cheaper of the two sides' connections.
-fn best_of(f: &Report, b: &Report, pick: impl Fn(&Report) -> (f64, u32)) -> Connection {
+/// The cheapest of the reports' connections.
+fn best_of<'a>(
+    reports: impl IntoIterator<Item = &'a Report>,
+    pick: impl Fn(&Report) -> (f64, u32),
+) -> Connection {
     let mut best = Connection::NONE;
-    for report in [f, b] {
+    for report in reports {
         let (cost, node) = pick(report);
         best.improve(Connection { cost, node });
     }
@@ -128,7 +132,7 @@ fn latest_covered(reports: &[Report], seen: u64) -> Option<&Report> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shared::ipc::{NO_NODE, STATE_SEARCHING};
+    use shared::ipc::{NO_NODE, STATE_REACHED, STATE_SEARCHING};
 
     fn report(sent: u64, seen: u64, fmin: f64, gmin: f64, cost: f64) -> Report {
         Report {
@@ -157,6 +161,21 @@ mod tests {
         let mut frontiers = Frontiers::new(MeetRule::Optimal, 10.0);
         let decision = frontiers.add(Side::Forward, report(1, 0, 20.0, 5.0, 10.0));
         assert_eq!(decision, Decision::Continue);
+    }
+
+    #[test]
+    fn a_side_that_closed_its_target_ends_the_query_alone() {
+        let mut frontiers = Frontiers::new(MeetRule::Optimal, 10.0);
+        let mut reached = report(3, 0, 12.0, 4.0, 12.0);
+        reached.state = STATE_REACHED;
+        let decision = frontiers.add(Side::Backward, reached);
+        assert_eq!(
+            decision,
+            Decision::Stop(Connection {
+                cost: 12.0,
+                node: 7
+            })
+        );
     }
 
     #[test]

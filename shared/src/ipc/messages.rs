@@ -115,10 +115,13 @@ pub struct BatchHeader {
     pub query: u64,
     /// 1 for the first batch of a query, then consecutive.
     pub seq: u64,
-    /// The sender's smallest f and best connection cost when it sent the batch: the
-    /// receiver's pruning bounds.
+    /// The sender's smallest f and best connection when it sent the batch: the receiver's
+    /// pruning bounds. The receiver adopts the connection, so that the report showing a
+    /// frontier raised by pruning always carries the connection that justified the pruning.
     pub fmin: f64,
     pub best: f64,
+    pub best_node: NodeId,
+    pub reserved: u32,
 }
 
 /// [`Report::state`]: still expanding.

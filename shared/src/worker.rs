@@ -406,7 +406,15 @@ impl<'map> Worker<'map> {
         {
             let command = *sample.payload();
             match command.kind {
-                COMMAND_START => self.start(command),
+                COMMAND_START => {
+                    if !self.start(command) {
+                        // Say so, or the coordinator would wait for this query forever.
+                        let mut report = ready_report(self.pair, self.side);
+                        report.query = command.query;
+                        report.state = STATE_REJECTED;
+                        ports.send_report(&report)?;
+                    }
+                }
                 COMMAND_STOP => self.stop(ports, command)?,
                 COMMAND_SHUTDOWN => return Ok(true),
                 kind => tracing::error!(kind, "rejected a command of unknown kind"),
@@ -415,20 +423,21 @@ impl<'map> Worker<'map> {
         Ok(false)
     }
 
-    fn start(&mut self, command: Command) {
+    /// Starts a job; false when it is rejected (and logged).
+    fn start(&mut self, command: Command) -> bool {
         let n = self.graph.node_count();
         let Some(heuristic) = Heuristic::from_code(command.heuristic) else {
             tracing::error!(
                 code = command.heuristic,
                 "rejected a job: unknown heuristic"
             );
-            return;
+            return false;
         };
         let ends_valid =
             self.graph.is_map_node(command.start) && self.graph.is_map_node(command.goal);
         if command.query <= self.last_query || !ends_valid || command.batch == 0 {
             tracing::error!(?command, "rejected a job");
-            return;
+            return false;
         }
         let (root, target) = match self.side {
             Side::Forward => (command.start, command.goal),
@@ -474,6 +483,7 @@ impl<'map> Worker<'map> {
                 self.early.push((header, nodes));
             }
         }
+        true
     }
 
     fn stop(&mut self, ports: &Ports, command: Command) -> Result<(), IpcError> {

@@ -362,6 +362,13 @@ impl GroupPlanner {
             if active.query != report.query || active.meet.is_some() {
                 continue; // late news of a query that has ended or is ending
             }
+            if report.state == STATE_REJECTED {
+                return Err(GroupError::Protocol(format!(
+                    "worker {} of pair {pair} rejected query {}",
+                    side.name(),
+                    report.query
+                )));
+            }
             active.reports += 1;
             if let Decision::Stop(meet) = active.frontiers.add(side, report) {
                 tracing::debug!(query = active.query, pair, ?meet, "stop");

@@ -132,6 +132,8 @@ pub const STATE_REACHED: u32 = 1;
 pub const STATE_EXHAUSTED: u32 = 2;
 /// [`Report::state`]: the worker is up and connected, before any query (`query` is 0).
 pub const STATE_READY: u32 = 3;
+/// [`Report::state`]: the worker refused the job (a malformed command).
+pub const STATE_REJECTED: u32 = 4;
 
 /// A worker's frontier, sent to the coordinator after every batch it publishes.
 #[repr(C)]

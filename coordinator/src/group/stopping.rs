@@ -156,6 +156,10 @@ mod tests {
 
     const INF: f64 = f64::INFINITY;
 
+    fn stop_at(cost: f64, node: u32) -> Decision {
+        Decision::Stop(Connection { cost, node })
+    }
+
     #[test]
     fn waits_for_both_sides() {
         let mut frontiers = Frontiers::new(MeetRule::Optimal, 10.0);
@@ -169,13 +173,7 @@ mod tests {
         let mut reached = report(3, 0, 12.0, 4.0, 12.0);
         reached.state = STATE_REACHED;
         let decision = frontiers.add(Side::Backward, reached);
-        assert_eq!(
-            decision,
-            Decision::Stop(Connection {
-                cost: 12.0,
-                node: 7
-            })
-        );
+        assert_eq!(decision, stop_at(12.0, 7));
     }
 
     #[test]
@@ -183,13 +181,7 @@ mod tests {
         let mut frontiers = Frontiers::new(MeetRule::Optimal, 10.0);
         frontiers.add(Side::Forward, report(1, 0, 9.0, 1.0, INF));
         let decision = frontiers.add(Side::Backward, report(1, 0, 12.0, 1.0, 12.0));
-        assert_eq!(
-            decision,
-            Decision::Stop(Connection {
-                cost: 12.0,
-                node: 7
-            })
-        );
+        assert_eq!(decision, stop_at(12.0, 7));
     }
 
     /// fmin comes rounded to 2^-20; a connection that equals it to that grain is optimal.
@@ -199,7 +191,7 @@ mod tests {
         let u = 35.14213562373095;
         frontiers.add(Side::Forward, report(1, 0, 35.142135620117, 1.0, u));
         let decision = frontiers.add(Side::Backward, report(1, 0, 3.0, 1.0, INF));
-        assert_eq!(decision, Decision::Stop(Connection { cost: u, node: 7 }));
+        assert_eq!(decision, stop_at(u, 7));
     }
 
     #[test]
@@ -233,13 +225,7 @@ mod tests {
         // Once each side has processed the other's second batch, 30 + 30 >= 50.
         frontiers.add(Side::Forward, report(2, 2, 1.0, 31.0, 50.0));
         let decision = frontiers.add(Side::Backward, report(2, 2, 1.0, 31.0, 50.0));
-        assert_eq!(
-            decision,
-            Decision::Stop(Connection {
-                cost: 50.0,
-                node: 7
-            })
-        );
+        assert_eq!(decision, stop_at(50.0, 7));
     }
 
     #[test]
@@ -257,12 +243,6 @@ mod tests {
         b.state = STATE_REACHED;
         let decision = frontiers.add(Side::Backward, b);
         // The paper merges at the common closed node, not at the cheaper open one.
-        assert_eq!(
-            decision,
-            Decision::Stop(Connection {
-                cost: 15.0,
-                node: 3
-            })
-        );
+        assert_eq!(decision, stop_at(15.0, 3));
     }
 }

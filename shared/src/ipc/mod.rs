@@ -11,18 +11,19 @@ use crate::grid::NodeId;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
-use iceoryx2::service::port_factory::{event, publish_subscribe};
+use iceoryx2::service::builder::publish_subscribe;
+use iceoryx2::service::port_factory::{event, publish_subscribe as pubsub_factory};
 pub use messages::*;
 use std::fmt::Debug;
 
 /// The iceoryx2 service flavour: shared memory between processes.
 pub type Ipc = iceoryx2::service::ipc::Service;
 pub type IpcNode = Node<Ipc>;
-pub type MapService = publish_subscribe::PortFactory<Ipc, [u8], MapHeader>;
-pub type CommandService = publish_subscribe::PortFactory<Ipc, Command, ()>;
-pub type ClosedService = publish_subscribe::PortFactory<Ipc, [ClosedNode], BatchHeader>;
-pub type ReportService = publish_subscribe::PortFactory<Ipc, Report, ()>;
-pub type HalfService = publish_subscribe::PortFactory<Ipc, [NodeId], HalfHeader>;
+pub type MapService = pubsub_factory::PortFactory<Ipc, [u8], MapHeader>;
+pub type CommandService = pubsub_factory::PortFactory<Ipc, Command, ()>;
+pub type ClosedService = pubsub_factory::PortFactory<Ipc, [ClosedNode], BatchHeader>;
+pub type ReportService = pubsub_factory::PortFactory<Ipc, Report, ()>;
+pub type HalfService = pubsub_factory::PortFactory<Ipc, [NodeId], HalfHeader>;
 pub type WakeService = event::PortFactory<Ipc>;
 
 /// Batches a subscriber can hold before the sender has to wait (and drain its own input).
@@ -187,6 +188,33 @@ pub mod names {
     }
 }
 
+/// Quality of service of a publish-subscribe service, set by the coordinator that creates it
+/// (the workers open it as it is). Every service gets [`SPARE_PORTS`] more ports than it needs.
+struct Qos {
+    /// Overwrite the oldest sample when a subscriber's buffer is full (else the send fails).
+    overwrite: bool,
+    buffer: usize,
+    history: usize,
+    publishers: usize,
+    subscribers: usize,
+}
+
+impl Qos {
+    fn apply<P: Debug + IceoryxSend + ?Sized, H: Debug + ZeroCopySend>(
+        self,
+        builder: publish_subscribe::Builder<P, H, Ipc>,
+    ) -> publish_subscribe::Builder<P, H, Ipc> {
+        builder
+            .enable_safe_overflow(self.overwrite)
+            .subscriber_max_buffer_size(self.buffer.max(1))
+            .history_size(self.history)
+            .max_publishers(self.publishers + SPARE_PORTS)
+            .max_subscribers(self.subscribers + SPARE_PORTS)
+            // Every port's node, and the coordinator's, which creates the service.
+            .max_nodes(self.publishers + self.subscribers + 1 + SPARE_PORTS)
+    }
+}
+
 /// The map: one sample, kept in history for every worker that connects.
 pub fn map_service(node: &IpcNode, access: Access) -> Result<MapService, IpcError> {
     let builder = node
@@ -194,15 +222,17 @@ pub fn map_service(node: &IpcNode, access: Access) -> Result<MapService, IpcErro
         .publish_subscribe::<[u8]>()
         .user_header::<MapHeader>();
     match access {
-        Access::Create { pairs } => builder
-            .history_size(1)
-            .subscriber_max_buffer_size(1)
-            .subscriber_max_borrowed_samples(1)
-            .max_publishers(1)
-            .max_subscribers(2 * pairs + SPARE_PORTS)
-            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err("create the map service")),
+        Access::Create { pairs } => Qos {
+            overwrite: true,
+            buffer: 1,
+            history: 1,
+            publishers: 1,
+            subscribers: 2 * pairs,
+        }
+        .apply(builder)
+        .subscriber_max_borrowed_samples(1)
+        .create()
+        .map_err(ipc_err("create the map service")),
         Access::Open => builder.open().map_err(ipc_err("open the map service")),
     }
 }
@@ -218,15 +248,16 @@ pub fn command_service(
         .service_builder(&service_name(&name)?)
         .publish_subscribe::<Command>();
     match access {
-        Access::Create { .. } => builder
-            .enable_safe_overflow(false)
-            .subscriber_max_buffer_size(COMMAND_BUFFER)
-            .history_size(0)
-            .max_publishers(1 + SPARE_PORTS)
-            .max_subscribers(2 + SPARE_PORTS)
-            .max_nodes(3 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err(format!("create {name}"))),
+        Access::Create { .. } => Qos {
+            overwrite: false,
+            buffer: COMMAND_BUFFER,
+            history: 0,
+            publishers: 1,
+            subscribers: 2,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err(format!("create {name}"))),
         Access::Open => builder.open().map_err(ipc_err(format!("open {name}"))),
     }
 }
@@ -245,15 +276,16 @@ pub fn closed_service(
         .publish_subscribe::<[ClosedNode]>()
         .user_header::<BatchHeader>();
     match access {
-        Access::Create { .. } => builder
-            .enable_safe_overflow(false)
-            .subscriber_max_buffer_size(CLOSED_BUFFER)
-            .history_size(0)
-            .max_publishers(1 + SPARE_PORTS)
-            .max_subscribers(1 + SPARE_PORTS)
-            .max_nodes(3 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err(format!("create {name}"))),
+        Access::Create { .. } => Qos {
+            overwrite: false,
+            buffer: CLOSED_BUFFER,
+            history: 0,
+            publishers: 1,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err(format!("create {name}"))),
         Access::Open => builder.open().map_err(ipc_err(format!("open {name}"))),
     }
 }
@@ -264,15 +296,16 @@ pub fn report_service(node: &IpcNode, access: Access) -> Result<ReportService, I
         .service_builder(&service_name(names::REPORTS)?)
         .publish_subscribe::<Report>();
     match access {
-        Access::Create { pairs } => builder
-            .enable_safe_overflow(true)
-            .subscriber_max_buffer_size(REPORT_BUFFER)
-            .history_size(0)
-            .max_publishers(2 * pairs + SPARE_PORTS)
-            .max_subscribers(1 + SPARE_PORTS)
-            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err("create the report service")),
+        Access::Create { pairs } => Qos {
+            overwrite: true,
+            buffer: REPORT_BUFFER,
+            history: 0,
+            publishers: 2 * pairs,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err("create the report service")),
         Access::Open => builder.open().map_err(ipc_err("open the report service")),
     }
 }
@@ -284,15 +317,16 @@ pub fn half_service(node: &IpcNode, access: Access) -> Result<HalfService, IpcEr
         .publish_subscribe::<[NodeId]>()
         .user_header::<HalfHeader>();
     match access {
-        Access::Create { pairs } => builder
-            .enable_safe_overflow(false)
-            .subscriber_max_buffer_size(COMMAND_BUFFER)
-            .history_size(0)
-            .max_publishers(2 * pairs + SPARE_PORTS)
-            .max_subscribers(1 + SPARE_PORTS)
-            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err("create the half-path service")),
+        Access::Create { pairs } => Qos {
+            overwrite: false,
+            buffer: COMMAND_BUFFER,
+            history: 0,
+            publishers: 2 * pairs,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err("create the half-path service")),
         Access::Open => builder
             .open()
             .map_err(ipc_err("open the half-path service")),

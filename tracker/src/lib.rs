@@ -1,2 +1,4 @@
-//! Path smoothing and tracking (`twinstar tracker`): key points, polar-polynomial corners and
-//! a simulated robot. Not built yet; see the tracker issue.
+//! Path smoothing and tracking: key points, polar-polynomial corners, and a simulated robot
+//! following the result.
+
+pub mod corner;

@@ -82,7 +82,8 @@ impl Profile {
                 beta: b,
             } => {
                 let end = |p: f64| Polar {
-                    r: k * (1.0 + p * p / 2.0 - p.powi(3) / (2.0 * b) + p.powi(5) / (10.0 * b.powi(3))),
+                    r: k * (1.0 + p * p / 2.0 - p.powi(3) / (2.0 * b)
+                        + p.powi(5) / (10.0 * b.powi(3))),
                     dr: k * (p - 3.0 * p * p / (2.0 * b) + p.powi(4) / (2.0 * b.powi(3))),
                     ddr: k * (1.0 - 3.0 * p / b + 2.0 * p.powi(3) / b.powi(3)),
                 };
@@ -206,7 +207,11 @@ impl Corner {
         outgoing: Vector2<f64>,
         profile: Profile,
     ) -> Self {
-        let turn = if incoming.perp(&outgoing) >= 0.0 { 1.0 } else { -1.0 };
+        let turn = if incoming.perp(&outgoing) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
         let radius = profile.radius();
         let tangent = radius * (profile.sweep() / 2.0).tan();
         let start = vertex - incoming * tangent;
@@ -265,7 +270,11 @@ mod tests {
                 let p = profile.at(phi);
                 assert!(close(p.r, 2.5), "{deg}: r({phi}) = {}", p.r);
                 assert!(p.dr.abs() < TOL, "{deg}: r'({phi}) = {}", p.dr);
-                assert!(p.curvature().abs() < TOL, "{deg}: k({phi}) = {}", p.curvature());
+                assert!(
+                    p.curvature().abs() < TOL,
+                    "{deg}: k({phi}) = {}",
+                    p.curvature()
+                );
             }
             // Symmetric about Φ/2.
             let a = profile.at(0.3 * profile.sweep());
@@ -310,13 +319,24 @@ mod tests {
             radius: 1.0,
             sweep: 5.0 * PI / 180.0,
         };
-        assert!((small.peak_curvature() - 1.5).abs() < 0.02, "{}", small.peak_curvature());
+        assert!(
+            (small.peak_curvature() - 1.5).abs() < 0.02,
+            "{}",
+            small.peak_curvature()
+        );
         let right = Profile::Symmetric {
             radius: 1.0,
             sweep: PI / 2.0,
         };
-        assert!((right.peak_curvature() - 1.36).abs() < 0.02, "{}", right.peak_curvature());
-        assert!(close(right.with_radius(4.0).peak_curvature(), right.peak_curvature() / 4.0));
+        assert!(
+            (right.peak_curvature() - 1.36).abs() < 0.02,
+            "{}",
+            right.peak_curvature()
+        );
+        assert!(close(
+            right.with_radius(4.0).peak_curvature(),
+            right.peak_curvature() / 4.0
+        ));
     }
 
     /// The piecewise curve's ends overshoot the arc's curvature; its peak stays finite and
@@ -355,7 +375,12 @@ mod tests {
             (Vector2::new(1.0, 1.0).normalize(), Vector2::new(1.0, 0.0)),
         ] {
             let sweep = incoming.angle(&outgoing);
-            let corner = Corner::new(vertex, incoming, outgoing, unit_profile(sweep).with_radius(2.0));
+            let corner = Corner::new(
+                vertex,
+                incoming,
+                outgoing,
+                unit_profile(sweep).with_radius(2.0),
+            );
             let t = corner.tangent_length();
             let start = corner.pose(0.0);
             let end = corner.pose(sweep);

@@ -1,4 +1,9 @@
 //! Path smoothing and tracking: key points, polar-polynomial corners, and a simulated robot
 //! following the result.
 
+pub mod clearance;
 pub mod corner;
+pub mod follow;
+pub mod keypoints;
+pub mod robot;
+pub mod smooth;

@@ -1,0 +1,174 @@
+//! Exact distances between the robot's disc and the blocked cells.
+//!
+//! Cell `(x, y)` is the unit square `[x, x+1] × [y, y+1]`; the robot collides when its disc
+//! overlaps a blocked square or leaves the map (the outside counts as blocked).
+
+use nalgebra::Vector2;
+use shared::{Cell, Grid};
+
+pub type Point = Vector2<f64>;
+
+/// The obstacles of a map, for distance queries.
+#[derive(Debug, Clone, Copy)]
+pub struct Obstacles<'a> {
+    grid: &'a Grid,
+}
+
+impl<'a> Obstacles<'a> {
+    pub fn new(grid: &'a Grid) -> Self {
+        Self { grid }
+    }
+
+    fn blocked(&self, x: i64, y: i64) -> bool {
+        x < 0
+            || y < 0
+            || x >= i64::from(self.grid.width())
+            || y >= i64::from(self.grid.height())
+            || !self.grid.is_passable(Cell::new(x as u32, y as u32))
+    }
+
+    /// Blocked cells whose squares lie within `reach` of `p`'s bounding box.
+    fn blocked_near(&self, p: Point, reach: f64) -> impl Iterator<Item = (i64, i64)> + '_ {
+        let (x0, x1) = ((p.x - reach).floor() as i64, (p.x + reach).floor() as i64);
+        let (y0, y1) = ((p.y - reach).floor() as i64, (p.y + reach).floor() as i64);
+        (y0..=y1)
+            .flat_map(move |y| (x0..=x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| self.blocked(x, y))
+    }
+
+    /// Distance from `p` to the nearest blocked square, or `reach` when none is closer.
+    pub fn clearance(&self, p: Point, reach: f64) -> f64 {
+        self.blocked_near(p, reach)
+            .map(|(x, y)| point_to_square(p, x, y))
+            .fold(reach, f64::min)
+    }
+
+    /// Whether a disc of `radius` at `p` touches no blocked square.
+    pub fn disc_is_free(&self, p: Point, radius: f64) -> bool {
+        self.clearance(p, radius) >= radius
+    }
+
+    /// Whether a disc of `radius` can slide from `a` to `b` without touching a blocked square.
+    pub fn segment_is_free(&self, a: Point, b: Point, radius: f64) -> bool {
+        // Every cell within `radius` of the segment is within `radius + step` of a sample
+        // taken every `step`; each candidate is then measured against the whole segment.
+        let step = 0.5;
+        let samples = ((b - a).norm() / step).ceil().max(1.0) as usize;
+        (0..=samples).all(|i| {
+            let p = a + (b - a) * (i as f64 / samples as f64);
+            self.blocked_near(p, radius + step)
+                .all(|(x, y)| segment_to_square(a, b, x, y) >= radius)
+        })
+    }
+}
+
+/// Distance from a point to the unit square of cell `(x, y)` (0 inside).
+pub fn point_to_square(p: Point, x: i64, y: i64) -> f64 {
+    let (x, y) = (x as f64, y as f64);
+    let dx = (x - p.x).max(0.0).max(p.x - (x + 1.0));
+    let dy = (y - p.y).max(0.0).max(p.y - (y + 1.0));
+    dx.hypot(dy)
+}
+
+/// Distance from the segment `a`-`b` to the unit square of cell `(x, y)` (0 if they meet).
+pub fn segment_to_square(a: Point, b: Point, x: i64, y: i64) -> f64 {
+    if segment_meets_square(a, b, x as f64, y as f64) {
+        return 0.0;
+    }
+    let (fx, fy) = (x as f64, y as f64);
+    let corners = [
+        Point::new(fx, fy),
+        Point::new(fx + 1.0, fy),
+        Point::new(fx, fy + 1.0),
+        Point::new(fx + 1.0, fy + 1.0),
+    ];
+    corners
+        .iter()
+        .map(|&c| point_to_segment(c, a, b))
+        .chain([point_to_square(a, x, y), point_to_square(b, x, y)])
+        .fold(f64::INFINITY, f64::min)
+}
+
+pub fn point_to_segment(p: Point, a: Point, b: Point) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t - p).norm()
+}
+
+/// Liang-Barsky: does the segment cross the square `[x, x+1] × [y, y+1]`?
+fn segment_meets_square(a: Point, b: Point, x: f64, y: f64) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-d.x, a.x - x),
+        (d.x, x + 1.0 - a.x),
+        (-d.y, a.y - y),
+        (d.y, y + 1.0 - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid_with_block(w: u32, h: u32, blocked: &[(u32, u32)]) -> Grid {
+        let mut grid = Grid::new(w, h).unwrap();
+        for &(x, y) in blocked {
+            grid.set_passable(Cell::new(x, y), false);
+        }
+        grid
+    }
+
+    #[test]
+    fn distances_to_a_square() {
+        assert_eq!(point_to_square(Point::new(0.5, 0.5), 0, 0), 0.0);
+        assert_eq!(point_to_square(Point::new(2.5, 0.5), 0, 0), 1.5);
+        assert!((point_to_square(Point::new(2.0, 2.0), 0, 0) - 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(
+            segment_to_square(Point::new(-1.0, 0.5), Point::new(3.0, 0.5), 1, 0),
+            0.0
+        );
+        let d = segment_to_square(Point::new(-1.0, 2.5), Point::new(3.0, 2.5), 1, 0);
+        assert!((d - 1.5).abs() < 1e-12);
+        // A diagonal passing a square's corner.
+        let d = segment_to_square(Point::new(0.0, 3.0), Point::new(3.0, 0.0), 2, 2);
+        assert!((d - (1.0 / 2f64.sqrt())).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn discs_and_segments_against_the_map() {
+        let grid = grid_with_block(10, 10, &[(5, 5)]);
+        let obstacles = Obstacles::new(&grid);
+        assert!(obstacles.disc_is_free(Point::new(2.5, 2.5), 1.0));
+        assert!(!obstacles.disc_is_free(Point::new(4.5, 5.5), 1.0));
+        // The map's edge counts as an obstacle.
+        assert!(!obstacles.disc_is_free(Point::new(0.5, 5.0), 1.0));
+        assert!(obstacles.disc_is_free(Point::new(1.0, 5.0), 1.0));
+        // A row two cells above the block is clear for radius 1, one row above is not.
+        assert!(obstacles.segment_is_free(Point::new(1.5, 3.5), Point::new(8.5, 3.5), 1.0));
+        assert!(!obstacles.segment_is_free(Point::new(1.5, 4.5), Point::new(8.5, 4.5), 1.0));
+        assert!((obstacles.clearance(Point::new(5.5, 2.5), 5.0) - 2.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,416 @@
+//! The smooth path: straight segments between key points, joined at each key point by a
+//! polar-polynomial corner as large as the neighbouring segments allow, no tighter than the
+//! robot can turn, and checked against the obstacles.
+
+use crate::clearance::{Obstacles, Point};
+use crate::corner::{Corner, Pose, Profile, unit_profile};
+
+/// Spacing of the samples handed out (cells).
+pub const SAMPLE_SPACING: f64 = 0.1;
+/// Spacing of the samples the collision check uses (cells); the check widens the disc by
+/// this much, so nothing between two samples is missed.
+pub const CHECK_SPACING: f64 = 0.02;
+/// Each shrink step of a corner that collides.
+const SHRINK: f64 = 0.8;
+
+/// What the smoother must respect, in cells.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    pub radius: f64,
+    pub max_curvature: f64,
+}
+
+/// The form a corner took.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CornerKind {
+    /// Eq. (9).
+    Polynomial,
+    /// Eqs. (11)-(12).
+    Piecewise,
+    /// No curve fits: the key point is kept as a sharp vertex, and the path is not valid.
+    Sharp,
+}
+
+/// One corner of the result.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CornerReport {
+    pub at: [f64; 2],
+    pub deflection_deg: f64,
+    pub kind: CornerKind,
+    /// `R`: radius of the circle tangent to both legs (cells); 0 for a sharp corner.
+    pub radius: f64,
+    /// `R_b` and `β` of a piecewise corner.
+    pub arc_radius: Option<f64>,
+    pub beta: Option<f64>,
+    pub peak_curvature: f64,
+    /// Why the corner is sharp.
+    pub problem: Option<String>,
+}
+
+/// A smoothed path.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Smoothed {
+    /// `[x, y, heading, curvature]` in cell units, at most [`SAMPLE_SPACING`] apart.
+    pub samples: Vec<[f64; 4]>,
+    pub corners: Vec<CornerReport>,
+    pub length_polyline: f64,
+    pub length: f64,
+    pub peak_curvature: f64,
+    /// Largest curvature jump where two pieces meet (0 for a G2 path, up to rounding).
+    pub max_curvature_jump: f64,
+    /// Smallest distance from the path to an obstacle (cells), searched up to 5 cells out.
+    pub min_clearance: f64,
+    /// Curvature-continuous, within the curvature limit and collision free.
+    pub valid: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    Line(Point, Point),
+    Curve(Corner),
+}
+
+impl Piece {
+    fn length(&self) -> f64 {
+        match self {
+            Piece::Line(a, b) => (b - a).norm(),
+            Piece::Curve(c) => c.profile.length(),
+        }
+    }
+
+    /// Poses at least every `spacing` along the piece, ends included.
+    fn poses(&self, spacing: f64) -> Vec<Pose> {
+        let steps = (self.length() / spacing).ceil().max(1.0) as usize;
+        match *self {
+            Piece::Line(a, b) => {
+                let d = b - a;
+                let heading = d.y.atan2(d.x);
+                (0..=steps)
+                    .map(|i| Pose {
+                        position: a + d * (i as f64 / steps as f64),
+                        heading,
+                        curvature: 0.0,
+                    })
+                    .collect()
+            }
+            Piece::Curve(corner) => {
+                // φ is not proportional to arc length; twice the steps keeps every gap
+                // under the spacing (the speed |dp/dφ| varies by far less than 2x).
+                let steps = 2 * steps;
+                let sweep = corner.profile.sweep();
+                (0..=steps)
+                    .map(|i| corner.pose(sweep * i as f64 / steps as f64))
+                    .collect()
+            }
+        }
+    }
+}
+
+/// Smooths the polyline through `keys`.
+pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoothed {
+    let corners = plan_corners(keys, obstacles, limits);
+    let mut pieces = Vec::new();
+    let mut from = keys[0];
+    for (i, corner) in corners.iter().enumerate() {
+        match corner {
+            Some((c, _)) => {
+                let t = c.tangent_length();
+                let incoming = (keys[i + 1] - keys[i]).normalize();
+                let outgoing = (keys[i + 2] - keys[i + 1]).normalize();
+                pieces.push(Piece::Line(from, keys[i + 1] - incoming * t));
+                pieces.push(Piece::Curve(*c));
+                from = keys[i + 1] + outgoing * t;
+            }
+            None => {
+                pieces.push(Piece::Line(from, keys[i + 1]));
+                from = keys[i + 1];
+            }
+        }
+    }
+    if let Some(&last) = keys.last() {
+        pieces.push(Piece::Line(from, last));
+    }
+    let pieces: Vec<Piece> = pieces.into_iter().filter(|p| p.length() > 1e-12).collect();
+
+    let mut samples: Vec<[f64; 4]> = Vec::new();
+    let mut max_jump: f64 = 0.0;
+    let mut previous_end: Option<Pose> = None;
+    for piece in &pieces {
+        let poses = piece.poses(SAMPLE_SPACING);
+        if let (Some(end), Some(start)) = (previous_end, poses.first()) {
+            max_jump = max_jump.max((end.curvature - start.curvature).abs());
+        }
+        previous_end = poses.last().copied();
+        let skip = usize::from(!samples.is_empty());
+        samples.extend(
+            poses
+                .iter()
+                .skip(skip)
+                .map(|p| [p.position.x, p.position.y, p.heading, p.curvature]),
+        );
+    }
+    let reports: Vec<CornerReport> = corners
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| c.as_ref().map(|c| (i, c)))
+        .map(|(_, (_, report))| report.clone())
+        .chain(sharp_reports(keys, &corners))
+        .collect();
+    let peak_curvature = samples.iter().map(|s| s[3].abs()).fold(0.0, f64::max);
+    let min_clearance = samples
+        .iter()
+        .map(|s| obstacles.clearance(Point::new(s[0], s[1]), limits.radius + 5.0))
+        .fold(f64::INFINITY, f64::min);
+    let all_fit = corners
+        .iter()
+        .zip(corner_deflections(keys))
+        .all(|(c, deflection)| c.is_some() || deflection == 0.0);
+    Smoothed {
+        length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
+        length: pieces.iter().map(Piece::length).sum(),
+        valid: all_fit
+            && peak_curvature <= limits.max_curvature * (1.0 + 1e-9)
+            && collision_free(&pieces, obstacles, limits.radius),
+        samples,
+        corners: reports,
+        peak_curvature,
+        max_curvature_jump: max_jump,
+        min_clearance,
+    }
+}
+
+/// Deflection at each interior key point (0 where the path runs straight on).
+fn corner_deflections(keys: &[Point]) -> Vec<f64> {
+    keys.windows(3)
+        .map(|w| {
+            let (a, b) = (w[1] - w[0], w[2] - w[1]);
+            let angle = a.angle(&b);
+            if angle < 1e-9 { 0.0 } else { angle }
+        })
+        .collect()
+}
+
+/// Reports for the corners that got no curve.
+fn sharp_reports(keys: &[Point], corners: &[Option<(Corner, CornerReport)>]) -> Vec<CornerReport> {
+    corner_deflections(keys)
+        .into_iter()
+        .enumerate()
+        .filter(|&(i, deflection)| corners[i].is_none() && deflection > 0.0)
+        .map(|(i, deflection)| CornerReport {
+            at: [keys[i + 1].x, keys[i + 1].y],
+            deflection_deg: deflection.to_degrees(),
+            kind: CornerKind::Sharp,
+            radius: 0.0,
+            arc_radius: None,
+            beta: None,
+            peak_curvature: f64::INFINITY,
+            problem: Some(
+                "no curve fits: the neighbouring segments are too short for the curvature \
+                 limit, or every curve that fits collides"
+                    .to_string(),
+            ),
+        })
+        .collect()
+}
+
+/// The curve at each interior key point, or `None` where none fits (or none is needed).
+fn plan_corners(
+    keys: &[Point],
+    obstacles: &Obstacles<'_>,
+    limits: Limits,
+) -> Vec<Option<(Corner, CornerReport)>> {
+    let lengths: Vec<f64> = keys.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+    let deflections = corner_deflections(keys);
+    let n = deflections.len();
+    let units: Vec<Option<Profile>> = deflections
+        .iter()
+        .map(|&d| (d > 0.0).then(|| unit_profile(d)))
+        .collect();
+    let needed: Vec<f64> = units
+        .iter()
+        .zip(&deflections)
+        .map(|(u, &d)| {
+            u.map_or(0.0, |u| {
+                u.peak_curvature() / limits.max_curvature * (d / 2.0).tan()
+            })
+        })
+        .collect();
+    // Tangent length each corner may use on each of its two segments: half of a shared
+    // segment, all of an end segment; a corner that needs more than half may take what its
+    // neighbour on that segment does not need.
+    let share = |segment: usize, me: usize, other: Option<usize>| -> f64 {
+        let length = lengths[segment];
+        match other {
+            None => length,
+            Some(o) if needed[me] > length / 2.0 => length - needed[o].min(length / 2.0),
+            Some(o) if needed[o] > length / 2.0 => length - needed[o],
+            Some(_) => length / 2.0,
+        }
+    };
+    (0..n)
+        .map(|i| {
+            let unit = units[i]?;
+            let before = share(i, i, i.checked_sub(1).filter(|&p| units[p].is_some()));
+            let after = share(
+                i + 1,
+                i,
+                (i + 1 < n && units[i + 1].is_some()).then_some(i + 1),
+            );
+            let half_angle_tan = (deflections[i] / 2.0).tan();
+            let mut radius = before.min(after).max(0.0) / half_angle_tan;
+            let min_radius = unit.peak_curvature() / limits.max_curvature;
+            let incoming = (keys[i + 1] - keys[i]).normalize();
+            let outgoing = (keys[i + 2] - keys[i + 1]).normalize();
+            while radius >= min_radius {
+                let corner = Corner::new(keys[i + 1], incoming, outgoing, unit.with_radius(radius));
+                if collision_free(&[Piece::Curve(corner)], obstacles, limits.radius) {
+                    let report = CornerReport {
+                        at: [keys[i + 1].x, keys[i + 1].y],
+                        deflection_deg: deflections[i].to_degrees(),
+                        kind: match unit {
+                            Profile::Symmetric { .. } => CornerKind::Polynomial,
+                            Profile::Piecewise { .. } => CornerKind::Piecewise,
+                        },
+                        radius,
+                        arc_radius: match unit {
+                            Profile::Piecewise { beta, .. } => {
+                                Some(Profile::arc_radius(radius, beta))
+                            }
+                            Profile::Symmetric { .. } => None,
+                        },
+                        beta: match unit {
+                            Profile::Piecewise { beta, .. } => Some(beta),
+                            Profile::Symmetric { .. } => None,
+                        },
+                        peak_curvature: unit.peak_curvature() / radius,
+                        problem: None,
+                    };
+                    return Some((corner, report));
+                }
+                radius *= SHRINK;
+            }
+            None
+        })
+        .collect()
+}
+
+/// The disc slides along every piece without touching an obstacle. Samples are
+/// [`CHECK_SPACING`] apart and the disc is widened by that much, which covers every point
+/// between two samples (a chord's points are within half the spacing of a sample, and the
+/// curves bend too little over 0.02 cells to add more).
+fn collision_free(pieces: &[Piece], obstacles: &Obstacles<'_>, radius: f64) -> bool {
+    pieces.iter().all(|piece| match piece {
+        Piece::Line(a, b) => obstacles.segment_is_free(*a, *b, radius),
+        Piece::Curve(_) => piece
+            .poses(CHECK_SPACING)
+            .iter()
+            .all(|p| obstacles.disc_is_free(p.position, radius + CHECK_SPACING)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shared::{Cell, Grid};
+
+    fn open(size: u32) -> Grid {
+        Grid::new(size, size).unwrap()
+    }
+
+    #[test]
+    fn a_right_angle_on_an_open_map_is_one_g2_polynomial_corner() {
+        let grid = open(40);
+        let obstacles = Obstacles::new(&grid);
+        let keys = [
+            Point::new(5.5, 5.5),
+            Point::new(30.5, 5.5),
+            Point::new(30.5, 30.5),
+        ];
+        let limits = Limits {
+            radius: 1.0,
+            max_curvature: 0.5,
+        };
+        let s = smooth(&keys, &obstacles, limits);
+        assert!(s.valid);
+        assert_eq!(s.corners.len(), 1);
+        assert_eq!(s.corners[0].kind, CornerKind::Polynomial);
+        assert!(s.peak_curvature <= 0.5);
+        assert!(s.max_curvature_jump < 1e-6 * limits.max_curvature);
+        assert!(s.length < s.length_polyline);
+        for pair in s.samples.windows(2) {
+            let gap = (pair[1][0] - pair[0][0]).hypot(pair[1][1] - pair[0][1]);
+            assert!(gap <= SAMPLE_SPACING + 1e-9, "gap {gap}");
+        }
+        let last = s.samples.last().unwrap();
+        assert!((last[0] - 30.5).abs() < 1e-9 && (last[1] - 30.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_hairpin_uses_the_piecewise_form() {
+        let grid = open(60);
+        let obstacles = Obstacles::new(&grid);
+        let keys = [
+            Point::new(5.5, 5.5),
+            Point::new(40.5, 5.5),
+            Point::new(10.5, 25.5),
+        ];
+        let s = smooth(
+            &keys,
+            &obstacles,
+            Limits {
+                radius: 1.0,
+                max_curvature: 0.5,
+            },
+        );
+        assert!(s.valid, "{:?}", s.corners);
+        assert_eq!(s.corners[0].kind, CornerKind::Piecewise);
+        assert!(s.corners[0].beta.is_some());
+    }
+
+    /// A corner that would need more room than its segments give (curvature limit) is
+    /// reported as sharp and the path is not valid.
+    #[test]
+    fn a_corner_without_room_is_reported_not_hidden() {
+        let grid = open(40);
+        let obstacles = Obstacles::new(&grid);
+        let keys = [
+            Point::new(5.5, 5.5),
+            Point::new(7.5, 5.5),
+            Point::new(7.5, 7.5),
+        ];
+        let s = smooth(
+            &keys,
+            &obstacles,
+            Limits {
+                radius: 1.0,
+                max_curvature: 0.1,
+            },
+        );
+        assert!(!s.valid);
+        assert_eq!(s.corners[0].kind, CornerKind::Sharp);
+        assert!(s.corners[0].problem.is_some());
+    }
+
+    /// An obstacle inside the turn makes the corner shrink until it clears it.
+    #[test]
+    fn a_corner_shrinks_to_clear_an_obstacle() {
+        let mut grid = open(40);
+        grid.set_passable(Cell::new(24, 11), false);
+        let obstacles = Obstacles::new(&grid);
+        let keys = [
+            Point::new(5.5, 5.5),
+            Point::new(30.5, 5.5),
+            Point::new(30.5, 30.5),
+        ];
+        let limits = Limits {
+            radius: 1.0,
+            max_curvature: 2.0,
+        };
+        let free = smooth(&keys, &Obstacles::new(&open(40)), limits);
+        let s = smooth(&keys, &obstacles, limits);
+        assert!(s.valid);
+        assert!(s.corners[0].radius < free.corners[0].radius);
+        assert!(s.min_clearance >= limits.radius);
+    }
+}

@@ -11,6 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
 use coordinator::{InProcessPlanner, Planner};
 use shared::{Cell, Connectivity, Grid, Heuristic, MoveRules};
+use tracker::robot::Robot;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -155,6 +156,48 @@ enum Mode {
 enum MeetArg {
     Optimal,
     Paper,
+}
+
+/// The robot, for `--smooth` and `--track` (metres, seconds; defaults documented in the README).
+#[derive(Debug, Clone, Args)]
+struct RobotArgs {
+    /// Robot radius, metres.
+    #[arg(long, value_name = "METRES", default_value_t = Robot::default().radius)]
+    robot_radius: f64,
+    /// Largest curvature the robot can follow, 1/metres (1 / minimum turning radius).
+    #[arg(long, value_name = "PER_METRE", default_value_t = Robot::default().max_curvature)]
+    max_curvature: f64,
+    /// Forward speed, metres per second.
+    #[arg(long, value_name = "M_PER_S", default_value_t = Robot::default().speed)]
+    speed: f64,
+    /// Largest turning rate, radians per second.
+    #[arg(long, value_name = "RAD_PER_S", default_value_t = Robot::default().max_angular_speed)]
+    max_angular_speed: f64,
+    /// Largest change of turning rate, radians per second squared.
+    #[arg(long, value_name = "RAD_PER_S2", default_value_t = Robot::default().max_angular_accel)]
+    max_angular_accel: f64,
+    /// Controller period, seconds.
+    #[arg(long, value_name = "S", default_value_t = Robot::default().control_period)]
+    control_period: f64,
+    /// Map scale, metres per cell.
+    #[arg(long, value_name = "M_PER_CELL", default_value_t = Robot::default().resolution)]
+    resolution: f64,
+}
+
+impl RobotArgs {
+    fn robot(&self) -> anyhow::Result<Robot> {
+        let robot = Robot {
+            radius: self.robot_radius,
+            max_curvature: self.max_curvature,
+            speed: self.speed,
+            max_angular_speed: self.max_angular_speed,
+            max_angular_accel: self.max_angular_accel,
+            control_period: self.control_period,
+            resolution: self.resolution,
+        };
+        robot.validate().map_err(anyhow::Error::msg)?;
+        Ok(robot)
+    }
 }
 
 /// Parses `X,Y` into a cell.

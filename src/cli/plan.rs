@@ -1,7 +1,8 @@
 //! `twinstar plan`.
 
-use super::{SearchArgs, parse_cell};
+use super::{RobotArgs, SearchArgs, parse_cell};
 use crate::exit::Exit;
+use anyhow::Context;
 use anyhow::bail;
 use clap::Args;
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
@@ -9,6 +10,8 @@ use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default
 use shared::movingai::read_map;
 use shared::{Cell, Heuristic, MoveRules};
 use std::path::PathBuf;
+use tracker::pipeline::{self, Outcome};
+use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct PlanArgs {
@@ -23,6 +26,16 @@ pub struct PlanArgs {
     goal: Option<Cell>,
     #[command(flatten)]
     search: SearchArgs,
+    /// Smooth the path for the robot: plan on the map grown by the robot's radius, reduce the
+    /// path to key points, join them with polar-polynomial corners.
+    #[arg(long)]
+    smooth: bool,
+    /// Also simulate the robot following the smooth path and the key-point polyline
+    /// (implies --smooth).
+    #[arg(long)]
+    track: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Print the result as JSON (schema in the README).
     #[arg(long)]
     json: bool,
@@ -50,6 +63,9 @@ struct PlanJson<'a> {
     time_ms: f64,
     /// How the group's two sides shared the work (`null` in inproc mode).
     group: Option<GroupStats>,
+    /// With --smooth: the robot, and what smoothing and tracking made of the path.
+    robot: Option<Robot>,
+    smooth: Option<&'a Outcome>,
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
@@ -71,17 +87,51 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     let heuristic = args.search.heuristic();
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
+    let smoothing = args.smooth || args.track;
+    let robot = args.robot.robot()?;
+    let obstacles = grid.clone();
+    let grid = if smoothing {
+        // The robot's centre must keep its radius from every obstacle.
+        let inflated = tracker::clearance::inflate(&grid, robot.radius_cells());
+        inflated.check_query(start, goal).with_context(|| {
+            format!(
+                "the robot (radius {} m, {:.2} cells) does not fit at the start or the goal",
+                robot.radius,
+                robot.radius_cells()
+            )
+        })?;
+        inflated
+    } else {
+        grid
+    };
     let mut planner = args.search.planner(grid)?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
         heuristic,
     })?;
+    let smoothed = match (&outcome.path, smoothing) {
+        (Some(path), true) => Some(pipeline::run(&obstacles, &path.cells, &robot, args.track)),
+        _ => None,
+    };
     if args.json {
-        let json = to_json(&*planner, &map_name, start, goal, heuristic, &outcome);
+        let mut json = to_json(&*planner, &map_name, start, goal, heuristic, &outcome);
+        json.robot = smoothing.then_some(robot);
+        json.smooth = smoothed.as_ref();
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print_text(&*planner, &map_name, start, goal, heuristic, &outcome);
+        if let Some(smoothed) = &smoothed {
+            print_smooth(smoothed, &robot);
+        }
+    }
+    if let Some(smoothed) = &smoothed
+        && !smoothed.smooth.valid
+    {
+        eprintln!(
+            "twinstar: warning: the smooth path breaks a limit or collides at a corner \
+             (see the corners marked sharp); follow the key-point path instead"
+        );
     }
     Ok(if outcome.path.is_some() {
         Exit::Success
@@ -120,6 +170,8 @@ fn to_json<'a>(
         expansions: outcome.expansions,
         time_ms: outcome.elapsed.as_secs_f64() * 1e3,
         group: outcome.group,
+        robot: None,
+        smooth: None,
     }
 }
 
@@ -159,5 +211,47 @@ fn print_text(
         println!(
             "heuristic   {heuristic} (overestimates diagonal moves: the cost may not be optimal)"
         );
+    }
+}
+
+fn print_smooth(outcome: &Outcome, robot: &Robot) {
+    let s = &outcome.smooth;
+    let m = robot.resolution;
+    println!(
+        "smooth      {} key points, {} corners, length {:.3} cells ({:.3} m; key-point polyline {:.3})",
+        outcome.key_points.len(),
+        s.corners.len(),
+        s.length,
+        s.length * m,
+        s.length_polyline
+    );
+    println!(
+        "curvature   peak {:.4} /cell ({:.3} /m, limit {:.3} /m), largest jump at a joint {:.2e}",
+        s.peak_curvature,
+        s.peak_curvature / m,
+        robot.max_curvature,
+        s.max_curvature_jump
+    );
+    println!(
+        "clearance   {:.3} cells from the nearest obstacle (robot radius {:.3}); {}",
+        s.min_clearance,
+        robot.radius_cells(),
+        if s.valid { "valid" } else { "NOT valid" }
+    );
+    for (name, run) in [
+        ("smooth", &outcome.tracking),
+        ("polyline", &outcome.tracking_polyline),
+    ] {
+        if let Some(run) = run {
+            let time = run
+                .time_to_goal
+                .map_or("not reached".to_string(), |t| format!("{t:.1} s"));
+            println!(
+                "tracking    {name:8} cross-track RMS {:.4} m, max {:.4} m; heading error max {:.1} deg; goal {time}",
+                run.cross_track_rms * m,
+                run.cross_track_max * m,
+                run.heading_error_max.to_degrees()
+            );
+        }
     }
 }

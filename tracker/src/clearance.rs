@@ -62,6 +62,25 @@ impl<'a> Obstacles<'a> {
     }
 }
 
+/// The map as the robot's centre sees it: a cell is blocked when a disc of `radius` at its
+/// centre would touch an obstacle or leave the map. A grid path on this map keeps the robot
+/// clear at every cell centre.
+pub fn inflate(grid: &Grid, radius: f64) -> Grid {
+    let obstacles = Obstacles::new(grid);
+    let mut inflated = grid.clone();
+    for y in 0..grid.height() {
+        for x in 0..grid.width() {
+            let cell = Cell::new(x, y);
+            if grid.is_passable(cell)
+                && !obstacles.disc_is_free(crate::keypoints::centre(cell), radius)
+            {
+                inflated.set_passable(cell, false);
+            }
+        }
+    }
+    inflated
+}
+
 /// Distance from a point to the unit square of cell `(x, y)` (0 inside).
 pub fn point_to_square(p: Point, x: i64, y: i64) -> f64 {
     let (x, y) = (x as f64, y as f64);
@@ -155,6 +174,19 @@ mod tests {
         // A diagonal passing a square's corner.
         let d = segment_to_square(Point::new(0.0, 3.0), Point::new(3.0, 0.0), 2, 2);
         assert!((d - (1.0 / 2f64.sqrt())).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn inflation_blocks_cells_whose_disc_would_touch() {
+        let grid = grid_with_block(9, 9, &[(4, 4)]);
+        let inflated = inflate(&grid, 1.0);
+        assert!(!inflated.is_passable(Cell::new(3, 4)));
+        // Diagonal neighbour: its centre is sqrt(0.5) from the block's corner.
+        assert!(!inflated.is_passable(Cell::new(3, 3)));
+        assert!(inflated.is_passable(Cell::new(2, 4)));
+        // The edge: the first column's centre is 0.5 from the outside.
+        assert!(!inflated.is_passable(Cell::new(0, 0)));
+        assert!(inflated.is_passable(Cell::new(1, 1)));
     }
 
     #[test]

@@ -5,5 +5,6 @@ pub mod clearance;
 pub mod corner;
 pub mod follow;
 pub mod keypoints;
+pub mod pipeline;
 pub mod robot;
 pub mod smooth;

@@ -25,7 +25,7 @@ impl Default for Robot {
     fn default() -> Self {
         Self {
             radius: 0.05,
-            max_curvature: 10.0,
+            max_curvature: 20.0,
             speed: 0.03,
             max_angular_speed: 1.0,
             max_angular_accel: 2.0,

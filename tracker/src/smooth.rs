@@ -150,12 +150,15 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
                 .map(|p| [p.position.x, p.position.y, p.heading, p.curvature]),
         );
     }
+    let mut sharp = sharp_reports(keys, &corners).into_iter();
     let reports: Vec<CornerReport> = corners
         .iter()
-        .enumerate()
-        .filter_map(|(i, c)| c.as_ref().map(|c| (i, c)))
-        .map(|(_, (_, report))| report.clone())
-        .chain(sharp_reports(keys, &corners))
+        .zip(corner_deflections(keys))
+        .filter(|(_, deflection)| *deflection > 0.0)
+        .filter_map(|(c, _)| match c {
+            Some((_, report)) => Some(report.clone()),
+            None => sharp.next(),
+        })
         .collect();
     let peak_curvature = samples.iter().map(|s| s[3].abs()).fold(0.0, f64::max);
     let min_clearance = samples

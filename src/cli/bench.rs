@@ -1,13 +1,18 @@
 //! `twinstar bench`.
 
-use super::SearchArgs;
+use super::{RobotArgs, SearchArgs};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::InProcessPlanner;
+use coordinator::PlanRequest;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
+use shared::Grid;
+use shared::movingai::ScenarioFile;
 use shared::movingai::{read_map, read_scenarios};
 use std::path::PathBuf;
+use tracker::pipeline;
+use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -26,6 +31,16 @@ pub struct BenchArgs {
     /// mode in chunks of 50 so both see the same machine load, and report the speed ratio.
     #[arg(long)]
     compare: bool,
+    /// Instead of costs, check smoothing: plan every scenario on the map grown by the robot's
+    /// radius, smooth the path, and count collisions, curvature-limit breaks and joint jumps.
+    #[arg(long, conflicts_with = "compare")]
+    smooth: bool,
+    /// With --smooth, also simulate the robot on the smooth path and on the key-point
+    /// polyline.
+    #[arg(long, requires = "smooth")]
+    track: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -65,6 +80,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
     let grid = read_map(&map_path)?;
+    if args.smooth {
+        return smooth_bench(&args, &file, grid);
+    }
     let mut baseline = args
         .compare
         .then(|| InProcessPlanner::new(grid.clone(), args.search.rules()));
@@ -206,4 +224,188 @@ fn print_text(report: &BenchReport) {
             g.messaging_share * 100.0
         );
     }
+}
+
+/// `bench --smooth`: what smoothing (and tracking) made of every path of a scenario file.
+#[derive(Debug, Default, serde::Serialize)]
+struct SmoothReport {
+    scen: PathBuf,
+    robot: Option<Robot>,
+    scenarios: usize,
+    /// Start or goal closer to an obstacle than the robot's radius: not planned.
+    robot_does_not_fit: usize,
+    no_path: usize,
+    smoothed: usize,
+    /// Curvature-continuous, within the limit and collision free.
+    valid: usize,
+    /// Paths with a corner that got no curve (reported sharp).
+    with_sharp_corners: usize,
+    collisions: usize,
+    over_curvature_limit: usize,
+    peak_curvature_over_limit: f64,
+    max_curvature_jump: f64,
+    min_clearance: f64,
+    /// Smooth length over optimal grid length: quantiles 0, 0.1, 0.5, 0.9, 1.
+    length_ratio: [f64; 5],
+    /// The scenario line of the smallest ratio.
+    shortest_ratio_line: usize,
+    tracking: Option<TrackingSummary>,
+}
+
+#[derive(Debug, Default, serde::Serialize)]
+struct TrackingSummary {
+    /// Metres: the RMS over all runs, and the largest error of any run.
+    smooth_rms: f64,
+    smooth_max: f64,
+    polyline_rms: f64,
+    polyline_max: f64,
+    /// Runs whose largest error stayed below a tenth of the robot's radius.
+    smooth_within_tenth_radius: usize,
+    polyline_within_tenth_radius: usize,
+    runs: usize,
+}
+
+fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Result<Exit> {
+    let robot = args.robot.robot()?;
+    let inflated = tracker::clearance::inflate(&grid, robot.radius_cells());
+    let mut planner = args.search.planner(inflated.clone())?;
+    let scenarios = bench::select(file, args.limit);
+    let mut report = SmoothReport {
+        scen: args.scen.clone(),
+        robot: Some(robot),
+        scenarios: scenarios.len(),
+        min_clearance: f64::INFINITY,
+        ..SmoothReport::default()
+    };
+    let fitting: Vec<_> = scenarios
+        .iter()
+        .filter(|s| inflated.check_query(s.start, s.goal).is_ok())
+        .collect();
+    let requests: Vec<PlanRequest> = fitting
+        .iter()
+        .map(|s| PlanRequest {
+            start: s.start,
+            goal: s.goal,
+            heuristic: args.search.heuristic(),
+        })
+        .collect();
+    report.robot_does_not_fit = scenarios.len() - requests.len();
+    let mut paths = vec![None; requests.len()];
+    planner.plan_all(&requests, &mut |i, outcome| {
+        paths[i] = outcome.ok().and_then(|o| o.path);
+    })?;
+    let mut ratios = Vec::new();
+    let (mut tracking, mut sq_smooth, mut sq_poly, mut steps) =
+        (TrackingSummary::default(), 0.0, 0.0, 0.0);
+    let tenth = robot.radius_cells() / 10.0;
+    let limit = robot.max_curvature_cells();
+    for (path, scenario) in paths.iter().zip(&fitting) {
+        let Some(path) = path else {
+            report.no_path += 1;
+            continue;
+        };
+        let outcome = pipeline::run(&grid, &path.cells, &robot, args.track);
+        let s = &outcome.smooth;
+        report.smoothed += 1;
+        report.valid += usize::from(s.valid);
+        let sharp = s
+            .corners
+            .iter()
+            .any(|c| c.kind == tracker::smooth::CornerKind::Sharp);
+        report.with_sharp_corners += usize::from(sharp);
+        let curved_peak = s
+            .corners
+            .iter()
+            .filter(|c| c.kind != tracker::smooth::CornerKind::Sharp)
+            .map(|c| c.peak_curvature)
+            .fold(s.peak_curvature, f64::max);
+        report.over_curvature_limit += usize::from(curved_peak > limit * (1.0 + 1e-9));
+        report.peak_curvature_over_limit =
+            report.peak_curvature_over_limit.max(curved_peak / limit);
+        report.max_curvature_jump = report.max_curvature_jump.max(s.max_curvature_jump);
+        report.min_clearance = report.min_clearance.min(s.min_clearance);
+        report.collisions += usize::from(s.min_clearance < robot.radius_cells());
+        if path.cost > 0.0 {
+            ratios.push((s.length / path.cost, scenario.line));
+        }
+        if let (Some(smooth), Some(poly)) = (&outcome.tracking, &outcome.tracking_polyline) {
+            let n = smooth.trajectory.len() as f64;
+            sq_smooth += smooth.cross_track_rms.powi(2) * n;
+            sq_poly += poly.cross_track_rms.powi(2) * poly.trajectory.len() as f64;
+            steps += n;
+            tracking.smooth_max = tracking.smooth_max.max(smooth.cross_track_max);
+            tracking.polyline_max = tracking.polyline_max.max(poly.cross_track_max);
+            tracking.smooth_within_tenth_radius += usize::from(smooth.cross_track_max < tenth);
+            tracking.polyline_within_tenth_radius += usize::from(poly.cross_track_max < tenth);
+            tracking.runs += 1;
+        }
+    }
+    ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
+    report.shortest_ratio_line = ratios.first().map_or(0, |r| r.1);
+    let q = |f: f64| {
+        ratios
+            .get(((ratios.len().saturating_sub(1)) as f64 * f).round() as usize)
+            .map_or(0.0, |r| r.0)
+    };
+    report.length_ratio = [q(0.0), q(0.1), q(0.5), q(0.9), q(1.0)];
+    if tracking.runs > 0 {
+        let m = robot.resolution;
+        tracking.smooth_rms = (sq_smooth / steps).sqrt() * m;
+        tracking.polyline_rms = (sq_poly / steps).sqrt() * m;
+        tracking.smooth_max *= m;
+        tracking.polyline_max *= m;
+        report.tracking = Some(tracking);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{}: {} scenarios; robot radius {} m, curvature limit {} /m",
+            report.scen.display(),
+            report.scenarios,
+            robot.radius,
+            robot.max_curvature
+        );
+        println!(
+            "planned     {} (robot does not fit at start or goal: {}, no path: {})",
+            report.smoothed, report.robot_does_not_fit, report.no_path
+        );
+        println!(
+            "valid       {} of {}; with sharp corners {}; collisions {}; over the curvature limit {}",
+            report.valid,
+            report.smoothed,
+            report.with_sharp_corners,
+            report.collisions,
+            report.over_curvature_limit
+        );
+        println!(
+            "curvature   peak/limit {:.3}; largest joint jump {:.2e} /cell; min clearance {:.3} cells",
+            report.peak_curvature_over_limit, report.max_curvature_jump, report.min_clearance
+        );
+        let r = report.length_ratio;
+        println!(
+            "length      smooth / optimal grid: min {:.4}, p10 {:.4}, median {:.4}, p90 {:.4}, max {:.4}",
+            r[0], r[1], r[2], r[3], r[4]
+        );
+        if let Some(t) = &report.tracking {
+            println!(
+                "tracking    smooth RMS {:.5} m, max {:.5} m; polyline RMS {:.5} m, max {:.5} m; \
+                 max below radius/10: smooth {} / polyline {} of {}",
+                t.smooth_rms,
+                t.smooth_max,
+                t.polyline_rms,
+                t.polyline_max,
+                t.smooth_within_tenth_radius,
+                t.polyline_within_tenth_radius,
+                t.runs
+            );
+        }
+    }
+    Ok(
+        if report.collisions == 0 && report.over_curvature_limit == 0 {
+            Exit::Success
+        } else {
+            Exit::Mismatch
+        },
+    )
 }

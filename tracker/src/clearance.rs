@@ -4,19 +4,28 @@
 //! overlaps a blocked square or leaves the map (the outside counts as blocked).
 
 use nalgebra::Vector2;
+use shared::grid::Terrain;
 use shared::{Cell, Grid};
 
 pub type Point = Vector2<f64>;
 
-/// The obstacles of a map, for distance queries.
+/// The obstacles of a map for a robot on one terrain, for distance queries: every cell of
+/// another terrain (water and trees for a robot on ground) is an obstacle too.
 #[derive(Debug, Clone, Copy)]
 pub struct Obstacles<'a> {
     grid: &'a Grid,
+    terrain: Terrain,
 }
 
 impl<'a> Obstacles<'a> {
+    /// Obstacles for a robot on ground.
     pub fn new(grid: &'a Grid) -> Self {
-        Self { grid }
+        Self::on(grid, Terrain::Ground)
+    }
+
+    /// Obstacles for a robot on `terrain`.
+    pub fn on(grid: &'a Grid, terrain: Terrain) -> Self {
+        Self { grid, terrain }
     }
 
     fn blocked(&self, x: i64, y: i64) -> bool {
@@ -24,7 +33,7 @@ impl<'a> Obstacles<'a> {
             || y < 0
             || x >= i64::from(self.grid.width())
             || y >= i64::from(self.grid.height())
-            || !self.grid.is_passable(Cell::new(x as u32, y as u32))
+            || self.grid.terrain(Cell::new(x as u32, y as u32)) != self.terrain
     }
 
     /// Blocked cells whose squares lie within `reach` of `p`'s bounding box.

@@ -27,7 +27,15 @@ pub struct Outcome {
 /// Smooths `path` (planned on the map inflated by the robot's radius) against the real
 /// obstacles of `grid`, and simulates the robot when `track` is set.
 pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
-    let obstacles = Obstacles::new(grid);
+    let Some(&first) = path.first() else {
+        return Outcome {
+            key_points: Vec::new(),
+            smooth: Smoothed::default(),
+            tracking: None,
+            tracking_polyline: None,
+        };
+    };
+    let obstacles = Obstacles::on(grid, grid.terrain(first));
     let radius = robot.radius_cells();
     let limits = Limits {
         radius,

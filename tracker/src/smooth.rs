@@ -49,7 +49,7 @@ pub struct CornerReport {
 }
 
 /// A smoothed path.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Smoothed {
     /// `[x, y, heading, curvature]` in cell units, at most [`SAMPLE_SPACING`] apart.
     pub samples: Vec<[f64; 4]>,
@@ -109,9 +109,12 @@ impl Piece {
 
 /// Smooths the polyline through `keys`.
 pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoothed {
+    let Some(&first) = keys.first() else {
+        return Smoothed::default();
+    };
     let corners = plan_corners(keys, obstacles, limits);
     let mut pieces = Vec::new();
-    let mut from = keys[0];
+    let mut from = first;
     for (i, corner) in corners.iter().enumerate() {
         match corner {
             Some((c, _)) => {

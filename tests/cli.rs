@@ -284,3 +284,44 @@ fn gen_map_is_reproducible() {
         .count();
     assert!((150..300).contains(&blocked), "{blocked} blocked of 900");
 }
+
+/// `plan --track` on the embedded map: a valid smooth path within the limit, G2 at every
+/// joint, samples at most 0.1 cell apart, and the robot following it far more closely than
+/// it follows the key-point polyline.
+#[test]
+fn plan_track_smooths_and_follows_the_path() {
+    let out = twinstar(&["plan", "--track", "--json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    let robot = &v["robot"];
+    let limit = robot["max_curvature"].as_f64().unwrap() * robot["resolution"].as_f64().unwrap();
+    let s = &v["smooth"]["smooth"];
+    assert_eq!(s["valid"], true, "{}", s["corners"]);
+    assert!(s["peak_curvature"].as_f64().unwrap() <= limit);
+    assert!(s["max_curvature_jump"].as_f64().unwrap() < 1e-6 * limit);
+    let samples = s["samples"].as_array().unwrap();
+    for pair in samples.windows(2) {
+        let (a, b) = (pair[0].as_array().unwrap(), pair[1].as_array().unwrap());
+        let gap = (b[0].as_f64().unwrap() - a[0].as_f64().unwrap())
+            .hypot(b[1].as_f64().unwrap() - a[1].as_f64().unwrap());
+        assert!(gap <= 0.1 + 1e-9, "samples {gap} apart");
+    }
+    let min_clearance = s["min_clearance"].as_f64().unwrap();
+    let radius_cells = robot["radius"].as_f64().unwrap() / robot["resolution"].as_f64().unwrap();
+    assert!(min_clearance >= radius_cells);
+    let smooth_max = v["smooth"]["tracking"]["cross_track_max"].as_f64().unwrap();
+    let poly_max = v["smooth"]["tracking_polyline"]["cross_track_max"]
+        .as_f64()
+        .unwrap();
+    assert!(smooth_max * 5.0 <= poly_max, "{smooth_max} vs {poly_max}");
+    assert!(v["smooth"]["tracking"]["time_to_goal"].as_f64().is_some());
+}
+
+#[test]
+fn bad_robot_values_are_refused() {
+    let out = twinstar(&["plan", "--smooth", "--speed", "0"]);
+    assert_fails(&out, 1, "robot speed must be a positive number");
+    // A robot too big for the start cell's surroundings: exit 4, saying why.
+    let out = twinstar(&["plan", "--smooth", "--robot-radius", "0.5"]);
+    assert_fails(&out, 4, "does not fit");
+}

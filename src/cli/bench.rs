@@ -263,7 +263,17 @@ struct TrackingSummary {
     smooth_within_tenth_radius: usize,
     polyline_within_tenth_radius: usize,
     runs: usize,
+    /// Over up to [`SPEED_SWEEP_PATHS`] valid paths spread over the file: the highest speed
+    /// (m/s) at which the largest error stays below a tenth of the radius, median and minimum.
+    fastest_smooth_median: f64,
+    fastest_smooth_min: f64,
+    fastest_polyline_median: f64,
+    fastest_polyline_min: f64,
+    speed_sweep_paths: usize,
 }
+
+/// Paths the speed sweep of `bench --smooth --track` runs on.
+const SPEED_SWEEP_PATHS: usize = 30;
 
 fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Result<Exit> {
     let robot = args.robot.robot()?;
@@ -299,6 +309,7 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         (TrackingSummary::default(), 0.0, 0.0, 0.0);
     let tenth = robot.radius_cells() / 10.0;
     let limit = robot.max_curvature_cells();
+    let mut sweep_candidates = Vec::new();
     for (path, scenario) in paths.iter().zip(&fitting) {
         let Some(path) = path else {
             report.no_path += 1;
@@ -328,6 +339,9 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         if path.cost > 0.0 {
             ratios.push((s.length / path.cost, scenario.line));
         }
+        if args.track && s.valid {
+            sweep_candidates.push(outcome.clone());
+        }
         if let (Some(smooth), Some(poly)) = (&outcome.tracking, &outcome.tracking_polyline) {
             let n = smooth.trajectory.len() as f64;
             sq_smooth += smooth.cross_track_rms.powi(2) * n;
@@ -348,6 +362,36 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
             .map_or(0.0, |r| r.0)
     };
     report.length_ratio = [q(0.0), q(0.1), q(0.5), q(0.9), q(1.0)];
+    if !sweep_candidates.is_empty() {
+        let picked: Vec<_> = (0..SPEED_SWEEP_PATHS.min(sweep_candidates.len()))
+            .map(|i| {
+                &sweep_candidates
+                    [i * sweep_candidates.len() / SPEED_SWEEP_PATHS.min(sweep_candidates.len())]
+            })
+            .collect();
+        let sweep = |samples: &dyn Fn(&pipeline::Outcome) -> Vec<[f64; 4]>| {
+            let mut speeds: Vec<f64> = picked
+                .iter()
+                .map(|o| tracker::follow::fastest_within(&samples(o), &robot, tenth))
+                .collect();
+            speeds.sort_by(f64::total_cmp);
+            (speeds[speeds.len() / 2], speeds[0])
+        };
+        let (median, min) = sweep(&|o| o.smooth.samples.clone());
+        tracking.fastest_smooth_median = median;
+        tracking.fastest_smooth_min = min;
+        let (median, min) = sweep(&|o| {
+            let keys: Vec<_> = o
+                .key_points
+                .iter()
+                .map(|k| tracker::clearance::Point::new(k[0], k[1]))
+                .collect();
+            pipeline::polyline_samples(&keys)
+        });
+        tracking.fastest_polyline_median = median;
+        tracking.fastest_polyline_min = min;
+        tracking.speed_sweep_paths = picked.len();
+    }
     if tracking.runs > 0 {
         let m = robot.resolution;
         tracking.smooth_rms = (sq_smooth / steps).sqrt() * m;
@@ -398,6 +442,14 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
                 t.smooth_within_tenth_radius,
                 t.polyline_within_tenth_radius,
                 t.runs
+            );
+            println!(
+                "fastest     error below radius/10 up to (median, min over {} paths): smooth {:.3} / {:.3} m/s, polyline {:.3} / {:.3} m/s",
+                t.speed_sweep_paths,
+                t.fastest_smooth_median,
+                t.fastest_smooth_min,
+                t.fastest_polyline_median,
+                t.fastest_polyline_min
             );
         }
     }

@@ -48,21 +48,26 @@ fn project(samples: &[[f64; 4]], from: usize, x: f64, y: f64) -> Projection {
         let (a, b) = (samples[i], samples[i + 1]);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 {
-            (((x - a[0]) * dx + (y - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        let raw = if len2 > 0.0 {
+            ((x - a[0]) * dx + (y - a[1]) * dy) / len2
         } else {
             0.0
         };
+        let t = raw.clamp(0.0, 1.0);
         let (px, py) = (a[0] + t * dx, a[1] + t * dy);
         let distance = (x - px).hypot(y - py);
-        if best.as_ref().is_none_or(|(d, _)| distance < *d) {
+        // On a tie (a vertex) the later segment wins: the robot is heading there.
+        if best.as_ref().is_none_or(|(d, _)| distance <= *d) {
             let heading = if len2 > 0.0 { dy.atan2(dx) } else { a[2] };
-            // The cross-track error is the offset across the segment's direction; running
-            // past the path's end is along-track and does not count.
-            let across = if len2 > 0.0 {
-                (dx * (y - a[1]) - dy * (x - a[0])) / len2.sqrt()
+            // The cross-track error is the offset across the segment's direction, or the
+            // distance to the nearest vertex when the robot is past a segment's end (beyond a
+            // kink); only running past the path's last point is along-track and does not count.
+            let side = dx * (y - a[1]) - dy * (x - a[0]);
+            let past_end = raw > 1.0 && i + 1 == last;
+            let across = if len2 > 0.0 && ((0.0..=1.0).contains(&raw) || past_end) {
+                side / len2.sqrt()
             } else {
-                distance
+                distance.copysign(side)
             };
             best = Some((
                 distance,
@@ -149,6 +154,24 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
     }
 }
 
+/// The highest speed (metres per second, tried in steps of 1.25x from 1 cm/s to 10 m/s) at
+/// which the robot follows `samples` to the goal with a cross-track error below `tolerance`
+/// cells throughout; 0 when even the slowest fails. Faster is not always worse for every
+/// path, so the search runs up from slow and stops at the first failure.
+pub fn fastest_within(samples: &[[f64; 4]], robot: &Robot, tolerance: f64) -> f64 {
+    let mut best = 0.0;
+    let mut speed = 0.01;
+    while speed <= 10.0 {
+        let run = follow(samples, &Robot { speed, ..*robot });
+        if run.time_to_goal.is_none() || run.cross_track_max >= tolerance {
+            break;
+        }
+        best = speed;
+        speed *= 1.25;
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -184,6 +207,19 @@ mod tests {
         let run = follow(&samples, &Robot::default());
         assert!(run.time_to_goal.is_some());
         assert!(run.cross_track_max < 0.02, "{}", run.cross_track_max);
+    }
+
+    /// A straight line is followed within a tolerance at any speed tried; a right-angle kink
+    /// at none: the law turns the robot along a curve whose size does not depend on the
+    /// speed, so it cuts the kink by more than 0.1 cell however slowly it drives.
+    #[test]
+    fn the_fastest_speed_within_a_tolerance_falls_at_a_kink() {
+        let robot = Robot::default();
+        assert!(fastest_within(&line(100), &robot, 0.1) > 5.0);
+        let mut kinked = line(50);
+        kinked.extend((1..=50).map(|i| [5.0, i as f64 * 0.1, PI / 2.0, 0.0]));
+        assert_eq!(fastest_within(&kinked, &robot, 0.1), 0.0);
+        assert!(fastest_within(&kinked, &robot, 3.0) > 0.0);
     }
 
     /// A robot started off the path converges back onto it.

@@ -10,22 +10,32 @@ pub fn centre(cell: Cell) -> Point {
 }
 
 /// Reduces `path` (cell centres) greedily: from each key point, the farthest later point
-/// reachable in a straight line with a disc of `radius`. The grid path's own steps are the
-/// fallback, so the result is never worse than the path itself.
-pub fn key_points(path: &[Cell], obstacles: &Obstacles<'_>, radius: f64) -> Vec<Point> {
+/// reachable in a straight line with a disc of the first of `radii`; where that reaches no
+/// further than the next cell, with the next of `radii` (smaller: less room for the corner,
+/// but fewer corners), and so on. The grid path's own steps are the last fallback, so the
+/// result is never worse than the path itself.
+pub fn key_points(path: &[Cell], obstacles: &Obstacles<'_>, radii: &[f64]) -> Vec<Point> {
     let points: Vec<Point> = path.iter().map(|&c| centre(c)).collect();
     let Some(&first) = points.first() else {
         return Vec::new();
     };
-    let mut keys = vec![first];
-    let mut at = 0;
-    while at + 1 < points.len() {
+    let farthest = |at: usize, radius: f64| {
         let mut next = at + 1;
         while next + 1 < points.len()
             && obstacles.segment_is_free(points[at], points[next + 1], radius)
         {
             next += 1;
         }
+        next
+    };
+    let mut keys = vec![first];
+    let mut at = 0;
+    while at + 1 < points.len() {
+        let next = radii
+            .iter()
+            .map(|&r| farthest(at, r))
+            .find(|&next| next > at + 1)
+            .unwrap_or(at + 1);
         keys.push(points[next]);
         at = next;
     }
@@ -51,7 +61,7 @@ mod tests {
             .map(|y| Cell::new(1, y))
             .chain((2..11).map(|x| Cell::new(x, 10)))
             .collect();
-        let keys = key_points(&path, &obstacles, 0.4);
+        let keys = key_points(&path, &obstacles, &[0.4]);
         assert_eq!(keys.first(), Some(&centre(path[0])));
         assert_eq!(keys.last(), Some(&centre(*path.last().unwrap())));
         assert!(keys.len() >= 3 && keys.len() < path.len(), "{keys:?}");
@@ -60,7 +70,7 @@ mod tests {
         }
         // On an empty map any path collapses to its two ends.
         let open = Grid::new(12, 12).unwrap();
-        let keys = key_points(&path, &Obstacles::new(&open), 0.4);
+        let keys = key_points(&path, &Obstacles::new(&open), &[0.4]);
         assert_eq!(keys.len(), 2);
     }
 }

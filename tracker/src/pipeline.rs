@@ -9,8 +9,8 @@ use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth};
 use shared::{Cell, Grid};
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
-/// rounding a corner, which cuts inside it, has room. Where a segment cannot have it, the
-/// grid path's own step is taken.
+/// rounding a corner, which cuts inside it, has room. Where no segment longer than one step
+/// has it, the radius alone is asked.
 pub const KEY_POINT_MARGIN: f64 = 0.5;
 
 /// What the pipeline made of one grid path.
@@ -41,7 +41,7 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
         radius,
         max_curvature: robot.max_curvature_cells(),
     };
-    let mut keys = key_points(path, &obstacles, radius + KEY_POINT_MARGIN);
+    let mut keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
     let mut smoothed = smooth(&keys, &obstacles, limits);
     // A corner with too little room for the curvature limit: try other key points there,
     // while that leaves fewer such corners.

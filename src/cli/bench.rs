@@ -257,6 +257,9 @@ struct TrackingSummary {
     /// Metres: the RMS over all runs, and the largest error of any run.
     smooth_rms: f64,
     smooth_max: f64,
+    /// The largest error on the paths that are valid (a sharp corner is not meant to be
+    /// followed by this controller).
+    smooth_max_valid: f64,
     polyline_rms: f64,
     polyline_max: f64,
     /// Runs whose largest error stayed below a tenth of the robot's radius.
@@ -311,6 +314,9 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
     let limit = robot.max_curvature_cells();
     let mut sweep_candidates = Vec::new();
     for (path, scenario) in paths.iter().zip(&fitting) {
+        if coordinator::group::interrupted() {
+            return Err(coordinator::group::GroupError::Interrupted.into());
+        }
         let Some(path) = path else {
             report.no_path += 1;
             continue;
@@ -348,6 +354,9 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
             sq_poly += poly.cross_track_rms.powi(2) * poly.trajectory.len() as f64;
             steps += n;
             tracking.smooth_max = tracking.smooth_max.max(smooth.cross_track_max);
+            if s.valid {
+                tracking.smooth_max_valid = tracking.smooth_max_valid.max(smooth.cross_track_max);
+            }
             tracking.polyline_max = tracking.polyline_max.max(poly.cross_track_max);
             tracking.smooth_within_tenth_radius += usize::from(smooth.cross_track_max < tenth);
             tracking.polyline_within_tenth_radius += usize::from(poly.cross_track_max < tenth);
@@ -397,6 +406,7 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         tracking.smooth_rms = (sq_smooth / steps).sqrt() * m;
         tracking.polyline_rms = (sq_poly / steps).sqrt() * m;
         tracking.smooth_max *= m;
+        tracking.smooth_max_valid *= m;
         tracking.polyline_max *= m;
         report.tracking = Some(tracking);
     }
@@ -433,10 +443,11 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         );
         if let Some(t) = &report.tracking {
             println!(
-                "tracking    smooth RMS {:.5} m, max {:.5} m; polyline RMS {:.5} m, max {:.5} m; \
-                 max below radius/10: smooth {} / polyline {} of {}",
+                "tracking    smooth RMS {:.5} m, max {:.5} m ({:.5} m on valid paths); polyline RMS \
+                 {:.5} m, max {:.5} m; max below radius/10: smooth {} / polyline {} of {}",
                 t.smooth_rms,
                 t.smooth_max,
+                t.smooth_max_valid,
                 t.polyline_rms,
                 t.polyline_max,
                 t.smooth_within_tenth_radius,

@@ -29,6 +29,13 @@ const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
 /// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
 pub const DEFAULT_BATCH: u32 = 1024;
 
+/// Whether Ctrl-C or SIGTERM has arrived since the last check. Once a group has started,
+/// iceoryx2's handler catches both signals, so long work outside the group's own waits (for
+/// example smoothing every path of a file) must ask.
+pub fn interrupted() -> bool {
+    SignalHandler::termination_requested()
+}
+
 /// How to run the group.
 #[derive(Debug, Clone)]
 pub struct GroupOptions {

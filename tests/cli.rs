@@ -325,3 +325,49 @@ fn bad_robot_values_are_refused() {
     let out = twinstar(&["plan", "--smooth", "--robot-radius", "0.5"]);
     assert_fails(&out, 4, "does not fit");
 }
+
+/// `bench --smooth --track` on a generated map: every planned path is smoothed without a
+/// collision or a curvature-limit break, and tracked.
+#[test]
+fn bench_smooth_checks_every_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("open.map");
+    let out = twinstar(&[
+        "gen-map",
+        "--size",
+        "40",
+        "--density",
+        "0.04",
+        "--seed",
+        "3",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let rows: Vec<(u32, u32, u32, u32, f64)> =
+        (0..8).map(|i| (2 + i, 3, 36 - i, 35, 1.0)).collect();
+    let scen = write(
+        dir.path(),
+        "open.map.scen",
+        &scen_rows("open.map", (40, 40), &rows),
+    );
+    let out = twinstar(&[
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--smooth",
+        "--track",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["scenarios"], 8);
+    let planned = v["smoothed"].as_u64().unwrap();
+    assert!(planned > 0, "{v}");
+    assert_eq!(v["collisions"], 0);
+    assert_eq!(v["over_curvature_limit"], 0);
+    assert_eq!(v["tracking"]["runs"], planned);
+    assert!(v["length_ratio"][4].as_f64().unwrap() <= 1.0 + 1e-9);
+}

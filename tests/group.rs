@@ -225,11 +225,11 @@ fn workers_leave_when_the_coordinator_is_killed() {
 }
 
 /// A bench that runs for many seconds (5000 corner-to-corner queries on an open 400x400
-/// map). Its published lengths are placeholders: the tests that use it stop it early.
+/// map, a cell away from the edges so that a robot of one cell's radius fits). Its published lengths are placeholders: the tests that use it stop it early.
 fn long_bench(dir: &std::path::Path) -> (String, String) {
     let grid = Grid::new(400, 400).unwrap();
     let rows: Vec<_> = (0..5000)
-        .map(|i| (i % 7, 0, 399, 399 - i % 5, 1.0))
+        .map(|i| (1 + i % 7, 1, 398, 398 - i % 5, 1.0))
         .collect();
     let map = write(dir, "open.map", &format_map(&grid));
     let scen = write(
@@ -240,10 +240,33 @@ fn long_bench(dir: &std::path::Path) -> (String, String) {
     (map.display().to_string(), scen.display().to_string())
 }
 
+/// The tracker process too leaves when its coordinator is killed.
+#[test]
+fn the_tracker_leaves_when_the_coordinator_is_killed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    let run = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--smooth", "--track",
+    ]);
+    let pid = run.pid();
+    wait_for_children(pid, 3);
+    run.signal(libc::SIGKILL);
+    let deadline = std::time::Instant::now() + Duration::from_secs(1);
+    while !leftovers(pid).workers.is_empty() && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(leftovers(pid).workers, Vec::<u32>::new());
+}
+
 /// Waits until the coordinator's two workers are running.
 fn wait_for_workers(coordinator: u32) {
-    let deadline = std::time::Instant::now() + Duration::from_secs(20);
-    while leftovers(coordinator).workers.len() < 2 {
+    wait_for_children(coordinator, 2);
+}
+
+/// Waits until `count` children of the coordinator are running.
+fn wait_for_children(coordinator: u32, count: usize) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while leftovers(coordinator).workers.len() < count {
         assert!(
             std::time::Instant::now() < deadline,
             "workers did not start"

@@ -4,6 +4,8 @@ use crate::group::GroupError;
 use shared::ipc::HalfHeader;
 use shared::{Cell, Graph, Grid, Heuristic, MoveRules, Path, QueryError, Search, astar};
 use std::time::{Duration, Instant};
+use tracker::pipeline::Outcome;
+use tracker::robot::Robot;
 
 /// One planning query.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,6 +81,19 @@ pub trait Planner {
     fn rules(&self) -> MoveRules;
     fn mode(&self) -> &'static str;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
+
+    /// Smooths a path planned by this planner against the real obstacles `obstacles` (the
+    /// planner's own grid is grown by the robot's radius), and simulates the robot when
+    /// `track` is set. In process by default; the group hands it to its tracker process.
+    fn smooth(
+        &mut self,
+        obstacles: &Grid,
+        path: &[Cell],
+        robot: &Robot,
+        track: bool,
+    ) -> Result<Outcome, PlanError> {
+        Ok(tracker::pipeline::run(obstacles, path, robot, track))
+    }
 
     /// Answers many queries, calling `done` with each request's index as its answer is
     /// ready (not necessarily in order: a planner may work on several at once). Errors of

@@ -52,6 +52,22 @@ impl Terrain {
     pub fn is_passable(self) -> bool {
         self != Terrain::Blocked
     }
+
+    /// The byte a terrain is sent as between processes.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    pub fn from_code(code: u8) -> Option<Terrain> {
+        [
+            Terrain::Blocked,
+            Terrain::Ground,
+            Terrain::Water,
+            Terrain::Trees,
+        ]
+        .get(usize::from(code))
+        .copied()
+    }
 }
 
 /// Occupancy grid with a blocked border.
@@ -113,6 +129,11 @@ impl Grid {
         padded_cell(self.stride(), node)
     }
 
+    /// Whether `node` names a cell of this map.
+    pub fn is_map_node(&self, node: NodeId) -> bool {
+        padded_is_map_node(self.stride(), self.height, node)
+    }
+
     /// Passability of an in-map cell; cells outside the map are blocked.
     pub fn is_passable(&self, cell: Cell) -> bool {
         self.contains(cell) && self.terrain[self.node(cell) as usize].is_passable()
@@ -150,6 +171,28 @@ impl Grid {
         assert!(self.contains(cell), "cell {cell} outside the map");
         let node = self.node(cell) as usize;
         self.terrain[node] = terrain;
+    }
+
+    /// The terrain of every cell as codes, row by row (for sharing with another process).
+    pub fn terrain_codes(&self) -> Vec<u8> {
+        (0..self.height)
+            .flat_map(|y| (0..self.width).map(move |x| Cell::new(x, y)))
+            .map(|cell| self.terrain(cell).code())
+            .collect()
+    }
+
+    /// The grid whose terrain codes, row by row, are `codes`; `None` when the size or a code
+    /// is wrong.
+    pub fn from_terrain_codes(width: u32, height: u32, codes: &[u8]) -> Option<Grid> {
+        let mut grid = Grid::new(width, height).ok()?;
+        if codes.len() != width as usize * height as usize {
+            return None;
+        }
+        for (i, &code) in codes.iter().enumerate() {
+            let cell = Cell::new(i as u32 % width, i as u32 / width);
+            grid.set_terrain(cell, Terrain::from_code(code)?);
+        }
+        Some(grid)
     }
 
     /// Checks that `start` and `goal` are passable cells of the map.
@@ -200,6 +243,13 @@ pub(crate) fn padded_node(stride: u32, cell: Cell) -> NodeId {
 }
 
 /// Cell of a node id in a padded array with rows of `stride` entries.
+/// Whether a padded node id names a cell of a `width` x `height` map (not the border, not
+/// beyond the table): the check for node ids that arrive from another process.
+pub(crate) fn padded_is_map_node(stride: u32, height: u32, node: NodeId) -> bool {
+    let (x, y) = (node % stride, node / stride);
+    (1..=stride - 2).contains(&x) && (1..=height).contains(&y)
+}
+
 pub(crate) fn padded_cell(stride: u32, node: NodeId) -> Cell {
     Cell::new(node % stride - 1, node / stride - 1)
 }
@@ -216,6 +266,17 @@ pub fn check_size(width: u32, height: u32) -> Result<(), GridError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn terrain_codes_round_trip() {
+        let mut grid = Grid::new(4, 3).unwrap();
+        grid.set_terrain(Cell::new(1, 2), Terrain::Water);
+        grid.set_passable(Cell::new(3, 0), false);
+        let codes = grid.terrain_codes();
+        assert_eq!(Grid::from_terrain_codes(4, 3, &codes), Some(grid));
+        assert_eq!(Grid::from_terrain_codes(4, 3, &codes[1..]), None);
+        assert_eq!(Grid::from_terrain_codes(4, 3, &[9; 12]), None);
+    }
 
     #[test]
     fn node_and_cell_round_trip() {

@@ -170,8 +170,7 @@ impl<'a> GraphView<'a> {
     /// Whether `node` names a cell of the map (not the border, not beyond the table): the
     /// check for node ids that arrive from another process.
     pub fn is_map_node(&self, node: NodeId) -> bool {
-        let (x, y) = (node % self.stride, node / self.stride);
-        (1..=self.width).contains(&x) && (1..=self.height).contains(&y)
+        crate::grid::padded_is_map_node(self.stride, self.height, node)
     }
 
     pub fn cell(&self, node: NodeId) -> Cell {

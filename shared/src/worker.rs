@@ -60,7 +60,9 @@ pub fn run(side: Side, args: &WorkerArgs) -> Result<(), WorkerError> {
     // Install iceoryx2's SIGINT/SIGTERM handlers first, then ask for SIGTERM when the parent
     // dies, then check that it has not died already (the race prctl leaves open).
     let _ = SignalHandler::termination_requested();
-    die_with_parent(args.parent)?;
+    if !die_with_parent(args.parent) {
+        return Err(WorkerError::Orphaned(args.parent));
+    }
     let node = args.group.node(&format!("{}-{}", side.name(), args.pair))?;
     let ports = Ports::open(&node, args.pair, side)?;
     let waitset = WaitSetBuilder::new()
@@ -145,24 +147,6 @@ fn ready_report(pair: u32, side: Side) -> Report {
         reach: 0.0,
         expansions: 0,
     }
-}
-
-fn die_with_parent(parent: u32) -> Result<(), WorkerError> {
-    // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and no pointers.
-    unsafe {
-        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
-    }
-    if parent_alive(parent) {
-        Ok(())
-    } else {
-        Err(WorkerError::Orphaned(parent))
-    }
-}
-
-fn parent_alive(parent: u32) -> bool {
-    // SAFETY: getppid has no preconditions.
-    let ppid = unsafe { libc::getppid() };
-    ppid as u32 == parent
 }
 
 /// The worker's ports.

@@ -321,7 +321,7 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
             report.no_path += 1;
             continue;
         };
-        let outcome = pipeline::run(&grid, &path.cells, &robot, args.track);
+        let outcome = planner.smooth(&grid, &path.cells, &robot, args.track)?;
         let s = &outcome.smooth;
         report.smoothed += 1;
         report.valid += usize::from(s.valid);
@@ -334,7 +334,7 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
             .corners
             .iter()
             .filter(|c| c.kind != tracker::smooth::CornerKind::Sharp)
-            .map(|c| c.peak_curvature)
+            .filter_map(|c| c.peak_curvature)
             .fold(s.peak_curvature, f64::max);
         report.over_curvature_limit += usize::from(curved_peak > limit * (1.0 + 1e-9));
         report.peak_curvature_over_limit =

@@ -38,6 +38,10 @@ enum Command {
     /// Backward search worker of a process group (started by the coordinator).
     #[command(hide = true)]
     PlannerBwd(worker::WorkerCli),
+    /// Tracker of a process group: smooths paths and simulates the robot (started by the
+    /// coordinator).
+    #[command(hide = true)]
+    Tracker(worker::TrackerCli),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
@@ -47,6 +51,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::GenMap(args) => gen_map::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
         Command::PlannerBwd(args) => worker::run(&args, planner_bwd::run),
+        Command::Tracker(args) => worker::run_tracker(&args),
     }
 }
 

@@ -10,7 +10,7 @@ use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default
 use shared::movingai::read_map;
 use shared::{Cell, Heuristic, MoveRules};
 use std::path::PathBuf;
-use tracker::pipeline::{self, Outcome};
+use tracker::pipeline::Outcome;
 use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
@@ -111,7 +111,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         heuristic,
     })?;
     let smoothed = match (&outcome.path, smoothing) {
-        (Some(path), true) => Some(pipeline::run(&obstacles, &path.cells, &robot, args.track)),
+        (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, args.track)?),
         _ => None,
     };
     if args.json {

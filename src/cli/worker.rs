@@ -1,5 +1,5 @@
-//! `twinstar planner-fwd` and `twinstar planner-bwd`: the worker roles, started by a
-//! coordinator and never by hand.
+//! `twinstar planner-fwd`, `twinstar planner-bwd` and `twinstar tracker`: the roles a
+//! coordinator starts; never started by hand.
 
 use crate::exit::Exit;
 use clap::Args;
@@ -29,5 +29,20 @@ pub fn run(
         parent: cli.parent,
     };
     worker(&args)?;
+    Ok(Exit::Success)
+}
+
+#[derive(Debug, Args)]
+pub struct TrackerCli {
+    /// The process group (its iceoryx2 file prefix).
+    #[arg(long, value_parser = GroupId::parse)]
+    group: GroupId,
+    /// The coordinator's pid: the tracker leaves when it goes away.
+    #[arg(long)]
+    parent: u32,
+}
+
+pub fn run_tracker(cli: &TrackerCli) -> anyhow::Result<Exit> {
+    tracker::process::run(&cli.group, cli.parent)?;
     Ok(Exit::Success)
 }

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 pub const SETTLING_LENGTH: f64 = 2.0;
 
 /// How a run went, in cells, radians and seconds.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tracking {
     pub cross_track_rms: f64,
     pub cross_track_max: f64,

@@ -6,5 +6,6 @@ pub mod corner;
 pub mod follow;
 pub mod keypoints;
 pub mod pipeline;
+pub mod process;
 pub mod robot;
 pub mod smooth;

@@ -14,7 +14,7 @@ use shared::{Cell, Grid};
 pub const KEY_POINT_MARGIN: f64 = 0.5;
 
 /// What the pipeline made of one grid path.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outcome {
     pub key_points: Vec<[f64; 2]>,
     pub smooth: Smoothed,

@@ -2,7 +2,7 @@
 
 /// A differential-drive robot. Defaults: the paper's speed (30 mm/s) and control period
 /// (100 ms); a robot of one cell's radius at the default resolution.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Robot {
     /// Radius of the disc the robot occupies, metres.
     pub radius: f64,

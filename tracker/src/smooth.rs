@@ -21,7 +21,7 @@ pub struct Limits {
 }
 
 /// The form a corner took.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CornerKind {
     /// Eq. (9).
@@ -33,7 +33,7 @@ pub enum CornerKind {
 }
 
 /// One corner of the result.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CornerReport {
     pub at: [f64; 2],
     pub deflection_deg: f64,
@@ -43,13 +43,14 @@ pub struct CornerReport {
     /// `R_b` and `β` of a piecewise corner.
     pub arc_radius: Option<f64>,
     pub beta: Option<f64>,
-    pub peak_curvature: f64,
+    /// Of the curve (`None` for a sharp corner, whose curvature is unbounded).
+    pub peak_curvature: Option<f64>,
     /// Why the corner is sharp.
     pub problem: Option<String>,
 }
 
 /// A smoothed path.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Smoothed {
     /// `[x, y, heading, curvature]` in cell units, at most [`SAMPLE_SPACING`] apart.
     pub samples: Vec<[f64; 4]>,
@@ -164,10 +165,13 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
         })
         .collect();
     let peak_curvature = samples.iter().map(|s| s[3].abs()).fold(0.0, f64::max);
+    let reach = limits.radius + 5.0;
     let min_clearance = samples
         .iter()
-        .map(|s| obstacles.clearance(Point::new(s[0], s[1]), limits.radius + 5.0))
-        .fold(f64::INFINITY, f64::min);
+        .map(|s| Point::new(s[0], s[1]))
+        .chain(std::iter::once(first))
+        .map(|p| obstacles.clearance(p, reach))
+        .fold(reach, f64::min);
     let all_fit = corners
         .iter()
         .zip(corner_deflections(keys))
@@ -210,7 +214,7 @@ fn sharp_reports(keys: &[Point], corners: &[Option<(Corner, CornerReport)>]) -> 
             radius: 0.0,
             arc_radius: None,
             beta: None,
-            peak_curvature: f64::INFINITY,
+            peak_curvature: None,
             problem: Some(
                 "no curve fits: the neighbouring segments are too short for the curvature \
                  limit, or every curve that fits collides"
@@ -289,7 +293,7 @@ fn plan_corners(
                             Profile::Piecewise { beta, .. } => Some(beta),
                             Profile::Symmetric { .. } => None,
                         },
-                        peak_curvature: unit.peak_curvature() / radius,
+                        peak_curvature: Some(unit.peak_curvature() / radius),
                         problem: None,
                     };
                     return Some((corner, report));

@@ -56,6 +56,27 @@ impl Children {
         Ok(children)
     }
 
+    /// Starts `<executable> tracker ...`.
+    pub fn spawn_tracker(
+        &mut self,
+        executable: &Path,
+        group: &GroupId,
+    ) -> Result<(), std::io::Error> {
+        let child = Command::new(executable)
+            .arg("tracker")
+            .args(["--group", group.as_str()])
+            .args(["--parent", &std::process::id().to_string()])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .spawn()?;
+        self.workers.push(Worker {
+            role: format!("tracker (pid {})", child.id()),
+            child,
+            exited: None,
+        });
+        Ok(())
+    }
+
     /// Reaps any worker that has exited; the first one is an error.
     pub fn check(&mut self) -> Result<(), WorkerExit> {
         for worker in &mut self.workers {

@@ -21,6 +21,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 pub use stopping::MeetRule;
 use stopping::{Decision, Frontiers};
+use tracker::pipeline::Outcome;
+use tracker::robot::Robot;
 
 /// How long the coordinator sleeps at most before it checks on its workers.
 const SUPERVISION_PERIOD: Duration = Duration::from_millis(50);
@@ -176,6 +178,15 @@ struct Active {
     halves: [Option<Half>; 2],
 }
 
+/// The coordinator's ports to the tracker process.
+struct TrackerPorts {
+    requests: Publisher<Ipc, [NodeId], TrackRequest>,
+    results: Subscriber<Ipc, [u8], TrackResult>,
+    wake: Notifier<Ipc>,
+    /// Kept for the tracker's history (the terrain is sent once).
+    _terrain: Publisher<Ipc, [u8], MapHeader>,
+}
+
 /// Answers queries with the process group.
 pub struct GroupPlanner {
     grid: Grid,
@@ -186,6 +197,9 @@ pub struct GroupPlanner {
     next_query: u64,
     /// Set after a group error: every later query fails with it.
     broken: Option<GroupError>,
+    /// The tracker process, once a path has been smoothed.
+    tracker: Option<TrackerPorts>,
+    next_track: u64,
     // Dropped in this order: the shutdown in `Drop` runs first, then the ports close, then
     // any worker still running is killed and reaped, then the node goes, then the group's
     // last file.
@@ -219,6 +233,8 @@ impl GroupPlanner {
             pairs: (0..pairs).map(|_| None).collect(),
             next_query: 0,
             broken: None,
+            tracker: None,
+            next_track: 0,
             ports,
             children,
             _node: node,
@@ -485,6 +501,135 @@ impl GroupPlanner {
         Ok(Path { cells, cost })
     }
 
+    /// Starts the tracker process and shares `obstacles` (the map's terrain) with it.
+    fn start_tracker(&mut self, obstacles: &Grid) -> Result<(), GroupError> {
+        let access = Access::Create { pairs: 1 };
+        let node = &self._node;
+        let terrain = terrain_service(node, access)?
+            .publisher_builder()
+            .initial_max_slice_len(obstacles.width() as usize * obstacles.height() as usize)
+            .create()
+            .map_err(ipc_err("publish the terrain"))?;
+        let requests = track_request_service(node, access)?
+            .publisher_builder()
+            .initial_max_slice_len(1 << 12)
+            .allocation_strategy(iceoryx2::prelude::AllocationStrategy::PowerOfTwo)
+            .create()
+            .map_err(ipc_err("publish track requests"))?;
+        let results = track_result_service(node, access)?
+            .subscriber_builder()
+            .create()
+            .map_err(ipc_err("subscribe to track results"))?;
+        let wake_tracker = wake_service(node, names::TRACKER_WAKE, access)?
+            .notifier_builder()
+            .create()
+            .map_err(ipc_err("notify the tracker"))?;
+        self.children
+            .spawn_tracker(&self.options.executable, &self.group)
+            .map_err(|e| GroupError::Spawn {
+                executable: self.options.executable.display().to_string(),
+                message: e.to_string(),
+            })?;
+        // The tracker says it is up with an empty result for query 0.
+        let deadline = Instant::now() + STARTUP_TIMEOUT;
+        loop {
+            if results
+                .receive()
+                .map_err(ipc_err("receive a track result"))?
+                .is_some_and(|r| r.user_header().query == 0)
+            {
+                break;
+            }
+            if Instant::now() > deadline {
+                return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
+            }
+            self.sleep()?;
+        }
+        let codes = obstacles.terrain_codes();
+        let mut sample = terrain
+            .loan_slice_uninit(codes.len())
+            .map_err(ipc_err("loan the terrain"))?;
+        *sample.user_header_mut() = MapHeader {
+            width: obstacles.width(),
+            height: obstacles.height(),
+        };
+        sample
+            .write_from_slice(&codes)
+            .send()
+            .map_err(ipc_err("send the terrain"))?;
+        wake(&wake_tracker)?;
+        self.tracker = Some(TrackerPorts {
+            requests,
+            results,
+            wake: wake_tracker,
+            _terrain: terrain,
+        });
+        Ok(())
+    }
+
+    /// Has the tracker process smooth `path` (and simulate the robot when `track` is set).
+    fn smooth_in_tracker(
+        &mut self,
+        obstacles: &Grid,
+        path: &[Cell],
+        robot: &Robot,
+        track: bool,
+    ) -> Result<Outcome, GroupError> {
+        if self.tracker.is_none() {
+            self.start_tracker(obstacles)?;
+        }
+        self.next_track += 1;
+        let query = self.next_track;
+        let nodes: Vec<NodeId> = path.iter().map(|&c| obstacles.node(c)).collect();
+        {
+            let ports = self.tracker.as_ref().expect("started above");
+            let mut sample = ports
+                .requests
+                .loan_slice_uninit(nodes.len())
+                .map_err(ipc_err("loan a track request"))?;
+            *sample.user_header_mut() = TrackRequest {
+                query,
+                radius: robot.radius,
+                max_curvature: robot.max_curvature,
+                speed: robot.speed,
+                max_angular_speed: robot.max_angular_speed,
+                max_angular_accel: robot.max_angular_accel,
+                control_period: robot.control_period,
+                resolution: robot.resolution,
+                track: u32::from(track),
+                reserved: 0,
+            };
+            sample
+                .write_from_slice(&nodes)
+                .send()
+                .map_err(ipc_err("send a track request"))?;
+            wake(&ports.wake)?;
+        }
+        loop {
+            self.sleep()?;
+            let ports = self.tracker.as_ref().expect("started above");
+            while let Some(result) = ports
+                .results
+                .receive()
+                .map_err(ipc_err("receive a track result"))?
+            {
+                let header = *result.user_header();
+                if header.query != query {
+                    continue;
+                }
+                let text = String::from_utf8_lossy(result.payload());
+                if header.ok != 1 {
+                    return Err(GroupError::Protocol(format!(
+                        "the tracker rejected the path: {text}"
+                    )));
+                }
+                return serde_json::from_str(&text).map_err(|e| {
+                    GroupError::Protocol(format!("the tracker's answer is malformed: {e}"))
+                });
+            }
+        }
+    }
+
     /// Serves `requests`, keeping every pair busy.
     fn serve(
         &mut self,
@@ -536,6 +681,23 @@ impl Planner for GroupPlanner {
         answer.expect("every request is answered")
     }
 
+    fn smooth(
+        &mut self,
+        obstacles: &Grid,
+        path: &[Cell],
+        robot: &Robot,
+        track: bool,
+    ) -> Result<Outcome, PlanError> {
+        if let Some(error) = &self.broken {
+            return Err(error.clone().into());
+        }
+        self.smooth_in_tracker(obstacles, path, robot, track)
+            .map_err(|error| {
+                self.broken = Some(error.clone());
+                error.into()
+            })
+    }
+
     fn plan_all(
         &mut self,
         requests: &[PlanRequest],
@@ -560,6 +722,15 @@ impl Drop for GroupPlanner {
         for pair in 0..self.pairs.len() {
             if let Err(e) = self.ports.command(pair, shutdown) {
                 tracing::debug!(%e, "shutdown command not delivered");
+            }
+        }
+        if let Some(tracker) = &self.tracker {
+            let sent = tracker
+                .requests
+                .loan_slice_uninit(0)
+                .map(|sample| sample.write_from_slice(&[]).send());
+            if !matches!(sent, Ok(Ok(_))) || wake(&tracker.wake).is_err() {
+                tracing::debug!("shutdown not delivered to the tracker");
             }
         }
         self.children.wait_all();

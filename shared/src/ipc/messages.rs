@@ -187,3 +187,36 @@ pub struct HalfHeader {
     pub messaging_ns: u64,
     pub search_ns: u64,
 }
+
+/// Header of a request to the tracker: the robot, and whether to simulate it. The payload is
+/// the grid path as node ids (the padded ids of [`crate::Grid`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::TrackRequest")]
+pub struct TrackRequest {
+    /// 1 and up; 0 asks the tracker to leave.
+    pub query: u64,
+    pub radius: f64,
+    pub max_curvature: f64,
+    pub speed: f64,
+    pub max_angular_speed: f64,
+    pub max_angular_accel: f64,
+    pub control_period: f64,
+    pub resolution: f64,
+    /// 1: also simulate the robot.
+    pub track: u32,
+    pub reserved: u32,
+}
+
+/// Header of the tracker's answer. The payload is the result as JSON: one message per query,
+/// of variable shape (corners, samples, trajectories), so it is not worth a fixed layout.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::TrackResult")]
+pub struct TrackResult {
+    pub query: u64,
+    /// 1 when the payload is the result, 0 when the request was rejected (the payload is
+    /// then the reason, as text).
+    pub ok: u32,
+    pub reserved: u32,
+}

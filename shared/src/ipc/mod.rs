@@ -25,6 +25,9 @@ pub type ClosedService = pubsub_factory::PortFactory<Ipc, [ClosedNode], BatchHea
 pub type ReportService = pubsub_factory::PortFactory<Ipc, Report, ()>;
 pub type HalfService = pubsub_factory::PortFactory<Ipc, [NodeId], HalfHeader>;
 pub type WakeService = event::PortFactory<Ipc>;
+pub type TerrainService = pubsub_factory::PortFactory<Ipc, [u8], MapHeader>;
+pub type TrackRequestService = pubsub_factory::PortFactory<Ipc, [NodeId], TrackRequest>;
+pub type TrackResultService = pubsub_factory::PortFactory<Ipc, [u8], TrackResult>;
 
 /// Batches a subscriber can hold before the sender has to wait (and drain its own input).
 pub const CLOSED_BUFFER: usize = 64;
@@ -174,6 +177,10 @@ pub mod names {
     pub const REPORTS: &str = "reports";
     pub const HALVES: &str = "halves";
     pub const COORDINATOR_WAKE: &str = "coordinator/wake";
+    pub const TERRAIN: &str = "tracker/terrain";
+    pub const TRACK_REQUESTS: &str = "tracker/requests";
+    pub const TRACK_RESULTS: &str = "tracker/results";
+    pub const TRACKER_WAKE: &str = "tracker/wake";
 
     pub fn commands(pair: u32) -> String {
         format!("pair/{pair}/commands")
@@ -333,6 +340,80 @@ pub fn half_service(node: &IpcNode, access: Access) -> Result<HalfService, IpcEr
     }
 }
 
+/// The map's terrain for the tracker (which needs obstacles, not moves), shared once.
+pub fn terrain_service(node: &IpcNode, access: Access) -> Result<TerrainService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::TERRAIN)?)
+        .publish_subscribe::<[u8]>()
+        .user_header::<MapHeader>();
+    match access {
+        Access::Create { .. } => Qos {
+            overwrite: true,
+            buffer: 1,
+            history: 1,
+            publishers: 1,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .subscriber_max_borrowed_samples(1)
+        .create()
+        .map_err(ipc_err("create the terrain service")),
+        Access::Open => builder.open().map_err(ipc_err("open the terrain service")),
+    }
+}
+
+/// Paths to smooth, from the coordinator to the tracker.
+pub fn track_request_service(
+    node: &IpcNode,
+    access: Access,
+) -> Result<TrackRequestService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::TRACK_REQUESTS)?)
+        .publish_subscribe::<[NodeId]>()
+        .user_header::<TrackRequest>();
+    match access {
+        Access::Create { .. } => Qos {
+            overwrite: false,
+            buffer: COMMAND_BUFFER,
+            history: 0,
+            publishers: 1,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err("create the track request service")),
+        Access::Open => builder
+            .open()
+            .map_err(ipc_err("open the track request service")),
+    }
+}
+
+/// Smoothed and tracked paths, from the tracker to the coordinator.
+pub fn track_result_service(
+    node: &IpcNode,
+    access: Access,
+) -> Result<TrackResultService, IpcError> {
+    let builder = node
+        .service_builder(&service_name(names::TRACK_RESULTS)?)
+        .publish_subscribe::<[u8]>()
+        .user_header::<TrackResult>();
+    match access {
+        Access::Create { .. } => Qos {
+            overwrite: false,
+            buffer: COMMAND_BUFFER,
+            history: 0,
+            publishers: 1,
+            subscribers: 1,
+        }
+        .apply(builder)
+        .create()
+        .map_err(ipc_err("create the track result service")),
+        Access::Open => builder
+            .open()
+            .map_err(ipc_err("open the track result service")),
+    }
+}
+
 /// The event a process sleeps on. Every message is followed by a notification of its
 /// receiver, so that a process with nothing to do blocks instead of polling.
 pub fn wake_service(node: &IpcNode, name: &str, access: Access) -> Result<WakeService, IpcError> {
@@ -362,4 +443,22 @@ pub fn wake(notifier: &Notifier<Ipc>) -> Result<(), IpcError> {
         .notify()
         .map(|_| ())
         .map_err(ipc_err("notify a process of the group"))
+}
+
+/// Asks the kernel for SIGTERM when the parent dies (with iceoryx2's handler installed, that
+/// is a termination request), then checks that the parent is still `parent`: it may have died
+/// before the request. False when it has.
+pub fn die_with_parent(parent: u32) -> bool {
+    // SAFETY: prctl with PR_SET_PDEATHSIG takes a signal number and no pointers.
+    unsafe {
+        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+    }
+    parent_alive(parent)
+}
+
+/// Whether this process's parent is still `parent`.
+pub fn parent_alive(parent: u32) -> bool {
+    // SAFETY: getppid has no preconditions.
+    let ppid = unsafe { libc::getppid() };
+    ppid as u32 == parent
 }

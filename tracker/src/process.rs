@@ -1,0 +1,147 @@
+//! `twinstar tracker`: the group's tracker process. It receives the map's terrain once, then
+//! grid paths with a robot, and answers each with the smooth path and the simulated runs.
+
+use crate::pipeline;
+use crate::robot::Robot;
+use iceoryx2::port::listener::ListenerWaitError;
+use iceoryx2_bb_posix::signal::SignalHandler;
+use shared::ipc::*;
+use shared::{Grid, NodeId};
+use std::time::Duration;
+
+/// How long the tracker sleeps before it checks on its parent again.
+const IDLE_CHECK: Duration = Duration::from_millis(100);
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrackerError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("the coordinator (pid {0}) is gone")]
+    Orphaned(u32),
+    #[error("the shared terrain is malformed ({width}x{height}, {len} bytes)")]
+    Terrain { width: u32, height: u32, len: usize },
+}
+
+/// Runs the tracker until the coordinator goes away or a termination signal arrives.
+pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
+    let _ = SignalHandler::termination_requested();
+    if !die_with_parent(parent) {
+        return Err(TrackerError::Orphaned(parent));
+    }
+    let node = group.node("tracker")?;
+    let terrain = terrain_service(&node, Access::Open)?
+        .subscriber_builder()
+        .create()
+        .map_err(ipc_err("subscribe to the terrain"))?;
+    let requests = track_request_service(&node, Access::Open)?
+        .subscriber_builder()
+        .create()
+        .map_err(ipc_err("subscribe to track requests"))?;
+    let results = track_result_service(&node, Access::Open)?
+        .publisher_builder()
+        .initial_max_slice_len(1 << 16)
+        .allocation_strategy(iceoryx2::prelude::AllocationStrategy::PowerOfTwo)
+        .create()
+        .map_err(ipc_err("publish track results"))?;
+    let wake_me = wake_service(&node, names::TRACKER_WAKE, Access::Open)?
+        .listener_builder()
+        .create()
+        .map_err(ipc_err("listen for wake-ups"))?;
+    let wake_coordinator = wake_service(&node, names::COORDINATOR_WAKE, Access::Open)?
+        .notifier_builder()
+        .create()
+        .map_err(ipc_err("notify the coordinator"))?;
+    // Tell the coordinator the ports are up (it waits for this before sharing the map): a
+    // result for query 0.
+    let send = |header: TrackResult, bytes: &[u8]| -> Result<(), IpcError> {
+        let mut sample = results
+            .loan_slice_uninit(bytes.len())
+            .map_err(ipc_err("loan a track result"))?;
+        *sample.user_header_mut() = header;
+        sample
+            .write_from_slice(bytes)
+            .send()
+            .map_err(ipc_err("send a track result"))?;
+        wake(&wake_coordinator)
+    };
+    send(TrackResult::default(), &[])?;
+
+    let sleep = || -> Result<bool, TrackerError> {
+        if !parent_alive(parent) {
+            return Err(TrackerError::Orphaned(parent));
+        }
+        match wake_me.timed_wait(|_| {}, IDLE_CHECK) {
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+            Err(e) => return Err(ipc_err("wait for requests")(e).into()),
+        }
+        Ok(!SignalHandler::termination_requested())
+    };
+    let map = loop {
+        if let Some(sample) = terrain.receive().map_err(ipc_err("receive the terrain"))? {
+            break sample;
+        }
+        if !sleep()? {
+            return Ok(());
+        }
+    };
+    let header = *map.user_header();
+    let grid = Grid::from_terrain_codes(header.width, header.height, map.payload()).ok_or(
+        TrackerError::Terrain {
+            width: header.width,
+            height: header.height,
+            len: map.payload().len(),
+        },
+    )?;
+    loop {
+        while let Some(request) = requests
+            .receive()
+            .map_err(ipc_err("receive a track request"))?
+        {
+            let header = *request.user_header();
+            if header.query == 0 {
+                return Ok(()); // the coordinator's shutdown
+            }
+            let answer = answer(&grid, &header, request.payload());
+            let (ok, bytes) = match &answer {
+                Ok(json) => (1, json.as_bytes()),
+                Err(reason) => {
+                    tracing::error!(query = header.query, reason, "rejected a track request");
+                    (0, reason.as_bytes())
+                }
+            };
+            let result = TrackResult {
+                query: header.query,
+                ok,
+                reserved: 0,
+            };
+            send(result, bytes)?;
+        }
+        if !sleep()? {
+            return Ok(());
+        }
+    }
+}
+
+/// The result for one request as JSON, or why the request is rejected.
+fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String, String> {
+    let robot = Robot {
+        radius: header.radius,
+        max_curvature: header.max_curvature,
+        speed: header.speed,
+        max_angular_speed: header.max_angular_speed,
+        max_angular_accel: header.max_angular_accel,
+        control_period: header.control_period,
+        resolution: header.resolution,
+    };
+    robot.validate()?;
+    let cells = nodes
+        .iter()
+        .map(|&n| {
+            grid.is_map_node(n)
+                .then(|| grid.cell(n))
+                .ok_or_else(|| format!("node {n} is not a cell of the map"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let outcome = pipeline::run(grid, &cells, &robot, header.track == 1);
+    serde_json::to_string(&outcome).map_err(|e| e.to_string())
+}

@@ -240,6 +240,40 @@ fn long_bench(dir: &std::path::Path) -> (String, String) {
     (map.display().to_string(), scen.display().to_string())
 }
 
+/// A group started after a crashed one comes up cleanly and removes the crashed group's
+/// files (its coordinator is dead), but not those of a group still running.
+#[test]
+fn a_new_group_removes_the_files_of_a_crashed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    let crashed = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let crashed_pid = crashed.pid();
+    wait_for_workers(crashed_pid);
+    let _guard = crashed.kill_leaving_files();
+    let deadline = std::time::Instant::now() + Duration::from_secs(2);
+    while !leftovers(crashed_pid).workers.is_empty() && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(
+        !leftovers(crashed_pid).files.is_empty(),
+        "a SIGKILLed coordinator leaves files (else this test tests nothing)"
+    );
+    let running = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    wait_for_workers(running.pid());
+    let out = twinstar(&["plan", "--json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(
+        leftovers(crashed_pid).files,
+        Vec::<std::path::PathBuf>::new()
+    );
+    assert!(
+        !leftovers(running.pid()).files.is_empty(),
+        "a live group's files were removed"
+    );
+    running.signal(libc::SIGTERM);
+    assert_eq!(code(&running.finish()), 130);
+}
+
 /// The tracker process too leaves when its coordinator is killed.
 #[test]
 fn the_tracker_leaves_when_the_coordinator_is_killed() {

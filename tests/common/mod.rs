@@ -16,6 +16,15 @@ pub struct Run {
     pid: u32,
 }
 
+/// Removes what coordinator `0` left behind when dropped.
+pub struct Guard(pub u32);
+
+impl Drop for Guard {
+    fn drop(&mut self) {
+        remove_leftovers(self.0);
+    }
+}
+
 impl Run {
     pub fn start(args: &[&str]) -> Self {
         let child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
@@ -41,6 +50,17 @@ impl Run {
         unsafe {
             libc::kill(self.pid as i32, signal);
         }
+    }
+
+    /// Kills the coordinator outright and reaps it, leaving its files for the test to look
+    /// at; the returned guard removes them in the end.
+    pub fn kill_leaving_files(mut self) -> Guard {
+        let mut child = self.child.take().unwrap();
+        let _ = child.kill();
+        let _ = child.wait();
+        let guard = Guard(self.pid);
+        std::mem::forget(self);
+        guard
     }
 
     /// Waits for the coordinator, then checks that it left nothing behind.

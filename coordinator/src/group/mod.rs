@@ -4,6 +4,7 @@
 //! two half paths it gets back.
 
 mod children;
+mod stale;
 pub mod stopping;
 
 use crate::planner::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
@@ -214,6 +215,10 @@ impl GroupPlanner {
     pub fn start(grid: Grid, rules: MoveRules, options: GroupOptions) -> Result<Self, GroupError> {
         // Take over SIGINT/SIGTERM so that Ctrl-C ends the group cleanly.
         let _ = SignalHandler::termination_requested();
+        let removed = stale::remove_dead_groups();
+        if removed > 0 {
+            tracing::info!(removed, "removed the files of crashed groups");
+        }
         let graph = Graph::new(&grid, rules);
         let pairs = options.pairs.max(1);
         let group = GroupId::fresh();

@@ -95,6 +95,14 @@ impl GroupId {
         &self.0
     }
 
+    /// The coordinator pid of a group, from the name of one of its files (`None` when the
+    /// name is not a group file).
+    pub fn coordinator_of_file(name: &str) -> Option<u32> {
+        let rest = name.strip_prefix("iox2_ts")?;
+        let (pid, _) = rest.split_once('x')?;
+        u32::from_str_radix(pid, 16).ok()
+    }
+
     /// The prefix of every file the group's iceoryx2 resources use.
     pub fn file_prefix(&self) -> String {
         format!("iox2_ts{}_", self.0)
@@ -147,6 +155,23 @@ impl Drop for GroupFiles {
         {
             tracing::warn!(?e, "could not remove the group's management segment");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn group_files_name_their_coordinator() {
+        let group = GroupId::fresh();
+        let file = format!("{}abc.data", group.file_prefix());
+        assert_eq!(
+            GroupId::coordinator_of_file(&file),
+            Some(std::process::id())
+        );
+        assert_eq!(GroupId::coordinator_of_file("iox2_other"), None);
+        assert_eq!(GroupId::coordinator_of_file("iox2_tszzzx1_a"), None);
     }
 }
 

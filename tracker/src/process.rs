@@ -124,15 +124,7 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
 
 /// The result for one request as JSON, or why the request is rejected.
 fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String, String> {
-    let robot = Robot {
-        radius: header.radius,
-        max_curvature: header.max_curvature,
-        speed: header.speed,
-        max_angular_speed: header.max_angular_speed,
-        max_angular_accel: header.max_angular_accel,
-        control_period: header.control_period,
-        resolution: header.resolution,
-    };
+    let robot = Robot::from_request(header);
     robot.validate()?;
     let cells = nodes
         .iter()

@@ -1,5 +1,7 @@
 //! The robot being planned for, in metres and seconds, and the map's scale.
 
+use shared::ipc::TrackRequest;
+
 /// A differential-drive robot. Defaults: the paper's speed (30 mm/s) and control period
 /// (100 ms); a robot of one cell's radius at the default resolution.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -36,6 +38,35 @@ impl Default for Robot {
 }
 
 impl Robot {
+    /// The robot as sent to the tracker process, for query `query`.
+    pub fn request(&self, query: u64, track: bool) -> TrackRequest {
+        TrackRequest {
+            query,
+            radius: self.radius,
+            max_curvature: self.max_curvature,
+            speed: self.speed,
+            max_angular_speed: self.max_angular_speed,
+            max_angular_accel: self.max_angular_accel,
+            control_period: self.control_period,
+            resolution: self.resolution,
+            track: u32::from(track),
+            reserved: 0,
+        }
+    }
+
+    /// The robot of a request.
+    pub fn from_request(request: &TrackRequest) -> Self {
+        Self {
+            radius: request.radius,
+            max_curvature: request.max_curvature,
+            speed: request.speed,
+            max_angular_speed: request.max_angular_speed,
+            max_angular_accel: request.max_angular_accel,
+            control_period: request.control_period,
+            resolution: request.resolution,
+        }
+    }
+
     /// Radius in cells.
     pub fn radius_cells(&self) -> f64 {
         self.radius / self.resolution

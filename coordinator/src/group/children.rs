@@ -38,19 +38,8 @@ impl Children {
         for pair in 0..pairs {
             for side in Side::BOTH {
                 let role = format!("planner-{}", side.name());
-                let child = Command::new(executable)
-                    .arg(&role)
-                    .args(["--group", group.as_str()])
-                    .args(["--pair", &pair.to_string()])
-                    .args(["--parent", &std::process::id().to_string()])
-                    .stdin(Stdio::null())
-                    .stdout(Stdio::null())
-                    .spawn()?;
-                children.workers.push(Worker {
-                    role: format!("{role} {pair} (pid {})", child.id()),
-                    child,
-                    exited: None,
-                });
+                let pair = pair.to_string();
+                children.start(executable, group, &role, &["--pair", &pair])?;
             }
         }
         Ok(children)
@@ -62,15 +51,27 @@ impl Children {
         executable: &Path,
         group: &GroupId,
     ) -> Result<(), std::io::Error> {
+        self.start(executable, group, "tracker", &[])
+    }
+
+    /// Starts `<executable> <role> --group G [args] --parent PID`.
+    fn start(
+        &mut self,
+        executable: &Path,
+        group: &GroupId,
+        role: &str,
+        args: &[&str],
+    ) -> Result<(), std::io::Error> {
         let child = Command::new(executable)
-            .arg("tracker")
+            .arg(role)
             .args(["--group", group.as_str()])
+            .args(args)
             .args(["--parent", &std::process::id().to_string()])
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .spawn()?;
         self.workers.push(Worker {
-            role: format!("tracker (pid {})", child.id()),
+            role: format!("{role} {} (pid {})", args.join(" "), child.id()),
             child,
             exited: None,
         });

@@ -592,18 +592,7 @@ impl GroupPlanner {
                 .requests
                 .loan_slice_uninit(nodes.len())
                 .map_err(ipc_err("loan a track request"))?;
-            *sample.user_header_mut() = TrackRequest {
-                query,
-                radius: robot.radius,
-                max_curvature: robot.max_curvature,
-                speed: robot.speed,
-                max_angular_speed: robot.max_angular_speed,
-                max_angular_accel: robot.max_angular_accel,
-                control_period: robot.control_period,
-                resolution: robot.resolution,
-                track: u32::from(track),
-                reserved: 0,
-            };
+            *sample.user_header_mut() = robot.request(query, track);
             sample
                 .write_from_slice(&nodes)
                 .send()

@@ -116,9 +116,9 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
     let corners = plan_corners(keys, obstacles, limits);
     let mut pieces = Vec::new();
     let mut from = first;
-    for (i, corner) in corners.iter().enumerate() {
-        match corner {
-            Some((c, _)) => {
+    for (i, planned) in corners.iter().enumerate() {
+        match &planned.curve {
+            Some(c) => {
                 let t = c.tangent_length();
                 let incoming = (keys[i + 1] - keys[i]).normalize();
                 let outgoing = (keys[i + 2] - keys[i + 1]).normalize();
@@ -154,16 +154,7 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
                 .map(|p| [p.position.x, p.position.y, p.heading, p.curvature]),
         );
     }
-    let mut sharp = sharp_reports(keys, &corners).into_iter();
-    let reports: Vec<CornerReport> = corners
-        .iter()
-        .zip(corner_deflections(keys))
-        .filter(|(_, deflection)| *deflection > 0.0)
-        .filter_map(|(c, _)| match c {
-            Some((_, report)) => Some(report.clone()),
-            None => sharp.next(),
-        })
-        .collect();
+    let reports: Vec<CornerReport> = corners.into_iter().filter_map(|c| c.report).collect();
     let peak_curvature = samples.iter().map(|s| s[3].abs()).fold(0.0, f64::max);
     let reach = limits.radius + 5.0;
     let min_clearance = samples
@@ -172,10 +163,7 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
         .chain(std::iter::once(first))
         .map(|p| obstacles.clearance(p, reach))
         .fold(reach, f64::min);
-    let all_fit = corners
-        .iter()
-        .zip(corner_deflections(keys))
-        .all(|(c, deflection)| c.is_some() || deflection == 0.0);
+    let all_fit = reports.iter().all(|r| r.kind != CornerKind::Sharp);
     Smoothed {
         length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
         length: pieces.iter().map(Piece::length).sum(),
@@ -201,35 +189,16 @@ fn corner_deflections(keys: &[Point]) -> Vec<f64> {
         .collect()
 }
 
-/// Reports for the corners that got no curve.
-fn sharp_reports(keys: &[Point], corners: &[Option<(Corner, CornerReport)>]) -> Vec<CornerReport> {
-    corner_deflections(keys)
-        .into_iter()
-        .enumerate()
-        .filter(|&(i, deflection)| corners[i].is_none() && deflection > 0.0)
-        .map(|(i, deflection)| CornerReport {
-            at: [keys[i + 1].x, keys[i + 1].y],
-            deflection_deg: deflection.to_degrees(),
-            kind: CornerKind::Sharp,
-            radius: 0.0,
-            arc_radius: None,
-            beta: None,
-            peak_curvature: None,
-            problem: Some(
-                "no curve fits: the neighbouring segments are too short for the curvature \
-                 limit, or every curve that fits collides"
-                    .to_string(),
-            ),
-        })
-        .collect()
+/// What became of one interior key point.
+struct Planned {
+    /// The curve, if one fits.
+    curve: Option<Corner>,
+    /// `None` where the path runs straight on.
+    report: Option<CornerReport>,
 }
 
-/// The curve at each interior key point, or `None` where none fits (or none is needed).
-fn plan_corners(
-    keys: &[Point],
-    obstacles: &Obstacles<'_>,
-    limits: Limits,
-) -> Vec<Option<(Corner, CornerReport)>> {
+/// The curve at each interior key point, where one fits.
+fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Vec<Planned> {
     let lengths: Vec<f64> = keys.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
     let deflections = corner_deflections(keys);
     let n = deflections.len();
@@ -237,14 +206,13 @@ fn plan_corners(
         .iter()
         .map(|&d| (d > 0.0).then(|| unit_profile(d)))
         .collect();
-    let needed: Vec<f64> = units
+    // Peak curvature at unit radius (computed numerically, so once per corner).
+    let unit_peaks: Vec<f64> = units
         .iter()
-        .zip(&deflections)
-        .map(|(u, &d)| {
-            u.map_or(0.0, |u| {
-                u.peak_curvature() / limits.max_curvature * (d / 2.0).tan()
-            })
-        })
+        .map(|u| u.map_or(0.0, |u| u.peak_curvature()))
+        .collect();
+    let needed: Vec<f64> = (0..n)
+        .map(|i| unit_peaks[i] / limits.max_curvature * (deflections[i] / 2.0).tan())
         .collect();
     // Tangent length each corner may use on each of its two segments: half of a shared
     // segment, all of an end segment; a corner that needs more than half may take what its
@@ -260,7 +228,12 @@ fn plan_corners(
     };
     (0..n)
         .map(|i| {
-            let unit = units[i]?;
+            let Some(unit) = units[i] else {
+                return Planned {
+                    curve: None,
+                    report: None,
+                };
+            };
             let before = share(i, i, i.checked_sub(1).filter(|&p| units[p].is_some()));
             let after = share(
                 i + 1,
@@ -269,38 +242,54 @@ fn plan_corners(
             );
             let half_angle_tan = (deflections[i] / 2.0).tan();
             let mut radius = before.min(after).max(0.0) / half_angle_tan;
-            let min_radius = unit.peak_curvature() / limits.max_curvature;
+            let min_radius = unit_peaks[i] / limits.max_curvature;
             let incoming = (keys[i + 1] - keys[i]).normalize();
             let outgoing = (keys[i + 2] - keys[i + 1]).normalize();
+            let beta = match unit {
+                Profile::Piecewise { beta, .. } => Some(beta),
+                Profile::Symmetric { .. } => None,
+            };
+            let mut report = CornerReport {
+                at: [keys[i + 1].x, keys[i + 1].y],
+                deflection_deg: deflections[i].to_degrees(),
+                kind: CornerKind::Sharp,
+                radius: 0.0,
+                arc_radius: None,
+                beta: None,
+                peak_curvature: None,
+                problem: Some(
+                    "no curve fits: the neighbouring segments are too short for the curvature \
+                     limit, or every curve that fits collides"
+                        .to_string(),
+                ),
+            };
             while radius >= min_radius {
                 let corner = Corner::new(keys[i + 1], incoming, outgoing, unit.with_radius(radius));
                 if collision_free(&[Piece::Curve(corner)], obstacles, limits.radius) {
-                    let report = CornerReport {
-                        at: [keys[i + 1].x, keys[i + 1].y],
-                        deflection_deg: deflections[i].to_degrees(),
-                        kind: match unit {
-                            Profile::Symmetric { .. } => CornerKind::Polynomial,
-                            Profile::Piecewise { .. } => CornerKind::Piecewise,
+                    report = CornerReport {
+                        kind: if beta.is_some() {
+                            CornerKind::Piecewise
+                        } else {
+                            CornerKind::Polynomial
                         },
                         radius,
-                        arc_radius: match unit {
-                            Profile::Piecewise { beta, .. } => {
-                                Some(Profile::arc_radius(radius, beta))
-                            }
-                            Profile::Symmetric { .. } => None,
-                        },
-                        beta: match unit {
-                            Profile::Piecewise { beta, .. } => Some(beta),
-                            Profile::Symmetric { .. } => None,
-                        },
-                        peak_curvature: Some(unit.peak_curvature() / radius),
+                        arc_radius: beta.map(|b| Profile::arc_radius(radius, b)),
+                        beta,
+                        peak_curvature: Some(unit_peaks[i] / radius),
                         problem: None,
+                        ..report
                     };
-                    return Some((corner, report));
+                    return Planned {
+                        curve: Some(corner),
+                        report: Some(report),
+                    };
                 }
                 radius *= SHRINK;
             }
-            None
+            Planned {
+                curve: None,
+                report: Some(report),
+            }
         })
         .collect()
 }

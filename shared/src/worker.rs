@@ -87,7 +87,7 @@ pub fn run(side: Side, args: &WorkerArgs) -> Result<(), WorkerError> {
         Ok(result != WaitSetRunResult::TerminationRequest)
     };
 
-    ports.send_report(&ready_report(args.pair, side))?;
+    ports.send_report(&state_report(args.pair, side, 0, STATE_READY))?;
     let map = loop {
         if let Some(map) = ports.map.receive().map_err(ipc_err("receive the map"))? {
             break map;
@@ -129,12 +129,13 @@ fn map_view(header: MapHeader, masks: &[u8]) -> Result<GraphView<'_>, WorkerErro
     Ok(GraphView::new(header.width, header.height, masks))
 }
 
-fn ready_report(pair: u32, side: Side) -> Report {
+/// A report that carries only a state: ready (query 0), or a rejected job.
+fn state_report(pair: u32, side: Side, query: u64, state: u32) -> Report {
     Report {
-        query: 0,
+        query,
         pair,
         side: side.code(),
-        state: STATE_READY,
+        state,
         meet: NO_NODE,
         meet_closed: NO_NODE,
         reserved: 0,
@@ -393,9 +394,8 @@ impl<'map> Worker<'map> {
                 COMMAND_START => {
                     if !self.start(command) {
                         // Say so, or the coordinator would wait for this query forever.
-                        let mut report = ready_report(self.pair, self.side);
-                        report.query = command.query;
-                        report.state = STATE_REJECTED;
+                        let report =
+                            state_report(self.pair, self.side, command.query, STATE_REJECTED);
                         ports.send_report(&report)?;
                     }
                 }
@@ -654,11 +654,12 @@ impl<'map> Worker<'map> {
         let Some(job) = self.job.as_mut() else {
             return Ok(());
         };
+        let fmin = self.search.fmin().unwrap_or(f64::INFINITY);
         if !self.outbox.is_empty() {
             let header = BatchHeader {
                 query: job.query,
                 seq: job.sent + 1,
-                fmin: self.search.fmin().unwrap_or(f64::INFINITY),
+                fmin,
                 best: job.best.cost,
                 best_node: job.best.node,
                 reserved: 0,
@@ -674,7 +675,6 @@ impl<'map> Worker<'map> {
         if !job.report_due {
             return Ok(());
         }
-        let fmin = self.search.fmin().unwrap_or(f64::INFINITY);
         let gmin = if job.meet_rule == MEET_OPTIMAL {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {

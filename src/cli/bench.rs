@@ -46,6 +46,13 @@ pub struct BenchArgs {
     json: bool,
 }
 
+/// What a cost bench produced.
+#[allow(clippy::large_enum_variant)] // one value per run
+enum Summary {
+    Single(BenchReport),
+    Compared(Comparison),
+}
+
 /// Scenarios per turn when `--compare` alternates between the two planners.
 const COMPARE_CHUNK: usize = 50;
 
@@ -100,7 +107,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     );
     let heuristic = args.search.heuristic();
     let mut progress = || bar.inc(1);
-    let (mismatched, comparison) = match baseline.as_mut() {
+    let summary = match baseline.as_mut() {
         Some(baseline) => {
             let (base, cand) = bench::compare(
                 baseline,
@@ -111,26 +118,26 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
                 COMPARE_CHUNK,
                 &mut progress,
             )?;
-            let mismatched = base.mismatched + cand.mismatched;
-            (mismatched, Some(Comparison::new(base, cand)))
+            Summary::Compared(Comparison::new(base, cand))
         }
-        None => {
-            let report = bench::run(&mut *planner, &file, &scenarios, heuristic, &mut progress)?;
-            bar.finish_and_clear();
-            let mismatched = report.mismatched;
-            if args.json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
-            } else {
-                print_text(&report);
-            }
-            (mismatched, None)
-        }
+        None => Summary::Single(bench::run(
+            &mut *planner,
+            &file,
+            &scenarios,
+            heuristic,
+            &mut progress,
+        )?),
     };
     bar.finish_and_clear();
-    if let Some(comparison) = comparison {
-        if args.json {
-            println!("{}", serde_json::to_string_pretty(&comparison)?);
-        } else {
+    let mismatched = match &summary {
+        Summary::Compared(c) => c.baseline.mismatched + c.candidate.mismatched,
+        Summary::Single(report) => report.mismatched,
+    };
+    match summary {
+        Summary::Compared(comparison) if args.json => {
+            println!("{}", serde_json::to_string_pretty(&comparison)?)
+        }
+        Summary::Compared(comparison) => {
             print_text(&comparison.baseline);
             println!();
             print_text(&comparison.candidate);
@@ -144,6 +151,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
                 comparison.throughput_ratio
             );
         }
+        Summary::Single(report) if args.json => {
+            println!("{}", serde_json::to_string_pretty(&report)?)
+        }
+        Summary::Single(report) => print_text(&report),
     }
     Ok(if mismatched == 0 {
         Exit::Success

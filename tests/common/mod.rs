@@ -195,7 +195,7 @@ pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// A Moving AI scenario file for a 10x10 map `open.map`: rows of (start, goal, length).
+/// A Moving AI scenario file for the `size` map `map`: rows of (start, goal, length).
 pub fn scen_rows(map: &str, size: (u32, u32), rows: &[(u32, u32, u32, u32, f64)]) -> String {
     let mut text = "version 1\n".to_string();
     for &(sx, sy, gx, gy, length) in rows {

@@ -14,6 +14,7 @@ pub mod meeting;
 pub mod moves;
 pub mod movingai;
 mod open_list;
+pub mod robot;
 pub mod search;
 pub mod worker;
 

@@ -2,7 +2,6 @@
 //! grid paths with a robot, and answers each with the smooth path and the simulated runs.
 
 use crate::pipeline;
-use crate::robot::Robot;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use shared::ipc::*;
@@ -124,7 +123,7 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
 
 /// The result for one request as JSON, or why the request is rejected.
 fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String, String> {
-    let robot = Robot::from_request(header);
+    let robot = header.robot;
     robot.validate()?;
     let cells = nodes
         .iter()

@@ -592,7 +592,12 @@ impl GroupPlanner {
                 .requests
                 .loan_slice_uninit(nodes.len())
                 .map_err(ipc_err("loan a track request"))?;
-            *sample.user_header_mut() = robot.request(query, track);
+            *sample.user_header_mut() = TrackRequest {
+                query,
+                robot: *robot,
+                track: u32::from(track),
+                reserved: 0,
+            };
             sample
                 .write_from_slice(&nodes)
                 .send()

@@ -4,6 +4,7 @@
 //! unknown discriminant would be undefined behaviour, while an unknown code is just rejected.
 
 use crate::grid::NodeId;
+use crate::robot::Robot;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Marks "no node" in node fields.
@@ -196,13 +197,7 @@ pub struct HalfHeader {
 pub struct TrackRequest {
     /// 1 and up; 0 asks the tracker to leave.
     pub query: u64,
-    pub radius: f64,
-    pub max_curvature: f64,
-    pub speed: f64,
-    pub max_angular_speed: f64,
-    pub max_angular_accel: f64,
-    pub control_period: f64,
-    pub resolution: f64,
+    pub robot: Robot,
     /// 1: also simulate the robot.
     pub track: u32,
     pub reserved: u32,

@@ -254,10 +254,11 @@ fn a_new_group_removes_the_files_of_a_crashed_one() {
     while !leftovers(crashed_pid).workers.is_empty() && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(10));
     }
-    assert!(
-        !leftovers(crashed_pid).files.is_empty(),
-        "a SIGKILLed coordinator leaves files (else this test tests nothing)"
-    );
+    // The crashed group's own files may already be gone: any coordinator that starts on the
+    // host (another test's) removes them. One more file under its prefix makes sure there is
+    // something to remove whatever the order.
+    std::fs::write(format!("/dev/shm/iox2_ts{crashed_pid:x}x0_planted"), b"").unwrap();
+    assert!(!leftovers(crashed_pid).files.is_empty());
     let running = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
     wait_for_workers(running.pid());
     let out = twinstar(&["plan", "--json"]);

@@ -48,8 +48,9 @@ impl<'a> Obstacles<'a> {
     /// Distance from `p` to the nearest blocked square, or `reach` when none is closer.
     pub fn clearance(&self, p: Point, reach: f64) -> f64 {
         self.blocked_near(p, reach)
-            .map(|(x, y)| point_to_square(p, x, y))
-            .fold(reach, f64::min)
+            .map(|(x, y)| point_to_square_squared(p, x, y))
+            .fold(reach * reach, f64::min)
+            .sqrt()
     }
 
     /// Whether a disc of `radius` at `p` touches no blocked square.
@@ -92,10 +93,14 @@ pub fn inflate(grid: &Grid, radius: f64) -> Grid {
 
 /// Distance from a point to the unit square of cell `(x, y)` (0 inside).
 pub fn point_to_square(p: Point, x: i64, y: i64) -> f64 {
+    point_to_square_squared(p, x, y).sqrt()
+}
+
+fn point_to_square_squared(p: Point, x: i64, y: i64) -> f64 {
     let (x, y) = (x as f64, y as f64);
     let dx = (x - p.x).max(0.0).max(p.x - (x + 1.0));
     let dy = (y - p.y).max(0.0).max(p.y - (y + 1.0));
-    dx.hypot(dy)
+    dx * dx + dy * dy
 }
 
 /// Distance from the segment `a`-`b` to the unit square of cell `(x, y)` (0 if they meet).

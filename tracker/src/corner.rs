@@ -31,7 +31,8 @@ impl Polar {
     /// Curvature of a polar curve: `(r² + 2r'² - r r'') / (r² + r'²)^(3/2)`.
     pub fn curvature(&self) -> f64 {
         let Polar { r, dr, ddr } = *self;
-        (r * r + 2.0 * dr * dr - r * ddr) / (r * r + dr * dr).powf(1.5)
+        let speed2 = r * r + dr * dr;
+        (r * r + 2.0 * dr * dr - r * ddr) / (speed2 * speed2.sqrt())
     }
 }
 
@@ -115,22 +116,32 @@ impl Profile {
     }
 
     /// The largest curvature along the curve, found numerically (it is not at mid-turn for
-    /// the piecewise form, whose ends overshoot the arc's `1/R_b`).
+    /// the piecewise form, whose ends overshoot the arc's `1/R_b`): a coarse scan, then a
+    /// fine one around the coarse maximum. The profiles are low-order polynomials, so the
+    /// coarse scan cannot step over a peak.
     pub fn peak_curvature(&self) -> f64 {
-        const SAMPLES: usize = 4000;
+        const SAMPLES: usize = 256;
         let sweep = self.sweep();
+        let curvature = |phi: f64| self.at(phi.clamp(0.0, sweep)).curvature();
+        let step = sweep / SAMPLES as f64;
+        let coarse = (0..=SAMPLES)
+            .map(|i| (i, curvature(step * i as f64)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(0, |(i, _)| i);
+        let from = step * coarse as f64 - step;
+        let fine = 2.0 * step / SAMPLES as f64;
         (0..=SAMPLES)
-            .map(|i| self.at(sweep * i as f64 / SAMPLES as f64).curvature())
+            .map(|i| curvature(from + fine * i as f64))
             .fold(0.0, f64::max)
     }
 
     /// Arc length, by Simpson's rule on `sqrt(r² + r'²)`.
     pub fn length(&self) -> f64 {
-        const STEPS: usize = 2000;
+        const STEPS: usize = 512;
         let h = self.sweep() / STEPS as f64;
         let speed = |phi: f64| {
             let p = self.at(phi);
-            p.r.hypot(p.dr)
+            (p.r * p.r + p.dr * p.dr).sqrt()
         };
         let inner: f64 = (1..STEPS)
             .map(|i| speed(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
@@ -187,6 +198,8 @@ pub struct Corner {
     pub start_angle: f64,
     /// +1 when the heading turns towards positive angles, -1 otherwise.
     pub turn: f64,
+    /// Arc length of the curve (computed once: it is numerical).
+    pub length: f64,
 }
 
 /// A point on a curve: position, heading, signed curvature (positive turning towards
@@ -224,6 +237,7 @@ impl Corner {
             centre,
             start_angle: from_centre.y.atan2(from_centre.x),
             turn,
+            length: profile.length(),
         }
     }
 
@@ -337,6 +351,28 @@ mod tests {
             right.with_radius(4.0).peak_curvature(),
             right.peak_curvature() / 4.0
         ));
+    }
+
+    /// The two-level scan finds the same peak as a dense one.
+    #[test]
+    fn peak_curvature_matches_a_dense_scan() {
+        for deg in [3.0, 30.0, 89.0, 91.0, 135.0, 179.0] {
+            let profile = unit_profile(deg * PI / 180.0);
+            const DENSE: usize = 100_000;
+            let dense = (0..=DENSE)
+                .map(|i| {
+                    profile
+                        .at(profile.sweep() * i as f64 / DENSE as f64)
+                        .curvature()
+                })
+                .fold(0.0, f64::max);
+            let found = profile.peak_curvature();
+            assert!(
+                found <= dense * (1.0 + 1e-9) + 1e-12,
+                "{deg}: {found} > {dense}"
+            );
+            assert!(found >= dense * (1.0 - 1e-7), "{deg}: {found} < {dense}");
+        }
     }
 
     /// The piecewise curve's ends overshoot the arc's curvature; its peak stays finite and

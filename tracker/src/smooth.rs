@@ -76,7 +76,7 @@ impl Piece {
     fn length(&self) -> f64 {
         match self {
             Piece::Line(a, b) => (b - a).norm(),
-            Piece::Curve(c) => c.profile.length(),
+            Piece::Curve(c) => c.length,
         }
     }
 

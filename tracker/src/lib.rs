@@ -7,5 +7,6 @@ pub mod follow;
 pub mod keypoints;
 pub mod pipeline;
 pub mod process;
+pub mod repair;
 pub mod robot;
 pub mod smooth;

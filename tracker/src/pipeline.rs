@@ -4,8 +4,9 @@
 use crate::clearance::{Obstacles, Point};
 use crate::follow::{Tracking, follow};
 use crate::keypoints::key_points;
+use crate::repair::repair;
 use crate::robot::Robot;
-use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth};
+use crate::smooth::{Limits, SAMPLE_SPACING, Smoothed, smooth};
 use shared::{Cell, Grid};
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
@@ -41,20 +42,9 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
         radius,
         max_curvature: robot.max_curvature_cells(),
     };
-    let mut keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
-    let mut smoothed = smooth(&keys, &obstacles, limits);
-    // A corner with too little room for the curvature limit: try other key points there,
-    // while that leaves fewer such corners.
-    while !smoothed.valid
-        && let Some(merged) = merge_sharp_pair(&keys, &smoothed, &obstacles, radius)
-    {
-        let candidate = smooth(&merged, &obstacles, limits);
-        if sharp_count(&candidate) >= sharp_count(&smoothed) {
-            break;
-        }
-        keys = merged;
-        smoothed = candidate;
-    }
+    let keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
+    let keys = repair(keys, &obstacles, limits);
+    let smoothed = smooth(&keys, &obstacles, limits);
     let (tracking, tracking_polyline) = if track {
         (
             Some(follow(&smoothed.samples, robot)),
@@ -69,71 +59,6 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
         tracking,
         tracking_polyline,
     }
-}
-
-fn sharp_count(s: &Smoothed) -> usize {
-    s.corners
-        .iter()
-        .filter(|c| c.kind == CornerKind::Sharp)
-        .count()
-}
-
-/// Another key-point path around the first sharp corner that can have one: without that
-/// key point, or with it and a neighbour replaced by the point where the legs around them
-/// meet; the new segments must be free for the robot.
-fn merge_sharp_pair(
-    keys: &[Point],
-    smoothed: &Smoothed,
-    obstacles: &Obstacles<'_>,
-    radius: f64,
-) -> Option<Vec<Point>> {
-    let sharp: Vec<usize> = (1..keys.len().saturating_sub(1))
-        .filter(|&i| {
-            smoothed
-                .corners
-                .iter()
-                .any(|c| c.kind == CornerKind::Sharp && c.at == [keys[i].x, keys[i].y])
-        })
-        .collect();
-    for &i in &sharp {
-        // Drop the key point, if the robot fits past it (without the margin).
-        if obstacles.segment_is_free(keys[i - 1], keys[i + 1], radius) {
-            let mut fewer = keys.to_vec();
-            fewer.remove(i);
-            return Some(fewer);
-        }
-        for (a, b) in [(i, i + 1), (i - 1, i)] {
-            // Corners a and b (key indices) become one: legs (a-1 -> a) and (b -> b+1).
-            if a == 0 || b + 1 >= keys.len() {
-                continue;
-            }
-            let Some(meet) = intersect(keys[a - 1], keys[a], keys[b + 1], keys[b]) else {
-                continue;
-            };
-            if obstacles.segment_is_free(keys[a - 1], meet, radius)
-                && obstacles.segment_is_free(meet, keys[b + 1], radius)
-            {
-                let mut merged = keys[..a].to_vec();
-                merged.push(meet);
-                merged.extend_from_slice(&keys[b + 1..]);
-                return Some(merged);
-            }
-        }
-    }
-    None
-}
-
-/// Where the ray from `p0` through `p1` meets the ray from `q0` through `q1`, if ahead of
-/// both.
-fn intersect(p0: Point, p1: Point, q0: Point, q1: Point) -> Option<Point> {
-    let (d, e) = (p1 - p0, q1 - q0);
-    let denominator = d.perp(&e);
-    if denominator.abs() < 1e-12 {
-        return None;
-    }
-    let t = (q0 - p0).perp(&e) / denominator;
-    let u = (q0 - p0).perp(&d) / denominator;
-    (t >= 1.0 && u >= 1.0).then(|| p0 + d * t)
 }
 
 /// The key-point polyline as samples (curvature 0; the heading jumps at each key point).

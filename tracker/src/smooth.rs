@@ -178,6 +178,20 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
     }
 }
 
+/// For each interior key point of `keys`, whether its corner is sharp (no curve fits). A
+/// corner depends only on the two key points either side of it, so this may be asked of a
+/// window of a longer path.
+pub fn sharp_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Vec<bool> {
+    plan_corners(keys, obstacles, limits)
+        .iter()
+        .map(|p| {
+            p.report
+                .as_ref()
+                .is_some_and(|r| r.kind == CornerKind::Sharp)
+        })
+        .collect()
+}
+
 /// Deflection at each interior key point (0 where the path runs straight on).
 fn corner_deflections(keys: &[Point]) -> Vec<f64> {
     keys.windows(3)

@@ -255,6 +255,8 @@ struct SmoothReport {
     over_curvature_limit: usize,
     peak_curvature_over_limit: f64,
     max_curvature_jump: f64,
+    /// Paths without a sharp corner whose heading still jumps where two pieces meet.
+    heading_breaks: usize,
     min_clearance: f64,
     /// Smooth length over optimal grid length: quantiles 0, 0.1, 0.5, 0.9, 1.
     length_ratio: [f64; 5],
@@ -351,6 +353,8 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         report.peak_curvature_over_limit =
             report.peak_curvature_over_limit.max(curved_peak / limit);
         report.max_curvature_jump = report.max_curvature_jump.max(s.max_curvature_jump);
+        report.heading_breaks +=
+            usize::from(!sharp && s.max_heading_jump > tracker::smooth::HEADING_TOLERANCE);
         report.min_clearance = report.min_clearance.min(s.min_clearance);
         report.collisions += usize::from(s.min_clearance < robot.radius_cells());
         if path.cost > 0.0 {
@@ -436,12 +440,14 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
             report.smoothed, report.robot_does_not_fit, report.no_path
         );
         println!(
-            "valid       {} of {}; with sharp corners {}; collisions {}; over the curvature limit {}",
+            "valid       {} of {}; with sharp corners {}; collisions {}; over the curvature limit {}; \
+             heading breaks {}",
             report.valid,
             report.smoothed,
             report.with_sharp_corners,
             report.collisions,
-            report.over_curvature_limit
+            report.over_curvature_limit,
+            report.heading_breaks
         );
         println!(
             "curvature   peak/limit {:.3}; largest joint jump {:.2e} /cell; min clearance {:.3} cells",
@@ -476,7 +482,8 @@ fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Re
         }
     }
     Ok(
-        if report.collisions == 0 && report.over_curvature_limit == 0 {
+        if report.collisions == 0 && report.over_curvature_limit == 0 && report.heading_breaks == 0
+        {
             Exit::Success
         } else {
             Exit::Mismatch

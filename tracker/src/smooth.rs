@@ -10,6 +10,8 @@ pub const SAMPLE_SPACING: f64 = 0.1;
 /// Spacing of the samples the collision check uses (cells); the check widens the disc by
 /// this much, so nothing between two samples is missed.
 pub const CHECK_SPACING: f64 = 0.02;
+/// Largest heading change where two pieces of a valid path meet (radians; rounding only).
+pub const HEADING_TOLERANCE: f64 = 1e-6;
 /// Each shrink step of a corner that collides.
 const SHRINK: f64 = 0.8;
 
@@ -60,6 +62,9 @@ pub struct Smoothed {
     pub peak_curvature: f64,
     /// Largest curvature jump where two pieces meet (0 for a G2 path, up to rounding).
     pub max_curvature_jump: f64,
+    /// Largest heading change where two pieces meet (radians): 0 for a G1 path, up to
+    /// rounding; a sharp corner's deflection otherwise.
+    pub max_heading_jump: f64,
     /// Smallest distance from the path to an obstacle (cells), searched up to 5 cells out.
     pub min_clearance: f64,
     /// Curvature-continuous, within the curvature limit and collision free.
@@ -139,11 +144,14 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
 
     let mut samples: Vec<[f64; 4]> = Vec::new();
     let mut max_jump: f64 = 0.0;
+    let mut max_heading_jump: f64 = 0.0;
     let mut previous_end: Option<Pose> = None;
     for piece in &pieces {
         let poses = piece.poses(SAMPLE_SPACING);
         if let (Some(end), Some(start)) = (previous_end, poses.first()) {
             max_jump = max_jump.max((end.curvature - start.curvature).abs());
+            let turn = (start.heading - end.heading).rem_euclid(std::f64::consts::TAU);
+            max_heading_jump = max_heading_jump.max(turn.min(std::f64::consts::TAU - turn));
         }
         previous_end = poses.last().copied();
         let skip = usize::from(!samples.is_empty());
@@ -168,12 +176,14 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
         length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
         length: pieces.iter().map(Piece::length).sum(),
         valid: all_fit
+            && max_heading_jump <= HEADING_TOLERANCE
             && peak_curvature <= limits.max_curvature * (1.0 + 1e-9)
             && collision_free(&pieces, obstacles, limits.radius),
         samples,
         corners: reports,
         peak_curvature,
         max_curvature_jump: max_jump,
+        max_heading_jump,
         min_clearance,
     }
 }
@@ -228,16 +238,25 @@ fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Ve
     let needed: Vec<f64> = (0..n)
         .map(|i| unit_peaks[i] / limits.max_curvature * (deflections[i] / 2.0).tan())
         .collect();
-    // Tangent length each corner may use on each of its two segments: half of a shared
-    // segment, all of an end segment; a corner that needs more than half may take what its
-    // neighbour on that segment does not need.
+    // Tangent length each corner may use on each of its two segments: all of an end
+    // segment; of a shared one, half, unless one of the two corners needs more, in which
+    // case each gets its need and half the slack; where the two needs do not fit, the
+    // smaller is met and the other corner gets the rest. The two shares never overlap.
     let share = |segment: usize, me: usize, other: Option<usize>| -> f64 {
         let length = lengths[segment];
-        match other {
-            None => length,
-            Some(o) if needed[me] > length / 2.0 => length - needed[o].min(length / 2.0),
-            Some(o) if needed[o] > length / 2.0 => length - needed[o],
-            Some(_) => length / 2.0,
+        let Some(o) = other else {
+            return length;
+        };
+        let (mine, theirs) = (needed[me], needed[o]);
+        let slack = length - mine - theirs;
+        if mine <= length / 2.0 && theirs <= length / 2.0 {
+            length / 2.0
+        } else if slack >= 0.0 {
+            mine + slack / 2.0
+        } else if mine < theirs || (mine == theirs && me < o) {
+            mine
+        } else {
+            length - theirs
         }
     };
     (0..n)
@@ -350,6 +369,7 @@ mod tests {
         assert_eq!(s.corners[0].kind, CornerKind::Polynomial);
         assert!(s.peak_curvature <= 0.5);
         assert!(s.max_curvature_jump < 1e-6 * limits.max_curvature);
+        assert!(s.max_heading_jump < HEADING_TOLERANCE);
         assert!(s.length < s.length_polyline);
         for pair in s.samples.windows(2) {
             let gap = (pair[1][0] - pair[0][0]).hypot(pair[1][1] - pair[0][1]);

@@ -142,7 +142,7 @@ fn bad_arguments_are_usage_errors() {
     let out = twinstar(&["plan", "--start", "1;2"]);
     assert_eq!(code(&out), 2);
     let out = twinstar(&["plan", "--map", "x.map"]);
-    assert_fails(&out, 2, "--start <START>");
+    assert_fails(&out, 2, "--start <START>|--start-m");
     let out = twinstar(&[
         "gen-map",
         "--size",
@@ -370,4 +370,110 @@ fn bench_smooth_checks_every_path() {
     assert_eq!(v["over_curvature_limit"], 0);
     assert_eq!(v["tracking"]["runs"], planned);
     assert!(v["length_ratio"][4].as_f64().unwrap() <= 1.0 + 1e-9);
+}
+
+/// A generated map as a map_server pair: `plan` by metric start and goal finds the cells the
+/// frame puts there and the same cost as on the `.map`, times the resolution, in metres.
+#[test]
+fn ros_maps_plan_in_metres() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("g.map");
+    let out = twinstar(&[
+        "gen-map",
+        "--size",
+        "60",
+        "--density",
+        "0.2",
+        "--seed",
+        "5",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = std::fs::read_to_string(&map).unwrap();
+    let yaml = movingai_to_ros(&text, dir.path(), "g", 0.5, [-10.0, 4.0, 0.0]);
+    let mut planned = 0;
+    for (start, goal) in [((1, 1), (58, 57)), ((5, 50), (50, 5)), ((30, 2), (31, 58))] {
+        let cells = |(x, y): (u32, u32)| format!("{x},{y}");
+        let on_map = plan_on(
+            map.to_str().unwrap(),
+            &cells(start),
+            &cells(goal),
+            &["--json"],
+        );
+        if code(&on_map) == 4 {
+            continue; // an end on an obstacle of this random map
+        }
+        let metres = |(x, y): (u32, u32)| {
+            format!(
+                "{},{}",
+                -10.0 + (f64::from(x) + 0.5) * 0.5,
+                4.0 + (60.0 - f64::from(y) - 0.5) * 0.5
+            )
+        };
+        let out = twinstar(&[
+            "plan",
+            "--map",
+            yaml.to_str().unwrap(),
+            "--start-m",
+            &metres(start),
+            "--goal-m",
+            &metres(goal),
+            "--json",
+        ]);
+        assert_eq!(code(&out), code(&on_map), "{}", stderr(&out));
+        let (a, b) = (json(&on_map), json(&out));
+        assert_eq!(b["start"], serde_json::json!([start.0, start.1]));
+        assert_eq!(b["goal"], serde_json::json!([goal.0, goal.1]));
+        assert_eq!(a["cost"], b["cost"]);
+        if let Some(cost) = a["cost"].as_f64() {
+            assert!((b["cost_m"].as_f64().unwrap() - cost * 0.5).abs() < 1e-9);
+            let first = &b["path_m"][0];
+            assert_eq!(
+                first,
+                &serde_json::json!([
+                    -10.0 + (f64::from(start.0) + 0.5) * 0.5,
+                    4.0 + (59.5 - f64::from(start.1)) * 0.5
+                ])
+            );
+            planned += 1;
+        }
+    }
+    assert!(planned > 0, "no query could be planned on the random map");
+    // Outside the map, in metres: exit 4, saying where the map is.
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        yaml.to_str().unwrap(),
+        "--start-m",
+        "-11,5",
+        "--goal-m",
+        "0,10",
+    ]);
+    assert_fails(&out, 4, "start (-11, 5) m is outside the map");
+    // A resolution that contradicts the map's own.
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        yaml.to_str().unwrap(),
+        "--start",
+        "1,1",
+        "--goal",
+        "2,2",
+        "--resolution",
+        "0.1",
+    ]);
+    assert_fails(&out, 1, "contradicts");
+    // A malformed YAML file: exit 3, naming the file and line.
+    let bad = write(dir.path(), "bad.yaml", "image: g.pgm\nresolution: x\n");
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        bad.to_str().unwrap(),
+        "--start",
+        "1,1",
+        "--goal",
+        "2,2",
+    ]);
+    assert_fails(&out, 3, "bad.yaml:2");
 }

@@ -17,7 +17,7 @@ pub struct GridError {
 /// A file that could not be read or understood.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    #[error("cannot read {}: {source}", path.display())]
+    #[error("cannot read {}", path.display())]
     Io {
         path: PathBuf,
         #[source]
@@ -30,6 +30,8 @@ pub enum LoadError {
         line: usize,
         kind: ParseErrorKind,
     },
+    #[error("{}: {message}", path.display())]
+    Image { path: PathBuf, message: String },
 }
 
 /// What is wrong at a line of a map or scenario file.
@@ -63,6 +65,8 @@ pub enum ParseErrorKind {
         "expected 9 fields (bucket map width height start_x start_y goal_x goal_y optimal_length), found {0}"
     )]
     FieldCount(usize),
+    #[error("YAML: {0}")]
+    Yaml(String),
     #[error("field `{field}`: `{value}` is not a valid {expected}")]
     BadField {
         field: &'static str,
@@ -72,7 +76,7 @@ pub enum ParseErrorKind {
 }
 
 /// A start or goal the planner cannot use.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum QueryError {
     #[error("{which} {cell} is outside the {width}x{height} map")]
     Outside {
@@ -80,6 +84,17 @@ pub enum QueryError {
         cell: crate::grid::Cell,
         width: u32,
         height: u32,
+    },
+    #[error(
+        "{which} ({x}, {y}) m is outside the map (corners ({:.3}, {:.3}) and ({:.3}, {:.3}) m)",
+        low[0], low[1], high[0], high[1]
+    )]
+    OutsideFrame {
+        which: &'static str,
+        x: f64,
+        y: f64,
+        low: [f64; 2],
+        high: [f64; 2],
     },
     #[error("{which} {cell} is a blocked cell")]
     Blocked {

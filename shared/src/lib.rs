@@ -15,6 +15,7 @@ pub mod moves;
 pub mod movingai;
 mod open_list;
 pub mod robot;
+pub mod rosmap;
 pub mod search;
 pub mod worker;
 

@@ -1,6 +1,6 @@
 //! `twinstar bench`.
 
-use super::{RobotArgs, SearchArgs};
+use super::{RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::InProcessPlanner;
@@ -9,7 +9,7 @@ use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use shared::Grid;
 use shared::movingai::ScenarioFile;
-use shared::movingai::{read_map, read_scenarios};
+use shared::movingai::read_scenarios;
 use std::path::PathBuf;
 use tracker::pipeline;
 use tracker::robot::Robot;
@@ -19,9 +19,13 @@ pub struct BenchArgs {
     /// Moving AI `.scen` file.
     #[arg(long)]
     scen: PathBuf,
-    /// The map; by default the scenario file's map, found beside it by base name.
+    /// The map; by default the scenario file's map, found beside it by base name. Any
+    /// format `plan --map` reads (costs are checked in cells).
     #[arg(long)]
     map: Option<PathBuf>,
+    /// What unknown cells of a map_server map or image are.
+    #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
+    unknown: UnknownArg,
     /// Run only N scenarios, spread evenly over the file (every k-th row).
     #[arg(long, value_name = "N")]
     limit: Option<usize>,
@@ -86,9 +90,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         Some(path) => path,
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
-    let grid = read_map(&map_path)?;
+    let map = load_map(&map_path, args.unknown, args.robot.resolution)?;
+    let grid = map.grid;
     if args.smooth {
-        return smooth_bench(&args, &file, grid);
+        return smooth_bench(&args, &file, grid, map.frame.resolution);
     }
     let mut baseline = args
         .compare
@@ -291,8 +296,13 @@ struct TrackingSummary {
 /// Paths the speed sweep of `bench --smooth --track` runs on.
 const SPEED_SWEEP_PATHS: usize = 30;
 
-fn smooth_bench(args: &BenchArgs, file: &ScenarioFile, grid: Grid) -> anyhow::Result<Exit> {
-    let robot = args.robot.robot()?;
+fn smooth_bench(
+    args: &BenchArgs,
+    file: &ScenarioFile,
+    grid: Grid,
+    resolution: f64,
+) -> anyhow::Result<Exit> {
+    let robot = args.robot.robot(resolution)?;
     let inflated = tracker::clearance::inflate(&grid, robot.radius_cells());
     let mut planner = args.search.planner(inflated.clone())?;
     let scenarios = bench::select(file, args.limit);

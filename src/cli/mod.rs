@@ -10,7 +10,9 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
 use coordinator::{InProcessPlanner, Planner};
+use shared::rosmap::{LoadedMap, Unknown};
 use shared::{Cell, Connectivity, Grid, Heuristic, MoveRules};
+use std::path::Path;
 use tracker::robot::Robot;
 
 #[derive(Debug, Parser)]
@@ -184,13 +186,15 @@ struct RobotArgs {
     /// Controller period, seconds.
     #[arg(long, value_name = "S", default_value_t = Robot::default().control_period)]
     control_period: f64,
-    /// Map scale, metres per cell.
-    #[arg(long, value_name = "M_PER_CELL", default_value_t = Robot::default().resolution)]
-    resolution: f64,
+    /// Map scale, metres per cell, for maps that do not carry one (Moving AI maps, plain
+    /// images; default 0.05). A map_server YAML map sets its own.
+    #[arg(long, value_name = "M_PER_CELL")]
+    resolution: Option<f64>,
 }
 
 impl RobotArgs {
-    fn robot(&self) -> anyhow::Result<Robot> {
+    /// The robot on a map of `resolution` metres per cell.
+    fn robot(&self, resolution: f64) -> anyhow::Result<Robot> {
         let robot = Robot {
             radius: self.robot_radius,
             max_curvature: self.max_curvature,
@@ -198,11 +202,64 @@ impl RobotArgs {
             max_angular_speed: self.max_angular_speed,
             max_angular_accel: self.max_angular_accel,
             control_period: self.control_period,
-            resolution: self.resolution,
+            resolution,
         };
         robot.validate().map_err(anyhow::Error::msg)?;
         Ok(robot)
     }
+}
+
+/// What cells of unknown occupancy in a map_server map or image are.
+#[derive(Debug, Clone, Copy, Default, ValueEnum)]
+enum UnknownArg {
+    /// Never entered.
+    #[default]
+    Blocked,
+    Free,
+}
+
+/// Reads `path` (Moving AI, map_server YAML, or a PNG/PGM image), refusing a `--resolution`
+/// that contradicts the map's own.
+fn load_map(
+    path: &Path,
+    unknown: UnknownArg,
+    resolution: Option<f64>,
+) -> anyhow::Result<LoadedMap> {
+    let unknown = match unknown {
+        UnknownArg::Blocked => Unknown::Blocked,
+        UnknownArg::Free => Unknown::Free,
+    };
+    if let Some(r) = resolution
+        && !(r.is_finite() && r > 0.0)
+    {
+        anyhow::bail!("--resolution {r} is not a positive number of metres per cell");
+    }
+    let map = shared::rosmap::load_map(path, unknown, resolution)?;
+    if let Some(r) = resolution
+        && r != map.frame.resolution
+    {
+        anyhow::bail!(
+            "--resolution {r} contradicts {}, which sets {} m per cell",
+            path.display(),
+            map.frame.resolution
+        );
+    }
+    Ok(map)
+}
+
+/// Parses `X,Y` in metres.
+fn parse_point(text: &str) -> Result<[f64; 2], String> {
+    let (x, y) = text
+        .split_once(',')
+        .ok_or_else(|| format!("`{text}` is not X,Y (metres)"))?;
+    let coordinate = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{v}` in `{text}` is not a number of metres"))
+    };
+    Ok([coordinate(x)?, coordinate(y)?])
 }
 
 /// Parses `X,Y` into a cell.

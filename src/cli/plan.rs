@@ -1,29 +1,40 @@
 //! `twinstar plan`.
 
-use super::{RobotArgs, SearchArgs, parse_cell};
+use super::{RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point};
 use crate::exit::Exit;
 use anyhow::Context;
-use anyhow::bail;
-use clap::Args;
+use clap::{ArgGroup, Args};
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
 use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
-use shared::movingai::read_map;
-use shared::{Cell, Heuristic, MoveRules};
+use shared::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
+use shared::{Cell, Heuristic, MoveRules, QueryError};
 use std::path::PathBuf;
 use tracker::pipeline::Outcome;
 use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
+#[command(group(ArgGroup::new("start_any").args(["start", "start_m"])))]
+#[command(group(ArgGroup::new("goal_any").args(["goal", "goal_m"])))]
 pub struct PlanArgs {
-    /// Moving AI `.map` file; without it the embedded warehouse map is used.
-    #[arg(long, requires_all = ["start", "goal"])]
+    /// The map: Moving AI `.map`, map_server `.yaml` (with its PGM/PNG image), or a plain
+    /// `.png`/`.pgm` image (at --resolution). Without it the embedded warehouse map is used.
+    #[arg(long, requires_all = ["start_any", "goal_any"])]
     map: Option<PathBuf>,
+    /// What unknown cells of a map_server map or image are.
+    #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
+    unknown: UnknownArg,
     /// Start cell X,Y (column, row; 0,0 is the top left). Defaults only on the embedded map.
     #[arg(long, value_parser = parse_cell)]
     start: Option<Cell>,
     /// Goal cell X,Y.
     #[arg(long, value_parser = parse_cell)]
     goal: Option<Cell>,
+    /// Start X,Y in metres in the map frame (the cell containing it).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    start_m: Option<[f64; 2]>,
+    /// Goal X,Y in metres in the map frame.
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    goal_m: Option<[f64; 2]>,
     #[command(flatten)]
     search: SearchArgs,
     /// Smooth the path for the robot: plan on the map grown by the robot's radius, reduce the
@@ -53,11 +64,19 @@ struct PlanJson<'a> {
     moves: MoveRules,
     mode: &'static str,
     found: bool,
-    /// Path cost in cells; `null` without a path.
+    /// Where the map lies in the world (metres, radians).
+    frame: MapFrame,
+    /// Centres of the start and goal cells in metres.
+    start_m: [f64; 2],
+    goal_m: [f64; 2],
+    /// Path cost in cells, and in metres; `null` without a path.
     cost: Option<f64>,
+    cost_m: Option<f64>,
     /// The cost is provably optimal (admissible heuristic).
     optimal: bool,
     path: Vec<[u32; 2]>,
+    /// The path's cell centres in metres.
+    path_m: Vec<[f64; 2]>,
     path_cells: usize,
     expansions: u64,
     time_ms: f64,
@@ -69,26 +88,39 @@ struct PlanJson<'a> {
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
-    let (grid, map_name, start, goal) = match &args.map {
-        Some(path) => {
-            // clap enforces both with --map.
-            let (Some(start), Some(goal)) = (args.start, args.goal) else {
-                bail!("--start and --goal are required with --map");
-            };
-            (read_map(path)?, path.display().to_string(), start, goal)
-        }
-        None => (
-            default_map(),
-            DEFAULT_MAP_NAME.to_string(),
-            args.start.unwrap_or(DEFAULT_START),
-            args.goal.unwrap_or(DEFAULT_GOAL),
+    let (map, map_name) = match &args.map {
+        Some(path) => (
+            load_map(path, args.unknown, args.robot.resolution)?,
+            path.display().to_string(),
         ),
+        None => {
+            let grid = default_map();
+            let resolution = args.robot.resolution.unwrap_or(DEFAULT_RESOLUTION);
+            let frame = MapFrame::at_origin(&grid, resolution);
+            (LoadedMap { grid, frame }, DEFAULT_MAP_NAME.to_string())
+        }
     };
+    let embedded = args.map.is_none();
+    let start = query_cell(
+        &map.frame,
+        "start",
+        args.start,
+        args.start_m,
+        embedded.then_some(DEFAULT_START),
+    )?;
+    let goal = query_cell(
+        &map.frame,
+        "goal",
+        args.goal,
+        args.goal_m,
+        embedded.then_some(DEFAULT_GOAL),
+    )?;
+    let LoadedMap { grid, frame } = map;
     let heuristic = args.search.heuristic();
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
     let smoothing = args.smooth || args.track;
-    let robot = args.robot.robot()?;
+    let robot = args.robot.robot(frame.resolution)?;
     let obstacles = grid.clone();
     let grid = if smoothing {
         // The robot's centre must keep its radius from every obstacle.
@@ -115,12 +147,16 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         _ => None,
     };
     if args.json {
-        let mut json = to_json(&*planner, &map_name, start, goal, heuristic, &outcome);
+        let mut json = to_json(
+            &*planner, &frame, &map_name, start, goal, heuristic, &outcome,
+        );
         json.robot = smoothing.then_some(robot);
         json.smooth = smoothed.as_ref();
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print_text(&*planner, &map_name, start, goal, heuristic, &outcome);
+        print_text(
+            &*planner, &frame, &map_name, start, goal, heuristic, &outcome,
+        );
         if let Some(smoothed) = &smoothed {
             print_smooth(smoothed, &robot);
         }
@@ -140,8 +176,38 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     })
 }
 
+/// The query cell from `--start`/`--goal` or their metric forms, or the embedded map's
+/// default.
+fn query_cell(
+    frame: &MapFrame,
+    which: &'static str,
+    cell: Option<Cell>,
+    metres: Option<[f64; 2]>,
+    default: Option<Cell>,
+) -> anyhow::Result<Cell> {
+    match (cell, metres, default) {
+        (Some(cell), _, _) => Ok(cell),
+        (None, Some([x, y]), _) => frame.cell_at([x, y]).ok_or_else(|| {
+            let low = frame.to_world(0.0, f64::from(frame.height));
+            let high = frame.to_world(f64::from(frame.width), 0.0);
+            QueryError::OutsideFrame {
+                which,
+                x,
+                y,
+                low,
+                high,
+            }
+            .into()
+        }),
+        (None, None, Some(cell)) => Ok(cell),
+        // clap asks for one of the two with --map.
+        (None, None, None) => anyhow::bail!("--{which} X,Y or --{which}-m X,Y is required"),
+    }
+}
+
 fn to_json<'a>(
     planner: &dyn Planner,
+    frame: &MapFrame,
     map: &'a str,
     start: Cell,
     goal: Cell,
@@ -153,8 +219,18 @@ fn to_json<'a>(
         .iter()
         .flat_map(|p| p.cells.iter().map(|c| [c.x, c.y]))
         .collect();
+    let path_m = outcome
+        .path
+        .iter()
+        .flat_map(|p| p.cells.iter().map(|&c| frame.cell_centre(c)))
+        .collect();
     PlanJson {
         map,
+        frame: *frame,
+        start_m: frame.cell_centre(start),
+        goal_m: frame.cell_centre(goal),
+        cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
+        path_m,
         width: planner.grid().width(),
         height: planner.grid().height(),
         start: [start.x, start.y],
@@ -177,6 +253,7 @@ fn to_json<'a>(
 
 fn print_text(
     planner: &dyn Planner,
+    frame: &MapFrame,
     map: &str,
     start: Cell,
     goal: Cell,
@@ -185,10 +262,17 @@ fn print_text(
 ) {
     let grid = planner.grid();
     println!("map         {map} ({}x{})", grid.width(), grid.height());
-    println!("query       {start} -> {goal}");
+    let [sx, sy] = frame.cell_centre(start);
+    let [gx, gy] = frame.cell_centre(goal);
+    println!("query       {start} -> {goal} (({sx:.3}, {sy:.3}) -> ({gx:.3}, {gy:.3}) m)");
     match &outcome.path {
         Some(path) => {
-            println!("cost        {:.6} cells", path.cost);
+            println!(
+                "cost        {:.6} cells ({:.4} m at {} m per cell)",
+                path.cost,
+                path.cost * frame.resolution,
+                frame.resolution
+            );
             println!("path        {} cells", path.cells.len());
         }
         None => println!("no path     the goal cannot be reached from the start"),

@@ -206,3 +206,44 @@ pub fn scen_rows(map: &str, size: (u32, u32), rows: &[(u32, u32, u32, u32, f64)]
     }
     text
 }
+
+/// Writes a Moving AI map's text as a map_server pair `<name>.yaml` + `<name>.pgm` in `dir`
+/// (passable `.`, `G`, `S` white, the rest black), written here rather than by twinstar so
+/// that the reader is checked against an independent writer.
+pub fn movingai_to_ros(
+    map_text: &str,
+    dir: &Path,
+    name: &str,
+    resolution: f64,
+    origin: [f64; 3],
+) -> PathBuf {
+    let mut lines = map_text.lines();
+    let mut size = (0usize, 0usize);
+    for line in lines.by_ref() {
+        let mut words = line.split_whitespace();
+        match (words.next(), words.next()) {
+            (Some("height"), Some(h)) => size.1 = h.parse().unwrap(),
+            (Some("width"), Some(w)) => size.0 = w.parse().unwrap(),
+            (Some("map"), None) => break,
+            _ => {}
+        }
+    }
+    let mut pgm = format!("P5\n{} {}\n255\n", size.0, size.1).into_bytes();
+    for row in lines.take(size.1) {
+        let row = row.trim_end_matches('\r');
+        pgm.extend(
+            row.bytes()
+                .map(|c| if b".GS".contains(&c) { 255 } else { 0 }),
+        );
+    }
+    std::fs::write(dir.join(format!("{name}.pgm")), pgm).unwrap();
+    let [x, y, yaw] = origin;
+    write(
+        dir,
+        &format!("{name}.yaml"),
+        &format!(
+            "image: {name}.pgm\nresolution: {resolution}\norigin: [{x}, {y}, {yaw}]\n\
+             negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n"
+        ),
+    )
+}

@@ -1,0 +1,383 @@
+//! ROS map_server occupancy maps: a YAML description beside a PGM or PNG image, and plain
+//! images with a given resolution.
+//!
+//! Semantics (REFERENCES.md section 6, as nav2 reads them): a pixel's occupancy is
+//! `p = (255 - gray) / 255`, or `gray / 255` with `negate`; `p >= occupied_thresh` is
+//! occupied, `p <= free_thresh` free (both inclusive), anything between unknown. Colour
+//! pixels are read as the mean of their channels, and a fully transparent pixel is unknown.
+//! `mode: scale` classifies the same way (the planner is binary: a cell between the
+//! thresholds is unknown); `mode: raw` is refused. The image's first row is the top of the
+//! map, and `origin` is the pose of its lower-left pixel's outer corner.
+
+use crate::error::{LoadError, ParseErrorKind};
+use crate::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
+use std::path::Path;
+
+/// What cells of unknown occupancy are for the planner.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Unknown {
+    /// Not entered (the safe default).
+    #[default]
+    Blocked,
+    Free,
+}
+
+/// How gray levels become occupancy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thresholds {
+    pub occupied: f64,
+    pub free: f64,
+    pub negate: bool,
+}
+
+impl Default for Thresholds {
+    /// map_server's defaults.
+    fn default() -> Self {
+        Self {
+            occupied: 0.65,
+            free: 0.196,
+            negate: false,
+        }
+    }
+}
+
+/// Where a map lies in the world: metres per cell, and the pose of the lower-left corner.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MapFrame {
+    pub resolution: f64,
+    /// `[x, y, yaw]`: metres, metres, radians.
+    pub origin: [f64; 3],
+    /// Rows of the map (row 0 is the top, so it is the farthest from the origin).
+    pub height: u32,
+    pub width: u32,
+}
+
+impl MapFrame {
+    /// A frame with its origin at the map's lower-left corner and no rotation.
+    pub fn at_origin(grid: &Grid, resolution: f64) -> Self {
+        Self {
+            resolution,
+            origin: [0.0, 0.0, 0.0],
+            height: grid.height(),
+            width: grid.width(),
+        }
+    }
+
+    /// The world position of a point given in cell units (x right, y down from the top).
+    pub fn to_world(&self, x: f64, y: f64) -> [f64; 2] {
+        let local = [
+            x * self.resolution,
+            (f64::from(self.height) - y) * self.resolution,
+        ];
+        let (sin, cos) = self.origin[2].sin_cos();
+        [
+            self.origin[0] + cos * local[0] - sin * local[1],
+            self.origin[1] + sin * local[0] + cos * local[1],
+        ]
+    }
+
+    /// The centre of a cell, in the world.
+    pub fn cell_centre(&self, cell: Cell) -> [f64; 2] {
+        self.to_world(f64::from(cell.x) + 0.5, f64::from(cell.y) + 0.5)
+    }
+
+    /// The cell a world point lies in, if it is on the map.
+    pub fn cell_at(&self, world: [f64; 2]) -> Option<Cell> {
+        let (dx, dy) = (world[0] - self.origin[0], world[1] - self.origin[1]);
+        let (sin, cos) = self.origin[2].sin_cos();
+        let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+        let column = (lx / self.resolution).floor();
+        let row = f64::from(self.height) - (ly / self.resolution).floor() - 1.0;
+        let inside = (0.0..f64::from(self.width)).contains(&column)
+            && (0.0..f64::from(self.height)).contains(&row);
+        inside.then(|| Cell::new(column as u32, row as u32))
+    }
+}
+
+/// A map read from a file, and where it lies in the world.
+#[derive(Debug, Clone)]
+pub struct LoadedMap {
+    pub grid: Grid,
+    pub frame: MapFrame,
+}
+
+/// The fields of a map_server YAML file.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RosYaml {
+    image: String,
+    resolution: f64,
+    origin: Vec<f64>,
+    #[serde(default)]
+    negate: Flag,
+    occupied_thresh: f64,
+    free_thresh: f64,
+    #[serde(default)]
+    mode: Option<String>,
+}
+
+/// `negate` is 0/1 in most files and a boolean in some.
+#[derive(Debug, Default, serde::Deserialize)]
+#[serde(untagged)]
+enum Flag {
+    #[default]
+    Unset,
+    Bool(bool),
+    Number(i64),
+}
+
+/// Reads a map_server YAML file and its image (found relative to the YAML file).
+pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let fail = |key: &str, kind: ParseErrorKind| LoadError::Parse {
+        path: path.to_path_buf(),
+        line: line_of(&text, key),
+        kind,
+    };
+    let yaml: RosYaml = serde_saphyr::from_str(&text).map_err(|e| LoadError::Parse {
+        path: path.to_path_buf(),
+        line: e.location().map_or(0, |l| l.line() as usize),
+        kind: ParseErrorKind::Yaml(yaml_message(&e.to_string())),
+    })?;
+    let bad = |key: &'static str, value: String, expected: &'static str| {
+        fail(
+            key,
+            ParseErrorKind::BadField {
+                field: key,
+                value,
+                expected,
+            },
+        )
+    };
+    if !(yaml.resolution.is_finite() && yaml.resolution > 0.0) {
+        return Err(bad(
+            "resolution",
+            yaml.resolution.to_string(),
+            "positive number of metres per cell",
+        ));
+    }
+    let origin: [f64; 3] = match yaml.origin.as_slice() {
+        &[x, y, yaw] if x.is_finite() && y.is_finite() && yaw.is_finite() => [x, y, yaw],
+        other => {
+            return Err(bad(
+                "origin",
+                format!("{other:?}"),
+                "list of three finite numbers [x, y, yaw]",
+            ));
+        }
+    };
+    let negate = match yaml.negate {
+        Flag::Unset | Flag::Bool(false) | Flag::Number(0) => false,
+        Flag::Bool(true) | Flag::Number(1) => true,
+        Flag::Number(n) => return Err(bad("negate", n.to_string(), "0 or 1")),
+    };
+    for (key, value) in [
+        ("occupied_thresh", yaml.occupied_thresh),
+        ("free_thresh", yaml.free_thresh),
+    ] {
+        if !(0.0..=1.0).contains(&value) {
+            return Err(bad(key, value.to_string(), "number from 0 to 1"));
+        }
+    }
+    if yaml.free_thresh > yaml.occupied_thresh {
+        return Err(bad(
+            "free_thresh",
+            yaml.free_thresh.to_string(),
+            "threshold no larger than occupied_thresh",
+        ));
+    }
+    match yaml.mode.as_deref() {
+        None | Some("trinary") | Some("scale") => {}
+        Some(other) => {
+            return Err(bad(
+                "mode",
+                other.to_string(),
+                "mode: `trinary` or `scale` (`raw` is not supported)",
+            ));
+        }
+    }
+    if yaml.image.trim().is_empty() {
+        return Err(bad("image", yaml.image.clone(), "image file name"));
+    }
+    let image_path = path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(yaml.image.trim());
+    let thresholds = Thresholds {
+        occupied: yaml.occupied_thresh,
+        free: yaml.free_thresh,
+        negate,
+    };
+    let grid = read_image_grid(&image_path, thresholds, unknown)?;
+    Ok(LoadedMap {
+        frame: MapFrame {
+            resolution: yaml.resolution,
+            origin,
+            height: grid.height(),
+            width: grid.width(),
+        },
+        grid,
+    })
+}
+
+/// Reads a PGM or PNG image as an occupancy grid with map_server's default thresholds.
+pub fn read_image_map(
+    path: &Path,
+    resolution: f64,
+    unknown: Unknown,
+) -> Result<LoadedMap, LoadError> {
+    let grid = read_image_grid(path, Thresholds::default(), unknown)?;
+    Ok(LoadedMap {
+        frame: MapFrame::at_origin(&grid, resolution),
+        grid,
+    })
+}
+
+/// Decodes an image (refusing sizes the planner would refuse, before decoding them) and
+/// classifies its pixels.
+fn read_image_grid(
+    path: &Path,
+    thresholds: Thresholds,
+    unknown: Unknown,
+) -> Result<Grid, LoadError> {
+    let image_error = |message: String| LoadError::Image {
+        path: path.to_path_buf(),
+        message,
+    };
+    let decode_error = |e: image::ImageError| match e {
+        image::ImageError::Limits(_) => image_error(format!(
+            "the image is larger than a map may be (each side up to {MAX_SIDE}, at most \
+             {MAX_CELLS} cells)"
+        )),
+        other => image_error(format!("not a readable PGM or PNG image: {other}")),
+    };
+    let mut reader = image::ImageReader::open(path)
+        .map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?
+        .with_guessed_format()
+        .map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    // Four bytes a pixel for the widest decoded form, and room for the decoder's own.
+    limits.max_alloc = Some(MAX_CELLS * 8);
+    reader.limits(limits);
+    let (width, height) = reader.into_dimensions().map_err(decode_error)?;
+    check_size(width, height).map_err(|e| image_error(e.to_string()))?;
+    // `into_dimensions` consumed the reader: open it again for the pixels.
+    let mut reader = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    reader.limits(limits_for(width, height));
+    let image = reader.decode().map_err(decode_error)?;
+    let rgba = image.to_rgba8();
+    let mut grid = Grid::new(width, height).map_err(|e| image_error(e.to_string()))?;
+    for (x, y, pixel) in rgba.enumerate_pixels() {
+        let [r, g, b, a] = pixel.0;
+        let gray = (u16::from(r) + u16::from(g) + u16::from(b)) as f64 / 3.0;
+        let occupancy = classify(gray, a, thresholds);
+        let free = match occupancy {
+            Occupancy::Free => true,
+            Occupancy::Occupied => false,
+            Occupancy::Unknown => unknown == Unknown::Free,
+        };
+        grid.set_passable(Cell::new(x, y), free);
+    }
+    Ok(grid)
+}
+
+fn limits_for(width: u32, height: u32) -> image::Limits {
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(width);
+    limits.max_image_height = Some(height);
+    limits.max_alloc = Some(u64::from(width) * u64::from(height) * 16 + (1 << 20));
+    limits
+}
+
+/// A pixel's class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Occupancy {
+    Free,
+    Occupied,
+    Unknown,
+}
+
+/// Classifies a gray level (0-255) with its alpha.
+pub fn classify(gray: f64, alpha: u8, t: Thresholds) -> Occupancy {
+    if alpha == 0 {
+        return Occupancy::Unknown;
+    }
+    let p = if t.negate {
+        gray / 255.0
+    } else {
+        (255.0 - gray) / 255.0
+    };
+    if p >= t.occupied {
+        Occupancy::Occupied
+    } else if p <= t.free {
+        Occupancy::Free
+    } else {
+        Occupancy::Unknown
+    }
+}
+
+/// The 1-based line where `key:` is set, or 0.
+fn line_of(text: &str, key: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            l.trim_start()
+                .strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with(':'))
+        })
+        .map_or(0, |i| i + 1)
+}
+
+/// The first line of a YAML error, without its own `error:` prefix.
+fn yaml_message(message: &str) -> String {
+    let first = message.lines().next().unwrap_or("").trim();
+    first
+        .strip_prefix("error:")
+        .unwrap_or(first)
+        .trim()
+        .to_string()
+}
+
+/// Metres per cell assumed for maps that do not say (Moving AI maps, plain images).
+pub const DEFAULT_RESOLUTION: f64 = 0.05;
+
+/// Reads a map of any supported format, by its extension: `.yaml`/`.yml` (map_server),
+/// `.png`/`.pgm` (a plain image, at `resolution`), anything else a Moving AI `.map`.
+/// `resolution` applies to the formats that carry none (default [`DEFAULT_RESOLUTION`]).
+pub fn load_map(
+    path: &Path,
+    unknown: Unknown,
+    resolution: Option<f64>,
+) -> Result<LoadedMap, LoadError> {
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let resolution = resolution.unwrap_or(DEFAULT_RESOLUTION);
+    match extension.as_str() {
+        "yaml" | "yml" => read_ros_map(path, unknown),
+        "png" | "pgm" => read_image_map(path, resolution, unknown),
+        _ => {
+            let grid = crate::movingai::read_map(path)?;
+            Ok(LoadedMap {
+                frame: MapFrame::at_origin(&grid, resolution),
+                grid,
+            })
+        }
+    }
+}

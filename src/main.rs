@@ -2,6 +2,7 @@
 
 mod cli;
 mod exit;
+mod picture;
 
 use clap::Parser;
 use std::process::ExitCode;

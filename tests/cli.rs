@@ -477,3 +477,70 @@ fn ros_maps_plan_in_metres() {
     ]);
     assert_fails(&out, 3, "bad.yaml:2");
 }
+
+/// `twinstar demo` plans with the group, smooths, tracks and draws: the SVG carries the
+/// legend, the map raster and the paths; the PNG decodes at the SVG's size.
+#[test]
+fn demo_plans_and_draws_the_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let (svg, png) = (dir.path().join("d.svg"), dir.path().join("d.png"));
+    let out = twinstar(&[
+        "demo",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = stdout(&out);
+    for line in ["cost", "smooth", "tracking", "picture"] {
+        assert!(text.contains(line), "{text}");
+    }
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    for part in [
+        "closed by the forward search",
+        "meeting node",
+        "Curvature along the smooth path",
+        "Cross-track error",
+        "data:image/png;base64,",
+    ] {
+        assert!(picture.contains(part), "the SVG lacks {part}");
+    }
+    // Grid path, smooth path, trajectory, and the plot lines.
+    assert!(picture.matches("<polyline").count() >= 6);
+    let width: u32 = picture
+        .split("width=\"")
+        .nth(1)
+        .and_then(|w| w.split('"').next())
+        .and_then(|w| w.parse().ok())
+        .unwrap();
+    let decoded = image::open(&png).unwrap();
+    assert_eq!(decoded.width(), width);
+}
+
+/// `plan --svg` without smoothing, in process: the map and the forward side's closed cells.
+#[test]
+fn plan_draws_an_inproc_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let svg = dir.path().join("p.svg");
+    let out = plan_on(
+        map.to_str().unwrap(),
+        "0,0",
+        "5,3",
+        &["--mode", "inproc", "--svg", svg.to_str().unwrap()],
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains("closed by the forward search"));
+    assert!(!picture.contains("closed by the backward search"));
+    assert!(!picture.contains("Curvature"));
+    // An unwritable picture is an error naming the file, not a panic.
+    let out = plan_on(
+        map.to_str().unwrap(),
+        "0,0",
+        "5,3",
+        &["--svg", "/nonexistent/dir/p.svg"],
+    );
+    assert_fails(&out, 1, "/nonexistent/dir/p.svg");
+}

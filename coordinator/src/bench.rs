@@ -205,6 +205,7 @@ impl Tally {
                 start: scenario.start,
                 goal: scenario.goal,
                 heuristic,
+                explored: false,
             })
             .collect();
         let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =

@@ -8,4 +8,6 @@ pub mod bench;
 pub mod group;
 mod planner;
 
-pub use planner::{GroupStats, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
+pub use planner::{
+    Explored, GroupStats, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner,
+};

@@ -13,6 +13,8 @@ pub struct PlanRequest {
     pub start: Cell,
     pub goal: Cell,
     pub heuristic: Heuristic,
+    /// Also return the cells each side closed (for pictures; costs a copy of them).
+    pub explored: bool,
 }
 
 /// The answer to a query.
@@ -29,6 +31,17 @@ pub struct PlanOutcome {
     pub optimal: bool,
     /// How the two sides shared the work, when the process group answered.
     pub group: Option<GroupStats>,
+    /// When the request asked for it.
+    pub explored: Option<Explored>,
+}
+
+/// The cells a query's searches closed, and where the two sides met.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Explored {
+    pub forward: Vec<Cell>,
+    /// Empty for the single-process A*.
+    pub backward: Vec<Cell>,
+    pub meet: Option<Cell>,
 }
 
 /// How a query was shared between the two workers of a pair.
@@ -154,12 +167,24 @@ impl Planner for InProcessPlanner {
             request.goal,
             request.heuristic,
         );
+        let explored = request.explored.then(|| {
+            let view = self.graph.view();
+            let forward = (0..self.grid.height())
+                .flat_map(|y| (0..self.grid.width()).map(move |x| Cell::new(x, y)))
+                .filter(|&cell| self.search.is_closed(view.node(cell)))
+                .collect();
+            Explored {
+                forward,
+                ..Explored::default()
+            }
+        });
         Ok(PlanOutcome {
             path: outcome.path,
             expansions: outcome.expansions,
             elapsed: started.elapsed(),
             optimal: request.heuristic.is_admissible(self.graph.rules()),
             group: None,
+            explored,
         })
     }
 }

@@ -314,6 +314,8 @@ struct Job {
     prune: bool,
     /// The other side's fmin, from its latest batch.
     peer_fmin: f64,
+    /// Every node closed in this query, when the start command asked for them.
+    explored: Option<Vec<NodeId>>,
 }
 
 #[derive(Default)]
@@ -458,6 +460,7 @@ impl<'map> Worker<'map> {
             report_due: true,
             prune: command.prune == 1 && command.meet_rule == MEET_OPTIMAL,
             peer_fmin: 0.0,
+            explored: (command.explored == 1).then(Vec::new),
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -471,7 +474,7 @@ impl<'map> Worker<'map> {
     }
 
     fn stop(&mut self, ports: &Ports, command: Command) -> Result<(), IpcError> {
-        let Some(job) = self.job.take_if(|job| job.query == command.query) else {
+        let Some(mut job) = self.job.take_if(|job| job.query == command.query) else {
             tracing::debug!(query = command.query, "stop for a query not running here");
             return Ok(());
         };
@@ -494,7 +497,7 @@ impl<'map> Worker<'map> {
             pair: self.pair,
             side: self.side.code(),
             found: u32::from(path.is_some()),
-            reserved: 0,
+            explored: 0,
             expansions: self.search.expansions(),
             batches_sent: c.batches_sent,
             nodes_sent: c.nodes_sent,
@@ -504,7 +507,21 @@ impl<'map> Worker<'map> {
             search_ns: c.search.as_nanos() as u64,
         };
         self.counters = Counters::default();
-        ports.send_half(header, path.as_deref().unwrap_or(&[]))
+        let explored = match job.explored.take() {
+            Some(mut explored) => {
+                // Nodes closed since the last flush have not been streamed yet.
+                self.search.take_closed(&mut explored);
+                explored
+            }
+            None => Vec::new(),
+        };
+        let header = HalfHeader {
+            explored: explored.len() as u32,
+            ..header
+        };
+        let mut payload = path.unwrap_or_default();
+        payload.extend_from_slice(&explored);
+        ports.send_half(header, &payload)
     }
 
     fn take_batches(&mut self, ports: &Ports) -> Result<(), IpcError> {
@@ -602,6 +619,9 @@ impl<'map> Worker<'map> {
         }
         closed.clear();
         self.search.take_closed(&mut closed);
+        if let Some(explored) = &mut job.explored {
+            explored.extend_from_slice(&closed);
+        }
         let last = closed.last().copied();
         for &node in &closed {
             let g = self.search.g(node).expect("closed nodes have g");

@@ -323,6 +323,7 @@ fn smooth_bench(
             start: s.start,
             goal: s.goal,
             heuristic: args.search.heuristic(),
+            explored: false,
         })
         .collect();
     report.robot_does_not_fit = scenarios.len() - requests.len();

@@ -12,7 +12,7 @@ use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
 use coordinator::{InProcessPlanner, Planner};
 use shared::rosmap::{LoadedMap, Unknown};
 use shared::{Cell, Connectivity, Grid, Heuristic, MoveRules};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use tracker::robot::Robot;
 
 #[derive(Debug, Parser)]
@@ -30,6 +30,9 @@ pub struct Cli {
 enum Command {
     /// Plan one path (on the embedded warehouse map unless --map is given).
     Plan(plan::PlanArgs),
+    /// The main job on the embedded map: plan with the process group, smooth, track, draw
+    /// the picture (twinstar-demo.png unless --svg/--png say otherwise) and summarise.
+    Demo(plan::DemoArgs),
     /// Run a Moving AI scenario file and check every cost against the published optimum.
     Bench(bench::BenchArgs),
     /// Write a random obstacle map in Moving AI format.
@@ -49,6 +52,7 @@ enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
     match cli.command {
         Command::Plan(args) => plan::run(args),
+        Command::Demo(args) => plan::demo(args),
         Command::Bench(args) => bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
@@ -206,6 +210,34 @@ impl RobotArgs {
         };
         robot.validate().map_err(anyhow::Error::msg)?;
         Ok(robot)
+    }
+}
+
+/// Where to draw the plan.
+#[derive(Debug, Clone, Args)]
+struct PictureArgs {
+    /// Draw the map, the cells each side closed, the paths and the robot's run, with the
+    /// curvature and tracking-error plots, as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// The same picture as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+impl PictureArgs {
+    fn wanted(&self) -> bool {
+        self.svg.is_some() || self.png.is_some()
+    }
+
+    fn write(&self, scene: &crate::picture::Scene<'_>) -> anyhow::Result<()> {
+        if let Some(path) = &self.svg {
+            crate::picture::write_svg(path, scene)?;
+        }
+        if let Some(path) = &self.png {
+            crate::picture::write_png(path, scene)?;
+        }
+        Ok(())
     }
 }
 

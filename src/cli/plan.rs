@@ -1,14 +1,15 @@
 //! `twinstar plan`.
 
-use super::{RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point};
+use super::{PictureArgs, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point};
 use crate::exit::Exit;
+use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
 use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use shared::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
 use shared::{Cell, Heuristic, MoveRules, QueryError};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use tracker::pipeline::Outcome;
 use tracker::robot::Robot;
 
@@ -47,6 +48,8 @@ pub struct PlanArgs {
     track: bool,
     #[command(flatten)]
     robot: RobotArgs,
+    #[command(flatten)]
+    picture: PictureArgs,
     /// Print the result as JSON (schema in the README).
     #[arg(long)]
     json: bool,
@@ -87,6 +90,62 @@ struct PlanJson<'a> {
     smooth: Option<&'a Outcome>,
 }
 
+/// `twinstar demo`: the main job on the embedded map, with the process group.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    #[command(flatten)]
+    robot: RobotArgs,
+    #[command(flatten)]
+    picture: PictureArgs,
+}
+
+/// Where the demo's picture goes unless --svg or --png says otherwise.
+const DEMO_PICTURE: &str = "twinstar-demo.png";
+
+pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
+    let grid = default_map();
+    let resolution = args.robot.resolution.unwrap_or(DEFAULT_RESOLUTION);
+    let frame = MapFrame::at_origin(&grid, resolution);
+    let mut picture = args.picture;
+    if !picture.wanted() {
+        picture.png = Some(PathBuf::from(DEMO_PICTURE));
+    }
+    let exit = execute(
+        Job {
+            map: LoadedMap { grid, frame },
+            map_name: DEFAULT_MAP_NAME.to_string(),
+            start: DEFAULT_START,
+            goal: DEFAULT_GOAL,
+            smoothing: true,
+            track: true,
+            json: false,
+        },
+        &args.search,
+        &args.robot,
+        &picture,
+    )?;
+    for path in [&picture.svg, &picture.png].into_iter().flatten() {
+        println!(
+            "picture     {} (explored cells, paths, curvature and tracking error)",
+            path.display()
+        );
+    }
+    Ok(exit)
+}
+
+/// One plan to make, its map loaded and its query resolved to cells.
+struct Job {
+    map: LoadedMap,
+    map_name: String,
+    start: Cell,
+    goal: Cell,
+    smoothing: bool,
+    track: bool,
+    json: bool,
+}
+
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     let (map, map_name) = match &args.map {
         Some(path) => (
@@ -115,12 +174,38 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         args.goal_m,
         embedded.then_some(DEFAULT_GOAL),
     )?;
+    let job = Job {
+        map,
+        map_name,
+        start,
+        goal,
+        smoothing: args.smooth || args.track,
+        track: args.track,
+        json: args.json,
+    };
+    execute(job, &args.search, &args.robot, &args.picture)
+}
+
+fn execute(
+    job: Job,
+    search: &SearchArgs,
+    robot_args: &RobotArgs,
+    picture: &PictureArgs,
+) -> anyhow::Result<Exit> {
+    let Job {
+        map,
+        map_name,
+        start,
+        goal,
+        smoothing,
+        track,
+        json,
+    } = job;
     let LoadedMap { grid, frame } = map;
-    let heuristic = args.search.heuristic();
+    let heuristic = search.heuristic();
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
-    let smoothing = args.smooth || args.track;
-    let robot = args.robot.robot(frame.resolution)?;
+    let robot = robot_args.robot(frame.resolution)?;
     let obstacles = grid.clone();
     let grid = if smoothing {
         // The robot's centre must keep its radius from every obstacle.
@@ -136,17 +221,18 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     } else {
         grid
     };
-    let mut planner = args.search.planner(grid)?;
+    let mut planner = search.planner(grid)?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
         heuristic,
+        explored: picture.wanted(),
     })?;
     let smoothed = match (&outcome.path, smoothing) {
-        (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, args.track)?),
+        (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, track)?),
         _ => None,
     };
-    if args.json {
+    if json {
         let mut json = to_json(
             &*planner, &frame, &map_name, start, goal, heuristic, &outcome,
         );
@@ -160,6 +246,32 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         if let Some(smoothed) = &smoothed {
             print_smooth(smoothed, &robot);
         }
+    }
+    if picture.wanted() {
+        let name = Path::new(&map_name)
+            .file_name()
+            .map_or(map_name.clone(), |n| n.to_string_lossy().into_owned());
+        let path = outcome.path.as_ref().map_or(&[][..], |p| &p.cells[..]);
+        let title = match &outcome.path {
+            Some(p) => format!(
+                "{name}: {start} to {goal}, cost {:.3} cells ({:.3} m), {} nodes expanded",
+                p.cost,
+                p.cost * frame.resolution,
+                outcome.expansions
+            ),
+            None => format!("{name}: {start} to {goal}, no path"),
+        };
+        picture.write(&Scene {
+            title,
+            obstacles: &obstacles,
+            grown: smoothing.then(|| planner.grid()),
+            start,
+            goal,
+            path,
+            explored: outcome.explored.as_ref(),
+            smooth: smoothed.as_ref(),
+            robot: smoothing.then_some(&robot),
+        })?;
     }
     if let Some(smoothed) = &smoothed
         && !smoothed.smooth.valid

@@ -24,6 +24,8 @@ pub struct Tracking {
     pub time_to_goal: Option<f64>,
     /// `[t, x, y, heading]` at every control period.
     pub trajectory: Vec<[f64; 4]>,
+    /// The signed cross-track error at each pose of `trajectory` (positive to the left).
+    pub cross_track: Vec<f64>,
 }
 
 /// The reference point nearest to the robot.
@@ -100,6 +102,7 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
             heading_error_max: 0.0,
             time_to_goal: Some(0.0),
             trajectory: Vec::new(),
+            cross_track: Vec::new(),
         };
     };
     let goal = samples[samples.len() - 1];
@@ -115,10 +118,12 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
     let (mut t, mut index) = (0.0, 0usize);
     let (mut sum_sq, mut max_err, mut max_heading, mut steps) = (0.0, 0.0f64, 0.0f64, 0usize);
     let mut trajectory = vec![[t, x, y, theta]];
+    let mut cross_track = Vec::new();
     let mut time_to_goal = None;
     while t < time_limit {
         let p = project(samples, index, x, y);
         index = p.index;
+        cross_track.push(p.offset);
         let heading_error = wrap(theta - p.heading);
         sum_sq += p.offset * p.offset;
         max_err = max_err.max(p.offset.abs());
@@ -145,12 +150,15 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
         t += dt;
         trajectory.push([t, x, y, theta]);
     }
+    // Out of time: the last pose was never measured.
+    trajectory.truncate(cross_track.len());
     Tracking {
         cross_track_rms: (sum_sq / steps.max(1) as f64).sqrt(),
         cross_track_max: max_err,
         heading_error_max: max_heading,
         time_to_goal,
         trajectory,
+        cross_track,
     }
 }
 

@@ -7,7 +7,7 @@ mod children;
 mod stale;
 pub mod stopping;
 
-use crate::planner::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
+use crate::planner::{Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use children::{Children, WorkerExit};
 use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
@@ -163,6 +163,8 @@ impl Ports {
 struct Half {
     header: HalfHeader,
     nodes: Vec<NodeId>,
+    /// The nodes the side closed, when the query asked for them.
+    explored: Vec<NodeId>,
 }
 
 /// A query a pair is working on.
@@ -350,6 +352,7 @@ impl GroupPlanner {
                 },
                 batch: self.options.batch.max(1),
                 prune: u32::from(self.options.prune),
+                explored: u32::from(request.explored),
             },
         )?;
         let distance = {
@@ -433,9 +436,19 @@ impl GroupPlanner {
             let Some(active) = slot.as_mut().filter(|a| a.query == header.query) else {
                 continue;
             };
+            let payload = sample.payload();
+            let Some(split) = payload.len().checked_sub(header.explored as usize) else {
+                return Err(GroupError::Protocol(format!(
+                    "query {}: a half path claims {} explored nodes in {}",
+                    header.query,
+                    header.explored,
+                    payload.len()
+                )));
+            };
             active.halves[side.index()] = Some(Half {
                 header,
-                nodes: sample.payload().to_vec(),
+                nodes: payload[..split].to_vec(),
+                explored: payload[split..].to_vec(),
             });
             if active.halves.iter().all(Option::is_some) {
                 complete.extend(slot.take());
@@ -456,7 +469,22 @@ impl GroupPlanner {
             None
         };
         let stats = GroupStats::from_halves(&fwd.header, &bwd.header, active.reports);
+        let explored = active.request.explored.then(|| {
+            let cells = |half: &Half| {
+                half.explored
+                    .iter()
+                    .filter(|&&n| self.grid.is_map_node(n))
+                    .map(|&n| self.grid.cell(n))
+                    .collect()
+            };
+            Explored {
+                forward: cells(fwd),
+                backward: cells(bwd),
+                meet: meet.exists().then(|| self.grid.cell(meet.node)),
+            }
+        });
         Ok(PlanOutcome {
+            explored,
             path,
             expansions: fwd.header.expansions + bwd.header.expansions,
             elapsed: active.started.elapsed(),

@@ -96,6 +96,8 @@ pub struct Command {
     pub batch: u32,
     /// 1: prune with the other side's bounds (NBA*), 0: plain A* on each side.
     pub prune: u32,
+    /// 1: send every node this side closes with the half path (for pictures).
+    pub explored: u32,
 }
 
 /// One closed node as streamed to the other side.
@@ -178,7 +180,9 @@ pub struct HalfHeader {
     /// 1 when the payload holds the path, 0 when there is none (no path, or the meeting
     /// node is unknown to this side: a protocol error the coordinator reports).
     pub found: u32,
-    pub reserved: u32,
+    /// The payload's last `explored` nodes are the nodes this side closed (when the start
+    /// command asked for them); the path comes before them.
+    pub explored: u32,
     pub expansions: u64,
     pub batches_sent: u64,
     pub nodes_sent: u64,

@@ -544,3 +544,40 @@ fn plan_draws_an_inproc_search() {
     );
     assert_fails(&out, 1, "/nonexistent/dir/p.svg");
 }
+
+/// `paper-table` on two small scales: one CSV row per map and method; the optimal rule gives
+/// the A* costs, the paper's rule never less.
+#[test]
+fn paper_table_compares_the_three_methods() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("t.csv");
+    let out = twinstar(&[
+        "paper-table",
+        "--scales",
+        "30,50",
+        "--seeds",
+        "3",
+        "--repeats",
+        "1",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = stdout(&out);
+    for name in ["A* (one direction)", "paper's rule", "twinstar optimal"] {
+        assert_eq!(text.matches(name).count(), 2, "{text}");
+    }
+    let rows: Vec<Vec<String>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 2 * 3 * 3);
+    for map in rows.chunks(3) {
+        let cost = |r: &Vec<String>| r[6].parse::<f64>().unwrap();
+        assert_eq!(map[0][4], map[2][4], "{map:?}");
+        assert!((cost(&map[0]) - cost(&map[2])).abs() < 1e-9, "{map:?}");
+        assert!(cost(&map[1]) >= cost(&map[0]) - 1e-9, "{map:?}");
+    }
+}

@@ -2,6 +2,7 @@
 
 mod bench;
 mod gen_map;
+mod paper_table;
 mod plan;
 mod worker;
 
@@ -37,6 +38,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Write a random obstacle map in Moving AI format.
     GenMap(gen_map::GenMapArgs),
+    /// Redo the paper's Table 1: random grids of several sizes, A* against the group with
+    /// the paper's and with the optimal stopping rule.
+    PaperTable(paper_table::PaperTableArgs),
     /// Forward search worker of a process group (started by the coordinator).
     #[command(hide = true)]
     PlannerFwd(worker::WorkerCli),
@@ -55,6 +59,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Demo(args) => plan::demo(args),
         Command::Bench(args) => bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
+        Command::PaperTable(args) => paper_table::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
         Command::PlannerBwd(args) => worker::run(&args, planner_bwd::run),
         Command::Tracker(args) => worker::run_tracker(&args),

@@ -1,0 +1,205 @@
+//! `twinstar paper-table`: the paper's Table 1 experiment, redone.
+//!
+//! Random grids of several sizes at one obstacle density, several seeds each, the query from
+//! one corner to the other, answered three ways: the one-direction A* in process, the process
+//! group with the paper's stopping rule, and the group with twinstar's optimal rule.
+
+use crate::exit::Exit;
+use anyhow::Context;
+use clap::Args;
+use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
+use coordinator::{InProcessPlanner, PlanOutcome, PlanRequest, Planner};
+use shared::generate::random_grid;
+use shared::{Cell, Heuristic, MoveRules};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct PaperTableArgs {
+    /// Grid sizes (cells a side).
+    #[arg(long, value_delimiter = ',', default_values_t = [30, 50, 150, 300, 1000])]
+    scales: Vec<u32>,
+    /// Probability that a cell is blocked, the same at every scale.
+    #[arg(long, default_value_t = 0.2)]
+    density: f64,
+    /// Maps per scale (seeds 1..=N).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    seeds: u64,
+    /// Runs of each query; the median time is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeats: u32,
+    /// Also write one row per map and method as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+}
+
+/// The three ways a query is answered, in table order.
+const METHODS: [&str; 3] = ["A* (one direction)", "paper's rule", "twinstar optimal"];
+
+/// One answer.
+struct Row {
+    scale: u32,
+    seed: u64,
+    method: usize,
+    found: bool,
+    points: usize,
+    cost: f64,
+    expansions: u64,
+    time_ms: f64,
+}
+
+pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
+    if !(0.0..1.0).contains(&args.density) {
+        anyhow::bail!("--density {} is not a probability below 1", args.density);
+    }
+    let rules = MoveRules::default();
+    let executable = std::env::current_exe()
+        .context("cannot find the twinstar executable to start workers from")?;
+    let mut rows = Vec::new();
+    for &scale in &args.scales {
+        for seed in 1..=args.seeds {
+            let grid = random_grid(scale, scale, args.density, seed)
+                .with_context(|| format!("--scales {scale}"))?;
+            let request = PlanRequest {
+                start: Cell::new(0, 0),
+                goal: Cell::new(scale - 1, scale - 1),
+                heuristic: Heuristic::Octile,
+                explored: false,
+            };
+            let group = |meet| -> anyhow::Result<Box<dyn Planner>> {
+                let options = GroupOptions {
+                    pairs: 1,
+                    meet,
+                    batch: DEFAULT_BATCH,
+                    prune: true,
+                    executable: executable.clone(),
+                };
+                Ok(Box::new(GroupPlanner::start(grid.clone(), rules, options)?))
+            };
+            let mut planners: [Box<dyn Planner>; 3] = [
+                Box::new(InProcessPlanner::new(grid.clone(), rules)),
+                group(MeetRule::Paper)?,
+                group(MeetRule::Optimal)?,
+            ];
+            for (method, planner) in planners.iter_mut().enumerate() {
+                let (outcome, time_ms) = timed(&mut **planner, request, args.repeats)?;
+                rows.push(Row {
+                    scale,
+                    seed,
+                    method,
+                    found: outcome.path.is_some(),
+                    points: outcome.path.as_ref().map_or(0, |p| p.cells.len()),
+                    cost: outcome.path.as_ref().map_or(0.0, |p| p.cost),
+                    expansions: outcome.expansions,
+                    time_ms,
+                });
+            }
+        }
+    }
+    print!("{}", table(&args, &rows));
+    if let Some(path) = &args.csv {
+        std::fs::write(path, csv(&args, &rows))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(Exit::Success)
+}
+
+/// The last answer, and the median time over `repeats` runs.
+fn timed(
+    planner: &mut dyn Planner,
+    request: PlanRequest,
+    repeats: u32,
+) -> anyhow::Result<(PlanOutcome, f64)> {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats {
+        let outcome = planner.plan(request)?;
+        times.push(outcome.elapsed.as_secs_f64() * 1e3);
+        last = Some(outcome);
+    }
+    times.sort_by(f64::total_cmp);
+    let outcome = last.expect("at least one run");
+    Ok((outcome, times[times.len() / 2]))
+}
+
+fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Random {}-connected grids at density {}, seeds 1..={}, query (0,0) -> (n-1,n-1); \
+         means over the maps with a path, time the median of {} runs",
+        8, args.density, args.seeds, args.repeats
+    );
+    let _ = writeln!(
+        out,
+        "{:>6} {:>6} | {:<20} {:>8} {:>10} {:>10} {:>10} {:>9}",
+        "scale", "paths", "method", "points", "cost", "excess %", "expanded", "time ms"
+    );
+    for &scale in &args.scales {
+        let of = |method: usize| {
+            rows.iter()
+                .filter(move |r| r.scale == scale && r.method == method && r.found)
+        };
+        let found = of(0).count();
+        for (method, name) in METHODS.iter().enumerate() {
+            let n = of(method).count().max(1) as f64;
+            let mean = |f: &dyn Fn(&Row) -> f64| of(method).map(f).sum::<f64>() / n;
+            // Excess over the optimum of the same map (the A* answer).
+            let excess = mean(&|r| {
+                let optimum = rows
+                    .iter()
+                    .find(|o| o.scale == r.scale && o.seed == r.seed && o.method == 0)
+                    .map_or(r.cost, |o| o.cost);
+                let excess = if optimum > 0.0 {
+                    100.0 * (r.cost / optimum - 1.0)
+                } else {
+                    0.0
+                };
+                // Rounding only: never print -0.00.
+                if excess.abs() < 1e-9 { 0.0 } else { excess }
+            });
+            let _ = writeln!(
+                out,
+                "{:>6} {:>6} | {:<20} {:>8.1} {:>10.2} {:>10.2} {:>10.0} {:>9.3}",
+                if method == 0 {
+                    scale.to_string()
+                } else {
+                    String::new()
+                },
+                if method == 0 {
+                    format!("{found}/{}", args.seeds)
+                } else {
+                    String::new()
+                },
+                name,
+                mean(&|r| r.points as f64),
+                mean(&|r| r.cost),
+                excess,
+                mean(&|r| r.expansions as f64),
+                mean(&|r| r.time_ms),
+            );
+        }
+    }
+    out
+}
+
+fn csv(args: &PaperTableArgs, rows: &[Row]) -> String {
+    let mut out = String::from("scale,seed,density,method,found,points,cost,expansions,time_ms\n");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{:.6},{},{:.4}",
+            r.scale,
+            r.seed,
+            args.density,
+            METHODS[r.method],
+            r.found,
+            r.points,
+            r.cost,
+            r.expansions,
+            r.time_ms
+        );
+    }
+    out
+}

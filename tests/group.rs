@@ -311,3 +311,233 @@ fn wait_for_children(coordinator: u32, count: usize) {
     // Let the group get into its queries.
     std::thread::sleep(Duration::from_millis(200));
 }
+
+/// The role of a worker process, from its command line.
+fn role_of(pid: u32) -> String {
+    let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+    cmdline
+        .split(|&b| b == 0)
+        .nth(1)
+        .map(|r| String::from_utf8_lossy(r).into_owned())
+        .unwrap_or_default()
+}
+
+/// Workers killed with SIGKILL in the middle of a batch of queries, forward and backward in
+/// turn: the coordinator replaces the pair, runs the cut query again, and every answer is
+/// still the optimum; none is lost, and nothing of the dead workers is left behind.
+#[test]
+fn killed_workers_are_replaced_and_no_answer_is_lost() {
+    let dir = tempfile::tempdir().unwrap();
+    let rules = MoveRules::default();
+    let grid = random_grid(300, 300, 0.2, 11).unwrap();
+    let free = free_cells(&grid);
+    let queries: Vec<(Cell, Cell)> = (0..2500)
+        .map(|i: usize| {
+            let a = free[(i * 7919) % free.len()];
+            let b = free[(i * 104_729 + free.len() / 2) % free.len()];
+            (a, b)
+        })
+        .collect();
+    let map = write(dir.path(), "random.map", &format_map(&grid));
+    let scen = write(
+        dir.path(),
+        "random.map.scen",
+        &scenarios_from_astar(&grid, rules, &queries),
+    );
+    let run = Run::start(&[
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--pairs",
+        "1",
+        "--json",
+    ]);
+    let pid = run.pid();
+    wait_for_workers(pid);
+    let mut replaced = Vec::new();
+    for round in 0..4 {
+        let workers = leftovers(pid).workers;
+        let wanted = if round % 2 == 0 {
+            "planner-fwd"
+        } else {
+            "planner-bwd"
+        };
+        let Some(&victim) = workers.iter().find(|&&w| role_of(w) == wanted) else {
+            panic!("no {wanted} among {workers:?}: did the bench end early?");
+        };
+        // SAFETY: kill(2) on a pid this test found as the coordinator's child.
+        unsafe {
+            libc::kill(victim as i32, libc::SIGKILL);
+        }
+        let killed = std::time::Instant::now();
+        // Until two workers run again, neither of them one that was there before.
+        loop {
+            let now = leftovers(pid).workers;
+            if now.len() == 2 && now.iter().all(|w| !workers.contains(w)) {
+                break;
+            }
+            assert!(
+                killed.elapsed() < Duration::from_secs(10),
+                "the pair was not replaced"
+            );
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        replaced.push(killed.elapsed());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = run.finish();
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["scenarios"], v["matched"], "{v}");
+    assert_eq!(v["mismatched"], 0);
+    assert_eq!(v["worker_restarts"], 4);
+    eprintln!("kill to replacement pair running: {replaced:?}");
+}
+
+/// The cost the single-process A* gives for a query.
+fn astar_cost(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
+    let graph = Graph::new(grid, MoveRules::default());
+    astar(
+        &mut Search::new(),
+        graph.view(),
+        start,
+        goal,
+        Heuristic::Octile,
+    )
+    .path
+    .map(|p| p.cost)
+}
+
+/// Waits until the coordinator runs two workers, none of them one of `before`; returns how
+/// long that took.
+fn wait_for_new_pair(coordinator: u32, before: &[u32]) -> Duration {
+    let started = std::time::Instant::now();
+    loop {
+        let now = leftovers(coordinator).workers;
+        if now.len() == 2 && now.iter().all(|w| !before.contains(w)) {
+            return started.elapsed();
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(10),
+            "the pair was not replaced"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// `serve` keeps one group for many queries. A worker killed while the group is idle is
+/// replaced without a query to notice it, and one killed just before a query is replaced
+/// while that query waits; every answer is the optimum.
+#[test]
+fn serve_replaces_workers_killed_between_queries() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = random_grid(120, 120, 0.2, 5).unwrap();
+    let map = write(dir.path(), "r.map", &format_map(&grid));
+    let free = free_cells(&grid);
+    let mut run = Run::serve(&["--map", map.to_str().unwrap(), "--pairs", "1"]);
+    let pid = run.pid();
+    let check = |run: &mut Run, i: usize| {
+        let (s, g) = (free[i * 31 % free.len()], free[(i * 57 + 999) % free.len()]);
+        let answer = run.ask(&format!("{} {} {} {}", s.x, s.y, g.x, g.y));
+        let expected = astar_cost(&grid, s, g);
+        assert_eq!(answer["found"], expected.is_some(), "{answer}");
+        if let Some(cost) = expected {
+            assert!(
+                (answer["cost"].as_f64().unwrap() - cost).abs() < 1e-9,
+                "{answer}"
+            );
+        }
+    };
+    check(&mut run, 1);
+    for (round, victim_role) in ["planner-fwd", "planner-bwd", "planner-fwd"]
+        .iter()
+        .enumerate()
+    {
+        let workers = leftovers(pid).workers;
+        let victim = *workers
+            .iter()
+            .find(|&&w| role_of(w) == *victim_role)
+            .unwrap();
+        // SAFETY: kill(2) on the coordinator's own worker.
+        unsafe {
+            libc::kill(victim as i32, libc::SIGKILL);
+        }
+        if round == 1 {
+            // Ask at once: the query waits for the replacement.
+            check(&mut run, 10 + round);
+            wait_for_new_pair(pid, &workers);
+        } else {
+            let took = wait_for_new_pair(pid, &workers);
+            eprintln!("idle worker killed, pair replaced after {took:?}");
+            check(&mut run, 10 + round);
+        }
+    }
+    // Bad lines get an error line and the server goes on.
+    let answer = run.ask("1 2 three 4");
+    assert!(
+        answer["error"].as_str().unwrap().contains("three"),
+        "{answer}"
+    );
+    check(&mut run, 20);
+    run.close_input();
+    let out = run.finish();
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+}
+
+/// Resident memory of a process, in KiB.
+fn rss_kib(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .unwrap_or_default()
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+/// 10,000 queries through one group: the resident memory of the coordinator and its workers
+/// after the first 1,000 and after all of them.
+#[test]
+fn ten_thousand_queries_through_one_group_in_bounded_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = random_grid(64, 64, 0.2, 9).unwrap();
+    let map = write(dir.path(), "r.map", &format_map(&grid));
+    let free = free_cells(&grid);
+    let mut run = Run::serve(&["--map", map.to_str().unwrap(), "--pairs", "1"]);
+    let pid = run.pid();
+    let total_rss = || {
+        rss_kib(pid)
+            + leftovers(pid)
+                .workers
+                .iter()
+                .map(|&w| rss_kib(w))
+                .sum::<u64>()
+    };
+    let mut warm = 0;
+    for i in 0..10_000usize {
+        let (s, g) = (free[i * 13 % free.len()], free[(i * 101 + 7) % free.len()]);
+        let answer = run.ask(&format!("{} {} {} {}", s.x, s.y, g.x, g.y));
+        assert!(answer["error"].is_null(), "{answer}");
+        if i % 500 == 0 {
+            let expected = astar_cost(&grid, s, g).expect("the random map is connected here");
+            let cost = answer["cost"].as_f64().unwrap();
+            assert!((cost - expected).abs() < 1e-9, "query {i}: {answer}");
+        }
+        if i == 999 {
+            warm = total_rss();
+        }
+    }
+    let end = total_rss();
+    eprintln!(
+        "resident memory of the group: {warm} KiB after 1,000 queries, {end} KiB after 10,000"
+    );
+    assert!(warm > 0 && end > 0);
+    assert!(
+        end <= warm + 4096,
+        "the group grew by {} KiB over 9,000 queries",
+        end - warm
+    );
+    run.close_input();
+    assert_eq!(code(&run.finish()), 0);
+}

@@ -65,6 +65,9 @@ pub struct BenchReport {
     pub worst_excess: Excess,
     /// How the process group shared the work (group mode only).
     pub group: Option<GroupSummary>,
+    /// Workers the group replaced after a crash, over the planner's life (their queries
+    /// were run again).
+    pub worker_restarts: u64,
 }
 
 /// The process group's share of the work over a run.
@@ -127,7 +130,7 @@ pub fn run(
 ) -> Result<BenchReport, BenchError> {
     let mut tally = Tally::default();
     tally.run(planner, file, scenarios, heuristic, progress)?;
-    Ok(tally.report(file, planner.mode(), heuristic))
+    Ok(tally.report(file, &*planner, heuristic))
 }
 
 /// Runs the same scenarios through a baseline and a candidate planner, alternating in
@@ -147,8 +150,8 @@ pub fn compare(
         cand.run(candidate, file, part, heuristic, progress)?;
     }
     Ok((
-        base.report(file, baseline.mode(), heuristic),
-        cand.report(file, candidate.mode(), heuristic),
+        base.report(file, &*baseline, heuristic),
+        cand.report(file, &*candidate, heuristic),
     ))
 }
 
@@ -266,6 +269,17 @@ impl Tally {
     }
 
     fn report(
+        self,
+        file: &ScenarioFile,
+        planner: &dyn Planner,
+        heuristic: Heuristic,
+    ) -> BenchReport {
+        let mut report = self.summary(file, planner.mode(), heuristic);
+        report.worker_restarts = planner.restarts();
+        report
+    }
+
+    fn summary(
         mut self,
         file: &ScenarioFile,
         mode: &'static str,
@@ -302,6 +316,7 @@ impl Tally {
             expansions_per_s: per_second(self.expansions as f64, total_ms),
             worst_excess: self.excess,
             group: self.group.summary(),
+            worker_restarts: 0,
         }
     }
 }

@@ -95,6 +95,16 @@ pub trait Planner {
     fn mode(&self) -> &'static str;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
 
+    /// Workers replaced after a crash (their queries were run again).
+    fn restarts(&self) -> u64 {
+        0
+    }
+
+    /// Looks after the planner between queries (the group replaces workers that died).
+    fn tend(&mut self) -> Result<(), PlanError> {
+        Ok(())
+    }
+
     /// Smooths a path planned by this planner against the real obstacles `obstacles` (the
     /// planner's own grid is grown by the robot's radius), and simulates the robot when
     /// `track` is set. In process by default; the group hands it to its tracker process.

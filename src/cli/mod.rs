@@ -4,6 +4,7 @@ mod bench;
 mod gen_map;
 mod paper_table;
 mod plan;
+mod serve;
 mod worker;
 
 use crate::exit::Exit;
@@ -34,6 +35,9 @@ enum Command {
     /// The main job on the embedded map: plan with the process group, smooth, track, draw
     /// the picture (twinstar-demo.png unless --svg/--png say otherwise) and summarise.
     Demo(plan::DemoArgs),
+    /// Answer queries read from stdin (`SX SY GX GY` per line) with one long-lived process
+    /// group, one JSON line per answer.
+    Serve(serve::ServeArgs),
     /// Run a Moving AI scenario file and check every cost against the published optimum.
     Bench(bench::BenchArgs),
     /// Write a random obstacle map in Moving AI format.
@@ -57,6 +61,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
     match cli.command {
         Command::Plan(args) => plan::run(args),
         Command::Demo(args) => plan::demo(args),
+        Command::Serve(args) => serve::run(args),
         Command::Bench(args) => bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),

@@ -6,14 +6,18 @@
 
 #![allow(dead_code)] // each test file uses its own subset
 
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, ChildStdin, ChildStdout, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 /// A coordinator started by a test, with its cleanup guard.
 pub struct Run {
     child: Option<Child>,
     pid: u32,
+    /// For `twinstar serve`: the coordinator's input and output.
+    input: Option<ChildStdin>,
+    output: Option<BufReader<ChildStdout>>,
 }
 
 /// Removes what coordinator `0` left behind when dropped.
@@ -37,7 +41,46 @@ impl Run {
         Self {
             pid: child.id(),
             child: Some(child),
+            input: None,
+            output: None,
         }
+    }
+
+    /// Starts `twinstar serve args`, to be asked with [`Run::ask`].
+    pub fn serve(args: &[&str]) -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
+            .arg("serve")
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("twinstar starts");
+        Self {
+            pid: child.id(),
+            input: child.stdin.take(),
+            output: child.stdout.take().map(BufReader::new),
+            child: Some(child),
+        }
+    }
+
+    /// Sends one query line to `serve` and reads its answer line.
+    pub fn ask(&mut self, line: &str) -> serde_json::Value {
+        let input = self.input.as_mut().expect("started with Run::serve");
+        writeln!(input, "{line}").expect("serve reads its input");
+        input.flush().unwrap();
+        let mut answer = String::new();
+        self.output
+            .as_mut()
+            .unwrap()
+            .read_line(&mut answer)
+            .expect("serve answers");
+        serde_json::from_str(&answer).unwrap_or_else(|e| panic!("{e}: {answer:?}"))
+    }
+
+    /// Ends `serve`'s input, so that it exits.
+    pub fn close_input(&mut self) {
+        self.input = None;
     }
 
     pub fn pid(&self) -> u32 {

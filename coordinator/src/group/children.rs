@@ -12,6 +12,8 @@ const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
 #[derive(Debug)]
 struct Worker {
     role: String,
+    /// The pair a search worker belongs to (`None` for the tracker).
+    pair: Option<usize>,
     child: Child,
     exited: Option<ExitStatus>,
 }
@@ -22,6 +24,8 @@ struct Worker {
 pub struct WorkerExit {
     pub role: String,
     pub status: String,
+    /// The pair of a search worker.
+    pub pair: Option<usize>,
 }
 
 /// All workers of a group. Dropping it kills and reaps whatever is still running, so no
@@ -36,13 +40,35 @@ impl Children {
     pub fn spawn(executable: &Path, group: &GroupId, pairs: usize) -> Result<Self, std::io::Error> {
         let mut children = Children::default();
         for pair in 0..pairs {
-            for side in Side::BOTH {
-                let role = format!("planner-{}", side.name());
-                let pair = pair.to_string();
-                children.start(executable, group, &role, &["--pair", &pair])?;
-            }
+            children.spawn_pair(executable, group, pair)?;
         }
         Ok(children)
+    }
+
+    /// Starts the two workers of `pair`.
+    pub fn spawn_pair(
+        &mut self,
+        executable: &Path,
+        group: &GroupId,
+        pair: usize,
+    ) -> Result<(), std::io::Error> {
+        for side in Side::BOTH {
+            let role = format!("planner-{}", side.name());
+            let number = pair.to_string();
+            self.start(executable, group, &role, &["--pair", &number], Some(pair))?;
+        }
+        Ok(())
+    }
+
+    /// Kills and reaps what is left of `pair`, and forgets its workers.
+    pub fn remove_pair(&mut self, pair: usize) {
+        for worker in self.workers.iter_mut().filter(|w| w.pair == Some(pair)) {
+            if worker.exited.is_none() {
+                let _ = worker.child.kill();
+                worker.exited = worker.child.wait().ok();
+            }
+        }
+        self.workers.retain(|w| w.pair != Some(pair));
     }
 
     /// Starts `<executable> tracker ...`.
@@ -51,7 +77,7 @@ impl Children {
         executable: &Path,
         group: &GroupId,
     ) -> Result<(), std::io::Error> {
-        self.start(executable, group, "tracker", &[])
+        self.start(executable, group, "tracker", &[], None)
     }
 
     /// Starts `<executable> <role> --group G [args] --parent PID`.
@@ -61,6 +87,7 @@ impl Children {
         group: &GroupId,
         role: &str,
         args: &[&str],
+        pair: Option<usize>,
     ) -> Result<(), std::io::Error> {
         let child = Command::new(executable)
             .arg(role)
@@ -72,6 +99,7 @@ impl Children {
             .spawn()?;
         self.workers.push(Worker {
             role: format!("{role} {} (pid {})", args.join(" "), child.id()),
+            pair,
             child,
             exited: None,
         });
@@ -88,6 +116,7 @@ impl Children {
                 return Err(WorkerExit {
                     role: worker.role.clone(),
                     status: status.to_string(),
+                    pair: worker.pair,
                 });
             }
         }

@@ -13,6 +13,7 @@ use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use shared::ipc::*;
 use shared::meeting::Connection;
@@ -27,6 +28,8 @@ use tracker::robot::Robot;
 
 /// How long the coordinator sleeps at most before it checks on its workers.
 const SUPERVISION_PERIOD: Duration = Duration::from_millis(50);
+/// Runs of one query that may end in a worker crash before the group gives up on it.
+const MAX_ATTEMPTS: u32 = 3;
 /// How long workers may take to come up.
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
 /// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
@@ -167,12 +170,30 @@ struct Half {
     explored: Vec<NodeId>,
 }
 
+/// A pair coming up.
+#[derive(Debug, Clone, Copy)]
+struct Starting {
+    ready: [bool; 2],
+    since: Instant,
+}
+
+impl Starting {
+    fn new() -> Self {
+        Self {
+            ready: [false; 2],
+            since: Instant::now(),
+        }
+    }
+}
+
 /// A query a pair is working on.
 #[derive(Debug)]
 struct Active {
     index: usize,
     query: u64,
     request: PlanRequest,
+    /// Earlier runs of this request that a worker crash cut short.
+    attempts: u32,
     started: Instant,
     frontiers: Frontiers,
     /// Set once the stop command is out.
@@ -197,6 +218,14 @@ pub struct GroupPlanner {
     options: GroupOptions,
     group: GroupId,
     pairs: Vec<Option<Active>>,
+    /// Pairs whose workers are (re)starting: which of the two have reported ready, and since
+    /// when. A starting pair takes no queries.
+    starting: Vec<Option<Starting>>,
+    /// Queries taken from a pair whose worker died, to be run again (request index, request,
+    /// attempts so far).
+    retry: std::collections::VecDeque<(usize, PlanRequest, u32)>,
+    /// Workers replaced after a crash, over the planner's life.
+    restarts: u64,
     next_query: u64,
     /// Set after a group error: every later query fails with it.
     broken: Option<GroupError>,
@@ -238,6 +267,9 @@ impl GroupPlanner {
             options: GroupOptions { pairs, ..options },
             group,
             pairs: (0..pairs).map(|_| None).collect(),
+            starting: vec![Some(Starting::new()); pairs],
+            retry: Default::default(),
+            restarts: 0,
             next_query: 0,
             broken: None,
             tracker: None,
@@ -264,30 +296,74 @@ impl GroupPlanner {
         &self.options
     }
 
+    /// Waits until every pair has come up; a worker that dies meanwhile fails the group.
     fn await_workers(&mut self) -> Result<(), GroupError> {
-        let deadline = Instant::now() + STARTUP_TIMEOUT;
-        let mut ready = vec![[false; 2]; self.pairs.len()];
-        while ready.iter().flatten().any(|r| !r) {
-            if Instant::now() > deadline {
-                return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
-            }
+        while self.starting.iter().any(Option::is_some) {
+            self.check_startup()?;
             self.sleep()?;
-            while let Some(sample) = self
-                .ports
-                .reports
-                .receive()
-                .map_err(ipc_err("receive a report"))?
-            {
-                let report = sample.payload();
-                if report.state == STATE_READY
-                    && let Some(side) = Side::from_code(report.side)
-                    && let Some(pair) = ready.get_mut(report.pair as usize)
-                {
-                    pair[side.index()] = true;
-                }
-            }
+            self.children.check()?;
+            self.take_reports()?;
         }
         Ok(())
+    }
+
+    /// A pair that has not come up within [`STARTUP_TIMEOUT`] fails the group.
+    fn check_startup(&self) -> Result<(), GroupError> {
+        if self
+            .starting
+            .iter()
+            .flatten()
+            .any(|s| s.since.elapsed() > STARTUP_TIMEOUT)
+        {
+            return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
+        }
+        Ok(())
+    }
+
+    /// Replaces the pair of every worker that has died: its partner is stopped too, the dead
+    /// nodes' iceoryx2 resources are removed, two fresh workers start, and the pair's query
+    /// goes back to be run again. A pair that keeps dying before it answers anything fails
+    /// the group.
+    fn supervise(&mut self) -> Result<(), GroupError> {
+        loop {
+            let exit = match self.children.check() {
+                Ok(()) => return Ok(()),
+                Err(exit) => exit,
+            };
+            let Some(pair) = exit.pair else {
+                return Err(exit.into());
+            };
+            if let Some(active) = self.pairs[pair].take() {
+                if active.attempts + 1 >= MAX_ATTEMPTS {
+                    return Err(GroupError::Protocol(format!(
+                        "query {} crashed its workers {MAX_ATTEMPTS} times; last: {exit}",
+                        active.query
+                    )));
+                }
+                self.retry
+                    .push_back((active.index, active.request, active.attempts + 1));
+            } else if self.starting[pair].is_some() {
+                // Died again before it was even ready.
+                return Err(exit.into());
+            }
+            tracing::warn!(%exit, pair, "restarting the pair");
+            self.children.remove_pair(pair);
+            let cleaned = self._node.try_cleanup_dead_nodes();
+            tracing::info!(
+                pair,
+                cleaned = cleaned.cleanups,
+                failed = cleaned.failed_cleanups,
+                "removed the dead workers' iceoryx2 resources"
+            );
+            self.children
+                .spawn_pair(&self.options.executable, &self.group, pair)
+                .map_err(|e| GroupError::Spawn {
+                    executable: self.options.executable.display().to_string(),
+                    message: e.to_string(),
+                })?;
+            self.starting[pair] = Some(Starting::new());
+            self.restarts += 1;
+        }
     }
 
     fn share_map(&self, graph: &Graph) -> Result<(), GroupError> {
@@ -324,15 +400,13 @@ impl GroupPlanner {
         if SignalHandler::termination_requested() {
             return Err(GroupError::Interrupted);
         }
-        self.children.check()?;
         Ok(())
     }
 
     fn dispatch(
         &mut self,
         pair: usize,
-        index: usize,
-        request: PlanRequest,
+        (index, request, attempts): (usize, PlanRequest, u32),
     ) -> Result<(), GroupError> {
         self.next_query += 1;
         let query = self.next_query;
@@ -364,6 +438,7 @@ impl GroupPlanner {
             index,
             query,
             request,
+            attempts,
             started: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
             meet: None,
@@ -387,6 +462,10 @@ impl GroupPlanner {
                 continue;
             };
             let pair = report.pair as usize;
+            if report.state == STATE_READY {
+                self.worker_ready(pair, side)?;
+                continue;
+            }
             let Some(Some(active)) = self.pairs.get_mut(pair) else {
                 continue;
             };
@@ -411,6 +490,31 @@ impl GroupPlanner {
                     ..Command::default()
                 };
                 self.ports.command(pair, command)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A (re)started worker has connected: once both of its pair have, the pair takes
+    /// queries. A restarted worker gets the map from the map service's history, delivered
+    /// when the publisher updates its connections.
+    fn worker_ready(&mut self, pair: usize, side: Side) -> Result<(), GroupError> {
+        let Some(Some(starting)) = self.starting.get_mut(pair) else {
+            tracing::error!(
+                pair,
+                "rejected a ready report from a pair that is not starting"
+            );
+            return Ok(());
+        };
+        starting.ready[side.index()] = true;
+        if starting.ready == [true, true] {
+            self.starting[pair] = None;
+            self.ports
+                .map
+                .update_connections()
+                .map_err(ipc_err("hand the map to restarted workers"))?;
+            for notifier in &self.ports.wake_workers[pair] {
+                wake(notifier)?;
             }
         }
         Ok(())
@@ -665,17 +769,29 @@ impl GroupPlanner {
     ) -> Result<(), GroupError> {
         let mut next = 0;
         loop {
-            while next < requests.len()
-                && let Some(pair) = self.pairs.iter().position(Option::is_none)
-            {
-                let request = requests[next];
-                match self.grid.check_query(request.start, request.goal) {
-                    Ok(()) => self.dispatch(pair, next, request)?,
-                    Err(e) => done(next, Err(e.into())),
-                }
-                next += 1;
+            // First: a worker may have died since the last look (or between two calls).
+            self.supervise()?;
+            self.check_startup()?;
+            while let Some(pair) = self.free_pair() {
+                let job = match self.retry.pop_front() {
+                    Some(job) => job,
+                    None if next < requests.len() => {
+                        next += 1;
+                        let request = requests[next - 1];
+                        if let Err(e) = self.grid.check_query(request.start, request.goal) {
+                            done(next - 1, Err(e.into()));
+                            continue;
+                        }
+                        (next - 1, request, 0)
+                    }
+                    None => break,
+                };
+                self.dispatch(pair, job)?;
             }
-            if next == requests.len() && self.pairs.iter().all(Option::is_none) {
+            if next == requests.len()
+                && self.retry.is_empty()
+                && self.pairs.iter().all(Option::is_none)
+            {
                 return Ok(());
             }
             self.sleep()?;
@@ -686,6 +802,11 @@ impl GroupPlanner {
                 done(index, Ok(self.finish(active)?));
             }
         }
+    }
+
+    /// A pair that is up and has no query.
+    fn free_pair(&self) -> Option<usize> {
+        (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
     }
 }
 
@@ -700,6 +821,24 @@ impl Planner for GroupPlanner {
 
     fn mode(&self) -> &'static str {
         "group"
+    }
+
+    fn restarts(&self) -> u64 {
+        self.restarts
+    }
+
+    fn tend(&mut self) -> Result<(), PlanError> {
+        if let Some(error) = &self.broken {
+            return Err(error.clone().into());
+        }
+        let tended = self
+            .supervise()
+            .and_then(|()| self.check_startup())
+            .and_then(|()| self.take_reports());
+        tended.map_err(|error| {
+            self.broken = Some(error.clone());
+            error.into()
+        })
     }
 
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {

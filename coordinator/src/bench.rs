@@ -65,8 +65,8 @@ pub struct BenchReport {
     pub worst_excess: Excess,
     /// How the process group shared the work (group mode only).
     pub group: Option<GroupSummary>,
-    /// Workers the group replaced after a crash, over the planner's life (their queries
-    /// were run again).
+    /// Pairs the group replaced after a worker crash, over the planner's life (their
+    /// queries were run again).
     pub worker_restarts: u64,
 }
 

@@ -95,7 +95,7 @@ pub trait Planner {
     fn mode(&self) -> &'static str;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
 
-    /// Workers replaced after a crash (their queries were run again).
+    /// Pairs of workers replaced after a crash (their queries were run again).
     fn restarts(&self) -> u64 {
         0
     }

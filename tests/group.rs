@@ -541,3 +541,54 @@ fn ten_thousand_queries_through_one_group_in_bounded_memory() {
     run.close_input();
     assert_eq!(code(&run.finish()), 0);
 }
+
+/// A group's shared memory, event sockets and service files are its user's alone: no
+/// permission bit for group or others, in a per-user iceoryx2 folder others cannot enter.
+/// When the test runs as root it also shows that another user (nobody) cannot read a
+/// segment, and so cannot inject anything into it.
+#[test]
+fn group_files_are_private_to_their_user() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    wait_for_workers(run.pid());
+    let files = leftovers(run.pid()).files;
+    assert!(files.len() > 10, "{files:?}");
+    for file in &files {
+        let mode = std::fs::metadata(file).unwrap().permissions().mode();
+        assert_eq!(mode & 0o077, 0, "{} has mode {mode:o}", file.display());
+    }
+    let root = shared::ipc::root_dir();
+    let mode = std::fs::metadata(&root).unwrap().permissions().mode();
+    assert_eq!(mode & 0o007, 0, "{} has mode {mode:o}", root.display());
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        let segment = files
+            .iter()
+            .find(|f| f.starts_with("/dev/shm"))
+            .expect("a shared-memory segment");
+        assert_ne!(std::fs::metadata(segment).unwrap().uid(), 65534);
+        let out = std::process::Command::new("cat")
+            .arg(segment)
+            .uid(65534)
+            .gid(65534)
+            .output()
+            .unwrap();
+        assert!(
+            !out.status.success(),
+            "nobody could read {}",
+            segment.display()
+        );
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("Permission denied"),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    } else {
+        eprintln!("SKIPPED the other-user check: it needs root to act as another user");
+    }
+    run.signal(libc::SIGTERM);
+    assert_eq!(code(&run.finish()), 130);
+}

@@ -11,7 +11,7 @@
 
 use crate::error::{LoadError, ParseErrorKind};
 use crate::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What cells of unknown occupancy are for the planner.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -132,12 +132,38 @@ pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadErro
         path: path.to_path_buf(),
         source,
     })?;
+    let meta = parse_ros_yaml(&text, path)?;
+    let grid = read_image_grid(&meta.image, meta.thresholds, unknown)?;
+    Ok(LoadedMap {
+        frame: MapFrame {
+            resolution: meta.resolution,
+            origin: meta.origin,
+            height: grid.height(),
+            width: grid.width(),
+        },
+        grid,
+    })
+}
+
+/// What a map_server YAML file says, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosMeta {
+    /// The image, relative to the YAML file's folder unless absolute.
+    pub image: PathBuf,
+    pub resolution: f64,
+    pub origin: [f64; 3],
+    pub thresholds: Thresholds,
+}
+
+/// Parses and checks map_server YAML text; `path` names the file in errors and anchors the
+/// image's relative path.
+pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
     let fail = |key: &str, kind: ParseErrorKind| LoadError::Parse {
         path: path.to_path_buf(),
-        line: line_of(&text, key),
+        line: line_of(text, key),
         kind,
     };
-    let yaml: RosYaml = serde_saphyr::from_str(&text).map_err(|e| LoadError::Parse {
+    let yaml: RosYaml = serde_saphyr::from_str(text).map_err(|e| LoadError::Parse {
         path: path.to_path_buf(),
         line: e.location().map_or(0, |l| l.line() as usize),
         kind: ParseErrorKind::Yaml(yaml_message(&e.to_string())),
@@ -202,24 +228,19 @@ pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadErro
     if yaml.image.trim().is_empty() {
         return Err(bad("image", yaml.image.clone(), "image file name"));
     }
-    let image_path = path
+    let image = path
         .parent()
         .unwrap_or(Path::new("."))
         .join(yaml.image.trim());
-    let thresholds = Thresholds {
-        occupied: yaml.occupied_thresh,
-        free: yaml.free_thresh,
-        negate,
-    };
-    let grid = read_image_grid(&image_path, thresholds, unknown)?;
-    Ok(LoadedMap {
-        frame: MapFrame {
-            resolution: yaml.resolution,
-            origin,
-            height: grid.height(),
-            width: grid.width(),
+    Ok(RosMeta {
+        image,
+        resolution: yaml.resolution,
+        origin,
+        thresholds: Thresholds {
+            occupied: yaml.occupied_thresh,
+            free: yaml.free_thresh,
+            negate,
         },
-        grid,
     })
 }
 
@@ -236,9 +257,36 @@ pub fn read_image_map(
     })
 }
 
-/// Decodes an image (refusing sizes the planner would refuse, before decoding them) and
-/// classifies its pixels.
+/// Decodes an image file (refusing sizes the planner would refuse, before decoding them)
+/// and classifies its pixels.
 fn read_image_grid(
+    path: &Path,
+    thresholds: Thresholds,
+    unknown: Unknown,
+) -> Result<Grid, LoadError> {
+    let open = || std::fs::File::open(path).map(std::io::BufReader::new);
+    decode_grid(open, path, thresholds, unknown)
+}
+
+/// [`read_image_grid`] on bytes in memory; `path` only names the source in errors.
+pub fn image_bytes_grid(
+    bytes: &[u8],
+    path: &Path,
+    thresholds: Thresholds,
+    unknown: Unknown,
+) -> Result<Grid, LoadError> {
+    decode_grid(
+        || Ok(std::io::Cursor::new(bytes)),
+        path,
+        thresholds,
+        unknown,
+    )
+}
+
+/// Reads the image's header first and refuses sizes out of range; only then decodes the
+/// pixels, with allocation limits for that size. `open` gives a fresh reader each time.
+fn decode_grid<R: std::io::BufRead + std::io::Seek>(
+    open: impl Fn() -> std::io::Result<R>,
     path: &Path,
     thresholds: Thresholds,
     unknown: Unknown,
@@ -254,40 +302,32 @@ fn read_image_grid(
         )),
         other => image_error(format!("not a readable PGM or PNG image: {other}")),
     };
-    let mut reader = image::ImageReader::open(path)
-        .map_err(|source| LoadError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?
-        .with_guessed_format()
-        .map_err(|source| LoadError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+    let reader = |limits: image::Limits| -> Result<image::ImageReader<R>, LoadError> {
+        let mut reader = open()
+            .and_then(|r| image::ImageReader::new(r).with_guessed_format())
+            .map_err(|source| LoadError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        reader.limits(limits);
+        Ok(reader)
+    };
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_SIDE);
     limits.max_image_height = Some(MAX_SIDE);
     // Four bytes a pixel for the widest decoded form, and room for the decoder's own.
     limits.max_alloc = Some(MAX_CELLS * 8);
-    reader.limits(limits);
-    let (width, height) = reader.into_dimensions().map_err(decode_error)?;
+    let (width, height) = reader(limits)?.into_dimensions().map_err(decode_error)?;
     check_size(width, height).map_err(|e| image_error(e.to_string()))?;
-    // `into_dimensions` consumed the reader: open it again for the pixels.
-    let mut reader = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|source| LoadError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-    reader.limits(limits_for(width, height));
-    let image = reader.decode().map_err(decode_error)?;
+    let image = reader(limits_for(width, height))?
+        .decode()
+        .map_err(decode_error)?;
     let rgba = image.to_rgba8();
     let mut grid = Grid::new(width, height).map_err(|e| image_error(e.to_string()))?;
     for (x, y, pixel) in rgba.enumerate_pixels() {
         let [r, g, b, a] = pixel.0;
         let gray = (u16::from(r) + u16::from(g) + u16::from(b)) as f64 / 3.0;
-        let occupancy = classify(gray, a, thresholds);
-        let free = match occupancy {
+        let free = match classify(gray, a, thresholds) {
             Occupancy::Free => true,
             Occupancy::Occupied => false,
             Occupancy::Unknown => unknown == Unknown::Free,

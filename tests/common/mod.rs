@@ -166,8 +166,8 @@ pub fn leftovers(coordinator: u32) -> Leftovers {
         }
     }
     let prefix = format!("iox2_ts{coordinator:x}x");
-    for dir in ["/dev/shm", "/tmp/iceoryx2"] {
-        collect_prefixed(Path::new(dir), &prefix, 3, &mut found.files);
+    for dir in [PathBuf::from("/dev/shm"), shared::ipc::root_dir()] {
+        collect_prefixed(&dir, &prefix, 3, &mut found.files);
     }
     found
 }

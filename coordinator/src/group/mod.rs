@@ -255,6 +255,12 @@ impl GroupPlanner {
         let group = GroupId::fresh();
         let files = GroupFiles::new(&group)?;
         let node = group.node("coordinator")?;
+        files.make_private().map_err(|e| {
+            GroupError::Ipc(IpcError::new(
+                "make the group's files private",
+                e.to_string(),
+            ))
+        })?;
         let ports = Ports::create(&node, pairs, graph.view().masks().len())?;
         let children =
             Children::spawn(&options.executable, &group, pairs).map_err(|e| GroupError::Spawn {

@@ -6,18 +6,11 @@
 use shared::ipc::GroupId;
 use std::path::{Path, PathBuf};
 
-/// Where iceoryx2 keeps its files: shared memory, and its root directory with the node and
-/// service folders.
-const PLACES: [&str; 2] = ["/dev/shm", "/tmp/iceoryx2"];
-
 /// Removes the files of every group whose coordinator is no longer running; returns how
-/// many files went.
+/// many files went. iceoryx2 keeps them in shared memory and in its root folder, with the
+/// node and service folders.
 pub fn remove_dead_groups() -> usize {
-    let mut removed = 0;
-    for place in PLACES {
-        removed += sweep(Path::new(place), 3);
-    }
-    removed
+    sweep(Path::new("/dev/shm"), 1) + sweep(&shared::ipc::root_dir(), 3)
 }
 
 fn sweep(dir: &Path, depth: u32) -> usize {

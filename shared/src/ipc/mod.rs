@@ -114,6 +114,11 @@ impl GroupId {
         let mut config = Config::default();
         config.global.prefix =
             FileName::new(self.file_prefix().as_bytes()).map_err(ipc_err("group file prefix"))?;
+        let root = root_dir();
+        config.global.set_root_path(
+            &iceoryx2::prelude::Path::new(root.to_string_lossy().as_bytes())
+                .map_err(ipc_err("iceoryx2 root folder"))?,
+        );
         Ok(config)
     }
 
@@ -130,19 +135,56 @@ impl GroupId {
     }
 }
 
+/// iceoryx2's folder for node and service files, one per user (`/tmp/iceoryx2-<uid>/`): the
+/// shared default would belong to whichever user ran first and lock every other user out.
+/// Every file in it and every shared-memory segment is created readable and writable by its
+/// owner only.
+pub fn root_dir() -> std::path::PathBuf {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let uid = unsafe { libc::geteuid() };
+    std::path::PathBuf::from(format!("/tmp/iceoryx2-{uid}/"))
+}
+
 /// Removes the group's last file when dropped: iceoryx2 keeps one small persistent segment
 /// per prefix (a node counter), which would otherwise outlive every group. Must be dropped
 /// after every process of the group has left; the coordinator holds it as its last field.
 #[derive(Debug)]
 pub struct GroupFiles {
     config: Config,
+    prefix: String,
 }
 
 impl GroupFiles {
     pub fn new(group: &GroupId) -> Result<Self, IpcError> {
         Ok(Self {
             config: group.config()?,
+            prefix: group.file_prefix(),
         })
+    }
+
+    /// Takes group and other permissions off the group's shared-memory files. iceoryx2
+    /// creates every segment owner-only except its node-counter segment (`global_mgmt`),
+    /// which it makes world-writable; the coordinator calls this right after its node
+    /// exists, before any worker starts.
+    pub fn make_private(&self) -> std::io::Result<()> {
+        use std::os::unix::fs::PermissionsExt;
+        for entry in std::fs::read_dir("/dev/shm")?.flatten() {
+            if !entry
+                .file_name()
+                .to_string_lossy()
+                .starts_with(&self.prefix)
+            {
+                continue;
+            }
+            let mode = entry.metadata()?.permissions().mode();
+            if mode & 0o077 != 0 {
+                std::fs::set_permissions(
+                    entry.path(),
+                    std::fs::Permissions::from_mode(mode & 0o700),
+                )?;
+            }
+        }
+        Ok(())
     }
 }
 

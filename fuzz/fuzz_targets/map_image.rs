@@ -9,7 +9,9 @@ use std::path::Path;
 fuzz_target!(|data: &[u8]| {
     let path = Path::new("fuzz.pgm");
     match image_bytes_grid(data, path, Thresholds::default(), Unknown::Blocked) {
-        Ok(grid) => assert!(u64::from(grid.width()) * u64::from(grid.height()) <= shared::grid::MAX_CELLS),
+        Ok(grid) => {
+            assert!(u64::from(grid.width()) * u64::from(grid.height()) <= shared::grid::MAX_CELLS)
+        }
         Err(e) => assert!(e.to_string().starts_with("fuzz.pgm"), "{e}"),
     }
 });

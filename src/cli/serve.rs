@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 /// How often an idle server looks after its group and for Ctrl-C.
-const IDLE_CHECK: Duration = Duration::from_millis(50);
+const IDLE_CHECK: Duration = Duration::from_millis(20);
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {

@@ -27,7 +27,7 @@ use tracker::pipeline::Outcome;
 use tracker::robot::Robot;
 
 /// How long the coordinator sleeps at most before it checks on its workers.
-const SUPERVISION_PERIOD: Duration = Duration::from_millis(50);
+const SUPERVISION_PERIOD: Duration = Duration::from_millis(20);
 /// Runs of one query that may end in a worker crash before the group gives up on it.
 const MAX_ATTEMPTS: u32 = 3;
 /// How long workers may take to come up.

@@ -26,6 +26,17 @@ fn scenarios_from_astar(grid: &Grid, rules: MoveRules, queries: &[(Cell, Cell)])
     scen_rows("maps/x/random.map", (grid.width(), grid.height()), &rows)
 }
 
+/// `grid` and a scenario file of `queries` with the A*'s costs, written to `dir`.
+fn random_bench(dir: &std::path::Path, grid: &Grid, queries: &[(Cell, Cell)]) -> (String, String) {
+    let map = write(dir, "random.map", &format_map(grid));
+    let scen = write(
+        dir,
+        "random.map.scen",
+        &scenarios_from_astar(grid, MoveRules::default(), queries),
+    );
+    (map.display().to_string(), scen.display().to_string())
+}
+
 fn free_cells(grid: &Grid) -> Vec<Cell> {
     (0..grid.height())
         .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
@@ -163,23 +174,9 @@ fn two_groups_run_at_once() {
         .map(|i| (free[i * 37 % free.len()], free[i * 91 % free.len()]))
         .collect();
     let dir = tempfile::tempdir().unwrap();
-    let map = write(dir.path(), "random.map", &format_map(&grid));
-    let scen = write(
-        dir.path(),
-        "random.map.scen",
-        &scenarios_from_astar(&grid, MoveRules::default(), &queries),
-    );
+    let (map, scen) = random_bench(dir.path(), &grid, &queries);
     let args = [
-        "bench",
-        "--scen",
-        scen.to_str().unwrap(),
-        "--map",
-        map.to_str().unwrap(),
-        "--pairs",
-        "1",
-        "--batch",
-        "16",
-        "--json",
+        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--batch", "16", "--json",
     ];
     let first = Run::start(&args);
     let second = Run::start(&args);
@@ -328,7 +325,6 @@ fn role_of(pid: u32) -> String {
 #[test]
 fn killed_workers_are_replaced_and_no_answer_is_lost() {
     let dir = tempfile::tempdir().unwrap();
-    let rules = MoveRules::default();
     let grid = random_grid(300, 300, 0.2, 11).unwrap();
     let free = free_cells(&grid);
     let queries: Vec<(Cell, Cell)> = (0..2500)
@@ -338,21 +334,9 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
             (a, b)
         })
         .collect();
-    let map = write(dir.path(), "random.map", &format_map(&grid));
-    let scen = write(
-        dir.path(),
-        "random.map.scen",
-        &scenarios_from_astar(&grid, rules, &queries),
-    );
+    let (map, scen) = random_bench(dir.path(), &grid, &queries);
     let run = Run::start(&[
-        "bench",
-        "--scen",
-        scen.to_str().unwrap(),
-        "--map",
-        map.to_str().unwrap(),
-        "--pairs",
-        "1",
-        "--json",
+        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--json",
     ]);
     let pid = run.pid();
     wait_for_workers(pid);

@@ -29,15 +29,20 @@ impl Drop for Guard {
     }
 }
 
+/// Starts `twinstar args` with its output captured.
+fn spawn(args: &[&str], stdin: Stdio) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_twinstar"))
+        .args(args)
+        .stdin(stdin)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("twinstar starts")
+}
+
 impl Run {
     pub fn start(args: &[&str]) -> Self {
-        let child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("twinstar starts");
+        let child = spawn(args, Stdio::null());
         Self {
             pid: child.id(),
             child: Some(child),
@@ -48,14 +53,7 @@ impl Run {
 
     /// Starts `twinstar serve args`, to be asked with [`Run::ask`].
     pub fn serve(args: &[&str]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
-            .arg("serve")
-            .args(args)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("twinstar starts");
+        let mut child = spawn(&[&["serve"], args].concat(), Stdio::piped());
         Self {
             pid: child.id(),
             input: child.stdin.take(),

@@ -576,3 +576,28 @@ fn group_files_are_private_to_their_user() {
     run.signal(libc::SIGTERM);
     assert_eq!(code(&run.finish()), 130);
 }
+
+/// A tracker killed while the coordinator waits for it fails the group at once (exit 7,
+/// naming the tracker), rather than leaving the coordinator waiting.
+#[test]
+fn a_killed_tracker_fails_the_group_without_a_hang() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = long_bench(dir.path());
+    let run = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--smooth",
+    ]);
+    let pid = run.pid();
+    wait_for_children(pid, 3);
+    let tracker = leftovers(pid)
+        .workers
+        .into_iter()
+        .find(|&w| role_of(w) == "tracker")
+        .expect("a tracker");
+    // SAFETY: kill(2) on the coordinator's own child.
+    unsafe {
+        libc::kill(tracker as i32, libc::SIGKILL);
+    }
+    let out = run.finish();
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(stderr(&out).contains("tracker"), "{}", stderr(&out));
+}

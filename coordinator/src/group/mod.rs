@@ -224,7 +224,7 @@ pub struct GroupPlanner {
     /// Queries taken from a pair whose worker died, to be run again (request index, request,
     /// attempts so far).
     retry: std::collections::VecDeque<(usize, PlanRequest, u32)>,
-    /// Workers replaced after a crash, over the planner's life.
+    /// Pairs replaced after a worker crash, over the planner's life.
     restarts: u64,
     next_query: u64,
     /// Set after a group error: every later query fails with it.
@@ -302,12 +302,12 @@ impl GroupPlanner {
         &self.options
     }
 
-    /// Waits until every pair has come up; a worker that dies meanwhile fails the group.
+    /// Waits until every pair has come up; a worker that dies meanwhile fails the group (it
+    /// dies before its pair is ready: see [`Self::supervise`]).
     fn await_workers(&mut self) -> Result<(), GroupError> {
         while self.starting.iter().any(Option::is_some) {
             self.check_startup()?;
             self.sleep()?;
-            self.children.check()?;
             self.take_reports()?;
         }
         Ok(())
@@ -406,7 +406,7 @@ impl GroupPlanner {
         if SignalHandler::termination_requested() {
             return Err(GroupError::Interrupted);
         }
-        Ok(())
+        self.supervise()
     }
 
     fn dispatch(

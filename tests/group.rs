@@ -320,8 +320,9 @@ fn role_of(pid: u32) -> String {
 }
 
 /// Workers killed with SIGKILL in the middle of a batch of queries, forward and backward in
-/// turn: the coordinator replaces the pair, runs the cut query again, and every answer is
-/// still the optimum; none is lost, and nothing of the dead workers is left behind.
+/// turn, one of them while its pair is still coming up: the coordinator replaces the pair,
+/// runs the cut query again, and every answer is still the optimum; none is lost, and
+/// nothing of the dead workers is left behind.
 #[test]
 fn killed_workers_are_replaced_and_no_answer_is_lost() {
     let dir = tempfile::tempdir().unwrap();
@@ -369,7 +370,10 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
             std::thread::sleep(Duration::from_millis(1));
         }
         replaced.push(killed.elapsed());
-        std::thread::sleep(Duration::from_millis(100));
+        // Round 1's replacement is killed at once, most likely before it is ready.
+        if round != 1 {
+            std::thread::sleep(Duration::from_millis(100));
+        }
     }
     let out = run.finish();
     assert_eq!(code(&out), 0, "{}", stderr(&out));

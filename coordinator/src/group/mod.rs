@@ -175,13 +175,16 @@ struct Half {
 struct Starting {
     ready: [bool; 2],
     since: Instant,
+    /// Starts of this pair in a row that died before it was ready (0 for the first).
+    failed: u32,
 }
 
 impl Starting {
-    fn new() -> Self {
+    fn new(failed: u32) -> Self {
         Self {
             ready: [false; 2],
             since: Instant::now(),
+            failed,
         }
     }
 }
@@ -273,7 +276,7 @@ impl GroupPlanner {
             options: GroupOptions { pairs, ..options },
             group,
             pairs: (0..pairs).map(|_| None).collect(),
-            starting: vec![Some(Starting::new()); pairs],
+            starting: vec![Some(Starting::new(0)); pairs],
             retry: Default::default(),
             restarts: 0,
             next_query: 0,
@@ -302,8 +305,8 @@ impl GroupPlanner {
         &self.options
     }
 
-    /// Waits until every pair has come up; a worker that dies meanwhile fails the group (it
-    /// dies before its pair is ready: see [`Self::supervise`]).
+    /// Waits until every pair has come up (a worker that dies meanwhile is replaced, a few
+    /// times at most: see [`Self::supervise`]).
     fn await_workers(&mut self) -> Result<(), GroupError> {
         while self.starting.iter().any(Option::is_some) {
             self.check_startup()?;
@@ -328,8 +331,8 @@ impl GroupPlanner {
 
     /// Replaces the pair of every worker that has died: its partner is stopped too, the dead
     /// nodes' iceoryx2 resources are removed, two fresh workers start, and the pair's query
-    /// goes back to be run again. A pair that keeps dying before it answers anything fails
-    /// the group.
+    /// goes back to be run again. A query that keeps crashing its workers, or a pair that
+    /// keeps dying before it is ready, fails the group.
     fn supervise(&mut self) -> Result<(), GroupError> {
         loop {
             let exit = match self.children.check() {
@@ -348,9 +351,14 @@ impl GroupPlanner {
                 }
                 self.retry
                     .push_back((active.index, active.request, active.attempts + 1));
-            } else if self.starting[pair].is_some() {
-                // Died again before it was even ready.
-                return Err(exit.into());
+            }
+            // A pair that keeps dying before it is ready (a broken executable, say) is not
+            // started for ever.
+            let failed = self.starting[pair].map_or(0, |s| s.failed + 1);
+            if failed >= MAX_ATTEMPTS {
+                return Err(GroupError::Protocol(format!(
+                    "pair {pair} died {MAX_ATTEMPTS} times in a row before it was ready; last: {exit}"
+                )));
             }
             tracing::warn!(%exit, pair, "restarting the pair");
             self.children.remove_pair(pair);
@@ -367,7 +375,7 @@ impl GroupPlanner {
                     executable: self.options.executable.display().to_string(),
                     message: e.to_string(),
                 })?;
-            self.starting[pair] = Some(Starting::new());
+            self.starting[pair] = Some(Starting::new(failed));
             self.restarts += 1;
         }
     }

@@ -145,9 +145,39 @@ pub fn root_dir() -> std::path::PathBuf {
     std::path::PathBuf::from(format!("/tmp/iceoryx2-{uid}/"))
 }
 
-/// Removes the group's last file when dropped: iceoryx2 keeps one small persistent segment
-/// per prefix (a node counter), which would otherwise outlive every group. Must be dropped
-/// after every process of the group has left; the coordinator holds it as its last field.
+/// Removes every iceoryx2 file whose name `doomed` accepts, in shared memory and in the root
+/// folder with its node and service folders (and node folders left empty by it); returns
+/// how many files went.
+pub fn remove_group_files(doomed: impl Fn(&str) -> bool) -> usize {
+    sweep(std::path::Path::new("/dev/shm"), 1, &doomed) + sweep(&root_dir(), 3, &doomed)
+}
+
+fn sweep(dir: &std::path::Path, depth: u32, doomed: &dyn Fn(&str) -> bool) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for path in entries.flatten().map(|e| e.path()) {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        if name.as_deref().is_some_and(doomed) {
+            removed += usize::from(std::fs::remove_file(&path).is_ok());
+        } else if depth > 1 && path.is_dir() {
+            let inside = sweep(&path, depth - 1, doomed);
+            removed += inside;
+            // A node's folder is empty once its files are gone.
+            if inside > 0 && std::fs::read_dir(&path).is_ok_and(|mut d| d.next().is_none()) {
+                let _ = std::fs::remove_dir(&path);
+            }
+        }
+    }
+    removed
+}
+
+/// Removes the group's last files when dropped: iceoryx2 keeps one small persistent segment
+/// per prefix (a node counter), which would otherwise outlive every group, and a worker
+/// killed in the middle of its start can leave node files iceoryx2 does not recognise as a
+/// dead node. Must be dropped after every process of the group has left; the coordinator
+/// holds it as its last field.
 #[derive(Debug)]
 pub struct GroupFiles {
     config: Config,
@@ -196,6 +226,12 @@ impl Drop for GroupFiles {
             unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(&self.config) }
         {
             tracing::warn!(?e, "could not remove the group's management segment");
+        }
+        // Whatever a worker killed half-way through its start left (its node was never
+        // complete enough for iceoryx2's dead-node cleanup to find).
+        let left = remove_group_files(|name| name.starts_with(&self.prefix));
+        if left > 0 {
+            tracing::debug!(left, "removed files the group's dead workers left");
         }
     }
 }

@@ -363,10 +363,14 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
             if now.len() == 2 && now.iter().all(|w| !workers.contains(w)) {
                 break;
             }
-            assert!(
-                killed.elapsed() < Duration::from_secs(10),
-                "the pair was not replaced"
-            );
+            if killed.elapsed() > Duration::from_secs(10) {
+                let out = run.finish();
+                panic!(
+                    "the pair was not replaced; the coordinator exited {}:\n{}",
+                    code(&out),
+                    stderr(&out)
+                );
+            }
             std::thread::sleep(Duration::from_millis(1));
         }
         replaced.push(killed.elapsed());

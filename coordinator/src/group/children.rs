@@ -12,8 +12,9 @@ const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
 #[derive(Debug)]
 struct Worker {
     role: String,
-    /// The pair a search worker belongs to (`None` for the tracker).
+    /// The pair and side of a search worker (`None` for the tracker).
     pair: Option<usize>,
+    side: Option<Side>,
     child: Child,
     exited: Option<ExitStatus>,
 }
@@ -55,7 +56,13 @@ impl Children {
         for side in Side::BOTH {
             let role = format!("planner-{}", side.name());
             let number = pair.to_string();
-            self.start(executable, group, &role, &["--pair", &number], Some(pair))?;
+            self.start(
+                executable,
+                group,
+                &role,
+                &["--pair", &number],
+                Some((pair, side)),
+            )?;
         }
         Ok(())
     }
@@ -87,7 +94,7 @@ impl Children {
         group: &GroupId,
         role: &str,
         args: &[&str],
-        pair: Option<usize>,
+        slot: Option<(usize, Side)>,
     ) -> Result<(), std::io::Error> {
         let child = Command::new(executable)
             .arg(role)
@@ -99,7 +106,8 @@ impl Children {
             .spawn()?;
         self.workers.push(Worker {
             role: format!("{role} {} (pid {})", args.join(" "), child.id()),
-            pair,
+            pair: slot.map(|(pair, _)| pair),
+            side: slot.map(|(_, side)| side),
             child,
             exited: None,
         });
@@ -143,6 +151,14 @@ impl Children {
                 }
             }
         }
+    }
+
+    /// The running worker of `pair` on `side`.
+    pub fn pid_of(&self, pair: usize, side: Side) -> Option<u32> {
+        self.workers
+            .iter()
+            .find(|w| w.pair == Some(pair) && w.side == Some(side) && w.exited.is_none())
+            .map(|w| w.child.id())
     }
 
     /// Process ids of the workers, for tests and tools.

@@ -477,7 +477,7 @@ impl GroupPlanner {
             };
             let pair = report.pair as usize;
             if report.state == STATE_READY {
-                self.worker_ready(pair, side)?;
+                self.worker_ready(pair, side, report.pid)?;
                 continue;
             }
             let Some(Some(active)) = self.pairs.get_mut(pair) else {
@@ -510,9 +510,15 @@ impl GroupPlanner {
     }
 
     /// A (re)started worker has connected: once both of its pair have, the pair takes
-    /// queries. A restarted worker gets the map from the map service's history, delivered
+    /// queries. The report must come from the worker running now, not from one that died
+    /// after it sent its report (its pair is starting again). A restarted worker gets the map from the map service's history, delivered
     /// when the publisher updates its connections.
-    fn worker_ready(&mut self, pair: usize, side: Side) -> Result<(), GroupError> {
+    fn worker_ready(&mut self, pair: usize, side: Side, pid: u32) -> Result<(), GroupError> {
+        if self.children.pid_of(pair, side) != Some(pid) {
+            // Sent by a worker that has died since (it was replaced).
+            tracing::debug!(pair, pid, "ignored a ready report from a replaced worker");
+            return Ok(());
+        }
         let Some(Some(starting)) = self.starting.get_mut(pair) else {
             tracing::error!(
                 pair,

@@ -142,7 +142,7 @@ mod tests {
             state: STATE_SEARCHING,
             meet: if cost.is_finite() { 7 } else { NO_NODE },
             meet_closed: NO_NODE,
-            reserved: 0,
+            pid: 0,
             sent,
             seen,
             fmin,

@@ -151,7 +151,9 @@ pub struct Report {
     pub meet: NodeId,
     /// Best connection through a node closed on both sides (the paper's merge).
     pub meet_closed: NodeId,
-    pub reserved: u32,
+    /// The sender's process id: tells a restarted worker's reports from those its dead
+    /// predecessor sent just before it died.
+    pub pid: u32,
     /// Batches this side has published in this query (all nodes closed before this report).
     pub sent: u64,
     /// Batches of the other side this side has processed.

@@ -585,27 +585,70 @@ fn group_files_are_private_to_their_user() {
     assert_eq!(code(&run.finish()), 130);
 }
 
-/// A tracker killed while the coordinator waits for it fails the group at once (exit 7,
-/// naming the tracker), rather than leaving the coordinator waiting.
+/// A tracker killed as it starts, and its replacement killed while it smooths a bench's
+/// paths: each time a new one starts, gets the terrain from the service's history, the path
+/// in hand is sent again, and every path of the file is smoothed.
 #[test]
-fn a_killed_tracker_fails_the_group_without_a_hang() {
+fn a_killed_tracker_is_replaced_and_no_path_is_lost() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, scen) = long_bench(dir.path());
+    let grid = Grid::new(60, 60).unwrap();
+    let rows: Vec<_> = (0..300u32)
+        .map(|i| (1 + i % 9, 1 + i % 7, 58 - i % 11, 58 - i % 5, 1.0))
+        .collect();
+    let map = write(dir.path(), "open.map", &format_map(&grid));
+    let scen = write(
+        dir.path(),
+        "open.map.scen",
+        &scen_rows("maps/x/open.map", (60, 60), &rows),
+    );
     let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--smooth",
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--pairs",
+        "1",
+        "--smooth",
+        "--json",
     ]);
     let pid = run.pid();
-    wait_for_children(pid, 3);
-    let tracker = leftovers(pid)
-        .workers
-        .into_iter()
-        .find(|&w| role_of(w) == "tracker")
-        .expect("a tracker");
-    // SAFETY: kill(2) on the coordinator's own child.
-    unsafe {
-        libc::kill(tracker as i32, libc::SIGKILL);
+    let tracker = || {
+        leftovers(pid)
+            .workers
+            .into_iter()
+            .find(|&w| role_of(w) == "tracker")
+    };
+    let mut killed = Vec::new();
+    for pause in [Duration::ZERO, Duration::from_millis(300)] {
+        let since = std::time::Instant::now();
+        let victim = loop {
+            if let Some(t) = tracker().filter(|t| !killed.contains(t)) {
+                break t;
+            }
+            if since.elapsed() > Duration::from_secs(30) {
+                let out = run.finish();
+                panic!("no new tracker; exit {}: {}", code(&out), stderr(&out));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        std::thread::sleep(pause);
+        // SAFETY: kill(2) on the coordinator's own child.
+        unsafe {
+            libc::kill(victim as i32, libc::SIGKILL);
+        }
+        killed.push(victim);
     }
     let out = run.finish();
-    assert_eq!(code(&out), 7, "{}", stderr(&out));
-    assert!(stderr(&out).contains("tracker"), "{}", stderr(&out));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["scenarios"], 300);
+    assert_eq!(v["smoothed"], 300, "{v}");
+    assert_eq!(v["valid"], 300, "{v}");
+    assert_eq!(
+        stderr(&out).matches("the tracker died").count(),
+        2,
+        "{}",
+        stderr(&out)
+    );
 }

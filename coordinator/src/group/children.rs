@@ -67,15 +67,15 @@ impl Children {
         Ok(())
     }
 
-    /// Kills and reaps what is left of `pair`, and forgets its workers.
-    pub fn remove_pair(&mut self, pair: usize) {
-        for worker in self.workers.iter_mut().filter(|w| w.pair == Some(pair)) {
+    /// Kills and reaps what is left of `pair` (the tracker for `None`), and forgets it.
+    pub fn remove(&mut self, pair: Option<usize>) {
+        for worker in self.workers.iter_mut().filter(|w| w.pair == pair) {
             if worker.exited.is_none() {
                 let _ = worker.child.kill();
                 worker.exited = worker.child.wait().ok();
             }
         }
-        self.workers.retain(|w| w.pair != Some(pair));
+        self.workers.retain(|w| w.pair != pair);
     }
 
     /// Starts `<executable> tracker ...`.

@@ -210,8 +210,18 @@ struct TrackerPorts {
     requests: Publisher<Ipc, [NodeId], TrackRequest>,
     results: Subscriber<Ipc, [u8], TrackResult>,
     wake: Notifier<Ipc>,
-    /// Kept for the tracker's history (the terrain is sent once).
-    _terrain: Publisher<Ipc, [u8], MapHeader>,
+    /// The terrain, sent once: a tracker gets it from the service's history.
+    terrain: Publisher<Ipc, [u8], MapHeader>,
+    process: TrackerProcess,
+}
+
+/// Where the tracker process is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TrackerProcess {
+    Starting,
+    Running,
+    /// Died; a new one is started for the next path.
+    Dead,
 }
 
 /// Answers queries with the process group.
@@ -340,7 +350,16 @@ impl GroupPlanner {
                 Err(exit) => exit,
             };
             let Some(pair) = exit.pair else {
-                return Err(exit.into());
+                // The tracker: a new one starts for the path it was smoothing, which is sent
+                // again (a few times at most: see `smooth_in_tracker`).
+                let Some(tracker) = self.tracker.as_mut() else {
+                    return Err(exit.into());
+                };
+                tracker.process = TrackerProcess::Dead;
+                tracing::warn!(%exit, "the tracker died; a new one will take its work");
+                self.children.remove(None);
+                self._node.try_cleanup_dead_nodes();
+                continue;
             };
             if let Some(active) = self.pairs[pair].take() {
                 if active.attempts + 1 >= MAX_ATTEMPTS {
@@ -361,7 +380,7 @@ impl GroupPlanner {
                 )));
             }
             tracing::warn!(%exit, pair, "restarting the pair");
-            self.children.remove_pair(pair);
+            self.children.remove(Some(pair));
             let cleaned = self._node.try_cleanup_dead_nodes();
             tracing::info!(
                 pair,
@@ -658,8 +677,52 @@ impl GroupPlanner {
         Ok(Path { cells, cost })
     }
 
-    /// Starts the tracker process and shares `obstacles` (the map's terrain) with it.
-    fn start_tracker(&mut self, obstacles: &Grid) -> Result<(), GroupError> {
+    /// Starts a tracker process, creating its services and sharing `obstacles` (the map's
+    /// terrain) the first time; false when it died before it was up.
+    fn start_tracker(&mut self, obstacles: &Grid) -> Result<bool, GroupError> {
+        if self.tracker.is_none() {
+            self.tracker = Some(self.tracker_ports(obstacles)?);
+        }
+        self.tracker.as_mut().expect("created above").process = TrackerProcess::Starting;
+        self.children
+            .spawn_tracker(&self.options.executable, &self.group)
+            .map_err(|e| GroupError::Spawn {
+                executable: self.options.executable.display().to_string(),
+                message: e.to_string(),
+            })?;
+        // The tracker says it is up with an empty result for query 0.
+        let deadline = Instant::now() + STARTUP_TIMEOUT;
+        loop {
+            let ports = self.tracker.as_ref().expect("created above");
+            if ports
+                .results
+                .receive()
+                .map_err(ipc_err("receive a track result"))?
+                .is_some_and(|r| r.user_header().query == 0)
+            {
+                break;
+            }
+            if Instant::now() > deadline {
+                return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
+            }
+            self.sleep()?;
+            if self.tracker.as_ref().expect("created above").process == TrackerProcess::Dead {
+                return Ok(false);
+            }
+        }
+        let ports = self.tracker.as_mut().expect("created above");
+        // Hands the terrain's history to the tracker that has just connected.
+        ports
+            .terrain
+            .update_connections()
+            .map_err(ipc_err("hand the terrain to the tracker"))?;
+        wake(&ports.wake)?;
+        ports.process = TrackerProcess::Running;
+        Ok(true)
+    }
+
+    /// The tracker's services, with the terrain already sent (into the service's history).
+    fn tracker_ports(&self, obstacles: &Grid) -> Result<TrackerPorts, GroupError> {
         let access = Access::Create { pairs: 1 };
         let node = &self._node;
         let terrain = terrain_service(node, access)?
@@ -681,27 +744,6 @@ impl GroupPlanner {
             .notifier_builder()
             .create()
             .map_err(ipc_err("notify the tracker"))?;
-        self.children
-            .spawn_tracker(&self.options.executable, &self.group)
-            .map_err(|e| GroupError::Spawn {
-                executable: self.options.executable.display().to_string(),
-                message: e.to_string(),
-            })?;
-        // The tracker says it is up with an empty result for query 0.
-        let deadline = Instant::now() + STARTUP_TIMEOUT;
-        loop {
-            if results
-                .receive()
-                .map_err(ipc_err("receive a track result"))?
-                .is_some_and(|r| r.user_header().query == 0)
-            {
-                break;
-            }
-            if Instant::now() > deadline {
-                return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
-            }
-            self.sleep()?;
-        }
         let codes = obstacles.terrain_codes();
         let mut sample = terrain
             .loan_slice_uninit(codes.len())
@@ -714,14 +756,13 @@ impl GroupPlanner {
             .write_from_slice(&codes)
             .send()
             .map_err(ipc_err("send the terrain"))?;
-        wake(&wake_tracker)?;
-        self.tracker = Some(TrackerPorts {
+        Ok(TrackerPorts {
             requests,
             results,
             wake: wake_tracker,
-            _terrain: terrain,
-        });
-        Ok(())
+            terrain,
+            process: TrackerProcess::Dead,
+        })
     }
 
     /// Has the tracker process smooth `path` (and simulate the robot when `track` is set).
@@ -732,14 +773,36 @@ impl GroupPlanner {
         robot: &Robot,
         track: bool,
     ) -> Result<Outcome, GroupError> {
-        if self.tracker.is_none() {
-            self.start_tracker(obstacles)?;
+        let nodes: Vec<NodeId> = path.iter().map(|&c| obstacles.node(c)).collect();
+        for _ in 0..MAX_ATTEMPTS {
+            let running = self
+                .tracker
+                .as_ref()
+                .is_some_and(|t| t.process == TrackerProcess::Running);
+            if !running && !self.start_tracker(obstacles)? {
+                continue;
+            }
+            if let Some(outcome) = self.track_once(&nodes, robot, track)? {
+                return Ok(outcome);
+            }
         }
+        Err(GroupError::Protocol(format!(
+            "the tracker died {MAX_ATTEMPTS} times in a row on one path"
+        )))
+    }
+
+    /// Sends one request to the running tracker and waits for its answer; `None` when the
+    /// tracker died first.
+    fn track_once(
+        &mut self,
+        nodes: &[NodeId],
+        robot: &Robot,
+        track: bool,
+    ) -> Result<Option<Outcome>, GroupError> {
         self.next_track += 1;
         let query = self.next_track;
-        let nodes: Vec<NodeId> = path.iter().map(|&c| obstacles.node(c)).collect();
         {
-            let ports = self.tracker.as_ref().expect("started above");
+            let ports = self.tracker.as_ref().expect("started by the caller");
             let mut sample = ports
                 .requests
                 .loan_slice_uninit(nodes.len())
@@ -751,14 +814,17 @@ impl GroupPlanner {
                 reserved: 0,
             };
             sample
-                .write_from_slice(&nodes)
+                .write_from_slice(nodes)
                 .send()
                 .map_err(ipc_err("send a track request"))?;
             wake(&ports.wake)?;
         }
         loop {
             self.sleep()?;
-            let ports = self.tracker.as_ref().expect("started above");
+            let ports = self.tracker.as_ref().expect("started by the caller");
+            if ports.process == TrackerProcess::Dead {
+                return Ok(None);
+            }
             while let Some(result) = ports
                 .results
                 .receive()
@@ -774,7 +840,7 @@ impl GroupPlanner {
                         "the tracker rejected the path: {text}"
                     )));
                 }
-                return serde_json::from_str(&text).map_err(|e| {
+                return serde_json::from_str(&text).map(Some).map_err(|e| {
                     GroupError::Protocol(format!("the tracker's answer is malformed: {e}"))
                 });
             }

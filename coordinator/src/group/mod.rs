@@ -890,6 +890,21 @@ impl GroupPlanner {
         }
     }
 
+    /// Runs `work` unless an earlier group error broke the group; an error of `work` breaks
+    /// it for every later call.
+    fn unless_broken<T>(
+        &mut self,
+        work: impl FnOnce(&mut Self) -> Result<T, GroupError>,
+    ) -> Result<T, PlanError> {
+        if let Some(error) = &self.broken {
+            return Err(error.clone().into());
+        }
+        work(self).map_err(|error| {
+            self.broken = Some(error.clone());
+            error.into()
+        })
+    }
+
     /// A pair that is up and has no query.
     fn free_pair(&self) -> Option<usize> {
         (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
@@ -914,16 +929,10 @@ impl Planner for GroupPlanner {
     }
 
     fn tend(&mut self) -> Result<(), PlanError> {
-        if let Some(error) = &self.broken {
-            return Err(error.clone().into());
-        }
-        let tended = self
-            .supervise()
-            .and_then(|()| self.check_startup())
-            .and_then(|()| self.take_reports());
-        tended.map_err(|error| {
-            self.broken = Some(error.clone());
-            error.into()
+        self.unless_broken(|group| {
+            group.supervise()?;
+            group.check_startup()?;
+            group.take_reports()
         })
     }
 
@@ -940,14 +949,7 @@ impl Planner for GroupPlanner {
         robot: &Robot,
         track: bool,
     ) -> Result<Outcome, PlanError> {
-        if let Some(error) = &self.broken {
-            return Err(error.clone().into());
-        }
-        self.smooth_in_tracker(obstacles, path, robot, track)
-            .map_err(|error| {
-                self.broken = Some(error.clone());
-                error.into()
-            })
+        self.unless_broken(|group| group.smooth_in_tracker(obstacles, path, robot, track))
     }
 
     fn plan_all(
@@ -955,13 +957,7 @@ impl Planner for GroupPlanner {
         requests: &[PlanRequest],
         done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
     ) -> Result<(), PlanError> {
-        if let Some(error) = &self.broken {
-            return Err(error.clone().into());
-        }
-        self.serve(requests, done).map_err(|error| {
-            self.broken = Some(error.clone());
-            error.into()
-        })
+        self.unless_broken(|group| group.serve(requests, done))
     }
 }
 

@@ -105,8 +105,9 @@ fn points(points: impl Iterator<Item = (f64, f64)>) -> String {
     text
 }
 
-/// Axis ticks at 1, 2 or 5 times a power of ten, about `n` of them over `[low, high]`.
-fn ticks(low: f64, high: f64, n: usize) -> Vec<f64> {
+/// Axis ticks at 1, 2 or 5 times a power of ten, about `n` of them over `[low, high]`, with
+/// their labels (as many decimals as the step needs: `0.3`, not `0.30000000000000004`).
+fn ticks(low: f64, high: f64, n: usize) -> Vec<(f64, String)> {
     let span = (high - low).max(1e-12);
     let raw = span / n as f64;
     let power = 10f64.powf(raw.log10().floor());
@@ -115,9 +116,15 @@ fn ticks(low: f64, high: f64, n: usize) -> Vec<f64> {
         .map(|m| m * power)
         .find(|&s| s >= raw)
         .unwrap_or(10.0 * power);
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
     let first = (low / step).ceil() as i64;
     let last = (high / step).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
+    (first..=last)
+        .map(|k| {
+            let value = k as f64 * step;
+            (value, format!("{value:.decimals$}"))
+        })
+        .collect()
 }
 
 /// One line series of a plot.
@@ -167,25 +174,32 @@ fn plot(svg: &mut String, at: (f64, f64), title: &str, axes: (&str, &str), serie
         tx = x0 + left,
         ty = y0 + 16.0,
     );
-    for x in ticks(xmin, xmax, 6) {
+    // Grid lines across the plot, labelled below (x) and to the left (y).
+    let mut grid_line = |(x1, y1, x2, y2): (f64, f64, f64, f64),
+                         (lx, ly): (f64, f64),
+                         anchor,
+                         label: &str| {
         let _ = writeln!(
             svg,
-            r##"<line x1="{px:.1}" y1="{a:.1}" x2="{px:.1}" y2="{b:.1}" stroke="#eeeeee"/><text x="{px:.1}" y="{ly:.1}" font-size="10" text-anchor="middle">{x}</text>"##,
-            px = sx(x),
-            a = sy(ymin),
-            b = sy(ymax),
-            ly = sy(ymin) + 13.0,
+            r##"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}" stroke="#eeeeee"/><text x="{lx:.1}" y="{ly:.1}" font-size="10" text-anchor="{anchor}">{label}</text>"##
+        );
+    };
+    for (x, label) in ticks(xmin, xmax, 6) {
+        let px = sx(x);
+        grid_line(
+            (px, sy(ymin), px, sy(ymax)),
+            (px, sy(ymin) + 13.0),
+            "middle",
+            &label,
         );
     }
-    for y in ticks(ymin, ymax, 5) {
-        let _ = writeln!(
-            svg,
-            r##"<line x1="{a:.1}" y1="{py:.1}" x2="{b:.1}" y2="{py:.1}" stroke="#eeeeee"/><text x="{lx:.1}" y="{ty:.1}" font-size="10" text-anchor="end">{y}</text>"##,
-            py = sy(y),
-            a = sx(xmin),
-            b = sx(xmax),
-            lx = sx(xmin) - 4.0,
-            ty = sy(y) + 3.5,
+    for (y, label) in ticks(ymin, ymax, 5) {
+        let py = sy(y);
+        grid_line(
+            (sx(xmin), py, sx(xmax), py),
+            (sx(xmin) - 4.0, py + 3.5),
+            "end",
+            &label,
         );
     }
     let _ = write!(
@@ -500,4 +514,18 @@ pub fn write_png(path: &Path, scene: &Scene<'_>) -> anyhow::Result<()> {
     pixmap
         .save_png(path)
         .with_context(|| format!("cannot write the picture {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round_numbers_with_clean_labels() {
+        let t = ticks(0.0, 1.0, 5);
+        assert_eq!(t.first().map(|t| t.1.as_str()), Some("0.0"));
+        assert!(t.iter().any(|t| t.1 == "0.6"), "{t:?}");
+        let labels: Vec<String> = ticks(-20.5, 20.5, 5).into_iter().map(|t| t.1).collect();
+        assert_eq!(labels, ["-20", "-10", "0", "10", "20"]);
+    }
 }

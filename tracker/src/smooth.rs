@@ -350,6 +350,15 @@ mod tests {
         Grid::new(size, size).unwrap()
     }
 
+    /// `keys` smoothed on an empty `size` x `size` map for a robot of one cell's radius.
+    fn smooth_on_open(size: u32, keys: &[Point], max_curvature: f64) -> Smoothed {
+        let limits = Limits {
+            radius: 1.0,
+            max_curvature,
+        };
+        smooth(keys, &Obstacles::new(&open(size)), limits)
+    }
+
     #[test]
     fn a_right_angle_on_an_open_map_is_one_g2_polynomial_corner() {
         let grid = open(40);
@@ -381,21 +390,12 @@ mod tests {
 
     #[test]
     fn a_hairpin_uses_the_piecewise_form() {
-        let grid = open(60);
-        let obstacles = Obstacles::new(&grid);
         let keys = [
             Point::new(5.5, 5.5),
             Point::new(40.5, 5.5),
             Point::new(10.5, 25.5),
         ];
-        let s = smooth(
-            &keys,
-            &obstacles,
-            Limits {
-                radius: 1.0,
-                max_curvature: 0.5,
-            },
-        );
+        let s = smooth_on_open(60, &keys, 0.5);
         assert!(s.valid, "{:?}", s.corners);
         assert_eq!(s.corners[0].kind, CornerKind::Piecewise);
         assert!(s.corners[0].beta.is_some());
@@ -405,21 +405,12 @@ mod tests {
     /// reported as sharp and the path is not valid.
     #[test]
     fn a_corner_without_room_is_reported_not_hidden() {
-        let grid = open(40);
-        let obstacles = Obstacles::new(&grid);
         let keys = [
             Point::new(5.5, 5.5),
             Point::new(7.5, 5.5),
             Point::new(7.5, 7.5),
         ];
-        let s = smooth(
-            &keys,
-            &obstacles,
-            Limits {
-                radius: 1.0,
-                max_curvature: 0.1,
-            },
-        );
+        let s = smooth_on_open(40, &keys, 0.1);
         assert!(!s.valid);
         assert_eq!(s.corners[0].kind, CornerKind::Sharp);
         assert!(s.corners[0].problem.is_some());

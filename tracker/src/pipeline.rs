@@ -6,7 +6,7 @@ use crate::follow::{Tracking, follow};
 use crate::keypoints::key_points;
 use crate::repair::repair;
 use crate::robot::Robot;
-use crate::smooth::{Limits, SAMPLE_SPACING, Smoothed, smooth};
+use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth};
 use shared::{Cell, Grid};
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
@@ -42,9 +42,14 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
         radius,
         max_curvature: robot.max_curvature_cells(),
     };
-    let keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
-    let keys = repair(keys, &obstacles, limits);
-    let smoothed = smooth(&keys, &obstacles, limits);
+    let mut keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
+    let mut smoothed = smooth(&keys, &obstacles, limits);
+    // Most paths smooth as they are; the others get other key points where a corner has no
+    // room, and are smoothed again.
+    if smoothed.corners.iter().any(|c| c.kind == CornerKind::Sharp) {
+        keys = repair(keys, &obstacles, limits);
+        smoothed = smooth(&keys, &obstacles, limits);
+    }
     let (tracking, tracking_polyline) = if track {
         (
             Some(follow(&smoothed.samples, robot)),

@@ -854,9 +854,9 @@ impl GroupPlanner {
         done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
     ) -> Result<(), GroupError> {
         let mut next = 0;
+        // A worker may have died since the last call; later deaths are seen in `sleep`.
+        self.supervise()?;
         loop {
-            // First: a worker may have died since the last look (or between two calls).
-            self.supervise()?;
             self.check_startup()?;
             while let Some(pair) = self.free_pair() {
                 let job = match self.retry.pop_front() {

@@ -3,7 +3,8 @@
 use coordinator::PlanError;
 use coordinator::bench::BenchError;
 use coordinator::group::GroupError;
-use shared::{GridError, LoadError, QueryError};
+use maps::LoadError;
+use search::{GridError, QueryError};
 use std::process::ExitCode;
 
 /// The exit codes of `twinstar` (documented in the README).

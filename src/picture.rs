@@ -6,12 +6,12 @@
 use anyhow::Context;
 use base64::Engine;
 use coordinator::Explored;
-use shared::grid::Terrain;
-use shared::{Cell, Grid};
+use search::grid::Terrain;
+use search::{Cell, Grid};
+use shared::robot::Robot;
 use std::fmt::Write as _;
 use std::path::Path;
 use tracker::pipeline::Outcome;
-use tracker::robot::Robot;
 
 /// Everything a picture shows; all but the map and the query are optional.
 pub struct Scene<'a> {

@@ -5,11 +5,11 @@
 mod common;
 
 use common::*;
+use maps::movingai::format_map;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
-use shared::generate::random_grid;
-use shared::movingai::format_map;
-use shared::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
+use search::random::random_grid;
+use search::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
 use std::time::Duration;
 
 /// A scenario file whose lengths are the single-process A*'s costs.
@@ -52,7 +52,7 @@ fn rules_strategy() -> impl Strategy<Value = MoveRules> {
             ..MoveRules::default()
         }),
         Just(MoveRules {
-            connectivity: shared::Connectivity::Four,
+            connectivity: search::Connectivity::Four,
             ..MoveRules::default()
         }),
     ]
@@ -89,7 +89,7 @@ proptest! {
         if rules.corner_cutting {
             args.push("--corner-cutting".into());
         }
-        if rules.connectivity == shared::Connectivity::Four {
+        if rules.connectivity == search::Connectivity::Four {
             args.extend(["--connectivity".into(), "4".into()]);
         }
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -552,7 +552,7 @@ fn group_files_are_private_to_their_user() {
         let mode = std::fs::metadata(file).unwrap().permissions().mode();
         assert_eq!(mode & 0o077, 0, "{} has mode {mode:o}", file.display());
     }
-    let root = shared::ipc::root_dir();
+    let root = shared::group::root_dir();
     let mode = std::fs::metadata(&root).unwrap().permissions().mode();
     assert_eq!(mode & 0o007, 0, "{} has mode {mode:o}", root.display());
     // SAFETY: geteuid has no preconditions.

@@ -8,8 +8,8 @@ mod common;
 
 use common::*;
 use iceoryx2::port::listener::Listener;
-use shared::ipc::*;
-use shared::{Cell, Graph, Grid, MoveRules, NodeId};
+use search::{Cell, Graph, Grid, MoveRules, NodeId};
+use shared::*;
 use std::process::{Command as Process, Stdio};
 use std::time::{Duration, Instant};
 
@@ -44,17 +44,21 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     let grid = Grid::new(60, 60).unwrap();
     let graph = Graph::new(&grid, MoveRules::default());
     let masks = graph.view().masks();
+    let worker_wake = wake_service(&node, &names::wake(0, Side::Forward), access).unwrap();
+    let wake_worker = || vec![worker_wake.notifier_builder().create().unwrap()];
     let map = map_service(&node, access)
         .unwrap()
         .publisher_builder()
         .initial_max_slice_len(masks.len())
         .create()
         .unwrap();
+    let map = Sender::new(map, wake_worker(), "the map");
     let commands = command_service(&node, 0, access)
         .unwrap()
         .publisher_builder()
         .create()
         .unwrap();
+    let commands = Sender::new(commands, wake_worker(), "a command");
     let reports = report_service(&node, access)
         .unwrap()
         .subscriber_builder()
@@ -77,11 +81,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         .initial_max_slice_len(16)
         .create()
         .unwrap();
-    let wake_worker = wake_service(&node, &names::wake(0, Side::Forward), access)
-        .unwrap()
-        .notifier_builder()
-        .create()
-        .unwrap();
+    let to_worker = Sender::new(to_worker, wake_worker(), "a batch");
     let peer_wake: Listener<Ipc> = wake_service(&node, &names::wake(0, Side::Backward), access)
         .unwrap()
         .listener_builder()
@@ -107,49 +107,45 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let report_state = |state: u32, query: u64| {
-        move |r: &Report, _: &()| (r.state == state && r.query == query).then_some(*r)
+    let report_state = |state: WorkerState, query: u64| {
+        move |r: &Report, _: &()| (r.state() == Ok(state) && r.query == query).then_some(*r)
     };
-    wait_for!(reports, drain_all, report_state(STATE_READY, 0));
-    let mut sample = map.loan_slice_uninit(masks.len()).unwrap();
-    *sample.user_header_mut() = MapHeader {
+    wait_for!(reports, drain_all, report_state(WorkerState::Ready, 0));
+    let header = MapHeader {
         width: grid.width(),
         height: grid.height(),
     };
-    sample.write_from_slice(masks).send().unwrap();
-    wake(&wake_worker).unwrap();
+    map.send_slice(header, masks).unwrap();
 
     let send = |command: Command| {
-        commands.send_copy(command).unwrap();
-        wake(&wake_worker).unwrap();
+        commands.send(command).unwrap();
     };
-    let start = |query: u64, start: NodeId, goal: NodeId| Command {
-        kind: COMMAND_START,
-        heuristic: shared::Heuristic::Octile.code(),
-        query,
-        start,
-        goal,
-        meet: NO_NODE,
-        meet_rule: MEET_OPTIMAL,
-        batch: 16,
-        prune: 0,
-        explored: 0,
+    let start = |query: u64, start: NodeId, goal: NodeId| {
+        let job = Job {
+            start,
+            goal,
+            heuristic: search::Heuristic::Octile,
+            meet_rule: MeetRule::Optimal,
+            batch: 16,
+            prune: false,
+            explored: false,
+        };
+        Command::start(query, job)
     };
     let (s, g) = (grid.node(Cell::new(2, 3)), grid.node(Cell::new(50, 41)));
     // A job with its goal off the map, and one with an unknown heuristic.
     send(start(1, s, NodeId::MAX - 7));
-    wait_for!(reports, drain_all, report_state(STATE_REJECTED, 1));
+    wait_for!(reports, drain_all, report_state(WorkerState::Rejected, 1));
     send(Command {
         heuristic: 99,
         ..start(2, s, g)
     });
-    wait_for!(reports, drain_all, report_state(STATE_REJECTED, 2));
+    wait_for!(reports, drain_all, report_state(WorkerState::Rejected, 2));
 
     // The real query, then hostile batches for it.
     send(start(3, s, g));
     let batch = |query: u64, seq: u64, nodes: &[ClosedNode]| {
-        let mut sample = to_worker.loan_slice_uninit(nodes.len()).unwrap();
-        *sample.user_header_mut() = BatchHeader {
+        let header = BatchHeader {
             query,
             seq,
             fmin: 0.0,
@@ -157,8 +153,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             best_node: NO_NODE,
             reserved: 0,
         };
-        sample.write_from_slice(nodes).send().unwrap();
-        wake(&wake_worker).unwrap();
+        to_worker.send_slice(header, nodes).unwrap();
     };
     let near_goal = ClosedNode {
         node: grid.node(Cell::new(49, 40)),
@@ -196,14 +191,9 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     );
 
     // The worker goes on to reach the goal by itself.
-    let reached = wait_for!(reports, drain_all, report_state(STATE_REACHED, 3));
+    let reached = wait_for!(reports, drain_all, report_state(WorkerState::Reached, 3));
     assert!(reached.expansions > 0);
-    send(Command {
-        kind: COMMAND_STOP,
-        query: 3,
-        meet: g,
-        ..Command::default()
-    });
+    send(Command::stop(3, g));
     let half = wait_for!(
         halves,
         drain_all,
@@ -215,15 +205,12 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     let cells: Vec<Cell> = half.1.iter().map(|&n| grid.cell(n)).collect();
     assert_eq!(cells.first(), Some(&Cell::new(2, 3)));
     assert_eq!(cells.last(), Some(&Cell::new(50, 41)));
-    let cost = shared::moves::check_path(&grid, MoveRules::default(), &cells).unwrap();
+    let cost = search::moves::check_path(&grid, MoveRules::default(), &cells).unwrap();
     let optimum = 38.0 * std::f64::consts::SQRT_2 + 10.0;
     assert!((cost - optimum).abs() < 1e-9, "{cost} vs {optimum}");
 
     assert!(worker.try_wait().unwrap().is_none(), "the worker died");
-    send(Command {
-        kind: COMMAND_SHUTDOWN,
-        ..Command::default()
-    });
+    send(Command::shutdown());
     let status = worker.wait().unwrap();
     assert!(status.success(), "{status}");
     let mut log = String::new();

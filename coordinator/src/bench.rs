@@ -1,9 +1,9 @@
 //! Running a Moving AI scenario file through a planner and checking every answer.
 
 use crate::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
-use shared::moves::check_path;
-use shared::movingai::{Scenario, ScenarioFile};
-use shared::{Cell, Heuristic, Path};
+use maps::movingai::{Scenario, ScenarioFile};
+use search::moves::check_path;
+use search::{Cell, Heuristic, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -407,8 +407,8 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::InProcessPlanner;
-    use shared::movingai::parse_scenarios;
-    use shared::{Grid, MoveRules};
+    use maps::movingai::parse_scenarios;
+    use search::{Grid, MoveRules};
     use std::path::Path;
 
     #[test]

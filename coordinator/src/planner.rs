@@ -1,11 +1,11 @@
 //! Answering one query at a time.
 
 use crate::group::GroupError;
-use shared::ipc::HalfHeader;
-use shared::{Cell, Graph, Grid, Heuristic, MoveRules, Path, QueryError, Search, astar};
+use search::{Cell, Graph, Grid, Heuristic, MoveRules, Path, QueryError, Search, astar};
+use shared::HalfHeader;
+use shared::robot::Robot;
 use std::time::{Duration, Instant};
 use tracker::pipeline::Outcome;
-use tracker::robot::Robot;
 
 /// One planning query.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,7 +6,7 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        if let Err(e) = shared::movingai::parse_map(text, Path::new("fuzz.map")) {
+        if let Err(e) = maps::movingai::parse_map(text, Path::new("fuzz.map")) {
             assert!(e.to_string().starts_with("fuzz.map:"), "{e}");
         }
     }

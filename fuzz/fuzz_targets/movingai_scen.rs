@@ -6,7 +6,7 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        if let Err(e) = shared::movingai::parse_scenarios(text, Path::new("fuzz.scen")) {
+        if let Err(e) = maps::movingai::parse_scenarios(text, Path::new("fuzz.scen")) {
             assert!(e.to_string().starts_with("fuzz.scen:"), "{e}");
         }
     }

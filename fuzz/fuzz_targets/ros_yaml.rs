@@ -6,7 +6,7 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        match shared::rosmap::parse_ros_yaml(text, Path::new("fuzz.yaml")) {
+        match maps::rosmap::parse_ros_yaml(text, Path::new("fuzz.yaml")) {
             Ok(meta) => assert!(meta.resolution > 0.0 && meta.resolution.is_finite()),
             Err(e) => assert!(e.to_string().starts_with("fuzz.yaml:"), "{e}"),
         }

@@ -1,104 +1,38 @@
-//! Error types of the shared library.
+//! Errors of the transport.
 
-use std::path::PathBuf;
+use std::error::Error;
+use std::sync::Arc;
 
-/// A map size the planner refuses.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "map size {width}x{height} is not supported (each side 1..={max_side}, at most {max_cells} cells)",
-    max_side = crate::grid::MAX_SIDE,
-    max_cells = crate::grid::MAX_CELLS
-)]
-pub struct GridError {
-    pub width: u32,
-    pub height: u32,
-}
-
-/// A file that could not be read or understood.
-#[derive(Debug, thiserror::Error)]
-pub enum LoadError {
-    #[error("cannot read {}", path.display())]
-    Io {
-        path: PathBuf,
+/// A failed iceoryx2 (or file system) operation: what was being done, with the cause as the
+/// source. Cloneable, so that a broken group can give the same error to every later query.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum IpcError {
+    #[error("{context}")]
+    Failed {
+        context: String,
         #[source]
-        source: std::io::Error,
+        source: Arc<dyn Error + Send + Sync>,
     },
-    #[error("{}:{line}: {kind}", path.display())]
-    Parse {
-        path: PathBuf,
-        /// 1-based line number.
-        line: usize,
-        kind: ParseErrorKind,
-    },
-    #[error("{}: {message}", path.display())]
-    Image { path: PathBuf, message: String },
+    /// A message that must arrive reached no receiver: its buffer is full or it is gone.
+    #[error("{context}: no receiver took it (its buffer is full or it is gone)")]
+    Undelivered { context: &'static str },
 }
 
-/// What is wrong at a line of a map or scenario file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ParseErrorKind {
-    #[error("the file is empty")]
-    Empty,
-    #[error("the file is not UTF-8 text")]
-    NotText,
-    #[error("unexpected header line `{0}`: expected `type octile`, `height N`, `width N` or `map`")]
-    BadHeader(String),
-    #[error("unsupported map type `{0}`: only `octile` grids are supported")]
-    MapType(String),
-    #[error("the header has no `{0}` line")]
-    MissingHeader(&'static str),
-    #[error("`{field}` value `{value}` is not a whole number")]
-    BadHeaderNumber { field: &'static str, value: String },
-    #[error(transparent)]
-    Size(#[from] GridError),
-    #[error("row has {found} cells, the header says width {expected}")]
-    RowLength { found: usize, expected: u32 },
-    #[error("unknown terrain {found:?} at column {column} (known: . G S @ O T W)")]
-    Terrain { found: char, column: usize },
-    #[error("the map ends after {found} of {expected} rows")]
-    MissingRows { found: u32, expected: u32 },
-    #[error("unexpected text after the last map row")]
-    TrailingText,
-    #[error("expected `version 1` or `version 1.0`, found `{0}`")]
-    Version(String),
-    #[error(
-        "expected 9 fields (bucket map width height start_x start_y goal_x goal_y optimal_length), found {0}"
-    )]
-    FieldCount(usize),
-    #[error("YAML: {0}")]
-    Yaml(String),
-    #[error("field `{field}`: `{value}` is not a valid {expected}")]
-    BadField {
-        field: &'static str,
-        value: String,
-        expected: &'static str,
-    },
+/// Maps an error into an [`IpcError`] that says what was being done.
+pub fn ipc_err<E: Error + Send + Sync + 'static>(
+    context: impl Into<String>,
+) -> impl FnOnce(E) -> IpcError {
+    move |source| IpcError::Failed {
+        context: context.into(),
+        source: Arc::new(source),
+    }
 }
 
-/// A start or goal the planner cannot use.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum QueryError {
-    #[error("{which} {cell} is outside the {width}x{height} map")]
-    Outside {
-        which: &'static str,
-        cell: crate::grid::Cell,
-        width: u32,
-        height: u32,
-    },
-    #[error(
-        "{which} ({x}, {y}) m is outside the map (corners ({:.3}, {:.3}) and ({:.3}, {:.3}) m)",
-        low[0], low[1], high[0], high[1]
-    )]
-    OutsideFrame {
-        which: &'static str,
-        x: f64,
-        y: f64,
-        low: [f64; 2],
-        high: [f64; 2],
-    },
-    #[error("{which} {cell} is a blocked cell")]
-    Blocked {
-        which: &'static str,
-        cell: crate::grid::Cell,
-    },
+/// A code on the wire that is none of its kind's values: the message came from a broken or
+/// hostile peer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {kind} code {code}")]
+pub struct UnknownCode {
+    pub kind: &'static str,
+    pub code: u32,
 }

@@ -1,26 +1,22 @@
-//! The library every twinstar process links: the occupancy grid and its move rules, map
-//! formats, heuristics, the step-by-step A* engine, and the process group's messages and
-//! worker loop (shared by the forward and the backward worker, which differ only in their
-//! [`ipc::Side`]).
+//! What every process of a group shares: the wire. The messages and their codes, the
+//! iceoryx2 services with their quality of service, the one send primitive, the group's
+//! identity and files, the children's roles and command lines, and the robot description
+//! (plain data that travels to the tracker as it is).
+//!
+//! No search and no map formats live here: those are `search` and `maps`, which build
+//! without iceoryx2.
 
-pub mod default_map;
 pub mod error;
-mod g_buckets;
-pub mod generate;
-pub mod grid;
-pub mod heuristic;
-pub mod ipc;
-pub mod meeting;
-pub mod moves;
-pub mod movingai;
-mod open_list;
+pub mod group;
+pub mod messages;
+pub mod parent;
+pub mod port;
 pub mod robot;
-pub mod rosmap;
-pub mod search;
-pub mod worker;
+pub mod roles;
+pub mod services;
 
-pub use error::{GridError, LoadError, ParseErrorKind, QueryError};
-pub use grid::{Cell, Grid, NodeId};
-pub use heuristic::Heuristic;
-pub use moves::{Connectivity, Graph, GraphView, MoveRules};
-pub use search::{Path, Pruning, Search, SearchSpec, Status, astar};
+pub use error::{IpcError, UnknownCode, ipc_err};
+pub use group::{GroupFiles, GroupId};
+pub use messages::*;
+pub use port::{Sender, drain};
+pub use services::*;

@@ -7,12 +7,12 @@ use coordinator::InProcessPlanner;
 use coordinator::PlanRequest;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
-use shared::Grid;
-use shared::movingai::ScenarioFile;
-use shared::movingai::read_scenarios;
+use maps::movingai::ScenarioFile;
+use maps::movingai::read_scenarios;
+use search::Grid;
+use shared::robot::Robot;
 use std::path::PathBuf;
 use tracker::pipeline;
-use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {

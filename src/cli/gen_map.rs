@@ -3,8 +3,8 @@
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use shared::generate::random_grid;
-use shared::movingai::write_map;
+use maps::movingai::write_map;
+use search::random::random_grid;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]

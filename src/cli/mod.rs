@@ -10,12 +10,14 @@ mod worker;
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
+use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
 use coordinator::{InProcessPlanner, Planner};
-use shared::rosmap::{LoadedMap, Unknown};
-use shared::{Cell, Connectivity, Grid, Heuristic, MoveRules};
+use maps::rosmap::{LoadedMap, Unknown};
+use search::{Cell, Connectivity, Grid, Heuristic, MoveRules};
+use shared::MeetRule;
+use shared::robot::Robot;
+use shared::roles;
 use std::path::{Path, PathBuf};
-use tracker::robot::Robot;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -46,14 +48,14 @@ enum Command {
     /// the paper's and with the optimal stopping rule.
     PaperTable(paper_table::PaperTableArgs),
     /// Forward search worker of a process group (started by the coordinator).
-    #[command(hide = true)]
+    #[command(hide = true, name = roles::PLANNER_FWD)]
     PlannerFwd(worker::WorkerCli),
     /// Backward search worker of a process group (started by the coordinator).
-    #[command(hide = true)]
+    #[command(hide = true, name = roles::PLANNER_BWD)]
     PlannerBwd(worker::WorkerCli),
     /// Tracker of a process group: smooths paths and simulates the robot (started by the
     /// coordinator).
-    #[command(hide = true)]
+    #[command(hide = true, name = roles::TRACKER)]
     Tracker(worker::TrackerCli),
 }
 
@@ -276,7 +278,7 @@ fn load_map(
     {
         anyhow::bail!("--resolution {r} is not a positive number of metres per cell");
     }
-    let map = shared::rosmap::load_map(path, unknown, resolution)?;
+    let map = maps::rosmap::load_map(path, unknown, resolution)?;
     if let Some(r) = resolution
         && r != map.frame.resolution
     {
@@ -331,6 +333,40 @@ mod tests {
         assert!(parse_cell("3").is_err());
         assert!(parse_cell("-1,2").is_err());
         assert!(parse_cell("a,2").is_err());
+    }
+
+    /// The coordinator builds its children's command lines from `shared::roles`; each must
+    /// parse as the role it names.
+    #[test]
+    fn children_command_lines_parse() {
+        use shared::roles::Role;
+        use shared::{GroupId, Side};
+        let group = GroupId::parse("abc1").unwrap();
+        for role in [
+            Role::Search {
+                side: Side::Forward,
+                pair: 3,
+            },
+            Role::Search {
+                side: Side::Backward,
+                pair: 0,
+            },
+            Role::Tracker,
+        ] {
+            let args = std::iter::once("twinstar".to_string()).chain(role.args(&group, 42));
+            let cli = Cli::try_parse_from(args).unwrap();
+            let parsed = match cli.command {
+                Command::PlannerFwd(w) => format!("fwd {} {} {}", w.group, w.pair, w.parent),
+                Command::PlannerBwd(w) => format!("bwd {} {} {}", w.group, w.pair, w.parent),
+                Command::Tracker(t) => format!("tracker {} {}", t.group, t.parent),
+                other => panic!("{role:?} parsed as {other:?}"),
+            };
+            let expected = match role {
+                Role::Search { side, pair } => format!("{} abc1 {pair} 42", side.name()),
+                Role::Tracker => "tracker abc1 42".to_string(),
+            };
+            assert_eq!(parsed, expected);
+        }
     }
 
     #[test]

@@ -7,10 +7,11 @@
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner, MeetRule};
+use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
 use coordinator::{InProcessPlanner, PlanOutcome, PlanRequest, Planner};
-use shared::generate::random_grid;
-use shared::{Cell, Heuristic, MoveRules};
+use search::random::random_grid;
+use search::{Cell, Heuristic, MoveRules};
+use shared::MeetRule;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -6,12 +6,12 @@ use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
-use shared::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
-use shared::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
-use shared::{Cell, Heuristic, MoveRules, QueryError};
+use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
+use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
+use search::{Cell, Heuristic, MoveRules, QueryError};
+use shared::robot::Robot;
 use std::path::{Path, PathBuf};
 use tracker::pipeline::Outcome;
-use tracker::robot::Robot;
 
 #[derive(Debug, Args)]
 #[command(group(ArgGroup::new("start_any").args(["start", "start_m"])))]

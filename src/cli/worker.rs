@@ -1,22 +1,24 @@
 //! `twinstar planner-fwd`, `twinstar planner-bwd` and `twinstar tracker`: the roles a
-//! coordinator starts; never started by hand.
+//! coordinator starts, never by hand. Their names and flags are [`shared::roles`]', which
+//! the coordinator builds the command lines from.
 
 use crate::exit::Exit;
 use clap::Args;
-use shared::ipc::GroupId;
-use shared::worker::{WorkerArgs, WorkerError};
+use shared::GroupId;
+use shared::roles::flags;
+use worker::{WorkerArgs, WorkerError};
 
 #[derive(Debug, Args)]
 pub struct WorkerCli {
     /// The process group (its iceoryx2 file prefix).
-    #[arg(long, value_parser = GroupId::parse)]
-    group: GroupId,
+    #[arg(long = flags::GROUP, value_parser = GroupId::parse)]
+    pub group: GroupId,
     /// Which pair of the group.
-    #[arg(long)]
-    pair: u32,
+    #[arg(long = flags::PAIR)]
+    pub pair: u32,
     /// The coordinator's pid: the worker leaves when it goes away.
-    #[arg(long)]
-    parent: u32,
+    #[arg(long = flags::PARENT)]
+    pub parent: u32,
 }
 
 pub fn run(
@@ -35,11 +37,11 @@ pub fn run(
 #[derive(Debug, Args)]
 pub struct TrackerCli {
     /// The process group (its iceoryx2 file prefix).
-    #[arg(long, value_parser = GroupId::parse)]
-    group: GroupId,
+    #[arg(long = flags::GROUP, value_parser = GroupId::parse)]
+    pub group: GroupId,
     /// The coordinator's pid: the tracker leaves when it goes away.
-    #[arg(long)]
-    parent: u32,
+    #[arg(long = flags::PARENT)]
+    pub parent: u32,
 }
 
 pub fn run_tracker(cli: &TrackerCli) -> anyhow::Result<Exit> {

@@ -164,7 +164,7 @@ pub fn leftovers(coordinator: u32) -> Leftovers {
         }
     }
     let prefix = format!("iox2_ts{coordinator:x}x");
-    for dir in [PathBuf::from("/dev/shm"), shared::ipc::root_dir()] {
+    for dir in [PathBuf::from("/dev/shm"), shared::group::root_dir()] {
         collect_prefixed(&dir, &prefix, 3, &mut found.files);
     }
     found

@@ -4,8 +4,8 @@
 //! overlaps a blocked square or leaves the map (the outside counts as blocked).
 
 use nalgebra::Vector2;
-use shared::grid::Terrain;
-use shared::{Cell, Grid};
+use search::grid::Terrain;
+use search::{Cell, Grid};
 
 pub type Point = Vector2<f64>;
 

@@ -2,7 +2,7 @@
 //! every straight segment between them without touching an obstacle.
 
 use crate::clearance::{Obstacles, Point};
-use shared::Cell;
+use search::Cell;
 
 /// The centre of a cell, in cell units.
 pub fn centre(cell: Cell) -> Point {
@@ -45,7 +45,7 @@ pub fn key_points(path: &[Cell], obstacles: &Obstacles<'_>, radii: &[f64]) -> Ve
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shared::Grid;
+    use search::Grid;
 
     #[test]
     fn straight_runs_collapse_and_corners_around_obstacles_stay() {

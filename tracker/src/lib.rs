@@ -8,5 +8,4 @@ pub mod keypoints;
 pub mod pipeline;
 pub mod process;
 pub mod repair;
-pub mod robot;
 pub mod smooth;

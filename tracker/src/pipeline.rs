@@ -5,9 +5,9 @@ use crate::clearance::{Obstacles, Point};
 use crate::follow::{Tracking, follow};
 use crate::keypoints::key_points;
 use crate::repair::repair;
-use crate::robot::Robot;
 use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth};
-use shared::{Cell, Grid};
+use search::{Cell, Grid};
+use shared::robot::Robot;
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
 /// rounding a corner, which cuts inside it, has room. Where no segment longer than one step

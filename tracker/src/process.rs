@@ -4,8 +4,9 @@
 use crate::pipeline;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
-use shared::ipc::*;
-use shared::{Grid, NodeId};
+use search::{Grid, NodeId};
+use shared::parent::{die_with_parent, parent_alive};
+use shared::*;
 use std::time::Duration;
 
 /// How long the tracker sleeps before it checks on its parent again.
@@ -36,34 +37,28 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
         .subscriber_builder()
         .create()
         .map_err(ipc_err("subscribe to track requests"))?;
-    let results = track_result_service(&node, Access::Open)?
-        .publisher_builder()
-        .initial_max_slice_len(1 << 16)
-        .allocation_strategy(iceoryx2::prelude::AllocationStrategy::PowerOfTwo)
-        .create()
-        .map_err(ipc_err("publish track results"))?;
+    let results = Sender::new(
+        track_result_service(&node, Access::Open)?
+            .publisher_builder()
+            .initial_max_slice_len(1 << 16)
+            .allocation_strategy(iceoryx2::prelude::AllocationStrategy::PowerOfTwo)
+            .create()
+            .map_err(ipc_err("publish track results"))?,
+        vec![
+            wake_service(&node, names::COORDINATOR_WAKE, Access::Open)?
+                .notifier_builder()
+                .create()
+                .map_err(ipc_err("notify the coordinator"))?,
+        ],
+        "a track result",
+    );
     let wake_me = wake_service(&node, names::TRACKER_WAKE, Access::Open)?
         .listener_builder()
         .create()
         .map_err(ipc_err("listen for wake-ups"))?;
-    let wake_coordinator = wake_service(&node, names::COORDINATOR_WAKE, Access::Open)?
-        .notifier_builder()
-        .create()
-        .map_err(ipc_err("notify the coordinator"))?;
     // Tell the coordinator the ports are up (it waits for this before sharing the map): a
     // result for query 0.
-    let send = |header: TrackResult, bytes: &[u8]| -> Result<(), IpcError> {
-        let mut sample = results
-            .loan_slice_uninit(bytes.len())
-            .map_err(ipc_err("loan a track result"))?;
-        *sample.user_header_mut() = header;
-        sample
-            .write_from_slice(bytes)
-            .send()
-            .map_err(ipc_err("send a track result"))?;
-        wake(&wake_coordinator)
-    };
-    send(TrackResult::default(), &[])?;
+    results.send_slice(TrackResult::default(), &[])?;
 
     let sleep = || -> Result<bool, TrackerError> {
         if !parent_alive(parent) {
@@ -113,7 +108,7 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
                 ok,
                 reserved: 0,
             };
-            send(result, bytes)?;
+            results.send_slice(result, bytes)?;
         }
         if !sleep()? {
             return Ok(());

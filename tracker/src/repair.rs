@@ -133,7 +133,7 @@ mod tests {
     use super::*;
     use crate::keypoints::key_points;
     use crate::smooth::smooth;
-    use shared::{Cell, Grid};
+    use search::{Cell, Grid};
 
     /// A wall with a one-cell door, and a path that turns right after it: the greedy key
     /// point sits just past the door, where the curve would swing into the door frame.

@@ -344,7 +344,7 @@ fn collision_free(pieces: &[Piece], obstacles: &Obstacles<'_>, radius: f64) -> b
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shared::{Cell, Grid};
+    use search::{Cell, Grid};
 
     fn open(size: u32) -> Grid {
         Grid::new(size, size).unwrap()

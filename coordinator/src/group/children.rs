@@ -1,6 +1,7 @@
 //! The worker processes: started from this very executable, watched, and always reaped.
 
-use shared::ipc::{GroupId, Side};
+use shared::roles::Role;
+use shared::{GroupId, Side};
 use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -11,10 +12,9 @@ const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
 /// One worker process.
 #[derive(Debug)]
 struct Worker {
-    role: String,
-    /// The pair and side of a search worker (`None` for the tracker).
-    pair: Option<usize>,
-    side: Option<Side>,
+    role: Role,
+    /// How the process shows in errors: its role and pid.
+    name: String,
     child: Child,
     exited: Option<ExitStatus>,
 }
@@ -37,7 +37,7 @@ pub struct Children {
 }
 
 impl Children {
-    /// Starts the two workers of every pair as `<executable> planner-fwd|planner-bwd ...`.
+    /// Starts the two workers of every pair.
     pub fn spawn(executable: &Path, group: &GroupId, pairs: usize) -> Result<Self, std::io::Error> {
         let mut children = Children::default();
         for pair in 0..pairs {
@@ -54,60 +54,46 @@ impl Children {
         pair: usize,
     ) -> Result<(), std::io::Error> {
         for side in Side::BOTH {
-            let role = format!("planner-{}", side.name());
-            let number = pair.to_string();
-            self.start(
-                executable,
-                group,
-                &role,
-                &["--pair", &number],
-                Some((pair, side)),
-            )?;
+            self.start(executable, group, Role::Search { side, pair })?;
         }
         Ok(())
     }
 
     /// Kills and reaps what is left of `pair` (the tracker for `None`), and forgets it.
     pub fn remove(&mut self, pair: Option<usize>) {
-        for worker in self.workers.iter_mut().filter(|w| w.pair == pair) {
+        for worker in self.workers.iter_mut().filter(|w| w.pair() == pair) {
             if worker.exited.is_none() {
                 let _ = worker.child.kill();
                 worker.exited = worker.child.wait().ok();
             }
         }
-        self.workers.retain(|w| w.pair != pair);
+        self.workers.retain(|w| w.pair() != pair);
     }
 
-    /// Starts `<executable> tracker ...`.
+    /// Starts the tracker.
     pub fn spawn_tracker(
         &mut self,
         executable: &Path,
         group: &GroupId,
     ) -> Result<(), std::io::Error> {
-        self.start(executable, group, "tracker", &[], None)
+        self.start(executable, group, Role::Tracker)
     }
 
-    /// Starts `<executable> <role> --group G [args] --parent PID`.
+    /// Starts `<executable>` in `role`, with this process as its parent.
     fn start(
         &mut self,
         executable: &Path,
         group: &GroupId,
-        role: &str,
-        args: &[&str],
-        slot: Option<(usize, Side)>,
+        role: Role,
     ) -> Result<(), std::io::Error> {
         let child = Command::new(executable)
-            .arg(role)
-            .args(["--group", group.as_str()])
-            .args(args)
-            .args(["--parent", &std::process::id().to_string()])
+            .args(role.args(group, std::process::id()))
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .spawn()?;
         self.workers.push(Worker {
-            role: format!("{role} {} (pid {})", args.join(" "), child.id()),
-            pair: slot.map(|(pair, _)| pair),
-            side: slot.map(|(_, side)| side),
+            name: format!("{role} (pid {})", child.id()),
+            role,
             child,
             exited: None,
         });
@@ -122,9 +108,9 @@ impl Children {
             {
                 worker.exited = Some(status);
                 return Err(WorkerExit {
-                    role: worker.role.clone(),
+                    role: worker.name.clone(),
                     status: status.to_string(),
-                    pair: worker.pair,
+                    pair: worker.pair(),
                 });
             }
         }
@@ -143,7 +129,7 @@ impl Children {
                         std::thread::sleep(Duration::from_millis(2))
                     }
                     _ => {
-                        tracing::warn!(role = %worker.role, "worker did not leave; killing it");
+                        tracing::warn!(worker = %worker.name, "worker did not leave; killing it");
                         let _ = worker.child.kill();
                         worker.exited = worker.child.wait().ok();
                         break;
@@ -155,15 +141,34 @@ impl Children {
 
     /// The running worker of `pair` on `side`.
     pub fn pid_of(&self, pair: usize, side: Side) -> Option<u32> {
+        self.running(Role::Search { side, pair })
+    }
+
+    /// The running tracker.
+    pub fn tracker_pid(&self) -> Option<u32> {
+        self.running(Role::Tracker)
+    }
+
+    fn running(&self, role: Role) -> Option<u32> {
         self.workers
             .iter()
-            .find(|w| w.pair == Some(pair) && w.side == Some(side) && w.exited.is_none())
+            .find(|w| w.role == role && w.exited.is_none())
             .map(|w| w.child.id())
     }
 
     /// Process ids of the workers, for tests and tools.
     pub fn pids(&self) -> Vec<u32> {
         self.workers.iter().map(|w| w.child.id()).collect()
+    }
+}
+
+impl Worker {
+    /// The pair of a search worker (`None` for the tracker).
+    fn pair(&self) -> Option<usize> {
+        match self.role {
+            Role::Search { pair, .. } => Some(pair),
+            Role::Tracker => None,
+        }
     }
 }
 

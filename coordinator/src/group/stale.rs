@@ -3,12 +3,12 @@
 //! carry its coordinator's pid (see [`GroupId`]), so they are removed only when no process
 //! with that pid is alive.
 
-use shared::ipc::GroupId;
+use shared::GroupId;
 
 /// Removes the files of every group whose coordinator is no longer running; returns how
 /// many files went.
 pub fn remove_dead_groups() -> usize {
-    shared::ipc::remove_group_files(|name| {
+    shared::group::remove_group_files(|name| {
         GroupId::coordinator_of_file(name)
             .is_some_and(|pid| !std::path::Path::new(&format!("/proc/{pid}")).exists())
     })

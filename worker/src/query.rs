@@ -1,292 +1,18 @@
-//! One side of one pair of the process group: an A* search that streams the nodes it closes
-//! to the other side, mirrors the other side's closed nodes, detects connections, and reports
-//! its frontier to the coordinator. The forward and the backward worker run this same loop;
-//! their [`Side`] decides only which end of the query is the root.
-//!
-//! A connection is looked for at two moments: when this side closes a node the mirror already
-//! holds, and when a batch brings a node this side has reached (open or closed). The second
-//! alone already finds every connection between the two closed sets that the coordinator's
-//! stopping rule relies on (ARCHITECTURE.md, "Why the stop is safe").
+//! The worker's part of a query: start, expand in steps, exchange closed nodes with the
+//! other side, report, and send the half path when the coordinator stops the query.
 
-use crate::error::GridError;
-use crate::grid::{Cell, NodeId, check_size};
-use crate::heuristic::Heuristic;
-use crate::ipc::*;
-use crate::meeting::{Connection, Mirror};
-use crate::moves::GraphView;
-use crate::search::{Pruning, Search, SearchSpec, Status};
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
-use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
-use iceoryx2_bb_posix::signal::SignalHandler;
+use crate::Direction;
+use crate::ports::Ports;
+use search::meeting::{Connection, Mirror};
+use search::{Cell, GraphView, NodeId, Pruning, Search, SearchSpec, Status};
+use shared::*;
 use std::time::{Duration, Instant};
 
-/// How long an idle worker sleeps before it checks on its parent again.
-const IDLE_CHECK: Duration = Duration::from_millis(100);
-/// How long an idle worker polls before it blocks.
-const IDLE_SPIN: Duration = Duration::from_micros(50);
 /// Expansions in a query's first step (the step doubles from there up to the batch size).
 const FIRST_BATCH: u64 = 64;
-/// Slice length a batch publisher starts with (it grows on demand).
-const INITIAL_BATCH_LEN: usize = 4096;
-
-/// Where a worker belongs.
-#[derive(Debug, Clone)]
-pub struct WorkerArgs {
-    pub group: GroupId,
-    pub pair: u32,
-    /// The coordinator's pid: the worker leaves when its parent is no longer this process.
-    pub parent: u32,
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum WorkerError {
-    #[error(transparent)]
-    Ipc(#[from] IpcError),
-    #[error("the coordinator (pid {0}) is gone")]
-    Orphaned(u32),
-    #[error("the shared map is malformed: {0}")]
-    Map(String),
-    #[error(transparent)]
-    MapSize(#[from] GridError),
-}
-
-/// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
-/// arrives.
-pub fn run(side: Side, args: &WorkerArgs) -> Result<(), WorkerError> {
-    // Install iceoryx2's SIGINT/SIGTERM handlers first, then ask for SIGTERM when the parent
-    // dies, then check that it has not died already (the race prctl leaves open).
-    let _ = SignalHandler::termination_requested();
-    if !die_with_parent(args.parent) {
-        return Err(WorkerError::Orphaned(args.parent));
-    }
-    let node = args.group.node(&format!("{}-{}", side.name(), args.pair))?;
-    let ports = Ports::open(&node, args.pair, side)?;
-    let waitset = WaitSetBuilder::new()
-        .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
-        .create::<Ipc>()
-        .map_err(ipc_err("create a waitset"))?;
-    let _guard = waitset
-        .attach_notification(&ports.wake)
-        .map_err(ipc_err("attach the wake listener"))?;
-    // Sleeps until a message arrives; false on a termination request.
-    let idle = || -> Result<bool, WorkerError> {
-        if !parent_alive(args.parent) {
-            return Err(WorkerError::Orphaned(args.parent));
-        }
-        if ports.spin_for_input()? {
-            return Ok(true);
-        }
-        let result = waitset
-            .wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, IDLE_CHECK)
-            .map_err(ipc_err("wait for work"))?;
-        drain(&ports.wake)?;
-        Ok(result != WaitSetRunResult::TerminationRequest)
-    };
-
-    ports.send_report(&state_report(args.pair, side, 0, STATE_READY))?;
-    let map = loop {
-        if let Some(map) = ports.map.receive().map_err(ipc_err("receive the map"))? {
-            break map;
-        }
-        if !idle()? {
-            return Ok(());
-        }
-    };
-    let graph = map_view(*map.user_header(), map.payload())?;
-    let mut worker = Worker::new(side, args.pair, graph);
-    loop {
-        if SignalHandler::termination_requested() {
-            return Ok(());
-        }
-        match worker.step(&ports)? {
-            Step::Busy => {}
-            Step::Idle => {
-                if !idle()? {
-                    return Ok(());
-                }
-            }
-            Step::Shutdown => return Ok(()),
-        }
-    }
-}
-
-/// The mask table of the shared map, checked before use: it comes from another process.
-fn map_view(header: MapHeader, masks: &[u8]) -> Result<GraphView<'_>, WorkerError> {
-    check_size(header.width, header.height)?;
-    let expected = (header.width as usize + 2) * (header.height as usize + 2);
-    if masks.len() != expected {
-        return Err(WorkerError::Map(format!(
-            "{}x{} needs {expected} mask bytes, got {}",
-            header.width,
-            header.height,
-            masks.len()
-        )));
-    }
-    Ok(GraphView::new(header.width, header.height, masks))
-}
-
-/// A report that carries only a state: ready (query 0), or a rejected job.
-fn state_report(pair: u32, side: Side, query: u64, state: u32) -> Report {
-    Report {
-        query,
-        pair,
-        side: side.code(),
-        state,
-        meet: NO_NODE,
-        meet_closed: NO_NODE,
-        pid: std::process::id(),
-        sent: 0,
-        seen: 0,
-        fmin: 0.0,
-        gmin: 0.0,
-        cost: f64::INFINITY,
-        cost_closed: f64::INFINITY,
-        reach: 0.0,
-        expansions: 0,
-    }
-}
-
-/// The worker's ports.
-struct Ports {
-    map: Subscriber<Ipc, [u8], MapHeader>,
-    commands: Subscriber<Ipc, Command, ()>,
-    closed_out: Publisher<Ipc, [ClosedNode], BatchHeader>,
-    closed_in: Subscriber<Ipc, [ClosedNode], BatchHeader>,
-    reports: Publisher<Ipc, Report, ()>,
-    halves: Publisher<Ipc, [NodeId], HalfHeader>,
-    wake: Listener<Ipc>,
-    wake_peer: Notifier<Ipc>,
-    wake_coordinator: Notifier<Ipc>,
-}
-
-impl Ports {
-    fn open(node: &IpcNode, pair: u32, side: Side) -> Result<Self, IpcError> {
-        let growing = AllocationStrategy::PowerOfTwo;
-        Ok(Self {
-            map: map_service(node, Access::Open)?
-                .subscriber_builder()
-                .create()
-                .map_err(ipc_err("subscribe to the map"))?,
-            commands: command_service(node, pair, Access::Open)?
-                .subscriber_builder()
-                .create()
-                .map_err(ipc_err("subscribe to commands"))?,
-            closed_out: closed_service(node, pair, side, Access::Open)?
-                .publisher_builder()
-                .initial_max_slice_len(INITIAL_BATCH_LEN)
-                .allocation_strategy(growing)
-                .backpressure_strategy(BackpressureStrategy::DiscardData)
-                .create()
-                .map_err(ipc_err("publish closed nodes"))?,
-            closed_in: closed_service(node, pair, side.other(), Access::Open)?
-                .subscriber_builder()
-                .create()
-                .map_err(ipc_err("subscribe to the other side's closed nodes"))?,
-            reports: report_service(node, Access::Open)?
-                .publisher_builder()
-                .create()
-                .map_err(ipc_err("publish reports"))?,
-            halves: half_service(node, Access::Open)?
-                .publisher_builder()
-                .initial_max_slice_len(INITIAL_BATCH_LEN)
-                .allocation_strategy(growing)
-                .backpressure_strategy(BackpressureStrategy::DiscardData)
-                .create()
-                .map_err(ipc_err("publish half paths"))?,
-            wake: wake_service(node, &names::wake(pair, side), Access::Open)?
-                .listener_builder()
-                .create()
-                .map_err(ipc_err("listen for wake-ups"))?,
-            wake_peer: wake_service(node, &names::wake(pair, side.other()), Access::Open)?
-                .notifier_builder()
-                .create()
-                .map_err(ipc_err("notify the other side"))?,
-            wake_coordinator: wake_service(node, names::COORDINATOR_WAKE, Access::Open)?
-                .notifier_builder()
-                .create()
-                .map_err(ipc_err("notify the coordinator"))?,
-        })
-    }
-
-    /// Polls for a command or a batch for a short while before the worker blocks: an idle
-    /// worker is usually about to get its next command, and waking a blocked process costs
-    /// far more (measured: 12 to over 100 us here) than the spin.
-    fn spin_for_input(&self) -> Result<bool, IpcError> {
-        let until = Instant::now() + IDLE_SPIN;
-        while Instant::now() < until {
-            let commands = self.commands.has_samples();
-            let batches = self.closed_in.has_samples();
-            if commands.map_err(ipc_err("poll commands"))?
-                || batches.map_err(ipc_err("poll batches"))?
-            {
-                return Ok(true);
-            }
-            std::hint::spin_loop();
-        }
-        Ok(false)
-    }
-
-    /// Publishes a report, and wakes the coordinator when the report can end the query.
-    /// Until some connection is known and while the side searches, no rule can stop, so the
-    /// coordinator sleeps on (it reads those reports later, for the g test's history): a
-    /// wake-up per batch cost a context switch on a core the workers need.
-    fn send_report(&self, report: &Report) -> Result<(), IpcError> {
-        self.reports
-            .send_copy(*report)
-            .map_err(ipc_err("send a report"))?;
-        let decisive = report.state != STATE_SEARCHING
-            || report.cost.is_finite()
-            || report.cost_closed.is_finite();
-        if decisive {
-            wake(&self.wake_coordinator)?;
-        }
-        Ok(())
-    }
-
-    /// Publishes one batch; false when the other side's buffer is full (or it is not
-    /// connected yet) and the batch must be offered again later.
-    fn send_batch(&self, header: BatchHeader, nodes: &[ClosedNode]) -> Result<bool, IpcError> {
-        let mut sample = self
-            .closed_out
-            .loan_slice_uninit(nodes.len())
-            .map_err(ipc_err("loan a batch"))?;
-        *sample.user_header_mut() = header;
-        let delivered = sample
-            .write_from_slice(nodes)
-            .send()
-            .map_err(ipc_err("send a batch"))?;
-        if delivered > 0 {
-            wake(&self.wake_peer)?;
-        }
-        Ok(delivered > 0)
-    }
-
-    fn send_half(&self, header: HalfHeader, path: &[NodeId]) -> Result<(), IpcError> {
-        let mut sample = self
-            .halves
-            .loan_slice_uninit(path.len())
-            .map_err(ipc_err("loan a half path"))?;
-        *sample.user_header_mut() = header;
-        let delivered = sample
-            .write_from_slice(path)
-            .send()
-            .map_err(ipc_err("send a half path"))?;
-        if delivered == 0 {
-            return Err(IpcError::new(
-                "send a half path",
-                "the coordinator's buffer is full or it is gone",
-            ));
-        }
-        wake(&self.wake_coordinator)
-    }
-}
 
 /// What the loop should do next.
-enum Step {
+pub enum Step {
     /// More work is ready.
     Busy,
     /// Nothing to do until a message arrives.
@@ -295,15 +21,15 @@ enum Step {
 }
 
 /// The query being answered.
-struct Job {
+struct Running {
     query: u64,
     root: Cell,
-    meet_rule: u32,
+    meet_rule: MeetRule,
     /// Expansions in the next step: starts small and doubles up to `batch_max`, so that a
     /// short query exchanges its first nodes early and a long one sends few messages.
     batch: u64,
     batch_max: u64,
-    state: u32,
+    state: WorkerState,
     /// Batches published and batches of the other side processed, in this query.
     sent: u64,
     seen: u64,
@@ -328,13 +54,15 @@ struct Counters {
     search: Duration,
 }
 
-struct Worker<'map> {
+pub struct Worker<'map> {
     side: Side,
+    /// This side's root and target from a query's start and goal ([`Direction`]).
+    ends: fn(NodeId, NodeId) -> (NodeId, NodeId),
     pair: u32,
     graph: GraphView<'map>,
     search: Search,
     mirror: Mirror,
-    job: Option<Job>,
+    job: Option<Running>,
     /// The last query started (queries arrive in increasing order).
     last_query: u64,
     /// Batches of a query that has not started here yet (the other side was quicker).
@@ -347,9 +75,10 @@ struct Worker<'map> {
 }
 
 impl<'map> Worker<'map> {
-    fn new(side: Side, pair: u32, graph: GraphView<'map>) -> Self {
+    pub fn new<D: Direction>(pair: u32, graph: GraphView<'map>) -> Self {
         Self {
-            side,
+            side: D::SIDE,
+            ends: D::root_and_target,
             pair,
             graph,
             search: Search::new(),
@@ -363,7 +92,7 @@ impl<'map> Worker<'map> {
         }
     }
 
-    fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
+    pub fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
         let started = Instant::now();
         if self.take_commands(ports)? {
             return Ok(Step::Shutdown);
@@ -379,7 +108,9 @@ impl<'map> Worker<'map> {
         self.flush(ports)?;
         self.counters.messaging += flushing.elapsed();
         Ok(match &self.job {
-            Some(job) if job.state == STATE_SEARCHING || !self.outbox.is_empty() => Step::Busy,
+            Some(job) if job.state == WorkerState::Searching || !self.outbox.is_empty() => {
+                Step::Busy
+            }
             _ => Step::Idle,
         })
     }
@@ -392,43 +123,43 @@ impl<'map> Worker<'map> {
             .map_err(ipc_err("receive a command"))?
         {
             let command = *sample.payload();
-            match command.kind {
-                COMMAND_START => {
-                    if !self.start(command) {
+            match command.kind() {
+                Ok(CommandKind::Start) => {
+                    if !self.start(&command) {
                         // Say so, or the coordinator would wait for this query forever.
-                        let report =
-                            state_report(self.pair, self.side, command.query, STATE_REJECTED);
+                        let report = Report::state_only(
+                            self.pair,
+                            self.side,
+                            command.query,
+                            WorkerState::Rejected,
+                        );
                         ports.send_report(&report)?;
                     }
                 }
-                COMMAND_STOP => self.stop(ports, command)?,
-                COMMAND_SHUTDOWN => return Ok(true),
-                kind => tracing::error!(kind, "rejected a command of unknown kind"),
+                Ok(CommandKind::Stop) => self.stop(ports, command)?,
+                Ok(CommandKind::Shutdown) => return Ok(true),
+                Err(unknown) => tracing::error!("rejected a command: {unknown}"),
             }
         }
         Ok(false)
     }
 
     /// Starts a job; false when it is rejected (and logged).
-    fn start(&mut self, command: Command) -> bool {
+    fn start(&mut self, command: &Command) -> bool {
         let n = self.graph.node_count();
-        let Some(heuristic) = Heuristic::from_code(command.heuristic) else {
-            tracing::error!(
-                code = command.heuristic,
-                "rejected a job: unknown heuristic"
-            );
-            return false;
+        let job = match command.job() {
+            Ok(job) => job,
+            Err(unknown) => {
+                tracing::error!("rejected a job: {unknown}");
+                return false;
+            }
         };
-        let ends_valid =
-            self.graph.is_map_node(command.start) && self.graph.is_map_node(command.goal);
-        if command.query <= self.last_query || !ends_valid || command.batch == 0 {
+        let ends_valid = self.graph.is_map_node(job.start) && self.graph.is_map_node(job.goal);
+        if command.query <= self.last_query || !ends_valid || job.batch == 0 {
             tracing::error!(?command, "rejected a job");
             return false;
         }
-        let (root, target) = match self.side {
-            Side::Forward => (command.start, command.goal),
-            Side::Backward => (command.goal, command.start),
-        };
+        let (root, target) = (self.ends)(job.start, job.goal);
         tracing::trace!(query = command.query, "start");
         let root = self.graph.cell(root);
         let target = self.graph.cell(target);
@@ -437,30 +168,30 @@ impl<'map> Worker<'map> {
             SearchSpec {
                 root,
                 target,
-                heuristic,
-                track_gmin: command.meet_rule == MEET_OPTIMAL,
+                heuristic: job.heuristic,
+                track_gmin: job.meet_rule == MeetRule::Optimal,
                 record_closed: true,
             },
         );
         self.mirror.begin(n);
         self.outbox.clear();
         self.last_query = command.query;
-        self.job = Some(Job {
+        self.job = Some(Running {
             query: command.query,
             root,
-            meet_rule: command.meet_rule,
-            batch: FIRST_BATCH.min(u64::from(command.batch)),
-            batch_max: u64::from(command.batch),
-            state: STATE_SEARCHING,
+            meet_rule: job.meet_rule,
+            batch: FIRST_BATCH.min(u64::from(job.batch)),
+            batch_max: u64::from(job.batch),
+            state: WorkerState::Searching,
             sent: 0,
             seen: 0,
             best: Connection::NONE,
             best_closed: Connection::NONE,
             reach: 0.0,
             report_due: true,
-            prune: command.prune == 1 && command.meet_rule == MEET_OPTIMAL,
+            prune: job.prune && job.meet_rule == MeetRule::Optimal,
             peer_fmin: 0.0,
-            explored: (command.explored == 1).then(Vec::new),
+            explored: job.explored.then(Vec::new),
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -594,7 +325,7 @@ impl<'map> Worker<'map> {
         let Some(job) = self.job.as_mut() else {
             return;
         };
-        if job.state != STATE_SEARCHING {
+        if job.state != WorkerState::Searching {
             return;
         }
         if job.prune && job.best.exists() {
@@ -661,9 +392,9 @@ impl<'map> Worker<'map> {
             job.reach = dx.hypot(dy);
         }
         job.state = match status {
-            Status::Searching => STATE_SEARCHING,
-            Status::Reached => STATE_REACHED,
-            Status::Exhausted => STATE_EXHAUSTED,
+            Status::Searching => WorkerState::Searching,
+            Status::Reached => WorkerState::Reached,
+            Status::Exhausted => WorkerState::Exhausted,
         };
         job.report_due = true;
     }
@@ -695,7 +426,7 @@ impl<'map> Worker<'map> {
         if !job.report_due {
             return Ok(());
         }
-        let gmin = if job.meet_rule == MEET_OPTIMAL {
+        let gmin = if job.meet_rule == MeetRule::Optimal {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {
             0.0
@@ -704,7 +435,7 @@ impl<'map> Worker<'map> {
             query: job.query,
             pair: self.pair,
             side: self.side.code(),
-            state: job.state,
+            state: job.state.code(),
             meet: job.best.node,
             meet_closed: job.best_closed.node,
             pid: std::process::id(),

@@ -1,4 +1,4 @@
-//! Random obstacle maps, as in the paper's simulations.
+//! Random obstacle grids, as in the paper's simulations (and for tests and benchmarks).
 
 use crate::error::GridError;
 use crate::grid::{Cell, Grid};

@@ -10,7 +10,7 @@
 //! map, and `origin` is the pose of its lower-left pixel's outer corner.
 
 use crate::error::{LoadError, ParseErrorKind};
-use crate::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
+use search::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
 use std::path::{Path, PathBuf};
 
 /// What cells of unknown occupancy are for the planner.

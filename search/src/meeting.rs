@@ -1,8 +1,7 @@
 //! What one side of a bidirectional search knows about the other: a mirror of the other
 //! side's closed g values, and the best connections found through it.
 
-use crate::grid::NodeId;
-use crate::ipc::NO_NODE;
+use crate::grid::{NO_NODE, NodeId};
 
 /// The other side's g values, as far as its batches have arrived. Reused across queries
 /// through generation stamps, like [`crate::Search`].

@@ -12,6 +12,9 @@ pub const MAX_SIDE: u32 = 32_768;
 /// Largest accepted cell count (about 2 GiB of search state).
 pub const MAX_CELLS: u64 = 1 << 27;
 
+/// Marks "no node" in node fields (and in messages).
+pub const NO_NODE: NodeId = NodeId::MAX;
+
 /// A cell in map coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Cell {

@@ -2,10 +2,10 @@
 //! works on cells and the move rule itself (not on the engine or its move table).
 
 use proptest::prelude::*;
-use shared::generate::random_grid;
-use shared::moves::{COSTS, DELTAS, check_path, is_move_allowed};
-use shared::search::G_RESOLUTION;
-use shared::{
+use search::astar::G_RESOLUTION;
+use search::moves::{COSTS, DELTAS, check_path, is_move_allowed};
+use search::random::random_grid;
+use search::{
     Cell, Connectivity, Graph, Grid, Heuristic, MoveRules, Search, SearchSpec, Status, astar,
 };
 use std::cmp::Reverse;

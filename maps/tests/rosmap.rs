@@ -1,7 +1,8 @@
 //! map_server maps written by the test itself, cell by cell, and malformed ones.
 
-use shared::rosmap::{LoadedMap, Unknown, load_map, read_image_map, read_ros_map};
-use shared::{Cell, LoadError};
+use maps::LoadError;
+use maps::rosmap::{LoadedMap, Unknown, load_map, read_image_map, read_ros_map};
+use search::Cell;
 use std::path::{Path, PathBuf};
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {

@@ -8,7 +8,7 @@
 //! among trees stay there.
 
 use crate::error::{LoadError, ParseErrorKind};
-use crate::grid::{Cell, Grid, Terrain, check_size};
+use search::grid::{Cell, Grid, Terrain, check_size};
 use std::path::{Path, PathBuf};
 
 /// Reads a `.map` file.

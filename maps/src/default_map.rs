@@ -1,8 +1,8 @@
 //! The map built into the binary, so that `twinstar plan` works with no files: a 64 x 48
 //! warehouse floor with offices, shelving aisles, pillars and a diagonal wall.
 
-use crate::grid::{Cell, Grid};
 use crate::movingai::parse_map;
+use search::{Cell, Grid};
 use std::path::Path;
 
 /// The `.map` text.

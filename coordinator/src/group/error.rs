@@ -1,0 +1,101 @@
+//! What can go wrong with the group itself (as opposed to one query).
+
+use super::children::WorkerExit;
+use shared::{IpcError, Side, UnknownCode};
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum GroupError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("cannot start a worker from {executable}")]
+    Spawn {
+        executable: String,
+        #[source]
+        source: Arc<std::io::Error>,
+    },
+    #[error(transparent)]
+    WorkerExit(#[from] WorkerExit),
+    #[error("the workers did not come up within {0:?}")]
+    StartupTimeout(Duration),
+    #[error("interrupted")]
+    Interrupted,
+    #[error("query {query} failed its workers {attempts} times")]
+    QueryKeepsFailing {
+        query: u64,
+        attempts: u32,
+        #[source]
+        last: PairFault,
+    },
+    #[error("pair {pair} died {attempts} times in a row before it was ready")]
+    PairKeepsDying {
+        pair: usize,
+        attempts: u32,
+        #[source]
+        last: PairFault,
+    },
+    #[error("the tracker died {0} times in a row on one path")]
+    TrackerKeepsDying(u32),
+    #[error("pair {pair}: a command reached {delivered} of its 2 workers")]
+    CommandUndelivered { pair: usize, delivered: usize },
+    #[error("the tracker rejected the path: {0}")]
+    TrackerRejected(String),
+    #[error("the tracker's answer is malformed")]
+    TrackerAnswer(#[source] Arc<serde_json::Error>),
+}
+
+/// Why a pair was replaced: one of its workers died, or broke the protocol.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum PairFault {
+    #[error(transparent)]
+    Died(#[from] WorkerExit),
+    #[error(transparent)]
+    Protocol(#[from] ProtocolError),
+}
+
+/// A message from a worker that breaks the protocol. The pair that sent it is replaced and
+/// its query run again.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProtocolError {
+    #[error("query {query}: worker {side} sent a {what} with a bad code")]
+    Code {
+        query: u64,
+        side: &'static str,
+        what: &'static str,
+        #[source]
+        code: UnknownCode,
+    },
+    #[error("query {query}: worker {} rejected the query", side.name())]
+    Rejected { query: u64, side: Side },
+    #[error(
+        "query {query}: worker {} sent a report older than its last (sent {sent}, seen {seen} after {last_sent}, {last_seen})",
+        side.name()
+    )]
+    ReportOutOfOrder {
+        query: u64,
+        side: Side,
+        sent: u64,
+        seen: u64,
+        last_sent: u64,
+        last_seen: u64,
+    },
+    #[error("query {query}: worker {} sent its half path before the query was stopped", side.name())]
+    EarlyHalf { query: u64, side: Side },
+    #[error("query {query}: worker {} sent a second half path", side.name())]
+    DuplicateHalf { query: u64, side: Side },
+    #[error("query {query}: a half path claims {explored} explored nodes in {len}")]
+    ExploredCount {
+        query: u64,
+        explored: u32,
+        len: usize,
+    },
+    #[error("query {query}: the half paths do not join start, the meeting node and goal")]
+    HalvesDoNotJoin { query: u64 },
+    #[error("query {query}: the merged path is invalid")]
+    InvalidPath {
+        query: u64,
+        #[source]
+        source: search::moves::InvalidPath,
+    },
+}

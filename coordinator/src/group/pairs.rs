@@ -1,0 +1,159 @@
+//! The pairs' life cycle: coming up, and being replaced when a worker dies or breaks the
+//! protocol (the restart policy).
+
+use super::GroupPlanner;
+use super::error::{GroupError, PairFault};
+use shared::Side;
+use std::time::{Duration, Instant};
+
+/// Runs of one query that may end in a replaced pair before the group gives up on it, and
+/// starts in a row of one pair that may die before it is ready.
+pub const MAX_ATTEMPTS: u32 = 3;
+/// How long workers may take to come up.
+pub const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// A pair coming up.
+#[derive(Debug, Clone, Copy)]
+pub struct Starting {
+    ready: [bool; 2],
+    since: Instant,
+    /// Starts of this pair in a row that died before it was ready (0 for the first).
+    failed: u32,
+}
+
+impl Starting {
+    pub fn new(failed: u32) -> Self {
+        Self {
+            ready: [false; 2],
+            since: Instant::now(),
+            failed,
+        }
+    }
+}
+
+impl GroupPlanner {
+    /// Waits until every pair has come up (a worker that dies meanwhile is replaced, a few
+    /// times at most: see [`Self::supervise`]).
+    pub(super) fn await_workers(&mut self) -> Result<(), GroupError> {
+        while self.starting.iter().any(Option::is_some) {
+            self.check_startup()?;
+            self.sleep()?;
+            self.take_reports()?;
+        }
+        Ok(())
+    }
+
+    /// A pair that has not come up within [`STARTUP_TIMEOUT`] fails the group.
+    pub(super) fn check_startup(&self) -> Result<(), GroupError> {
+        if self
+            .starting
+            .iter()
+            .flatten()
+            .any(|s| s.since.elapsed() > STARTUP_TIMEOUT)
+        {
+            return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
+        }
+        Ok(())
+    }
+
+    /// Reaps every child that has exited. A dead search worker costs its pair (see
+    /// [`Self::replace_pair`]); a dead tracker is removed, and the tracker link starts a new
+    /// one for the path it was smoothing.
+    pub(super) fn supervise(&mut self) -> Result<(), GroupError> {
+        loop {
+            let exit = match self.children.check() {
+                Ok(()) => return Ok(()),
+                Err(exit) => exit,
+            };
+            let Some(pair) = exit.pair else {
+                tracing::warn!(%exit, "the tracker died; a new one will take its work");
+                self.children.remove(None);
+                self.node.try_cleanup_dead_nodes();
+                continue;
+            };
+            self.replace_pair(pair, PairFault::Died(exit))?;
+        }
+    }
+
+    /// Replaces a pair: both workers are stopped (the partner's state belongs to a query that
+    /// is gone), the dead nodes' iceoryx2 resources are removed, two fresh workers start, and
+    /// the pair's query goes back to be run again under a new query id. A query that keeps
+    /// failing its workers, or a pair that keeps dying before it is ready, fails the group.
+    pub(super) fn replace_pair(&mut self, pair: usize, fault: PairFault) -> Result<(), GroupError> {
+        if let Some(active) = self.pairs[pair].take() {
+            if active.attempts + 1 >= MAX_ATTEMPTS {
+                return Err(GroupError::QueryKeepsFailing {
+                    query: active.query,
+                    attempts: MAX_ATTEMPTS,
+                    last: fault,
+                });
+            }
+            self.retry
+                .push_back((active.index, active.request, active.attempts + 1));
+        }
+        // A pair that keeps dying before it is ready (a broken executable, say) is not
+        // started for ever.
+        let failed = self.starting[pair].map_or(0, |s| s.failed + 1);
+        if failed >= MAX_ATTEMPTS {
+            return Err(GroupError::PairKeepsDying {
+                pair,
+                attempts: MAX_ATTEMPTS,
+                last: fault,
+            });
+        }
+        tracing::warn!(%fault, pair, "replacing the pair");
+        self.children.remove(Some(pair));
+        let cleaned = self.node.try_cleanup_dead_nodes();
+        tracing::info!(
+            pair,
+            cleaned = cleaned.cleanups,
+            failed = cleaned.failed_cleanups,
+            "removed the dead workers' iceoryx2 resources"
+        );
+        self.children
+            .spawn_pair(&self.options.executable, &self.group, pair)
+            .map_err(|e| self.spawn_error(e))?;
+        self.starting[pair] = Some(Starting::new(failed));
+        self.restarts += 1;
+        Ok(())
+    }
+
+    /// A (re)started worker has connected: once both of its pair have, the pair takes
+    /// queries. The report must come from the worker running now, not from one that died
+    /// after it sent its report (its pair is starting again). A restarted worker gets the
+    /// map from the map service's history, delivered when the publisher updates its
+    /// connections.
+    pub(super) fn worker_ready(
+        &mut self,
+        pair: usize,
+        side: Side,
+        pid: u32,
+    ) -> Result<(), GroupError> {
+        if self.children.pid_of(pair, side) != Some(pid) {
+            // Sent by a worker that has died since (it was replaced).
+            tracing::debug!(pair, pid, "ignored a ready report from a replaced worker");
+            return Ok(());
+        }
+        let Some(Some(starting)) = self.starting.get_mut(pair) else {
+            tracing::error!(
+                pair,
+                "rejected a ready report from a pair that is not starting"
+            );
+            return Ok(());
+        };
+        starting.ready[side.index()] = true;
+        if starting.ready == [true, true] {
+            self.starting[pair] = None;
+            self.ports.map.update_connections()?;
+            self.ports.commands[pair].wake()?;
+        }
+        Ok(())
+    }
+
+    pub(super) fn spawn_error(&self, source: std::io::Error) -> GroupError {
+        GroupError::Spawn {
+            executable: self.options.executable.display().to_string(),
+            source: std::sync::Arc::new(source),
+        }
+    }
+}

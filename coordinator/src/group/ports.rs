@@ -1,0 +1,87 @@
+//! The coordinator's ends of the group's services: it creates every service before any worker
+//! starts, so that the workers only open them.
+
+use super::error::GroupError;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::subscriber::Subscriber;
+use search::NodeId;
+use shared::*;
+
+pub struct Ports {
+    /// The move masks, to every worker of every pair.
+    pub map: Sender<[u8], MapHeader>,
+    /// Per pair, to its two workers.
+    pub commands: Vec<Sender<Command, ()>>,
+    pub reports: Subscriber<Ipc, Report, ()>,
+    pub halves: Subscriber<Ipc, [NodeId], HalfHeader>,
+    pub wake: Listener<Ipc>,
+    /// The closed-set streams run between workers only; the coordinator keeps them alive.
+    _closed: Vec<ClosedService>,
+}
+
+impl Ports {
+    pub fn create(node: &IpcNode, pairs: usize, map_len: usize) -> Result<Self, IpcError> {
+        let access = Access::Create { pairs };
+        let mut commands = Vec::new();
+        let mut every_worker = Vec::new();
+        let mut closed = Vec::new();
+        for pair in 0..pairs as u32 {
+            let mut wake_pair = Vec::new();
+            for side in Side::BOTH {
+                let wake = wake_service(node, &names::wake(pair, side), access)?;
+                let notifier = || -> Result<Notifier<Ipc>, IpcError> {
+                    wake.notifier_builder()
+                        .create()
+                        .map_err(ipc_err("notify a worker"))
+                };
+                wake_pair.push(notifier()?);
+                every_worker.push(notifier()?);
+                closed.push(closed_service(node, pair, side, access)?);
+            }
+            commands.push(Sender::new(
+                command_service(node, pair, access)?
+                    .publisher_builder()
+                    .create()
+                    .map_err(ipc_err("publish commands"))?,
+                wake_pair,
+                "a command",
+            ));
+        }
+        Ok(Ports {
+            map: Sender::new(
+                map_service(node, access)?
+                    .publisher_builder()
+                    .initial_max_slice_len(map_len)
+                    .create()
+                    .map_err(ipc_err("publish the map"))?,
+                every_worker,
+                "the map",
+            ),
+            commands,
+            reports: report_service(node, access)?
+                .subscriber_builder()
+                .create()
+                .map_err(ipc_err("subscribe to reports"))?,
+            halves: half_service(node, access)?
+                .subscriber_builder()
+                .create()
+                .map_err(ipc_err("subscribe to half paths"))?,
+            wake: wake_service(node, names::COORDINATOR_WAKE, access)?
+                .listener_builder()
+                .create()
+                .map_err(ipc_err("listen for wake-ups"))?,
+            _closed: closed,
+        })
+    }
+
+    /// Sends a command to both workers of a pair and wakes them. More receivers than two
+    /// are tools listening in; fewer means a worker is gone.
+    pub fn command(&self, pair: usize, command: Command) -> Result<(), GroupError> {
+        let delivered = self.commands[pair].send(command)?;
+        if delivered < 2 {
+            return Err(GroupError::CommandUndelivered { pair, delivered });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,278 @@
+//! The query protocol: a start command to a free pair, the stopping rule on the pair's
+//! reports, the stop command, and the two half paths joined into the answer. Every message
+//! from a worker is checked; one that breaks the protocol is a [`ProtocolError`], and the
+//! pair that sent it is replaced and its query run again.
+
+use super::GroupPlanner;
+use super::error::{GroupError, ProtocolError};
+use super::stopping::{Decision, Frontiers};
+use crate::planner::{Explored, GroupStats, PlanOutcome, PlanRequest};
+use search::meeting::Connection;
+use search::moves::check_path;
+use search::{Cell, NodeId, Path};
+use shared::*;
+use std::time::Instant;
+
+/// A half path as a worker sent it.
+#[derive(Debug)]
+pub struct Half {
+    header: HalfHeader,
+    nodes: Vec<NodeId>,
+    /// The nodes the side closed, when the query asked for them.
+    explored: Vec<NodeId>,
+}
+
+/// A query a pair is working on.
+#[derive(Debug)]
+pub struct Active {
+    pub index: usize,
+    pub query: u64,
+    pub request: PlanRequest,
+    /// Earlier runs of this request that a replaced pair cut short.
+    pub attempts: u32,
+    started: Instant,
+    frontiers: Frontiers,
+    /// Set once the stop command is out.
+    meet: Option<Connection>,
+    reports: u64,
+    halves: [Option<Half>; 2],
+}
+
+/// A job waiting for a pair: the request's index, the request, and its runs so far.
+pub type Pending = (usize, PlanRequest, u32);
+
+impl GroupPlanner {
+    /// Starts a query on `pair`.
+    pub(super) fn dispatch(
+        &mut self,
+        pair: usize,
+        (index, request, attempts): Pending,
+    ) -> Result<(), GroupError> {
+        self.next_query += 1;
+        let query = self.next_query;
+        tracing::debug!(query, pair, ?request, "dispatch");
+        let job = Job {
+            start: self.grid.node(request.start),
+            goal: self.grid.node(request.goal),
+            heuristic: request.heuristic,
+            meet_rule: self.options.meet,
+            batch: self.options.batch.max(1),
+            prune: self.options.prune,
+            explored: request.explored,
+        };
+        self.ports.command(pair, Command::start(query, job))?;
+        let distance = {
+            let dx = f64::from(request.start.x) - f64::from(request.goal.x);
+            let dy = f64::from(request.start.y) - f64::from(request.goal.y);
+            dx.hypot(dy)
+        };
+        self.pairs[pair] = Some(Active {
+            index,
+            query,
+            request,
+            attempts,
+            started: Instant::now(),
+            frontiers: Frontiers::new(self.options.meet, distance),
+            meet: None,
+            reports: 0,
+            halves: [None, None],
+        });
+        Ok(())
+    }
+
+    /// Applies the stopping rule to every report that has arrived.
+    pub(super) fn take_reports(&mut self) -> Result<(), GroupError> {
+        while let Some(sample) = self
+            .ports
+            .reports
+            .receive()
+            .map_err(ipc_err("receive a report"))?
+        {
+            let report = *sample.payload();
+            let pair = report.pair as usize;
+            if let Some(violation) = self.take_report(report)? {
+                self.replace_pair(pair, violation.into())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One report; a protocol violation of the pair's current query is returned.
+    fn take_report(&mut self, report: Report) -> Result<Option<ProtocolError>, GroupError> {
+        let side = match report.side() {
+            Ok(side) => side,
+            Err(code) => {
+                tracing::error!(%code, ?report, "rejected a report");
+                return Ok(None);
+            }
+        };
+        let pair = report.pair as usize;
+        let state = report.state();
+        if state == Ok(WorkerState::Ready) {
+            self.worker_ready(pair, side, report.pid)?;
+            return Ok(None);
+        }
+        let Some(Some(active)) = self.pairs.get_mut(pair) else {
+            tracing::debug!(?report, "ignored a report of a pair without a query");
+            return Ok(None);
+        };
+        if active.query != report.query || active.meet.is_some() {
+            return Ok(None); // late news of a query that has ended or is ending
+        }
+        let state = match state {
+            Ok(WorkerState::Rejected) => {
+                return Ok(Some(ProtocolError::Rejected {
+                    query: report.query,
+                    side,
+                }));
+            }
+            Ok(state) => state,
+            Err(code) => {
+                return Ok(Some(ProtocolError::Code {
+                    query: report.query,
+                    side: side.name(),
+                    what: "report",
+                    code,
+                }));
+            }
+        };
+        active.reports += 1;
+        match active.frontiers.add(side, state, report) {
+            Ok(Decision::Continue) => Ok(None),
+            Ok(Decision::Stop(meet)) => {
+                tracing::debug!(query = active.query, pair, ?meet, "stop");
+                active.meet = Some(meet);
+                let stop = Command::stop(active.query, meet.node);
+                self.ports.command(pair, stop)?;
+                Ok(None)
+            }
+            Err(violation) => Ok(Some(violation)),
+        }
+    }
+
+    /// Collects half paths; returns the pairs whose query has both.
+    pub(super) fn take_halves(&mut self) -> Result<Vec<usize>, GroupError> {
+        let mut complete = Vec::new();
+        while let Some(sample) = self
+            .ports
+            .halves
+            .receive()
+            .map_err(ipc_err("receive a half path"))?
+        {
+            let header = *sample.user_header();
+            let pair = header.pair as usize;
+            let (Ok(side), Some(Some(active))) = (header.side(), self.pairs.get_mut(pair)) else {
+                tracing::error!(?header, "rejected a half path from an unknown worker");
+                continue;
+            };
+            if active.query != header.query {
+                continue; // of a query that was cut short
+            }
+            let payload = sample.payload();
+            match take_half(active, side, header, payload) {
+                Ok(true) => complete.push(pair),
+                Ok(false) => {}
+                Err(violation) => self.replace_pair(pair, violation.into())?,
+            }
+        }
+        Ok(complete)
+    }
+
+    /// Joins the halves of a finished query into the answer.
+    pub(super) fn finish(&self, active: &Active) -> Result<PlanOutcome, ProtocolError> {
+        let query = active.query;
+        let ([Some(fwd), Some(bwd)], Some(meet)) = (&active.halves, active.meet) else {
+            return Err(ProtocolError::HalvesDoNotJoin { query });
+        };
+        let path = if meet.exists() {
+            Some(self.join(active, meet.node, fwd, bwd)?)
+        } else {
+            None
+        };
+        let stats = GroupStats::from_halves(&fwd.header, &bwd.header, active.reports);
+        let explored = active.request.explored.then(|| {
+            let cells = |half: &Half| {
+                half.explored
+                    .iter()
+                    .filter(|&&n| self.grid.is_map_node(n))
+                    .map(|&n| self.grid.cell(n))
+                    .collect()
+            };
+            Explored {
+                forward: cells(fwd),
+                backward: cells(bwd),
+                meet: meet.exists().then(|| self.grid.cell(meet.node)),
+            }
+        });
+        Ok(PlanOutcome {
+            explored,
+            path,
+            expansions: fwd.header.expansions + bwd.header.expansions,
+            elapsed: active.started.elapsed(),
+            optimal: self.options.meet == MeetRule::Optimal
+                && active.request.heuristic.is_admissible(self.rules),
+            group: Some(stats),
+        })
+    }
+
+    fn join(
+        &self,
+        active: &Active,
+        meet: NodeId,
+        fwd: &Half,
+        bwd: &Half,
+    ) -> Result<Path, ProtocolError> {
+        let query = active.query;
+        let start = self.grid.node(active.request.start);
+        let goal = self.grid.node(active.request.goal);
+        let joins = |half: &Half, root: NodeId| {
+            half.header.found == 1
+                && half.nodes.first() == Some(&root)
+                && half.nodes.last() == Some(&meet)
+                && half.nodes.iter().all(|&n| self.grid.is_map_node(n))
+        };
+        if !joins(fwd, start) || !joins(bwd, goal) {
+            return Err(ProtocolError::HalvesDoNotJoin { query });
+        }
+        let cells: Vec<Cell> = fwd
+            .nodes
+            .iter()
+            .chain(bwd.nodes.iter().rev().skip(1))
+            .map(|&n| self.grid.cell(n))
+            .collect();
+        let cost = check_path(&self.grid, self.rules, &cells)
+            .map_err(|source| ProtocolError::InvalidPath { query, source })?;
+        Ok(Path { cells, cost })
+    }
+}
+
+/// Files one half path with its query; true when the query has both. A half path is the
+/// answer to a stop command: one that comes before it, or twice, breaks the protocol.
+fn take_half(
+    active: &mut Active,
+    side: Side,
+    header: HalfHeader,
+    payload: &[NodeId],
+) -> Result<bool, ProtocolError> {
+    let query = active.query;
+    if active.meet.is_none() {
+        return Err(ProtocolError::EarlyHalf { query, side });
+    }
+    let slot = &mut active.halves[side.index()];
+    if slot.is_some() {
+        return Err(ProtocolError::DuplicateHalf { query, side });
+    }
+    let split = payload.len().checked_sub(header.explored as usize).ok_or(
+        ProtocolError::ExploredCount {
+            query,
+            explored: header.explored,
+            len: payload.len(),
+        },
+    )?;
+    *slot = Some(Half {
+        header,
+        nodes: payload[..split].to_vec(),
+        explored: payload[split..].to_vec(),
+    });
+    Ok(active.halves.iter().all(Option::is_some))
+}

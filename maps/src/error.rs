@@ -1,0 +1,65 @@
+//! Errors of the map readers: a file that cannot be read or understood, with its path and line.
+
+use search::GridError;
+use std::path::PathBuf;
+
+/// A file that could not be read or understood.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("cannot read {}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}:{line}: {kind}", path.display())]
+    Parse {
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        kind: ParseErrorKind,
+    },
+    #[error("{}: {message}", path.display())]
+    Image { path: PathBuf, message: String },
+}
+
+/// What is wrong at a line of a map or scenario file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParseErrorKind {
+    #[error("the file is empty")]
+    Empty,
+    #[error("the file is not UTF-8 text")]
+    NotText,
+    #[error("unexpected header line `{0}`: expected `type octile`, `height N`, `width N` or `map`")]
+    BadHeader(String),
+    #[error("unsupported map type `{0}`: only `octile` grids are supported")]
+    MapType(String),
+    #[error("the header has no `{0}` line")]
+    MissingHeader(&'static str),
+    #[error("`{field}` value `{value}` is not a whole number")]
+    BadHeaderNumber { field: &'static str, value: String },
+    #[error(transparent)]
+    Size(#[from] GridError),
+    #[error("row has {found} cells, the header says width {expected}")]
+    RowLength { found: usize, expected: u32 },
+    #[error("unknown terrain {found:?} at column {column} (known: . G S @ O T W)")]
+    Terrain { found: char, column: usize },
+    #[error("the map ends after {found} of {expected} rows")]
+    MissingRows { found: u32, expected: u32 },
+    #[error("unexpected text after the last map row")]
+    TrailingText,
+    #[error("expected `version 1` or `version 1.0`, found `{0}`")]
+    Version(String),
+    #[error(
+        "expected 9 fields (bucket map width height start_x start_y goal_x goal_y optimal_length), found {0}"
+    )]
+    FieldCount(usize),
+    #[error("YAML: {0}")]
+    Yaml(String),
+    #[error("field `{field}`: `{value}` is not a valid {expected}")]
+    BadField {
+        field: &'static str,
+        value: String,
+        expected: &'static str,
+    },
+}

@@ -1,0 +1,10 @@
+//! Map formats: Moving AI maps and scenarios, ROS map_server maps and plain images with
+//! their metric frame, and the map embedded in the binary. Each reader names
+//! the file and line of what it refuses.
+
+pub mod default_map;
+pub mod error;
+pub mod movingai;
+pub mod rosmap;
+
+pub use error::{LoadError, ParseErrorKind};

@@ -1,0 +1,29 @@
+//! The search core: the occupancy grid and its move rules, heuristics, and the step-by-step
+//! A* engine with what a bidirectional worker needs from it (closed-node logs, NBA* pruning,
+//! the mirror of the other side's g values). Plain computation: no files, no processes.
+//!
+//! ```
+//! use search::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
+//!
+//! let grid = Grid::new(10, 10).unwrap();
+//! let graph = Graph::new(&grid, MoveRules::default());
+//! let mut search = Search::new();
+//! let outcome = astar(&mut search, graph.view(), Cell::new(0, 0), Cell::new(9, 9), Heuristic::Octile);
+//! assert!((outcome.path.unwrap().cost - 9.0 * std::f64::consts::SQRT_2).abs() < 1e-9);
+//! ```
+
+pub mod astar;
+pub mod error;
+mod g_buckets;
+pub mod grid;
+pub mod heuristic;
+pub mod meeting;
+pub mod moves;
+mod open_list;
+pub mod random;
+
+pub use astar::{Path, Pruning, Search, SearchSpec, Status, astar};
+pub use error::{GridError, QueryError};
+pub use grid::{Cell, Grid, NO_NODE, NodeId};
+pub use heuristic::Heuristic;
+pub use moves::{Connectivity, Graph, GraphView, MoveRules};

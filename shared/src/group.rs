@@ -1,0 +1,210 @@
+//! A process group's identity and its files. All files of a group carry the group's
+//! prefix, so two groups on one host never see each other's services and a group's
+//! leftovers (after a crash) can be told apart.
+
+use crate::error::{IpcError, ipc_err};
+use crate::services::{Ipc, IpcNode};
+use iceoryx2::prelude::*;
+
+/// A process group's identity: lowercase letters and digits, short enough for file names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GroupId(String);
+
+impl GroupId {
+    /// A fresh id, unique on this host: the coordinator's pid and a random part.
+    pub fn fresh() -> Self {
+        Self(format!(
+            "{:x}x{:08x}",
+            std::process::id(),
+            rand::random::<u32>()
+        ))
+    }
+
+    /// Parses an id given on a command line.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let valid = !text.is_empty()
+            && text.len() <= 32
+            && text
+                .bytes()
+                .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
+        if valid {
+            Ok(Self(text.to_string()))
+        } else {
+            Err(format!(
+                "`{text}` is not a group id (1-32 lowercase letters and digits)"
+            ))
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// The coordinator pid of a group, from the name of one of its files (`None` when the
+    /// name is not a group file).
+    pub fn coordinator_of_file(name: &str) -> Option<u32> {
+        let rest = name.strip_prefix("iox2_ts")?;
+        let (pid, _) = rest.split_once('x')?;
+        u32::from_str_radix(pid, 16).ok()
+    }
+
+    /// The prefix of every file the group's iceoryx2 resources use.
+    pub fn file_prefix(&self) -> String {
+        format!("iox2_ts{}_", self.0)
+    }
+
+    /// iceoryx2 configuration for this group: the defaults (no config file is read, so no
+    /// host-wide file changes a group's behaviour) with the group's prefix.
+    pub fn config(&self) -> Result<Config, IpcError> {
+        let mut config = Config::default();
+        config.global.prefix =
+            FileName::new(self.file_prefix().as_bytes()).map_err(ipc_err("group file prefix"))?;
+        let root = root_dir();
+        config.global.set_root_path(
+            &iceoryx2::prelude::Path::new(root.to_string_lossy().as_bytes())
+                .map_err(ipc_err("iceoryx2 root folder"))?,
+        );
+        Ok(config)
+    }
+
+    /// A node of this group (one per process).
+    pub fn node(&self, name: &str) -> Result<IpcNode, IpcError> {
+        let config = self.config()?;
+        let name = NodeName::new(name).map_err(ipc_err("node name"))?;
+        NodeBuilder::new()
+            .name(&name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+            .create::<Ipc>()
+            .map_err(ipc_err("create iceoryx2 node"))
+    }
+}
+
+impl std::fmt::Display for GroupId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// iceoryx2's folder for node and service files, one per user (`/tmp/iceoryx2-<uid>/`): the
+/// shared default would belong to whichever user ran first and lock every other user out.
+/// Every file in it and every shared-memory segment is created readable and writable by its
+/// owner only.
+pub fn root_dir() -> std::path::PathBuf {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let uid = unsafe { libc::geteuid() };
+    std::path::PathBuf::from(format!("/tmp/iceoryx2-{uid}/"))
+}
+
+/// Removes every iceoryx2 file whose name `doomed` accepts, in shared memory and in the root
+/// folder with its node and service folders (and node folders left empty by it); returns
+/// how many files went.
+pub fn remove_group_files(doomed: impl Fn(&str) -> bool) -> usize {
+    sweep(std::path::Path::new("/dev/shm"), 1, &doomed) + sweep(&root_dir(), 3, &doomed)
+}
+
+fn sweep(dir: &std::path::Path, depth: u32, doomed: &dyn Fn(&str) -> bool) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for path in entries.flatten().map(|e| e.path()) {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        if name.as_deref().is_some_and(doomed) {
+            removed += usize::from(std::fs::remove_file(&path).is_ok());
+        } else if depth > 1 && path.is_dir() {
+            let inside = sweep(&path, depth - 1, doomed);
+            removed += inside;
+            // A node's folder is empty once its files are gone.
+            if inside > 0 && std::fs::read_dir(&path).is_ok_and(|mut d| d.next().is_none()) {
+                let _ = std::fs::remove_dir(&path);
+            }
+        }
+    }
+    removed
+}
+
+/// Removes the group's last files when dropped: iceoryx2 keeps one small persistent segment
+/// per prefix (a node counter), which would otherwise outlive every group, and a worker
+/// killed in the middle of its start can leave node files iceoryx2 does not recognise as a
+/// dead node. Must be dropped after every process of the group has left; the coordinator
+/// holds it as its last field.
+#[derive(Debug)]
+pub struct GroupFiles {
+    config: Config,
+    prefix: String,
+}
+
+impl GroupFiles {
+    pub fn new(group: &GroupId) -> Result<Self, IpcError> {
+        Ok(Self {
+            config: group.config()?,
+            prefix: group.file_prefix(),
+        })
+    }
+
+    /// Takes group and other permissions off the group's shared-memory files. iceoryx2
+    /// creates every segment owner-only except its node-counter segment (`global_mgmt`),
+    /// which it makes world-writable; the coordinator calls this right after its node
+    /// exists, before any worker starts.
+    pub fn make_private(&self) -> Result<(), IpcError> {
+        self.strip_permissions()
+            .map_err(ipc_err("make the group's files private"))
+    }
+
+    fn strip_permissions(&self) -> std::io::Result<()> {
+        use std::os::unix::fs::PermissionsExt;
+        for entry in std::fs::read_dir("/dev/shm")?.flatten() {
+            if !entry
+                .file_name()
+                .to_string_lossy()
+                .starts_with(&self.prefix)
+            {
+                continue;
+            }
+            let mode = entry.metadata()?.permissions().mode();
+            if mode & 0o077 != 0 {
+                std::fs::set_permissions(
+                    entry.path(),
+                    std::fs::Permissions::from_mode(mode & 0o700),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for GroupFiles {
+    fn drop(&mut self) {
+        // SAFETY: the owner guarantees that no process of the group is left (the function's
+        // precondition: nothing else uses this prefix, and the prefix is the group's own).
+        if let Err(e) =
+            unsafe { iceoryx2::testing::remove_global_mgmt_segment::<Ipc>(&self.config) }
+        {
+            tracing::warn!(?e, "could not remove the group's management segment");
+        }
+        // Whatever a worker killed half-way through its start left (its node was never
+        // complete enough for iceoryx2's dead-node cleanup to find).
+        let left = remove_group_files(|name| name.starts_with(&self.prefix));
+        if left > 0 {
+            tracing::debug!(left, "removed files the group's dead workers left");
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn group_files_name_their_coordinator() {
+        let group = GroupId::fresh();
+        let file = format!("{}abc.data", group.file_prefix());
+        assert_eq!(
+            GroupId::coordinator_of_file(&file),
+            Some(std::process::id())
+        );
+        assert_eq!(GroupId::coordinator_of_file("iox2_other"), None);
+        assert_eq!(GroupId::coordinator_of_file("iox2_tszzzx1_a"), None);
+    }
+}

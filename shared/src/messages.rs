@@ -1,0 +1,410 @@
+//! The messages of the process group. Every type is `#[repr(C)]` and plain data, so that it
+//! is written once into shared memory and read in place by the receiver. Kinds travel as
+//! `u32` codes, never as Rust enums: the bytes come from another process, and an enum with an
+//! unknown discriminant would be undefined behaviour. Each code has its enum here
+//! ([`wire_enum!`]); messages are built and read through them, so no raw code leaves this file.
+
+use crate::error::UnknownCode;
+use crate::robot::Robot;
+use iceoryx2::prelude::ZeroCopySend;
+pub use search::NO_NODE;
+use search::{Heuristic, NodeId};
+
+/// An enum that travels as a `u32` code: `code` and `from_code`, which refuses unknown codes.
+macro_rules! wire_enum {
+    ($(#[$meta:meta])* $vis:vis enum $name:ident as $kind:literal {
+        $($(#[$vmeta:meta])* $variant:ident = $code:literal,)+
+    }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        $vis enum $name {
+            $($(#[$vmeta])* $variant,)+
+        }
+
+        impl $name {
+            /// The code carried in messages.
+            pub const fn code(self) -> u32 {
+                match self {
+                    $(Self::$variant => $code,)+
+                }
+            }
+
+            pub fn from_code(code: u32) -> Result<Self, UnknownCode> {
+                match code {
+                    $($code => Ok(Self::$variant),)+
+                    _ => Err(UnknownCode { kind: $kind, code }),
+                }
+            }
+        }
+    };
+}
+
+wire_enum! {
+    /// Which half of the bidirectional search a worker runs.
+    pub enum Side as "side" {
+        /// From the start towards the goal.
+        Forward = 0,
+        /// From the goal towards the start.
+        Backward = 1,
+    }
+}
+
+impl Side {
+    pub const BOTH: [Side; 2] = [Side::Forward, Side::Backward];
+
+    pub fn other(self) -> Side {
+        match self {
+            Side::Forward => Side::Backward,
+            Side::Backward => Side::Forward,
+        }
+    }
+
+    /// Index into per-side arrays.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The service name component (and the end of the process role's name).
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Forward => "fwd",
+            Side::Backward => "bwd",
+        }
+    }
+}
+
+wire_enum! {
+    /// What a [`Command`] asks for.
+    pub enum CommandKind as "command" {
+        /// Start a query.
+        Start = 1,
+        /// Stop the query and send the half path from `meet` back to the root (`meet` is
+        /// [`NO_NODE`] when there is no path).
+        Stop = 2,
+        /// Leave the process.
+        Shutdown = 3,
+    }
+}
+
+wire_enum! {
+    /// When a query may stop.
+    #[derive(Default, serde::Serialize)]
+    #[serde(rename_all = "lowercase")]
+    pub enum MeetRule as "meeting rule" {
+        /// Run until the coordinator proves the best connection optimal (the default).
+        #[default]
+        Optimal = 0,
+        /// The paper's rule: d1 + d2 >= d, then the best node closed on both sides. Not
+        /// optimal; kept for comparison.
+        Paper = 1,
+    }
+}
+
+impl MeetRule {
+    pub fn name(self) -> &'static str {
+        match self {
+            MeetRule::Optimal => "optimal",
+            MeetRule::Paper => "paper",
+        }
+    }
+}
+
+wire_enum! {
+    /// A worker's state in a [`Report`].
+    pub enum WorkerState as "worker state" {
+        /// Still expanding.
+        Searching = 0,
+        /// The side closed its target.
+        Reached = 1,
+        /// The side's open list is empty.
+        Exhausted = 2,
+        /// The worker is up and connected, before any query (`query` is 0).
+        Ready = 3,
+        /// The worker refused the job (a malformed command).
+        Rejected = 4,
+    }
+}
+
+/// Header of the shared map: the mask table of [`search::Graph`] is the payload.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::MapHeader")]
+pub struct MapHeader {
+    pub width: u32,
+    pub height: u32,
+}
+
+/// From the coordinator to both workers of a pair.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::Command")]
+pub struct Command {
+    /// [`CommandKind`].
+    pub kind: u32,
+    /// Heuristic code ([`Heuristic::code`]).
+    pub heuristic: u32,
+    pub query: u64,
+    pub start: NodeId,
+    pub goal: NodeId,
+    /// For [`CommandKind::Stop`]: the meeting node.
+    pub meet: NodeId,
+    /// [`MeetRule`].
+    pub meet_rule: u32,
+    /// Expansions between two batches (and reports).
+    pub batch: u32,
+    /// 1: prune with the other side's bounds (NBA*), 0: plain A* on each side.
+    pub prune: u32,
+    /// 1: send every node this side closes with the half path (for pictures).
+    pub explored: u32,
+}
+
+/// One closed node as streamed to the other side.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("twinstar::ClosedNode")]
+pub struct ClosedNode {
+    pub node: NodeId,
+    pub parent: NodeId,
+    pub g: f64,
+}
+
+/// Header of a batch of [`ClosedNode`]s.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::BatchHeader")]
+pub struct BatchHeader {
+    pub query: u64,
+    /// 1 for the first batch of a query, then consecutive.
+    pub seq: u64,
+    /// The sender's smallest f and best connection when it sent the batch: the receiver's
+    /// pruning bounds. The receiver adopts the connection, so that the report showing a
+    /// frontier raised by pruning always carries the connection that justified the pruning.
+    pub fmin: f64,
+    pub best: f64,
+    pub best_node: NodeId,
+    pub reserved: u32,
+}
+
+/// A worker's frontier, sent to the coordinator after every batch it publishes.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("twinstar::Report")]
+pub struct Report {
+    pub query: u64,
+    pub pair: u32,
+    /// [`Side`].
+    pub side: u32,
+    /// [`WorkerState`].
+    pub state: u32,
+    /// Best connection through any node known to both sides.
+    pub meet: NodeId,
+    /// Best connection through a node closed on both sides (the paper's merge).
+    pub meet_closed: NodeId,
+    /// The sender's process id: tells a restarted worker's reports from those its dead
+    /// predecessor sent just before it died.
+    pub pid: u32,
+    /// Batches this side has published in this query (all nodes closed before this report).
+    pub sent: u64,
+    /// Batches of the other side this side has processed.
+    pub seen: u64,
+    /// Smallest f and g on the open list (infinite when it is empty).
+    pub fmin: f64,
+    pub gmin: f64,
+    /// Cost through `meet` (infinite when none).
+    pub cost: f64,
+    /// Cost through `meet_closed` (infinite when none).
+    pub cost_closed: f64,
+    /// Straight-line distance of the last expanded node from this side's root (the paper's
+    /// d1 or d2).
+    pub reach: f64,
+    pub expansions: u64,
+}
+
+/// Header of a half path: the payload runs from the worker's root to the meeting node.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::HalfHeader")]
+pub struct HalfHeader {
+    pub query: u64,
+    pub pair: u32,
+    /// [`Side`].
+    pub side: u32,
+    /// 1 when the payload holds the path, 0 when there is none (no path, or the meeting
+    /// node is unknown to this side: a protocol error the coordinator reports).
+    pub found: u32,
+    /// The payload's last `explored` nodes are the nodes this side closed (when the start
+    /// command asked for them); the path comes before them.
+    pub explored: u32,
+    pub expansions: u64,
+    pub batches_sent: u64,
+    pub nodes_sent: u64,
+    pub batches_received: u64,
+    pub reports_sent: u64,
+    /// Time spent sending and receiving, and time spent expanding, in nanoseconds.
+    pub messaging_ns: u64,
+    pub search_ns: u64,
+}
+
+/// Header of a request to the tracker: the robot, and whether to simulate it. The payload is
+/// the grid path as node ids (the padded ids of [`search::Grid`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::TrackRequest")]
+pub struct TrackRequest {
+    /// 1 and up; 0 asks the tracker to leave.
+    pub query: u64,
+    pub robot: Robot,
+    /// 1: also simulate the robot.
+    pub track: u32,
+    pub reserved: u32,
+}
+
+/// Header of the tracker's answer. The payload is the result as JSON: one message per query,
+/// of variable shape (corners, samples, trajectories), so it is not worth a fixed layout.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("twinstar::TrackResult")]
+pub struct TrackResult {
+    pub query: u64,
+    /// 1 when the payload is the result, 0 when the request was rejected (the payload is
+    /// then the reason, as text).
+    pub ok: u32,
+    pub reserved: u32,
+}
+
+impl Command {
+    /// Starts `query` on a pair.
+    pub fn start(query: u64, job: Job) -> Self {
+        Self {
+            kind: CommandKind::Start.code(),
+            heuristic: job.heuristic.code(),
+            query,
+            start: job.start,
+            goal: job.goal,
+            meet: NO_NODE,
+            meet_rule: job.meet_rule.code(),
+            batch: job.batch,
+            prune: u32::from(job.prune),
+            explored: u32::from(job.explored),
+        }
+    }
+
+    /// Stops `query` and asks for the half paths through `meet`.
+    pub fn stop(query: u64, meet: NodeId) -> Self {
+        Self {
+            kind: CommandKind::Stop.code(),
+            query,
+            meet,
+            ..Self::default()
+        }
+    }
+
+    pub fn shutdown() -> Self {
+        Self {
+            kind: CommandKind::Shutdown.code(),
+            ..Self::default()
+        }
+    }
+
+    pub fn kind(&self) -> Result<CommandKind, UnknownCode> {
+        CommandKind::from_code(self.kind)
+    }
+
+    /// The job of a start command, checked field by field.
+    pub fn job(&self) -> Result<Job, UnknownCode> {
+        Ok(Job {
+            start: self.start,
+            goal: self.goal,
+            heuristic: Heuristic::from_code(self.heuristic).ok_or(UnknownCode {
+                kind: "heuristic",
+                code: self.heuristic,
+            })?,
+            meet_rule: MeetRule::from_code(self.meet_rule)?,
+            batch: self.batch,
+            prune: self.prune == 1,
+            explored: self.explored == 1,
+        })
+    }
+}
+
+/// What a start command asks a pair to do, decoded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Job {
+    pub start: NodeId,
+    pub goal: NodeId,
+    pub heuristic: Heuristic,
+    pub meet_rule: MeetRule,
+    /// Expansions between two batches (and reports).
+    pub batch: u32,
+    /// Prune with the other side's bounds (NBA*).
+    pub prune: bool,
+    /// Send every node this side closes with the half path (for pictures).
+    pub explored: bool,
+}
+
+impl Report {
+    /// A report that carries only a state: ready (query 0), or a rejected job.
+    pub fn state_only(pair: u32, side: Side, query: u64, state: WorkerState) -> Self {
+        Self {
+            query,
+            pair,
+            side: side.code(),
+            state: state.code(),
+            meet: NO_NODE,
+            meet_closed: NO_NODE,
+            pid: std::process::id(),
+            sent: 0,
+            seen: 0,
+            fmin: 0.0,
+            gmin: 0.0,
+            cost: f64::INFINITY,
+            cost_closed: f64::INFINITY,
+            reach: 0.0,
+            expansions: 0,
+        }
+    }
+
+    pub fn side(&self) -> Result<Side, UnknownCode> {
+        Side::from_code(self.side)
+    }
+
+    pub fn state(&self) -> Result<WorkerState, UnknownCode> {
+        WorkerState::from_code(self.state)
+    }
+}
+
+impl HalfHeader {
+    pub fn side(&self) -> Result<Side, UnknownCode> {
+        Side::from_code(self.side)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_round_trip_and_unknown_codes_are_refused() {
+        for state in [
+            WorkerState::Searching,
+            WorkerState::Reached,
+            WorkerState::Exhausted,
+            WorkerState::Ready,
+            WorkerState::Rejected,
+        ] {
+            assert_eq!(WorkerState::from_code(state.code()), Ok(state));
+        }
+        assert_eq!(
+            CommandKind::from_code(0),
+            Err(UnknownCode {
+                kind: "command",
+                code: 0
+            })
+        );
+        assert!(Side::from_code(2).is_err());
+        let mut command = Command::stop(4, 9);
+        assert_eq!(command.kind(), Ok(CommandKind::Stop));
+        command.meet_rule = 7;
+        assert!(command.job().is_err());
+    }
+}

@@ -1,0 +1,104 @@
+//! The one send primitive: a publisher wrapped with the notifiers of its receivers, so that
+//! every message is loaned, filled, sent and followed by a wake-up in one place.
+
+use crate::error::{IpcError, ipc_err};
+use crate::services::Ipc;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use std::fmt::Debug;
+
+/// A publisher and the wake-ups of the processes that read it.
+#[derive(Debug)]
+pub struct Sender<P: Debug + IceoryxSend + ?Sized + 'static, H: Debug + ZeroCopySend> {
+    publisher: Publisher<Ipc, P, H>,
+    receivers: Vec<Notifier<Ipc>>,
+    /// What the messages are, for errors ("a batch").
+    what: &'static str,
+}
+
+impl<P: Debug + IceoryxSend + ?Sized + 'static, H: Debug + ZeroCopySend> Sender<P, H> {
+    pub fn new(
+        publisher: Publisher<Ipc, P, H>,
+        receivers: Vec<Notifier<Ipc>>,
+        what: &'static str,
+    ) -> Self {
+        Self {
+            publisher,
+            receivers,
+            what,
+        }
+    }
+
+    /// Wakes every receiver.
+    pub fn wake(&self) -> Result<(), IpcError> {
+        for notifier in &self.receivers {
+            notifier
+                .notify()
+                .map_err(ipc_err(format!("wake the receiver of {}", self.what)))?;
+        }
+        Ok(())
+    }
+
+    /// Connects subscribers that came up since the last send, handing them the history.
+    pub fn update_connections(&self) -> Result<(), IpcError> {
+        self.publisher.update_connections().map_err(ipc_err(format!(
+            "connect the new receivers of {}",
+            self.what
+        )))
+    }
+
+    fn woken(&self, delivered: usize) -> Result<usize, IpcError> {
+        if delivered > 0 {
+            self.wake()?;
+        }
+        Ok(delivered)
+    }
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Default> Sender<[T], H> {
+    /// Publishes `header` and `items` without waking anyone; returns how many subscribers
+    /// got them.
+    pub fn publish_slice(&self, header: H, items: &[T]) -> Result<usize, IpcError> {
+        let mut sample = self
+            .publisher
+            .loan_slice_uninit(items.len())
+            .map_err(ipc_err(format!("loan {}", self.what)))?;
+        *sample.user_header_mut() = header;
+        sample
+            .write_from_slice(items)
+            .send()
+            .map_err(ipc_err(format!("send {}", self.what)))
+    }
+
+    /// Publishes, and wakes the receivers when any got it.
+    pub fn send_slice(&self, header: H, items: &[T]) -> Result<usize, IpcError> {
+        let delivered = self.publish_slice(header, items)?;
+        self.woken(delivered)
+    }
+}
+
+impl<P: Debug + ZeroCopySend + Copy + 'static> Sender<P, ()> {
+    /// Publishes `value` without waking anyone; returns how many subscribers got it.
+    pub fn publish(&self, value: P) -> Result<usize, IpcError> {
+        self.publisher
+            .send_copy(value)
+            .map_err(ipc_err(format!("send {}", self.what)))
+    }
+
+    /// Publishes, and wakes the receivers when any got it.
+    pub fn send(&self, value: P) -> Result<usize, IpcError> {
+        let delivered = self.publish(value)?;
+        self.woken(delivered)
+    }
+}
+
+/// Removes every pending notification (a WaitSet wakes again at once while any is left).
+pub fn drain(listener: &Listener<Ipc>) -> Result<(), IpcError> {
+    listener
+        .try_wait(|_| {})
+        .map(|_| ())
+        .map_err(ipc_err("drain notifications"))
+}

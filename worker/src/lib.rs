@@ -1,0 +1,139 @@
+//! One side of one pair of the process group: an A* search that streams the nodes it closes
+//! to the other side, mirrors the other side's closed nodes, detects connections, and reports
+//! its frontier to the coordinator. The forward and the backward worker run this same loop;
+//! what makes them differ is a [`Direction`], which each of their crates defines.
+//!
+//! A connection is looked for at three moments: when a batch brings a node this side has
+//! reached (open or closed), when this side closes (or prunes) a node the mirror holds, and
+//! when it closes its target. The first alone already finds every connection between the two
+//! closed sets that the coordinator's stopping rule relies on (ARCHITECTURE.md, "The stopping
+//! rule, and why it is safe with delayed messages").
+
+mod ports;
+mod query;
+
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2_bb_posix::signal::SignalHandler;
+use ports::Ports;
+use query::{Step, Worker};
+use search::grid::check_size;
+use search::{GraphView, GridError, NodeId};
+use shared::parent::{die_with_parent, parent_alive};
+use shared::{GroupId, Ipc, IpcError, MapHeader, Side, drain, ipc_err};
+use std::time::Duration;
+
+/// How long an idle worker sleeps before it checks on its parent again.
+const IDLE_CHECK: Duration = Duration::from_millis(100);
+
+/// What makes a worker the forward or the backward one.
+pub trait Direction {
+    const SIDE: Side;
+
+    /// This side's root and target, from the query's start and goal.
+    fn root_and_target(start: NodeId, goal: NodeId) -> (NodeId, NodeId);
+}
+
+/// Where a worker belongs.
+#[derive(Debug, Clone)]
+pub struct WorkerArgs {
+    pub group: GroupId,
+    pub pair: u32,
+    /// The coordinator's pid: the worker leaves when its parent is no longer this process.
+    pub parent: u32,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum WorkerError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("the coordinator (pid {0}) is gone")]
+    Orphaned(u32),
+    #[error(
+        "the shared map is malformed: {width}x{height} needs {expected} mask bytes, got {found}"
+    )]
+    MapLength {
+        width: u32,
+        height: u32,
+        expected: usize,
+        found: usize,
+    },
+    #[error("the shared map is malformed")]
+    MapSize(#[from] GridError),
+}
+
+/// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
+/// arrives.
+pub fn run<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
+    let side = D::SIDE;
+    // Install iceoryx2's SIGINT/SIGTERM handlers first, then ask for SIGTERM when the parent
+    // dies, then check that it has not died already (the race prctl leaves open).
+    let _ = SignalHandler::termination_requested();
+    if !die_with_parent(args.parent) {
+        return Err(WorkerError::Orphaned(args.parent));
+    }
+    let node = args.group.node(&format!("{}-{}", side.name(), args.pair))?;
+    let ports = Ports::open(&node, args.pair, side)?;
+    let waitset = WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+        .create::<Ipc>()
+        .map_err(ipc_err("create a waitset"))?;
+    let _guard = waitset
+        .attach_notification(&ports.wake)
+        .map_err(ipc_err("attach the wake listener"))?;
+    // Sleeps until a message arrives; false on a termination request.
+    let idle = || -> Result<bool, WorkerError> {
+        if !parent_alive(args.parent) {
+            return Err(WorkerError::Orphaned(args.parent));
+        }
+        if ports.spin_for_input()? {
+            return Ok(true);
+        }
+        let result = waitset
+            .wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, IDLE_CHECK)
+            .map_err(ipc_err("wait for work"))?;
+        drain(&ports.wake)?;
+        Ok(result != WaitSetRunResult::TerminationRequest)
+    };
+
+    ports.send_ready(args.pair, side)?;
+    let map = loop {
+        if let Some(map) = ports.map.receive().map_err(ipc_err("receive the map"))? {
+            break map;
+        }
+        if !idle()? {
+            return Ok(());
+        }
+    };
+    let graph = map_view(*map.user_header(), map.payload())?;
+    let mut worker = Worker::new::<D>(args.pair, graph);
+    loop {
+        if SignalHandler::termination_requested() {
+            return Ok(());
+        }
+        match worker.step(&ports)? {
+            Step::Busy => {}
+            Step::Idle => {
+                if !idle()? {
+                    return Ok(());
+                }
+            }
+            Step::Shutdown => return Ok(()),
+        }
+    }
+}
+
+/// The mask table of the shared map, checked before use: it comes from another process.
+fn map_view(header: MapHeader, masks: &[u8]) -> Result<GraphView<'_>, WorkerError> {
+    check_size(header.width, header.height)?;
+    let expected = (header.width as usize + 2) * (header.height as usize + 2);
+    if masks.len() != expected {
+        return Err(WorkerError::MapLength {
+            width: header.width,
+            height: header.height,
+            expected,
+            found: masks.len(),
+        });
+    }
+    Ok(GraphView::new(header.width, header.height, masks))
+}

@@ -9,5 +9,6 @@ pub mod group;
 mod planner;
 
 pub use planner::{
-    Explored, GroupStats, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner,
+    Explored, GroupStats, InProcessPlanner, Mode, PlanError, PlanOutcome, PlanRequest, Planner,
+    start_planner,
 };

@@ -136,6 +136,27 @@ pub trait Planner {
     }
 }
 
+/// Where queries are answered.
+#[derive(Debug, Clone)]
+pub enum Mode {
+    /// The single-process A*, in this process.
+    InProcess,
+    /// The process group.
+    Group(crate::group::GroupOptions),
+}
+
+/// The planner `mode` asks for, on `grid` (a group's workers are started and up).
+pub fn start_planner(
+    grid: Grid,
+    rules: MoveRules,
+    mode: Mode,
+) -> Result<Box<dyn Planner>, GroupError> {
+    Ok(match mode {
+        Mode::InProcess => Box::new(InProcessPlanner::new(grid, rules)),
+        Mode::Group(options) => Box::new(crate::group::GroupPlanner::start(grid, rules, options)?),
+    })
+}
+
 /// Single-process A*: the baseline and the reference for every other mode.
 pub struct InProcessPlanner {
     grid: Grid,

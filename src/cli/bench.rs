@@ -4,15 +4,12 @@ use super::{RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::InProcessPlanner;
-use coordinator::PlanRequest;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;
 use search::Grid;
-use shared::robot::Robot;
 use std::path::PathBuf;
-use tracker::pipeline;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -242,60 +239,6 @@ fn print_text(report: &BenchReport) {
     }
 }
 
-/// `bench --smooth`: what smoothing (and tracking) made of every path of a scenario file.
-#[derive(Debug, Default, serde::Serialize)]
-struct SmoothReport {
-    scen: PathBuf,
-    robot: Option<Robot>,
-    scenarios: usize,
-    /// Start or goal closer to an obstacle than the robot's radius: not planned.
-    robot_does_not_fit: usize,
-    no_path: usize,
-    smoothed: usize,
-    /// Curvature-continuous, within the limit and collision free.
-    valid: usize,
-    /// Paths with a corner that got no curve (reported sharp).
-    with_sharp_corners: usize,
-    collisions: usize,
-    over_curvature_limit: usize,
-    peak_curvature_over_limit: f64,
-    max_curvature_jump: f64,
-    /// Paths without a sharp corner whose heading still jumps where two pieces meet.
-    heading_breaks: usize,
-    min_clearance: f64,
-    /// Smooth length over optimal grid length: quantiles 0, 0.1, 0.5, 0.9, 1.
-    length_ratio: [f64; 5],
-    /// The scenario line of the smallest ratio.
-    shortest_ratio_line: usize,
-    tracking: Option<TrackingSummary>,
-}
-
-#[derive(Debug, Default, serde::Serialize)]
-struct TrackingSummary {
-    /// Metres: the RMS over all runs, and the largest error of any run.
-    smooth_rms: f64,
-    smooth_max: f64,
-    /// The largest error on the paths that are valid (a sharp corner is not meant to be
-    /// followed by this controller).
-    smooth_max_valid: f64,
-    polyline_rms: f64,
-    polyline_max: f64,
-    /// Runs whose largest error stayed below a tenth of the robot's radius.
-    smooth_within_tenth_radius: usize,
-    polyline_within_tenth_radius: usize,
-    runs: usize,
-    /// Over up to [`SPEED_SWEEP_PATHS`] valid paths spread over the file: the highest speed
-    /// (m/s) at which the largest error stays below a tenth of the radius, median and minimum.
-    fastest_smooth_median: f64,
-    fastest_smooth_min: f64,
-    fastest_polyline_median: f64,
-    fastest_polyline_min: f64,
-    speed_sweep_paths: usize,
-}
-
-/// Paths the speed sweep of `bench --smooth --track` runs on.
-const SPEED_SWEEP_PATHS: usize = 30;
-
 fn smooth_bench(
     args: &BenchArgs,
     file: &ScenarioFile,
@@ -303,139 +246,19 @@ fn smooth_bench(
     resolution: f64,
 ) -> anyhow::Result<Exit> {
     let robot = args.robot.robot(resolution)?;
-    let inflated = tracker::clearance::inflate(&grid, robot.radius_cells());
-    let mut planner = args.search.planner(inflated.clone())?;
+    let mut planner = args
+        .search
+        .planner(tracker::clearance::inflate_for(&grid, &robot))?;
     let scenarios = bench::select(file, args.limit);
-    let mut report = SmoothReport {
-        scen: args.scen.clone(),
-        robot: Some(robot),
-        scenarios: scenarios.len(),
-        min_clearance: f64::INFINITY,
-        ..SmoothReport::default()
-    };
-    let fitting: Vec<_> = scenarios
-        .iter()
-        .filter(|s| inflated.check_query(s.start, s.goal).is_ok())
-        .collect();
-    let requests: Vec<PlanRequest> = fitting
-        .iter()
-        .map(|s| PlanRequest {
-            start: s.start,
-            goal: s.goal,
-            heuristic: args.search.heuristic(),
-            explored: false,
-        })
-        .collect();
-    report.robot_does_not_fit = scenarios.len() - requests.len();
-    let mut paths = vec![None; requests.len()];
-    planner.plan_all(&requests, &mut |i, outcome| {
-        paths[i] = outcome.ok().and_then(|o| o.path);
-    })?;
-    let mut ratios = Vec::new();
-    let (mut tracking, mut sq_smooth, mut sq_poly, mut steps) =
-        (TrackingSummary::default(), 0.0, 0.0, 0.0);
-    let tenth = robot.radius_cells() / 10.0;
-    let limit = robot.max_curvature_cells();
-    let mut sweep_candidates = Vec::new();
-    for (path, scenario) in paths.iter().zip(&fitting) {
-        if coordinator::group::interrupted() {
-            return Err(coordinator::group::GroupError::Interrupted.into());
-        }
-        let Some(path) = path else {
-            report.no_path += 1;
-            continue;
-        };
-        let outcome = planner.smooth(&grid, &path.cells, &robot, args.track)?;
-        let s = &outcome.smooth;
-        report.smoothed += 1;
-        report.valid += usize::from(s.valid);
-        let sharp = s
-            .corners
-            .iter()
-            .any(|c| c.kind == tracker::smooth::CornerKind::Sharp);
-        report.with_sharp_corners += usize::from(sharp);
-        let curved_peak = s
-            .corners
-            .iter()
-            .filter(|c| c.kind != tracker::smooth::CornerKind::Sharp)
-            .filter_map(|c| c.peak_curvature)
-            .fold(s.peak_curvature, f64::max);
-        report.over_curvature_limit += usize::from(curved_peak > limit * (1.0 + 1e-9));
-        report.peak_curvature_over_limit =
-            report.peak_curvature_over_limit.max(curved_peak / limit);
-        report.max_curvature_jump = report.max_curvature_jump.max(s.max_curvature_jump);
-        report.heading_breaks +=
-            usize::from(!sharp && s.max_heading_jump > tracker::smooth::HEADING_TOLERANCE);
-        report.min_clearance = report.min_clearance.min(s.min_clearance);
-        report.collisions += usize::from(s.min_clearance < robot.radius_cells());
-        if path.cost > 0.0 {
-            ratios.push((s.length / path.cost, scenario.line));
-        }
-        if args.track && s.valid {
-            sweep_candidates.push(outcome.clone());
-        }
-        if let (Some(smooth), Some(poly)) = (&outcome.tracking, &outcome.tracking_polyline) {
-            let n = smooth.trajectory.len() as f64;
-            sq_smooth += smooth.cross_track_rms.powi(2) * n;
-            sq_poly += poly.cross_track_rms.powi(2) * poly.trajectory.len() as f64;
-            steps += n;
-            tracking.smooth_max = tracking.smooth_max.max(smooth.cross_track_max);
-            if s.valid {
-                tracking.smooth_max_valid = tracking.smooth_max_valid.max(smooth.cross_track_max);
-            }
-            tracking.polyline_max = tracking.polyline_max.max(poly.cross_track_max);
-            tracking.smooth_within_tenth_radius += usize::from(smooth.cross_track_max < tenth);
-            tracking.polyline_within_tenth_radius += usize::from(poly.cross_track_max < tenth);
-            tracking.runs += 1;
-        }
-    }
-    ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
-    report.shortest_ratio_line = ratios.first().map_or(0, |r| r.1);
-    let q = |f: f64| {
-        ratios
-            .get(((ratios.len().saturating_sub(1)) as f64 * f).round() as usize)
-            .map_or(0.0, |r| r.0)
-    };
-    report.length_ratio = [q(0.0), q(0.1), q(0.5), q(0.9), q(1.0)];
-    if !sweep_candidates.is_empty() {
-        let picked: Vec<_> = (0..SPEED_SWEEP_PATHS.min(sweep_candidates.len()))
-            .map(|i| {
-                &sweep_candidates
-                    [i * sweep_candidates.len() / SPEED_SWEEP_PATHS.min(sweep_candidates.len())]
-            })
-            .collect();
-        let sweep = |samples: &dyn Fn(&pipeline::Outcome) -> Vec<[f64; 4]>| {
-            let mut speeds: Vec<f64> = picked
-                .iter()
-                .map(|o| tracker::follow::fastest_within(&samples(o), &robot, tenth))
-                .collect();
-            speeds.sort_by(f64::total_cmp);
-            (speeds[speeds.len() / 2], speeds[0])
-        };
-        let (median, min) = sweep(&|o| o.smooth.samples.clone());
-        tracking.fastest_smooth_median = median;
-        tracking.fastest_smooth_min = min;
-        let (median, min) = sweep(&|o| {
-            let keys: Vec<_> = o
-                .key_points
-                .iter()
-                .map(|k| tracker::clearance::Point::new(k[0], k[1]))
-                .collect();
-            pipeline::polyline_samples(&keys)
-        });
-        tracking.fastest_polyline_median = median;
-        tracking.fastest_polyline_min = min;
-        tracking.speed_sweep_paths = picked.len();
-    }
-    if tracking.runs > 0 {
-        let m = robot.resolution;
-        tracking.smooth_rms = (sq_smooth / steps).sqrt() * m;
-        tracking.polyline_rms = (sq_poly / steps).sqrt() * m;
-        tracking.smooth_max *= m;
-        tracking.smooth_max_valid *= m;
-        tracking.polyline_max *= m;
-        report.tracking = Some(tracking);
-    }
+    let report = bench::smooth::run(
+        &mut *planner,
+        &grid,
+        args.scen.clone(),
+        &scenarios,
+        args.search.heuristic(),
+        &robot,
+        args.track,
+    )?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -492,12 +315,9 @@ fn smooth_bench(
             );
         }
     }
-    Ok(
-        if report.collisions == 0 && report.over_curvature_limit == 0 && report.heading_breaks == 0
-        {
-            Exit::Success
-        } else {
-            Exit::Mismatch
-        },
-    )
+    Ok(if report.passed() {
+        Exit::Success
+    } else {
+        Exit::Mismatch
+    })
 }

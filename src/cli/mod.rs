@@ -10,8 +10,8 @@ mod worker;
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
-use coordinator::{InProcessPlanner, Planner};
+use coordinator::Planner;
+use coordinator::group::{DEFAULT_BATCH, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
 use search::{Cell, Connectivity, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
@@ -117,25 +117,23 @@ impl SearchArgs {
 
     /// The planner these options ask for, on `grid`.
     fn planner(&self, grid: Grid) -> anyhow::Result<Box<dyn Planner>> {
-        Ok(match self.mode {
-            Mode::Inproc => Box::new(InProcessPlanner::new(grid, self.rules())),
-            Mode::Group => {
-                let options = GroupOptions {
-                    pairs: self
-                        .pairs
-                        .map_or_else(GroupOptions::default_pairs, |k| k as usize),
-                    meet: match self.meet {
-                        MeetArg::Optimal => MeetRule::Optimal,
-                        MeetArg::Paper => MeetRule::Paper,
-                    },
-                    batch: self.batch,
-                    prune: !self.no_prune,
-                    executable: std::env::current_exe()
-                        .context("cannot find the twinstar executable to start workers from")?,
-                };
-                Box::new(GroupPlanner::start(grid, self.rules(), options)?)
-            }
-        })
+        let mode = match self.mode {
+            Mode::Inproc => coordinator::Mode::InProcess,
+            Mode::Group => coordinator::Mode::Group(GroupOptions {
+                pairs: self
+                    .pairs
+                    .map_or_else(GroupOptions::default_pairs, |k| k as usize),
+                meet: match self.meet {
+                    MeetArg::Optimal => MeetRule::Optimal,
+                    MeetArg::Paper => MeetRule::Paper,
+                },
+                batch: self.batch,
+                prune: !self.no_prune,
+                executable: std::env::current_exe()
+                    .context("cannot find the twinstar executable to start workers from")?,
+            }),
+        };
+        Ok(coordinator::start_planner(grid, self.rules(), mode)?)
     }
 
     fn heuristic(&self) -> Heuristic {

@@ -121,7 +121,7 @@ fn timed(
     }
     times.sort_by(f64::total_cmp);
     let outcome = last.expect("at least one run");
-    Ok((outcome, times[times.len() / 2]))
+    Ok((outcome, coordinator::bench::percentile(&times, 0.5)))
 }
 
 fn table(args: &PaperTableArgs, rows: &[Row]) -> String {

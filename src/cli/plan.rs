@@ -209,7 +209,7 @@ fn execute(
     let obstacles = grid.clone();
     let grid = if smoothing {
         // The robot's centre must keep its radius from every obstacle.
-        let inflated = tracker::clearance::inflate(&grid, robot.radius_cells());
+        let inflated = tracker::clearance::inflate_for(&grid, &robot);
         inflated.check_query(start, goal).with_context(|| {
             format!(
                 "the robot (radius {} m, {:.2} cells) does not fit at the start or the goal",

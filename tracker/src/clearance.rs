@@ -72,6 +72,11 @@ impl<'a> Obstacles<'a> {
     }
 }
 
+/// The map `robot`'s centre plans on: [`inflate`] by its radius.
+pub fn inflate_for(grid: &Grid, robot: &shared::robot::Robot) -> Grid {
+    inflate(grid, robot.radius_cells())
+}
+
 /// The map as the robot's centre sees it: a cell is blocked when a disc of `radius` at its
 /// centre would touch an obstacle or leave the map. A grid path on this map keeps the robot
 /// clear at every cell centre.

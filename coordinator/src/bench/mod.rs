@@ -7,6 +7,8 @@ use search::{Cell, Heuristic, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod smooth;
+
 /// How many mismatches a report lists in full.
 pub const LISTED_MISMATCHES: usize = 10;
 
@@ -394,8 +396,9 @@ fn judge(
     }
 }
 
-/// Nearest-rank percentile of sorted values (0 for none).
-fn percentile(sorted: &[f64], q: f64) -> f64 {
+/// Nearest-rank percentile of sorted values (0 for none): the one convention of every figure
+/// twinstar reports (medians, p99, quantiles).
+pub fn percentile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return 0.0;
     }

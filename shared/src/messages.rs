@@ -10,10 +10,11 @@ use iceoryx2::prelude::ZeroCopySend;
 pub use search::NO_NODE;
 use search::{Heuristic, NodeId};
 
-/// An enum that travels as a `u32` code: `code` and `from_code`, which refuses unknown codes.
+/// An enum that travels as a `u32` code: `code`, `from_code` (which refuses unknown codes)
+/// and `name` (for logs, flags and service names).
 macro_rules! wire_enum {
     ($(#[$meta:meta])* $vis:vis enum $name:ident as $kind:literal {
-        $($(#[$vmeta:meta])* $variant:ident = $code:literal,)+
+        $($(#[$vmeta:meta])* $variant:ident = $code:literal, $text:literal;)+
     }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -35,6 +36,12 @@ macro_rules! wire_enum {
                     _ => Err(UnknownCode { kind: $kind, code }),
                 }
             }
+
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $text,)+
+                }
+            }
         }
     };
 }
@@ -43,9 +50,9 @@ wire_enum! {
     /// Which half of the bidirectional search a worker runs.
     pub enum Side as "side" {
         /// From the start towards the goal.
-        Forward = 0,
+        Forward = 0, "fwd";
         /// From the goal towards the start.
-        Backward = 1,
+        Backward = 1, "bwd";
     }
 }
 
@@ -63,26 +70,18 @@ impl Side {
     pub fn index(self) -> usize {
         self as usize
     }
-
-    /// The service name component (and the end of the process role's name).
-    pub fn name(self) -> &'static str {
-        match self {
-            Side::Forward => "fwd",
-            Side::Backward => "bwd",
-        }
-    }
 }
 
 wire_enum! {
     /// What a [`Command`] asks for.
     pub enum CommandKind as "command" {
         /// Start a query.
-        Start = 1,
+        Start = 1, "start";
         /// Stop the query and send the half path from `meet` back to the root (`meet` is
         /// [`NO_NODE`] when there is no path).
-        Stop = 2,
+        Stop = 2, "stop";
         /// Leave the process.
-        Shutdown = 3,
+        Shutdown = 3, "shutdown";
     }
 }
 
@@ -93,19 +92,10 @@ wire_enum! {
     pub enum MeetRule as "meeting rule" {
         /// Run until the coordinator proves the best connection optimal (the default).
         #[default]
-        Optimal = 0,
+        Optimal = 0, "optimal";
         /// The paper's rule: d1 + d2 >= d, then the best node closed on both sides. Not
         /// optimal; kept for comparison.
-        Paper = 1,
-    }
-}
-
-impl MeetRule {
-    pub fn name(self) -> &'static str {
-        match self {
-            MeetRule::Optimal => "optimal",
-            MeetRule::Paper => "paper",
-        }
+        Paper = 1, "paper";
     }
 }
 
@@ -113,15 +103,15 @@ wire_enum! {
     /// A worker's state in a [`Report`].
     pub enum WorkerState as "worker state" {
         /// Still expanding.
-        Searching = 0,
+        Searching = 0, "searching";
         /// The side closed its target.
-        Reached = 1,
+        Reached = 1, "reached";
         /// The side's open list is empty.
-        Exhausted = 2,
+        Exhausted = 2, "exhausted";
         /// The worker is up and connected, before any query (`query` is 0).
-        Ready = 3,
+        Ready = 3, "ready";
         /// The worker refused the job (a malformed command).
-        Rejected = 4,
+        Rejected = 4, "rejected";
     }
 }
 

@@ -359,10 +359,8 @@ mod tests {
         smooth(keys, &Obstacles::new(&open(size)), limits)
     }
 
-    #[test]
-    fn a_right_angle_on_an_open_map_is_one_g2_polynomial_corner() {
-        let grid = open(40);
-        let obstacles = Obstacles::new(&grid);
+    /// Two legs of 25 cells at a right angle, for a robot of one cell's radius.
+    fn right_angle(max_curvature: f64) -> ([Point; 3], Limits) {
         let keys = [
             Point::new(5.5, 5.5),
             Point::new(30.5, 5.5),
@@ -370,8 +368,16 @@ mod tests {
         ];
         let limits = Limits {
             radius: 1.0,
-            max_curvature: 0.5,
+            max_curvature,
         };
+        (keys, limits)
+    }
+
+    #[test]
+    fn a_right_angle_on_an_open_map_is_one_g2_polynomial_corner() {
+        let grid = open(40);
+        let obstacles = Obstacles::new(&grid);
+        let (keys, limits) = right_angle(0.5);
         let s = smooth(&keys, &obstacles, limits);
         assert!(s.valid);
         assert_eq!(s.corners.len(), 1);
@@ -422,15 +428,7 @@ mod tests {
         let mut grid = open(40);
         grid.set_passable(Cell::new(24, 11), false);
         let obstacles = Obstacles::new(&grid);
-        let keys = [
-            Point::new(5.5, 5.5),
-            Point::new(30.5, 5.5),
-            Point::new(30.5, 30.5),
-        ];
-        let limits = Limits {
-            radius: 1.0,
-            max_curvature: 2.0,
-        };
+        let (keys, limits) = right_angle(2.0);
         let free = smooth(&keys, &Obstacles::new(&open(40)), limits);
         let s = smooth(&keys, &obstacles, limits);
         assert!(s.valid);

@@ -122,6 +122,21 @@ pub fn select(file: &ScenarioFile, limit: Option<usize>) -> Vec<&Scenario> {
     }
 }
 
+/// The queries of `scenarios`.
+fn requests<'a>(
+    scenarios: impl Iterator<Item = &'a Scenario>,
+    heuristic: Heuristic,
+) -> Vec<PlanRequest> {
+    scenarios
+        .map(|scenario| PlanRequest {
+            start: scenario.start,
+            goal: scenario.goal,
+            heuristic,
+            explored: false,
+        })
+        .collect()
+}
+
 /// Runs `scenarios` through `planner`, calling `progress` after each one.
 pub fn run(
     planner: &mut dyn Planner,
@@ -204,15 +219,7 @@ impl Tally {
                 map_height,
             });
         }
-        let requests: Vec<PlanRequest> = scenarios
-            .iter()
-            .map(|scenario| PlanRequest {
-                start: scenario.start,
-                goal: scenario.goal,
-                heuristic,
-                explored: false,
-            })
-            .collect();
+        let requests = requests(scenarios.iter().copied(), heuristic);
         let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =
             (0..requests.len()).map(|_| None).collect();
         let wall = Instant::now();

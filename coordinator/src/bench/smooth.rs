@@ -5,7 +5,7 @@
 
 use super::percentile;
 use crate::group::GroupError;
-use crate::{PlanError, PlanRequest, Planner};
+use crate::{PlanError, Planner};
 use maps::movingai::Scenario;
 use search::{Grid, Heuristic};
 use shared::robot::Robot;
@@ -96,15 +96,7 @@ pub fn run(
         .iter()
         .filter(|s| planner.grid().check_query(s.start, s.goal).is_ok())
         .collect();
-    let requests: Vec<PlanRequest> = fitting
-        .iter()
-        .map(|s| PlanRequest {
-            start: s.start,
-            goal: s.goal,
-            heuristic,
-            explored: false,
-        })
-        .collect();
+    let requests = super::requests(fitting.iter().map(|s| **s), heuristic);
     report.robot_does_not_fit = scenarios.len() - requests.len();
     let mut paths = vec![None; requests.len()];
     planner.plan_all(&requests, &mut |i, outcome| {

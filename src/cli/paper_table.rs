@@ -1,17 +1,10 @@
-//! `twinstar paper-table`: the paper's Table 1 experiment, redone.
-//!
-//! Random grids of several sizes at one obstacle density, several seeds each, the query from
-//! one corner to the other, answered three ways: the one-direction A* in process, the process
-//! group with the paper's stopping rule, and the group with twinstar's optimal rule.
+//! `twinstar paper-table`: the paper's Table 1 experiment ([`coordinator::bench::paper_table`]),
+//! printed as a table and written as CSV.
 
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
-use coordinator::{InProcessPlanner, PlanOutcome, PlanRequest, Planner};
-use search::random::random_grid;
-use search::{Cell, Heuristic, MoveRules};
-use shared::MeetRule;
+use coordinator::bench::paper_table::{self, Experiment, METHODS, Row};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -34,69 +27,19 @@ pub struct PaperTableArgs {
     csv: Option<PathBuf>,
 }
 
-/// The three ways a query is answered, in table order.
-const METHODS: [&str; 3] = ["A* (one direction)", "paper's rule", "twinstar optimal"];
-
-/// One answer.
-struct Row {
-    scale: u32,
-    seed: u64,
-    method: usize,
-    found: bool,
-    points: usize,
-    cost: f64,
-    expansions: u64,
-    time_ms: f64,
-}
-
 pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
     if !(0.0..1.0).contains(&args.density) {
         anyhow::bail!("--density {} is not a probability below 1", args.density);
     }
-    let rules = MoveRules::default();
-    let executable = std::env::current_exe()
-        .context("cannot find the twinstar executable to start workers from")?;
-    let mut rows = Vec::new();
-    for &scale in &args.scales {
-        for seed in 1..=args.seeds {
-            let grid = random_grid(scale, scale, args.density, seed)
-                .with_context(|| format!("--scales {scale}"))?;
-            let request = PlanRequest {
-                start: Cell::new(0, 0),
-                goal: Cell::new(scale - 1, scale - 1),
-                heuristic: Heuristic::Octile,
-                explored: false,
-            };
-            let group = |meet| -> anyhow::Result<Box<dyn Planner>> {
-                let options = GroupOptions {
-                    pairs: 1,
-                    meet,
-                    batch: DEFAULT_BATCH,
-                    prune: true,
-                    executable: executable.clone(),
-                };
-                Ok(Box::new(GroupPlanner::start(grid.clone(), rules, options)?))
-            };
-            let mut planners: [Box<dyn Planner>; 3] = [
-                Box::new(InProcessPlanner::new(grid.clone(), rules)),
-                group(MeetRule::Paper)?,
-                group(MeetRule::Optimal)?,
-            ];
-            for (method, planner) in planners.iter_mut().enumerate() {
-                let (outcome, time_ms) = timed(&mut **planner, request, args.repeats)?;
-                rows.push(Row {
-                    scale,
-                    seed,
-                    method,
-                    found: outcome.path.is_some(),
-                    points: outcome.path.as_ref().map_or(0, |p| p.cells.len()),
-                    cost: outcome.path.as_ref().map_or(0.0, |p| p.cost),
-                    expansions: outcome.expansions,
-                    time_ms,
-                });
-            }
-        }
-    }
+    let experiment = Experiment {
+        scales: args.scales.clone(),
+        density: args.density,
+        seeds: args.seeds,
+        repeats: args.repeats,
+        executable: std::env::current_exe()
+            .context("cannot find the twinstar executable to start workers from")?,
+    };
+    let rows = paper_table::run(&experiment)?;
     print!("{}", table(&args, &rows));
     if let Some(path) = &args.csv {
         std::fs::write(path, csv(&args, &rows))
@@ -104,24 +47,6 @@ pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
         println!("wrote {}", path.display());
     }
     Ok(Exit::Success)
-}
-
-/// The last answer, and the median time over `repeats` runs.
-fn timed(
-    planner: &mut dyn Planner,
-    request: PlanRequest,
-    repeats: u32,
-) -> anyhow::Result<(PlanOutcome, f64)> {
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..repeats {
-        let outcome = planner.plan(request)?;
-        times.push(outcome.elapsed.as_secs_f64() * 1e3);
-        last = Some(outcome);
-    }
-    times.sort_by(f64::total_cmp);
-    let outcome = last.expect("at least one run");
-    Ok((outcome, coordinator::bench::percentile(&times, 0.5)))
 }
 
 fn table(args: &PaperTableArgs, rows: &[Row]) -> String {

@@ -7,6 +7,7 @@ use search::{Cell, Heuristic, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod paper_table;
 pub mod smooth;
 
 /// How many mismatches a report lists in full.

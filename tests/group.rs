@@ -222,7 +222,8 @@ fn workers_leave_when_the_coordinator_is_killed() {
 }
 
 /// A bench that runs for many seconds (5000 corner-to-corner queries on an open 400x400
-/// map, a cell away from the edges so that a robot of one cell's radius fits). Its published lengths are placeholders: the tests that use it stop it early.
+/// map, a cell away from the edges so that a robot of one cell's radius fits). Its published
+/// lengths are placeholders: the tests that use it stop it early.
 fn long_bench(dir: &std::path::Path) -> (String, String) {
     let grid = Grid::new(400, 400).unwrap();
     let rows: Vec<_> = (0..5000)

@@ -19,8 +19,27 @@ pub enum LoadError {
         line: usize,
         kind: ParseErrorKind,
     },
-    #[error("{}: {message}", path.display())]
-    Image { path: PathBuf, message: String },
+    #[error("{}", path.display())]
+    Image {
+        path: PathBuf,
+        #[source]
+        problem: ImageProblem,
+    },
+}
+
+/// Why an image is not a map.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageProblem {
+    #[error(
+        "the image is larger than a map may be (each side up to {max_side}, at most {max_cells} cells)",
+        max_side = search::grid::MAX_SIDE,
+        max_cells = search::grid::MAX_CELLS
+    )]
+    TooLarge,
+    #[error(transparent)]
+    Size(#[from] GridError),
+    #[error("not a readable PGM or PNG image")]
+    Decode(#[source] image::ImageError),
 }
 
 /// What is wrong at a line of a map or scenario file.

@@ -7,4 +7,4 @@ pub mod error;
 pub mod movingai;
 pub mod rosmap;
 
-pub use error::{LoadError, ParseErrorKind};
+pub use error::{ImageProblem, LoadError, ParseErrorKind};

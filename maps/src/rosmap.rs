@@ -9,7 +9,7 @@
 //! thresholds is unknown); `mode: raw` is refused. The image's first row is the top of the
 //! map, and `origin` is the pose of its lower-left pixel's outer corner.
 
-use crate::error::{LoadError, ParseErrorKind};
+use crate::error::{ImageProblem, LoadError, ParseErrorKind};
 use search::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
 use std::path::{Path, PathBuf};
 
@@ -291,16 +291,13 @@ fn decode_grid<R: std::io::BufRead + std::io::Seek>(
     thresholds: Thresholds,
     unknown: Unknown,
 ) -> Result<Grid, LoadError> {
-    let image_error = |message: String| LoadError::Image {
+    let image_error = |problem: ImageProblem| LoadError::Image {
         path: path.to_path_buf(),
-        message,
+        problem,
     };
     let decode_error = |e: image::ImageError| match e {
-        image::ImageError::Limits(_) => image_error(format!(
-            "the image is larger than a map may be (each side up to {MAX_SIDE}, at most \
-             {MAX_CELLS} cells)"
-        )),
-        other => image_error(format!("not a readable PGM or PNG image: {other}")),
+        image::ImageError::Limits(_) => image_error(ImageProblem::TooLarge),
+        other => image_error(ImageProblem::Decode(other)),
     };
     let reader = |limits: image::Limits| -> Result<image::ImageReader<R>, LoadError> {
         let mut reader = open()
@@ -318,12 +315,12 @@ fn decode_grid<R: std::io::BufRead + std::io::Seek>(
     // Four bytes a pixel for the widest decoded form, and room for the decoder's own.
     limits.max_alloc = Some(MAX_CELLS * 8);
     let (width, height) = reader(limits)?.into_dimensions().map_err(decode_error)?;
-    check_size(width, height).map_err(|e| image_error(e.to_string()))?;
+    check_size(width, height).map_err(|e| image_error(e.into()))?;
     let image = reader(limits_for(width, height))?
         .decode()
         .map_err(decode_error)?;
     let rgba = image.to_rgba8();
-    let mut grid = Grid::new(width, height).map_err(|e| image_error(e.to_string()))?;
+    let mut grid = Grid::new(width, height).map_err(|e| image_error(e.into()))?;
     for (x, y, pixel) in rgba.enumerate_pixels() {
         let [r, g, b, a] = pixel.0;
         let gray = (u16::from(r) + u16::from(g) + u16::from(b)) as f64 / 3.0;

@@ -8,7 +8,8 @@
 //! let grid = Grid::new(10, 10).unwrap();
 //! let graph = Graph::new(&grid, MoveRules::default());
 //! let mut search = Search::new();
-//! let outcome = astar(&mut search, graph.view(), Cell::new(0, 0), Cell::new(9, 9), Heuristic::Octile);
+//! let (start, goal) = (Cell::new(0, 0), Cell::new(9, 9));
+//! let outcome = astar(&mut search, graph.view(), start, goal, Heuristic::Octile);
 //! assert!((outcome.path.unwrap().cost - 9.0 * std::f64::consts::SQRT_2).abs() < 1e-9);
 //! ```
 

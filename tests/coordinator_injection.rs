@@ -1,10 +1,10 @@
 //! Hostile workers against a real coordinator. The test process is the coordinator (a
 //! `GroupPlanner`) and starts its workers from this very test binary, which, started as
-//! `planner-fwd`, runs the real forward worker and beside it a node of its own that sends
-//! what a broken or malicious worker might: a half path before the query was stopped,
-//! reports out of order, a bad state code, and noise (reports and halves of other queries,
-//! of a pair that does not exist, with an unknown side, duplicates). The coordinator must
-//! never panic: a violation of the running query replaces the pair and runs the query again,
+//! `planner-fwd`, runs a hostile node of its own in place of the real forward worker (or,
+//! for noise, beside it) that sends what a broken or malicious worker might: a half path
+//! before the query was stopped, reports out of order, a bad state code, silence after the
+//! stop, and noise (reports and halves of other queries, of a pair that does not exist, with
+//! an unknown side). The coordinator must never panic: a violation of the running query replaces the pair and runs the query again,
 //! noise is ignored, and every answer is the optimum.
 //!
 //! A custom harness (`harness = false`): libtest would read a worker's command line as test
@@ -33,14 +33,23 @@ fn main() {
     {
         std::process::exit(run_worker(role, &args[2..]));
     }
-    let cases: [(&str, bool); 4] = [
+    let cases: [(&str, bool); 5] = [
         ("early-half", true),
         ("reports-out-of-order", true),
         ("bad-state", true),
+        // Alive but silent (its partner, whose batches it never takes, stalls too): replaced
+        // after the coordinator's wait.
+        ("silent", true),
         ("noise", false),
     ];
+    // Like libtest, a first argument that is not a flag filters the cases by name.
+    let filter = args.get(1).filter(|a| !a.starts_with('-'));
+    let cases: Vec<_> = cases
+        .into_iter()
+        .filter(|(fault, _)| filter.is_none_or(|f| fault.contains(f.as_str())))
+        .collect();
     let mut failed = 0;
-    for (fault, replaces) in cases {
+    for &(fault, replaces) in &cases {
         let result = std::panic::catch_unwind(|| case(fault, replaces));
         let ok = result.is_ok();
         println!("test {fault} ... {}", if ok { "ok" } else { "FAILED" });
@@ -84,7 +93,9 @@ fn case(fault: &str, replaces: bool) {
         executable: std::env::current_exe().unwrap(),
     };
     let mut group = GroupPlanner::start(grid, MoveRules::default(), options).unwrap();
-    let outcome = group.plan(request).unwrap();
+    let outcome = group
+        .plan(request)
+        .unwrap_or_else(|e| panic!("{fault}: {e:?}"));
     let cost = outcome.path.expect("a path").cost;
     assert!(
         (cost - expected).abs() < 1e-9,
@@ -131,20 +142,36 @@ fn run_worker(role: &str, args: &[String]) -> i32 {
         std::fs::File::create_new(marker).ok()?;
         Some(fault.to_string())
     });
-    // The hostile node listens before the real worker reports ready, so that it sees the
-    // first query's start.
-    let hostile = fault.map(|fault| (Hostile::open(&args), fault));
-    let worker = {
-        let args = args.clone();
-        std::thread::spawn(move || planner_fwd::run(&args))
-    };
-    if let Some((hostile, fault)) = hostile {
-        hostile.inject(&fault);
+    match fault.as_deref() {
+        None => i32::from(planner_fwd::run(&args).is_err()),
+        // Noise must be ignored whenever it comes: beside the real worker, which answers.
+        Some("noise") => {
+            // The hostile node listens before the real worker reports ready, so that it
+            // sees the first query's start.
+            let hostile = Hostile::open(&args);
+            let worker = {
+                let args = args.clone();
+                std::thread::spawn(move || planner_fwd::run(&args))
+            };
+            hostile.inject("noise");
+            i32::from(!matches!(worker.join(), Ok(Ok(()))))
+        }
+        // A violation must be seen whatever the timing: the hostile node is the forward
+        // worker, and no real one can finish the query first. It waits to be replaced.
+        Some(fault) => {
+            let hostile = Hostile::open(&args);
+            let ready = Report::state_only(args.pair, Side::Forward, 0, WorkerState::Ready);
+            hostile.reports.send(ready).unwrap();
+            hostile.inject(fault);
+            while shared::parent::parent_alive(args.parent) {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            0
+        }
     }
-    i32::from(!matches!(worker.join(), Ok(Ok(()))))
 }
 
-/// A node beside the real forward worker, with the ports a worker has.
+/// A node with the ports of a forward worker: beside the real one, or in its place.
 struct Hostile {
     pair: u32,
     commands: Subscriber<Ipc, Command, ()>,
@@ -227,8 +254,10 @@ impl Hostile {
         };
         let root: [NodeId; 1] = [start.start];
         match fault {
+            // Even should the backward side's own stop come first, a forward half that is
+            // not rooted at the start cannot be joined.
             "early-half" => {
-                halves.send_slice(half(query, pair), &root).unwrap();
+                halves.send_slice(half(query, pair), &[start.goal]).unwrap();
             }
             "reports-out-of-order" => {
                 reports.send(report(query, 1000, 1000)).unwrap();
@@ -242,6 +271,7 @@ impl Hostile {
                     })
                     .unwrap();
             }
+            "silent" => {}
             "noise" => {
                 // Nothing here concerns the running query of a pair that exists.
                 reports.send(report(query + 1000, 5, 5)).unwrap();

@@ -82,6 +82,10 @@ pub enum ProtocolError {
     },
     #[error("query {query}: worker {} sent its half path before the query was stopped", side.name())]
     EarlyHalf { query: u64, side: Side },
+    #[error("query {query}: no report from the pair for {waited:?}")]
+    NoReports { query: u64, waited: Duration },
+    #[error("query {query}: no half paths within {waited:?} of the stop command")]
+    NoHalves { query: u64, waited: Duration },
     #[error("query {query}: worker {} sent a second half path", side.name())]
     DuplicateHalf { query: u64, side: Side },
     #[error("query {query}: a half path claims {explored} explored nodes in {len}")]

@@ -218,6 +218,7 @@ impl GroupPlanner {
                     }
                 }
             }
+            self.replace_silent_pairs()?;
         }
     }
 

@@ -11,7 +11,7 @@ use search::meeting::Connection;
 use search::moves::check_path;
 use search::{Cell, NodeId, Path};
 use shared::*;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// A half path as a worker sent it.
 #[derive(Debug)]
@@ -31,12 +31,27 @@ pub struct Active {
     /// Earlier runs of this request that a replaced pair cut short.
     pub attempts: u32,
     started: Instant,
+    /// When the pair last showed progress: the dispatch, then each report of the query.
+    heard: Instant,
     frontiers: Frontiers,
     /// Set once the stop command is out.
-    meet: Option<Connection>,
+    stop: Option<Stop>,
     reports: u64,
     halves: [Option<Half>; 2],
 }
+
+/// The stop command of a query: where the halves meet, and when it went out.
+#[derive(Debug, Clone, Copy)]
+struct Stop {
+    meet: Connection,
+    at: Instant,
+}
+
+/// How long a pair may go without a report while it searches, or without its half paths
+/// after the stop command; then it is replaced (a worker that is alive but stuck or silent
+/// would otherwise hold the query for ever). A searching worker reports after every step of
+/// at most `--batch` expansions, and answers a stop at once: far within this.
+const QUIET_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// A job waiting for a pair: the request's index, the request, and its runs so far.
 pub type Pending = (usize, PlanRequest, u32);
@@ -72,8 +87,9 @@ impl GroupPlanner {
             request,
             attempts,
             started: Instant::now(),
+            heard: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
-            meet: None,
+            stop: None,
             reports: 0,
             halves: [None, None],
         });
@@ -116,7 +132,7 @@ impl GroupPlanner {
             tracing::debug!(?report, "ignored a report of a pair without a query");
             return Ok(None);
         };
-        if active.query != report.query || active.meet.is_some() {
+        if active.query != report.query || active.stop.is_some() {
             return Ok(None); // late news of a query that has ended or is ending
         }
         let state = match state {
@@ -137,11 +153,15 @@ impl GroupPlanner {
             }
         };
         active.reports += 1;
+        active.heard = Instant::now();
         match active.frontiers.add(side, state, report) {
             Ok(Decision::Continue) => Ok(None),
             Ok(Decision::Stop(meet)) => {
                 tracing::debug!(query = active.query, pair, ?meet, "stop");
-                active.meet = Some(meet);
+                active.stop = Some(Stop {
+                    meet,
+                    at: Instant::now(),
+                });
                 let stop = Command::stop(active.query, meet.node);
                 self.ports.command(pair, stop)?;
                 Ok(None)
@@ -178,10 +198,33 @@ impl GroupPlanner {
         Ok(complete)
     }
 
+    /// Replaces every pair that has been quiet for too long: no report while it searches, or
+    /// no half paths after the stop.
+    pub(super) fn replace_silent_pairs(&mut self) -> Result<(), GroupError> {
+        for pair in 0..self.pairs.len() {
+            let Some(active) = &self.pairs[pair] else {
+                continue;
+            };
+            let (query, waited) = (active.query, QUIET_TIMEOUT);
+            let silence = match active.stop {
+                Some(stop) if stop.at.elapsed() > waited => {
+                    ProtocolError::NoHalves { query, waited }
+                }
+                None if active.heard.elapsed() > waited => {
+                    ProtocolError::NoReports { query, waited }
+                }
+                _ => continue,
+            };
+            self.replace_pair(pair, silence.into())?;
+        }
+        Ok(())
+    }
+
     /// Joins the halves of a finished query into the answer.
     pub(super) fn finish(&self, active: &Active) -> Result<PlanOutcome, ProtocolError> {
         let query = active.query;
-        let ([Some(fwd), Some(bwd)], Some(meet)) = (&active.halves, active.meet) else {
+        let ([Some(fwd), Some(bwd)], Some(Stop { meet, .. })) = (&active.halves, active.stop)
+        else {
             return Err(ProtocolError::HalvesDoNotJoin { query });
         };
         let path = if meet.exists() {
@@ -255,7 +298,7 @@ fn take_half(
     payload: &[NodeId],
 ) -> Result<bool, ProtocolError> {
     let query = active.query;
-    if active.meet.is_none() {
+    if active.stop.is_none() {
         return Err(ProtocolError::EarlyHalf { query, side });
     }
     let slot = &mut active.halves[side.index()];

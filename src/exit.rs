@@ -14,7 +14,9 @@ pub enum Exit {
     Success = 0,
     /// Anything not covered below (for example an output file that cannot be written).
     Failure = 1,
-    // 2 is clap's code for a bad command line.
+    /// A bad command line: clap's own code, and values that clap cannot judge alone
+    /// ([`Usage`]).
+    BadUsage = 2,
     /// A map or scenario file is missing or malformed, or a map size is out of range.
     BadInput = 3,
     /// Start or goal outside the map or on a blocked cell.
@@ -35,9 +37,26 @@ impl From<Exit> for ExitCode {
     }
 }
 
+/// A command-line value that is wrong only together with others or with the input (a
+/// robot too wide for the map's scale, a `--resolution` that contradicts the map's own).
+#[derive(Debug, thiserror::Error)]
+pub enum Usage {
+    #[error(transparent)]
+    Robot(#[from] shared::robot::RobotError),
+    #[error("--resolution {given} contradicts {}, which sets {set} m per cell", map.display())]
+    Resolution {
+        given: f64,
+        map: std::path::PathBuf,
+        set: f64,
+    },
+}
+
 /// The exit code for an error, by what went wrong.
 pub fn classify(error: &anyhow::Error) -> Exit {
     for cause in error.chain() {
+        if cause.is::<Usage>() {
+            return Exit::BadUsage;
+        }
         if cause.is::<LoadError>() || cause.is::<GridError>() {
             return Exit::BadInput;
         }

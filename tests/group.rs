@@ -273,22 +273,34 @@ fn a_new_group_removes_the_files_of_a_crashed_one() {
     assert_eq!(code(&running.finish()), 130);
 }
 
-/// The tracker process too leaves when its coordinator is killed.
+/// The tracker process too leaves when its coordinator is killed, also in the middle of a
+/// long job (a simulation of over a million control steps), and the last child to leave
+/// takes the group's files with it: within a second, nothing of the group is left.
 #[test]
 fn the_tracker_leaves_when_the_coordinator_is_killed() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, scen) = long_bench(dir.path());
+    let (map, _) = long_bench(dir.path());
     let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--smooth", "--track",
+        "plan",
+        "--map",
+        &map,
+        "--start",
+        "1,1",
+        "--goal",
+        "398,398",
+        "--smooth",
+        "--track",
+        "--control-period",
+        "0.001",
     ]);
     let pid = run.pid();
     wait_for_children(pid, 3);
     run.signal(libc::SIGKILL);
     let deadline = std::time::Instant::now() + Duration::from_secs(1);
-    while !leftovers(pid).workers.is_empty() && std::time::Instant::now() < deadline {
+    while leftovers(pid) != Leftovers::default() && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(10));
     }
-    assert_eq!(leftovers(pid).workers, Vec::<u32>::new());
+    assert_eq!(leftovers(pid), Leftovers::default());
 }
 
 /// Waits until the coordinator's two workers are running.

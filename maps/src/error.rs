@@ -12,6 +12,12 @@ pub enum LoadError {
         #[source]
         source: std::io::Error,
     },
+    #[error("{} is larger than the {limit} bytes a {what} may have", path.display())]
+    TooLarge {
+        path: PathBuf,
+        what: &'static str,
+        limit: u64,
+    },
     #[error("{}:{line}: {kind}", path.display())]
     Parse {
         path: PathBuf,
@@ -25,6 +31,15 @@ pub enum LoadError {
         #[source]
         problem: ImageProblem,
     },
+}
+
+/// A file that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}", path.display())]
+pub struct WriteError {
+    pub path: PathBuf,
+    #[source]
+    pub source: std::io::Error,
 }
 
 /// Why an image is not a map.
@@ -53,6 +68,10 @@ pub enum ParseErrorKind {
     BadHeader(String),
     #[error("unsupported map type `{0}`: only `octile` grids are supported")]
     MapType(String),
+    #[error("`{field}` is given a second time (first at line {first})")]
+    RepeatedHeader { field: &'static str, first: usize },
+    #[error("the row names map `{found}`, the file's first row `{expected}`: one file, one map")]
+    OtherMap { found: String, expected: String },
     #[error("the header has no `{0}` line")]
     MissingHeader(&'static str),
     #[error("`{field}` value `{value}` is not a whole number")]

@@ -7,17 +7,19 @@
 //! from ground. For a robot on ground both are obstacles; scenarios that start in water or
 //! among trees stay there.
 
-use crate::error::{LoadError, ParseErrorKind};
+use crate::error::{LoadError, ParseErrorKind, WriteError};
+use crate::text::{MAP_FILE_LIMIT, SCEN_FILE_LIMIT, read_text};
 use search::grid::{Cell, Grid, Terrain, check_size};
 use std::path::{Path, PathBuf};
 
 /// Reads a `.map` file.
 pub fn read_map(path: &Path) -> Result<Grid, LoadError> {
-    parse_map(&read_text(path)?, path)
+    parse_map(&read_text(path, "map file", MAP_FILE_LIMIT)?, path)
 }
 
 /// Parses `.map` text; `path` only names the source in errors.
 pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
+    let text = without_bom(text);
     let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
         path: path.to_path_buf(),
         line,
@@ -51,11 +53,15 @@ pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
                         },
                     )
                 })?;
-                *(if field == "height" {
+                let slot = if field == "height" {
                     &mut height
                 } else {
                     &mut width
-                }) = Some((n, number));
+                };
+                if let Some((_, first)) = *slot {
+                    return Err(fail(number, ParseErrorKind::RepeatedHeader { field, first }));
+                }
+                *slot = Some((n, number));
             }
             _ => return Err(fail(number, ParseErrorKind::BadHeader(line.to_string()))),
         }
@@ -148,8 +154,8 @@ pub fn format_map(grid: &Grid) -> String {
 }
 
 /// Writes a grid as a `.map` file.
-pub fn write_map(grid: &Grid, path: &Path) -> Result<(), LoadError> {
-    std::fs::write(path, format_map(grid)).map_err(|source| LoadError::Io {
+pub fn write_map(grid: &Grid, path: &Path) -> Result<(), WriteError> {
+    std::fs::write(path, format_map(grid)).map_err(|source| WriteError {
         path: path.to_path_buf(),
         source,
     })
@@ -227,11 +233,12 @@ pub const SQRT_2_LOW: f64 = std::f32::consts::SQRT_2 as f64;
 
 /// Reads a `.scen` file.
 pub fn read_scenarios(path: &Path) -> Result<ScenarioFile, LoadError> {
-    parse_scenarios(&read_text(path)?, path)
+    parse_scenarios(&read_text(path, "scenario file", SCEN_FILE_LIMIT)?, path)
 }
 
 /// Parses `.scen` text; `path` names the source in errors and locates the map.
 pub fn parse_scenarios(text: &str, path: &Path) -> Result<ScenarioFile, LoadError> {
+    let text = without_bom(text);
     let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
         path: path.to_path_buf(),
         line,
@@ -294,6 +301,17 @@ pub fn parse_scenarios(text: &str, path: &Path) -> Result<ScenarioFile, LoadErro
                 .map_or(0, |(_, f)| f.len() as u32),
         );
         max_significant = max_significant.max(significant_digits(length_text));
+        // Every row is run on the map of the first (`map_path`): one that names another
+        // would be checked against the wrong map.
+        if let Some(first) = scenarios.first().map(|s: &Scenario| s.map.as_str())
+            && fields[1] != first
+        {
+            let kind = ParseErrorKind::OtherMap {
+                found: fields[1].to_string(),
+                expected: first.to_string(),
+            };
+            return Err(fail(number, kind));
+        }
         scenarios.push(Scenario {
             line: number,
             bucket: int(0, "bucket")?,
@@ -318,30 +336,45 @@ pub fn parse_scenarios(text: &str, path: &Path) -> Result<ScenarioFile, LoadErro
     })
 }
 
+/// `text` without a UTF-8 byte-order mark, which some editors write first and which is not
+/// part of the format.
+fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
 fn significant_digits(number: &str) -> u32 {
     let digits: String = number.chars().filter(char::is_ascii_digit).collect();
     let trimmed = digits.trim_start_matches('0');
     trimmed.len() as u32
 }
 
-fn read_text(path: &Path) -> Result<String, LoadError> {
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    String::from_utf8(bytes).map_err(|e| {
-        let before = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        LoadError::Parse {
-            path: path.to_path_buf(),
-            line: before.iter().filter(|&&b| b == b'\n').count() + 1,
-            kind: ParseErrorKind::NotText,
-        }
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_repeated_header_or_another_map_is_refused_by_line() {
+        let map = parse_map("type octile\nheight 3\nheight 2\nwidth 2\nmap\n..\n..\n", Path::new("m.map"));
+        let message = map.unwrap_err().to_string();
+        assert!(message.contains("m.map:3") && message.contains("first at line 2"), "{message}");
+        let scen = parse_scenarios(
+            "version 1\n0\ta.map\t2\t1\t0\t0\t1\t0\t1\n0\tb.map\t2\t1\t0\t0\t1\t0\t1\n",
+            Path::new("a.map.scen"),
+        );
+        let message = scen.unwrap_err().to_string();
+        assert!(message.contains("a.map.scen:3") && message.contains("`b.map`"), "{message}");
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_file() {
+        let map = parse_map("\u{feff}type octile\nheight 1\nwidth 2\nmap\n..\n", Path::new("m.map"));
+        assert_eq!(map.unwrap().width(), 2);
+        let scen = parse_scenarios(
+            "\u{feff}version 1\n0\tm.map\t2\t1\t0\t0\t1\t0\t1\n",
+            Path::new("m.map.scen"),
+        );
+        assert_eq!(scen.unwrap().scenarios.len(), 1);
+    }
 
     fn map(text: &str) -> Result<Grid, LoadError> {
         parse_map(text, Path::new("test.map"))

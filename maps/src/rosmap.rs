@@ -11,6 +11,7 @@
 
 use crate::error::{ImageProblem, LoadError, ParseErrorKind};
 use search::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
+use search::range::{COORDINATE, RESOLUTION};
 use std::path::{Path, PathBuf};
 
 /// What cells of unknown occupancy are for the planner.
@@ -128,10 +129,7 @@ enum Flag {
 
 /// Reads a map_server YAML file and its image (found relative to the YAML file).
 pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::text::read_text(path, "map_server YAML file", crate::text::YAML_FILE_LIMIT)?;
     let meta = parse_ros_yaml(&text, path)?;
     let grid = read_image_grid(&meta.image, meta.thresholds, unknown)?;
     Ok(LoadedMap {
@@ -178,20 +176,21 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
             },
         )
     };
-    if !(yaml.resolution.is_finite() && yaml.resolution > 0.0) {
+    if RESOLUTION.check(yaml.resolution).is_err() {
         return Err(bad(
             "resolution",
             yaml.resolution.to_string(),
-            "positive number of metres per cell",
+            "number of metres per cell from 0.0001 to 100",
         ));
     }
+    let within = |v: f64| COORDINATE.check(v).is_ok();
     let origin: [f64; 3] = match yaml.origin.as_slice() {
-        &[x, y, yaw] if x.is_finite() && y.is_finite() && yaw.is_finite() => [x, y, yaw],
+        &[x, y, yaw] if within(x) && within(y) && yaw.is_finite() => [x, y, yaw],
         other => {
             return Err(bad(
                 "origin",
                 format!("{other:?}"),
-                "list of three finite numbers [x, y, yaw]",
+                "list [x, y, yaw] with x and y within 1000 km and a finite yaw",
             ));
         }
     };

@@ -22,6 +22,7 @@ pub mod meeting;
 pub mod moves;
 mod open_list;
 pub mod random;
+pub mod range;
 
 pub use astar::{Path, Pruning, Search, SearchSpec, Status, astar};
 pub use error::{GridError, QueryError};

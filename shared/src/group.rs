@@ -48,6 +48,26 @@ impl GroupId {
         u32::from_str_radix(pid, 16).ok()
     }
 
+    /// The pid of the group's coordinator (part of the id).
+    pub fn coordinator(&self) -> Option<u32> {
+        let (pid, _) = self.0.split_once('x')?;
+        u32::from_str_radix(pid, 16).ok()
+    }
+
+    /// Removes the group's files when its coordinator is gone (it was killed and could not);
+    /// called by each child as it leaves, after its own node is gone. A sibling still
+    /// leaving keeps what it has mapped. Returns how many files went.
+    pub fn remove_files_if_abandoned(&self) -> usize {
+        if self
+            .coordinator()
+            .is_some_and(crate::parent::process_alive)
+        {
+            return 0;
+        }
+        let prefix = self.file_prefix();
+        remove_group_files(|name| name.starts_with(&prefix))
+    }
+
     /// The prefix of every file the group's iceoryx2 resources use.
     pub fn file_prefix(&self) -> String {
         format!("iox2_ts{}_", self.0)
@@ -67,8 +87,9 @@ impl GroupId {
         Ok(config)
     }
 
-    /// A node of this group (one per process).
+    /// A node of this group (one per process), in a root folder checked to be private.
     pub fn node(&self, name: &str) -> Result<IpcNode, IpcError> {
+        ensure_private_dir(&root_dir())?;
         let config = self.config()?;
         let name = NodeName::new(name).map_err(ipc_err("node name"))?;
         NodeBuilder::new()
@@ -94,6 +115,38 @@ pub fn root_dir() -> std::path::PathBuf {
     // SAFETY: geteuid has no preconditions and cannot fail.
     let uid = unsafe { libc::geteuid() };
     std::path::PathBuf::from(format!("/tmp/iceoryx2-{uid}/"))
+}
+
+/// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, and
+/// refuses one that another user owns or that others may write to (whoever can write there
+/// can replace the group's sockets and service files).
+pub fn ensure_private_dir(dir: &std::path::Path) -> Result<(), IpcError> {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
+        Ok(()) => return Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(ipc_err(format!("create {}", dir.display()))(e)),
+    }
+    let meta = std::fs::symlink_metadata(dir)
+        .map_err(ipc_err(format!("look at {}", dir.display())))?;
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let uid = unsafe { libc::geteuid() };
+    let problem = if !meta.is_dir() {
+        Some("it is not a folder".to_string())
+    } else if meta.uid() != uid {
+        Some(format!("it belongs to user {}, not to {uid}", meta.uid()))
+    } else if meta.mode() & 0o022 != 0 {
+        Some(format!("others may write to it (mode {:o})", meta.mode() & 0o777))
+    } else {
+        None
+    };
+    match problem {
+        None => Ok(()),
+        Some(problem) => Err(IpcError::UnsafeFolder {
+            folder: dir.to_path_buf(),
+            problem,
+        }),
+    }
 }
 
 /// Removes every iceoryx2 file whose name `doomed` accepts, in shared memory and in the root
@@ -197,6 +250,29 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_root_folder_others_can_write_to_is_refused() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = std::env::temp_dir().join(format!("twinstar-root-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        ensure_private_dir(&dir).unwrap();
+        let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700);
+        ensure_private_dir(&dir).unwrap();
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
+        let error = ensure_private_dir(&dir).unwrap_err().to_string();
+        assert!(error.contains("others may write") && error.contains("remove it"), "{error}");
+        // SAFETY: chown takes a path we own and plain ids; as root this makes the folder
+        // another user's (elsewhere the call fails and the check is skipped).
+        let path = std::ffi::CString::new(dir.to_string_lossy().as_bytes()).unwrap();
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        if unsafe { libc::chown(path.as_ptr(), 65534, 65534) } == 0 {
+            let error = ensure_private_dir(&dir).unwrap_err().to_string();
+            assert!(error.contains("belongs to user 65534"), "{error}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn group_files_name_their_coordinator() {
         let group = GroupId::fresh();
         let file = format!("{}abc.data", group.file_prefix());
@@ -206,5 +282,6 @@ mod tests {
         );
         assert_eq!(GroupId::coordinator_of_file("iox2_other"), None);
         assert_eq!(GroupId::coordinator_of_file("iox2_tszzzx1_a"), None);
+        assert_eq!(group.coordinator(), Some(std::process::id()));
     }
 }

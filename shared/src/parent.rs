@@ -1,4 +1,5 @@
-//! A child of the group leaves when its coordinator does.
+//! A child of the group leaves when its coordinator does, and the last to leave takes the
+//! group's files with it.
 
 /// Asks the kernel for SIGTERM when the parent dies (with iceoryx2's handler installed, that
 /// is a termination request), then checks that the parent is still `parent`: it may have died
@@ -16,4 +17,9 @@ pub fn parent_alive(parent: u32) -> bool {
     // SAFETY: getppid has no preconditions.
     let ppid = unsafe { libc::getppid() };
     ppid as u32 == parent
+}
+
+/// Whether a process with this pid is alive (on this host).
+pub fn process_alive(pid: u32) -> bool {
+    std::path::Path::new(&format!("/proc/{pid}")).exists()
 }

@@ -1,6 +1,8 @@
 //! The robot being planned for, in metres and seconds, and the map's scale.
 
 use iceoryx2::prelude::ZeroCopySend;
+pub use search::range::RESOLUTION;
+use search::range::{OutOfRange, Range};
 
 /// A differential-drive robot. Defaults: the paper's speed (30 mm/s) and control period
 /// (100 ms); a robot of one cell's radius at the default resolution.
@@ -52,23 +54,84 @@ impl Robot {
         self.max_curvature * self.resolution
     }
 
-    /// Checks that every value is positive and finite; names the first that is not.
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, value) in [
-            ("radius", self.radius),
-            ("max curvature", self.max_curvature),
-            ("speed", self.speed),
-            ("max angular speed", self.max_angular_speed),
-            ("max angular acceleration", self.max_angular_accel),
-            ("control period", self.control_period),
-            ("resolution", self.resolution),
+    /// Checks every value against its range, and the radius in cells against
+    /// [`MAX_RADIUS_CELLS`]; names the first that is off.
+    pub fn validate(&self) -> Result<(), RobotError> {
+        for (range, value) in [
+            (RADIUS, self.radius),
+            (MAX_CURVATURE, self.max_curvature),
+            (SPEED, self.speed),
+            (MAX_ANGULAR_SPEED, self.max_angular_speed),
+            (MAX_ANGULAR_ACCEL, self.max_angular_accel),
+            (CONTROL_PERIOD, self.control_period),
+            (RESOLUTION, self.resolution),
         ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!(
-                    "robot {name} must be a positive number, got {value}"
-                ));
-            }
+            range.check(value)?;
+        }
+        let cells = self.radius_cells();
+        if cells > MAX_RADIUS_CELLS {
+            return Err(RobotError::TooWide {
+                radius: self.radius,
+                cells,
+            });
         }
         Ok(())
     }
 }
+
+/// A robot that cannot be planned for.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RobotError {
+    #[error(transparent)]
+    Range(#[from] OutOfRange),
+    #[error(
+        "robot radius {radius} m is {cells:.0} cells of this map, more than {MAX_RADIUS_CELLS}: \
+         growing the map by it would cost too much (use a coarser --resolution)"
+    )]
+    TooWide { radius: f64, cells: f64 },
+}
+
+/// Largest robot radius in cells: growing the map costs its cells times the disc's area.
+pub const MAX_RADIUS_CELLS: f64 = 64.0;
+
+/// From a toy robot of a millimetre to a vehicle of ten metres.
+pub const RADIUS: Range = Range {
+    name: "robot radius",
+    min: 1e-3,
+    max: 10.0,
+    unit: "m",
+};
+/// Turning radii from a kilometre down to a millimetre.
+pub const MAX_CURVATURE: Range = Range {
+    name: "max curvature",
+    min: 1e-3,
+    max: 1000.0,
+    unit: "1/m",
+};
+/// A millimetre a second to 36 km/h; the simulation's steps are bounded besides
+/// (`tracker::follow::MAX_STEPS`).
+pub const SPEED: Range = Range {
+    name: "speed",
+    min: 1e-3,
+    max: 10.0,
+    unit: "m/s",
+};
+pub const MAX_ANGULAR_SPEED: Range = Range {
+    name: "max angular speed",
+    min: 1e-3,
+    max: 100.0,
+    unit: "rad/s",
+};
+pub const MAX_ANGULAR_ACCEL: Range = Range {
+    name: "max angular acceleration",
+    min: 1e-3,
+    max: 1000.0,
+    unit: "rad/s^2",
+};
+/// A tenth of a millisecond (a 10 kHz controller) to ten seconds.
+pub const CONTROL_PERIOD: Range = Range {
+    name: "control period",
+    min: 1e-4,
+    max: 10.0,
+    unit: "s",
+};

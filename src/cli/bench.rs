@@ -87,7 +87,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         Some(path) => path,
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
-    let map = load_map(&map_path, args.unknown, args.robot.resolution)?;
+    let map = load_map(&map_path, args.unknown, args.robot.scale.resolution)?;
     let grid = map.grid;
     if args.smooth {
         return smooth_bench(&args, &file, grid, map.frame.resolution);

@@ -7,7 +7,7 @@ mod plan;
 mod serve;
 mod worker;
 
-use crate::exit::Exit;
+use crate::exit::{Exit, Usage};
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coordinator::Planner;
@@ -15,7 +15,8 @@ use coordinator::group::{DEFAULT_BATCH, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
 use search::{Cell, Connectivity, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
-use shared::robot::Robot;
+use search::range::{COORDINATE, RESOLUTION};
+use shared::robot::{self, Robot};
 use shared::roles;
 use std::path::{Path, PathBuf};
 
@@ -180,29 +181,43 @@ enum MeetArg {
 }
 
 /// The robot, for `--smooth` and `--track` (metres, seconds; defaults documented in the README).
+/// Each value's accepted range is [`shared::robot`]'s, shown in the help and checked here.
 #[derive(Debug, Clone, Args)]
 struct RobotArgs {
-    /// Robot radius, metres.
-    #[arg(long, value_name = "METRES", default_value_t = Robot::default().radius)]
+    #[arg(long, value_name = "METRES", default_value_t = Robot::default().radius,
+          help = robot::RADIUS.help("Robot radius"), value_parser = |s: &str| robot::RADIUS.parse(s))]
     robot_radius: f64,
-    /// Largest curvature the robot can follow, 1/metres (1 / minimum turning radius).
-    #[arg(long, value_name = "PER_METRE", default_value_t = Robot::default().max_curvature)]
+    #[arg(long, value_name = "PER_METRE", default_value_t = Robot::default().max_curvature,
+          help = robot::MAX_CURVATURE.help("Largest curvature the robot can follow (1 / minimum turning radius)"),
+          value_parser = |s: &str| robot::MAX_CURVATURE.parse(s))]
     max_curvature: f64,
-    /// Forward speed, metres per second.
-    #[arg(long, value_name = "M_PER_S", default_value_t = Robot::default().speed)]
+    #[arg(long, value_name = "M_PER_S", default_value_t = Robot::default().speed,
+          help = robot::SPEED.help("Forward speed"), value_parser = |s: &str| robot::SPEED.parse(s))]
     speed: f64,
-    /// Largest turning rate, radians per second.
-    #[arg(long, value_name = "RAD_PER_S", default_value_t = Robot::default().max_angular_speed)]
+    #[arg(long, value_name = "RAD_PER_S", default_value_t = Robot::default().max_angular_speed,
+          help = robot::MAX_ANGULAR_SPEED.help("Largest turning rate"),
+          value_parser = |s: &str| robot::MAX_ANGULAR_SPEED.parse(s))]
     max_angular_speed: f64,
-    /// Largest change of turning rate, radians per second squared.
-    #[arg(long, value_name = "RAD_PER_S2", default_value_t = Robot::default().max_angular_accel)]
+    #[arg(long, value_name = "RAD_PER_S2", default_value_t = Robot::default().max_angular_accel,
+          help = robot::MAX_ANGULAR_ACCEL.help("Largest change of turning rate"),
+          value_parser = |s: &str| robot::MAX_ANGULAR_ACCEL.parse(s))]
     max_angular_accel: f64,
-    /// Controller period, seconds.
-    #[arg(long, value_name = "S", default_value_t = Robot::default().control_period)]
+    #[arg(long, value_name = "S", default_value_t = Robot::default().control_period,
+          help = robot::CONTROL_PERIOD.help("Controller period"),
+          value_parser = |s: &str| robot::CONTROL_PERIOD.parse(s))]
     control_period: f64,
-    /// Map scale, metres per cell, for maps that do not carry one (Moving AI maps, plain
-    /// images; default 0.05). A map_server YAML map sets its own.
-    #[arg(long, value_name = "M_PER_CELL")]
+    #[command(flatten)]
+    scale: ScaleArg,
+}
+
+/// `--resolution`, for maps that carry no scale.
+#[derive(Debug, Clone, Args)]
+struct ScaleArg {
+    /// Map scale, for maps that do not carry one (Moving AI maps, plain images; default
+    /// 0.05). A map_server YAML map sets its own.
+    #[arg(long, value_name = "M_PER_CELL",
+          help = RESOLUTION.help("Map scale, metres per cell, for maps that carry none (Moving AI maps, plain images; default 0.05); a map_server YAML map sets its own"),
+          value_parser = |s: &str| RESOLUTION.parse(s))]
     resolution: Option<f64>,
 }
 
@@ -218,7 +233,7 @@ impl RobotArgs {
             control_period: self.control_period,
             resolution,
         };
-        robot.validate().map_err(anyhow::Error::msg)?;
+        robot.validate().map_err(Usage::from)?;
         Ok(robot)
     }
 }
@@ -271,37 +286,26 @@ fn load_map(
         UnknownArg::Blocked => Unknown::Blocked,
         UnknownArg::Free => Unknown::Free,
     };
-    if let Some(r) = resolution
-        && !(r.is_finite() && r > 0.0)
-    {
-        anyhow::bail!("--resolution {r} is not a positive number of metres per cell");
-    }
     let map = maps::rosmap::load_map(path, unknown, resolution)?;
     if let Some(r) = resolution
         && r != map.frame.resolution
     {
-        anyhow::bail!(
-            "--resolution {r} contradicts {}, which sets {} m per cell",
-            path.display(),
-            map.frame.resolution
-        );
+        return Err(Usage::Resolution {
+            given: r,
+            map: path.to_path_buf(),
+            set: map.frame.resolution,
+        }
+        .into());
     }
     Ok(map)
 }
 
-/// Parses `X,Y` in metres.
+/// Parses `X,Y` in metres, each within [`COORDINATE`].
 fn parse_point(text: &str) -> Result<[f64; 2], String> {
     let (x, y) = text
         .split_once(',')
         .ok_or_else(|| format!("`{text}` is not X,Y (metres)"))?;
-    let coordinate = |v: &str| {
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{v}` in `{text}` is not a number of metres"))
-    };
-    Ok([coordinate(x)?, coordinate(y)?])
+    Ok([COORDINATE.parse(x)?, COORDINATE.parse(y)?])
 }
 
 /// Parses `X,Y` into a cell.

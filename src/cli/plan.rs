@@ -106,7 +106,7 @@ const DEMO_PICTURE: &str = "twinstar-demo.png";
 
 pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
     let grid = default_map();
-    let resolution = args.robot.resolution.unwrap_or(DEFAULT_RESOLUTION);
+    let resolution = args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION);
     let frame = MapFrame::at_origin(&grid, resolution);
     let mut picture = args.picture;
     if !picture.wanted() {
@@ -149,12 +149,12 @@ struct Job {
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     let (map, map_name) = match &args.map {
         Some(path) => (
-            load_map(path, args.unknown, args.robot.resolution)?,
+            load_map(path, args.unknown, args.robot.scale.resolution)?,
             path.display().to_string(),
         ),
         None => {
             let grid = default_map();
-            let resolution = args.robot.resolution.unwrap_or(DEFAULT_RESOLUTION);
+            let resolution = args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION);
             let frame = MapFrame::at_origin(&grid, resolution);
             (LoadedMap { grid, frame }, DEFAULT_MAP_NAME.to_string())
         }

@@ -9,11 +9,12 @@
 use super::{SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
+use maps::queries::{self as lines, Line, LineError};
 use coordinator::{PlanError, PlanRequest};
+use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
 use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
-use search::Cell;
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -28,9 +29,8 @@ pub struct ServeArgs {
     /// What unknown cells of a map_server map or image are.
     #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
     unknown: UnknownArg,
-    /// Metres per cell for maps that carry none.
-    #[arg(long, value_name = "M_PER_CELL")]
-    resolution: Option<f64>,
+    #[command(flatten)]
+    scale: super::ScaleArg,
     #[command(flatten)]
     search: SearchArgs,
     /// Include each path's cells in its answer.
@@ -38,79 +38,49 @@ pub struct ServeArgs {
     paths: bool,
 }
 
-/// One answer line.
+/// One answer line: an error naming the line, or the answer (`cost` and `cost_m` are `null`
+/// when there is no path, as in `plan --json`).
 #[derive(Debug, serde::Serialize)]
-struct Answer {
-    /// The input line it answers (1-based).
-    line: usize,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    error: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    found: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cost: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cost_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    expansions: Option<u64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    time_ms: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    path: Option<Vec<[u32; 2]>>,
-}
-
-impl Answer {
-    fn error(line: usize, message: String) -> Self {
-        Self {
-            line,
-            error: Some(message),
-            found: None,
-            cost: None,
-            cost_m: None,
-            expansions: None,
-            time_ms: None,
-            path: None,
-        }
-    }
-}
-
-/// Parses `SX SY GX GY`.
-fn parse_query(text: &str) -> Result<(Cell, Cell), String> {
-    let numbers: Vec<u32> = text
-        .split_whitespace()
-        .map(|w| {
-            w.parse::<u32>()
-                .map_err(|_| format!("`{w}` is not a cell coordinate"))
-        })
-        .collect::<Result<_, _>>()?;
-    match numbers[..] {
-        [sx, sy, gx, gy] => Ok((Cell::new(sx, sy), Cell::new(gx, gy))),
-        _ => Err(format!(
-            "expected `SX SY GX GY`, found {} numbers",
-            numbers.len()
-        )),
-    }
+#[serde(untagged)]
+enum Answer {
+    Error {
+        /// The input line it answers (1-based).
+        line: usize,
+        error: String,
+    },
+    Planned {
+        line: usize,
+        found: bool,
+        cost: Option<f64>,
+        cost_m: Option<f64>,
+        expansions: u64,
+        time_ms: f64,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        path: Option<Vec<[u32; 2]>>,
+    },
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let (grid, frame) = match &args.map {
         Some(path) => {
-            let map = load_map(path, args.unknown, args.resolution)?;
+            let map = load_map(path, args.unknown, args.scale.resolution)?;
             (map.grid, map.frame)
         }
         None => {
             let grid = default_map();
-            let frame = MapFrame::at_origin(&grid, args.resolution.unwrap_or(DEFAULT_RESOLUTION));
+            let frame = MapFrame::at_origin(&grid, args.scale.resolution.unwrap_or(DEFAULT_RESOLUTION));
             (grid, frame)
         }
     };
     let mut planner = args.search.planner(grid)?;
     let heuristic = args.search.heuristic();
     // Lines come from a thread, so that between queries the group is still watched (a
-    // worker that dies is replaced at once) and Ctrl-C is still heard.
-    let (lines, input) = std::sync::mpsc::channel();
+    // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
+    // with a bound on its length.
+    let (lines, input) = crossbeam_channel::bounded(64);
     std::thread::spawn(move || {
-        for line in std::io::stdin().lock().lines() {
+        let mut stdin = std::io::stdin().lock();
+        while let Some(line) = lines::read_line(&mut stdin).transpose() {
             if lines.send(line).is_err() {
                 break;
             }
@@ -122,22 +92,27 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     loop {
         let line = match input.recv_timeout(IDLE_CHECK) {
             Ok(line) => line?,
-            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+            Err(RecvTimeoutError::Timeout) => {
                 if coordinator::group::interrupted() {
                     return Err(coordinator::group::GroupError::Interrupted.into());
                 }
                 planner.tend()?;
                 continue;
             }
-            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            Err(RecvTimeoutError::Disconnected) => break,
         };
         number += 1;
-        let text = line.trim();
-        if text.is_empty() || text.starts_with('#') {
-            continue;
-        }
-        let answer = match parse_query(text) {
-            Err(message) => Answer::error(number, message),
+        let query = match &line {
+            Line::Text(text) if text.trim().is_empty() || text.trim().starts_with('#') => continue,
+            Line::Text(text) => lines::parse_query(text),
+            Line::NotText => Err(LineError::NotText),
+            Line::TooLong => Err(LineError::TooLong),
+        };
+        let answer = match query {
+            Err(error) => Answer::Error {
+                line: number,
+                error: error.to_string(),
+            },
             Ok((start, goal)) => {
                 let request = PlanRequest {
                     start,
@@ -146,14 +121,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                     explored: false,
                 };
                 match planner.plan(request) {
-                    Ok(outcome) => Answer {
+                    Ok(outcome) => Answer::Planned {
                         line: number,
-                        error: None,
-                        found: Some(outcome.path.is_some()),
+                        found: outcome.path.is_some(),
                         cost: outcome.path.as_ref().map(|p| p.cost),
                         cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
-                        expansions: Some(outcome.expansions),
-                        time_ms: Some(outcome.elapsed.as_secs_f64() * 1e3),
+                        expansions: outcome.expansions,
+                        time_ms: outcome.elapsed.as_secs_f64() * 1e3,
                         path: args.paths.then(|| {
                             outcome
                                 .path
@@ -162,7 +136,10 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                                 .collect()
                         }),
                     },
-                    Err(PlanError::Query(e)) => Answer::error(number, e.to_string()),
+                    Err(PlanError::Query(e)) => Answer::Error {
+                        line: number,
+                        error: e.to_string(),
+                    },
                     Err(e) => return Err(e.into()),
                 }
             }

@@ -92,6 +92,11 @@ fn project(samples: &[[f64; 4]], from: usize, x: f64, y: f64) -> Projection {
     })
 }
 
+/// Most control steps one simulation runs (its trajectory then holds about 48 MB): a robot
+/// that would need more (a long path, a slow robot, a short control period) stops there and
+/// is reported as not at the goal.
+pub const MAX_STEPS: usize = 1_000_000;
+
 /// Simulates `robot` following `samples` (`[x, y, heading, curvature]` in cells) from the
 /// first sample, with the first sample's heading.
 pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
@@ -112,7 +117,8 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
         .windows(2)
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
         .sum();
-    let time_limit = 3.0 * length / v + 60.0;
+    // Three times the nominal time, and never more than MAX_STEPS steps.
+    let time_limit = (3.0 * length / v + 60.0).min(MAX_STEPS as f64 * dt);
     let (k_d, k_theta) = (1.0 / SETTLING_LENGTH.powi(2), 2.0 / SETTLING_LENGTH);
     let (mut x, mut y, mut theta, mut omega) = (x0, y0, heading0, 0.0f64);
     let (mut t, mut index) = (0.0, 0usize);

@@ -7,10 +7,14 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
+use crossbeam_channel::RecvTimeoutError;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How long the tracker sleeps before it checks on its parent again.
 const IDLE_CHECK: Duration = Duration::from_millis(100);
+/// How often the tracker looks at its parent while a job runs.
+const WATCH_PERIOD: Duration = Duration::from_millis(50);
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrackerError {
@@ -18,12 +22,24 @@ pub enum TrackerError {
     Ipc(#[from] IpcError),
     #[error("the coordinator (pid {0}) is gone")]
     Orphaned(u32),
+    #[error("a smoothing job failed (its thread panicked)")]
+    JobFailed,
     #[error("the shared terrain is malformed ({width}x{height}, {len} bytes)")]
     Terrain { width: u32, height: u32, len: usize },
 }
 
-/// Runs the tracker until the coordinator goes away or a termination signal arrives.
+/// Runs the tracker until the coordinator goes away or a termination signal arrives. A
+/// tracker whose coordinator was killed removes the group's files as it leaves.
 pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
+    let result = serve(group, parent);
+    let removed = group.remove_files_if_abandoned();
+    if removed > 0 {
+        tracing::debug!(removed, "removed the files of the group its coordinator left");
+    }
+    result
+}
+
+fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     let _ = SignalHandler::termination_requested();
     if !die_with_parent(parent) {
         return Err(TrackerError::Orphaned(parent));
@@ -86,6 +102,8 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             len: map.payload().len(),
         },
     )?;
+    // Shared with the thread that runs each job.
+    let grid = Arc::new(grid);
     loop {
         while let Some(request) = requests
             .receive()
@@ -95,7 +113,10 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             if header.query == 0 {
                 return Ok(()); // the coordinator's shutdown
             }
-            let answer = answer(&grid, &header, request.payload());
+            let (grid, nodes) = (Arc::clone(&grid), request.payload().to_vec());
+            let Some(answer) = watched(parent, move || answer(&grid, &header, &nodes))? else {
+                return Ok(()); // a termination request
+            };
             let (ok, bytes) = match &answer {
                 Ok(json) => (1, json.as_bytes()),
                 Err(reason) => {
@@ -116,10 +137,35 @@ pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     }
 }
 
+/// Runs `job` on a thread of its own while this one watches the parent and for termination
+/// requests, so that a long job never keeps the tracker alive after its coordinator: an
+/// orphan leaves within [`WATCH_PERIOD`]. `None` on a termination request; the job's thread
+/// ends with the process.
+fn watched<T: Send + 'static>(
+    parent: u32,
+    job: impl FnOnce() -> T + Send + 'static,
+) -> Result<Option<T>, TrackerError> {
+    let (done, result) = crossbeam_channel::bounded(1);
+    std::thread::spawn(move || done.send(job()));
+    loop {
+        match result.recv_timeout(WATCH_PERIOD) {
+            Ok(value) => return Ok(Some(value)),
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => return Err(TrackerError::JobFailed),
+        }
+        if !parent_alive(parent) {
+            return Err(TrackerError::Orphaned(parent));
+        }
+        if SignalHandler::termination_requested() {
+            return Ok(None);
+        }
+    }
+}
+
 /// The result for one request as JSON, or why the request is rejected.
 fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String, String> {
     let robot = header.robot;
-    robot.validate()?;
+    robot.validate().map_err(|e| e.to_string())?;
     let cells = nodes
         .iter()
         .map(|&n| {

@@ -173,8 +173,9 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
         .fold(reach, f64::min);
     let all_fit = reports.iter().all(|r| r.kind != CornerKind::Sharp);
     Smoothed {
-        length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).sum(),
-        length: pieces.iter().map(Piece::length).sum(),
+        // Folded from +0: `sum` of no pieces is -0, which prints as `-0.000`.
+        length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).fold(0.0, |a, b| a + b),
+        length: pieces.iter().map(Piece::length).fold(0.0, |a, b| a + b),
         valid: all_fit
             && max_heading_jump <= HEADING_TOLERANCE
             && peak_curvature <= limits.max_curvature * (1.0 + 1e-9)

@@ -63,8 +63,17 @@ pub enum WorkerError {
 }
 
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
-/// arrives.
+/// arrives. A worker whose coordinator was killed removes the group's files as it leaves.
 pub fn run<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
+    let result = serve::<D>(args);
+    let removed = args.group.remove_files_if_abandoned();
+    if removed > 0 {
+        tracing::debug!(removed, "removed the files of the group its coordinator left");
+    }
+    result
+}
+
+fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     let side = D::SIDE;
     // Install iceoryx2's SIGINT/SIGTERM handlers first, then ask for SIGTERM when the parent
     // dies, then check that it has not died already (the race prctl leaves open).

@@ -295,7 +295,8 @@ impl Tally {
         mode: &'static str,
         heuristic: Heuristic,
     ) -> BenchReport {
-        let total_ms: f64 = self.times_ms.iter().sum();
+        // Folded from +0: `sum` of no times is -0, which prints as `-0.00`.
+        let total_ms = self.times_ms.iter().fold(0.0, |a, b| a + b);
         let mismatched = self.mismatches.len();
         let shorter_than_published = self.shorter.len();
         self.mismatches.truncate(LISTED_MISMATCHES);

@@ -6,9 +6,14 @@ use super::error::{GroupError, PairFault};
 use shared::Side;
 use std::time::{Duration, Instant};
 
-/// Runs of one query that may end in a replaced pair before the group gives up on it, and
-/// starts in a row of one pair that may die before it is ready.
+/// Starts in a row of one pair that may die before it is ready, and trackers in a row that
+/// may die on one path.
 pub const MAX_ATTEMPTS: u32 = 3;
+/// Runs of one query that may end in a replaced pair before the group gives up on it: a
+/// query that keeps breaking its workers fails the group, but a few deaths from outside
+/// (a user's kill, in the middle of a busy group, may hit the same retried query again) do
+/// not.
+pub const MAX_QUERY_ATTEMPTS: u32 = 5;
 /// How long workers may take to come up.
 pub const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
 
@@ -81,10 +86,10 @@ impl GroupPlanner {
     /// failing its workers, or a pair that keeps dying before it is ready, fails the group.
     pub(super) fn replace_pair(&mut self, pair: usize, fault: PairFault) -> Result<(), GroupError> {
         if let Some(active) = self.pairs[pair].take() {
-            if active.attempts + 1 >= MAX_ATTEMPTS {
+            if active.attempts + 1 >= MAX_QUERY_ATTEMPTS {
                 return Err(GroupError::QueryKeepsFailing {
                     query: active.query,
-                    attempts: MAX_ATTEMPTS,
+                    attempts: MAX_QUERY_ATTEMPTS,
                     last: fault,
                 });
             }

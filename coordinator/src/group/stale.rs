@@ -4,12 +4,12 @@
 //! with that pid is alive.
 
 use shared::GroupId;
+use shared::parent::process_alive;
 
 /// Removes the files of every group whose coordinator is no longer running; returns how
 /// many files went.
 pub fn remove_dead_groups() -> usize {
     shared::group::remove_group_files(|name| {
-        GroupId::coordinator_of_file(name)
-            .is_some_and(|pid| !std::path::Path::new(&format!("/proc/{pid}")).exists())
+        GroupId::coordinator_of_file(name).is_some_and(|pid| !process_alive(pid))
     })
 }

@@ -4,7 +4,8 @@ mod common;
 
 use common::*;
 use std::f64::consts::SQRT_2;
-use std::process::Output;
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
 
 /// `twinstar plan` on a map file.
 fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
@@ -319,8 +320,38 @@ fn plan_track_smooths_and_follows_the_path() {
 
 #[test]
 fn bad_robot_values_are_refused() {
-    let out = twinstar(&["plan", "--smooth", "--speed", "0"]);
-    assert_fails(&out, 1, "robot speed must be a positive number");
+    // Each value outside its range is a bad command line (exit 2), named with the range,
+    // before any map is read or group started: nothing runs without end.
+    for (flag, value, says) in [
+        ("--speed", "0", "speed 0 m/s is outside 0.001..=10 m/s"),
+        ("--speed", "1e-300", "speed 1e-300 m/s is outside"),
+        (
+            "--control-period",
+            "1e-9",
+            "control period 1e-9 s is outside 0.0001..=10 s",
+        ),
+        ("--robot-radius", "1e308", "robot radius 1e308 m is outside"),
+        (
+            "--resolution",
+            "1e-300",
+            "resolution 1e-300 m per cell is outside",
+        ),
+        ("--max-curvature", "NaN", "max curvature NaN 1/m is outside"),
+        ("--start-m", "1e308,0.5", "coordinate 1e308 m is outside"),
+    ] {
+        let out = twinstar(&["plan", "--smooth", "--track", flag, value]);
+        assert_fails(&out, 2, says);
+    }
+    // In range each, too wide together: 5 m at 1 cm a cell is 500 cells of inflation.
+    let out = twinstar(&[
+        "plan",
+        "--smooth",
+        "--robot-radius",
+        "5",
+        "--resolution",
+        "0.01",
+    ]);
+    assert_fails(&out, 2, "more than 64");
     // A robot too big for the start cell's surroundings: exit 4, saying why.
     let out = twinstar(&["plan", "--smooth", "--robot-radius", "0.5"]);
     assert_fails(&out, 4, "does not fit");
@@ -463,7 +494,7 @@ fn ros_maps_plan_in_metres() {
         "--resolution",
         "0.1",
     ]);
-    assert_fails(&out, 1, "contradicts");
+    assert_fails(&out, 2, "contradicts");
     // A malformed YAML file: exit 3, naming the file and line.
     let bad = write(dir.path(), "bad.yaml", "image: g.pgm\nresolution: x\n");
     let out = twinstar(&[
@@ -580,4 +611,86 @@ fn paper_table_compares_the_three_methods() {
         assert!((cost(&map[0]) - cost(&map[2])).abs() < 1e-9, "{map:?}");
         assert!(cost(&map[1]) >= cost(&map[0]) - 1e-9, "{map:?}");
     }
+}
+
+/// `serve` reads its input with a bound per line: a line that is not UTF-8 or is ten
+/// megabytes long gets its own error (without repeating the line), and the lines after it
+/// are answered. A query without a path gives `cost: null`, as `plan --json` does.
+#[test]
+fn serve_answers_past_bad_and_huge_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let mut input = b"0 0 1 3\n\xff\xfe\n".to_vec();
+    input.extend(std::iter::repeat_n(b'9', 10_000_000));
+    input.extend(b"\n0 0 0 5\n0 0 5 0\n0 0 3 3 junk-and-more-junk-and-more-junk-and-more\n");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
+        .args(["serve", "--map", map.to_str().unwrap(), "--pairs", "1"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || stdin.write_all(&input));
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let answers: Vec<serde_json::Value> = stdout(&out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(answers.len(), 6, "{answers:?}");
+    assert_eq!(answers[0]["found"], true);
+    assert!(answers[1]["error"].as_str().unwrap().contains("not UTF-8"));
+    let huge = answers[2]["error"].as_str().unwrap();
+    assert!(
+        huge.contains("longer than 4096 bytes") && huge.len() < 100,
+        "{huge}"
+    );
+    assert!(answers[3]["error"].as_str().unwrap().contains("outside"));
+    assert_eq!(answers[4]["found"], false);
+    assert!(answers[4]["cost"].is_null() && answers[4].get("cost").is_some());
+    let junk = answers[5]["error"].as_str().unwrap();
+    assert!(
+        junk.contains("`junk-and-more-junk-and-more-junk...`"),
+        "{junk}"
+    );
+    assert_eq!(answers[5]["line"], 6);
+}
+
+/// Input without end is read within bounds: `serve` on a stream of zero bytes keeps its
+/// memory (the stream is one endless line, dropped as it comes), and `plan --map /dev/zero`
+/// stops at the map file limit with an error naming it.
+#[test]
+fn endless_input_is_bounded() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
+        .args(["serve", "--mode", "inproc"])
+        .stdin(std::fs::File::open("/dev/zero").unwrap())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
+    let rss_kib: u64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        rss_kib < 100_000,
+        "serve holds {rss_kib} KiB reading /dev/zero"
+    );
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        "/dev/zero",
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
+    assert_fails(&out, 3, "is larger than the");
 }

@@ -59,7 +59,10 @@ pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
                     &mut width
                 };
                 if let Some((_, first)) = *slot {
-                    return Err(fail(number, ParseErrorKind::RepeatedHeader { field, first }));
+                    return Err(fail(
+                        number,
+                        ParseErrorKind::RepeatedHeader { field, first },
+                    ));
                 }
                 *slot = Some((n, number));
             }
@@ -354,20 +357,32 @@ mod tests {
 
     #[test]
     fn a_repeated_header_or_another_map_is_refused_by_line() {
-        let map = parse_map("type octile\nheight 3\nheight 2\nwidth 2\nmap\n..\n..\n", Path::new("m.map"));
+        let map = parse_map(
+            "type octile\nheight 3\nheight 2\nwidth 2\nmap\n..\n..\n",
+            Path::new("m.map"),
+        );
         let message = map.unwrap_err().to_string();
-        assert!(message.contains("m.map:3") && message.contains("first at line 2"), "{message}");
+        assert!(
+            message.contains("m.map:3") && message.contains("first at line 2"),
+            "{message}"
+        );
         let scen = parse_scenarios(
             "version 1\n0\ta.map\t2\t1\t0\t0\t1\t0\t1\n0\tb.map\t2\t1\t0\t0\t1\t0\t1\n",
             Path::new("a.map.scen"),
         );
         let message = scen.unwrap_err().to_string();
-        assert!(message.contains("a.map.scen:3") && message.contains("`b.map`"), "{message}");
+        assert!(
+            message.contains("a.map.scen:3") && message.contains("`b.map`"),
+            "{message}"
+        );
     }
 
     #[test]
     fn a_byte_order_mark_is_not_part_of_the_file() {
-        let map = parse_map("\u{feff}type octile\nheight 1\nwidth 2\nmap\n..\n", Path::new("m.map"));
+        let map = parse_map(
+            "\u{feff}type octile\nheight 1\nwidth 2\nmap\n..\n",
+            Path::new("m.map"),
+        );
         assert_eq!(map.unwrap().width(), 2);
         let scen = parse_scenarios(
             "\u{feff}version 1\n0\tm.map\t2\t1\t0\t0\t1\t0\t1\n",

@@ -39,4 +39,3 @@ pub fn read_text(path: &Path, what: &'static str, limit: u64) -> Result<String, 
         }
     })
 }
-

@@ -14,10 +14,27 @@ pub struct Range {
 
 /// A value outside its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{name} {value} {unit} is outside {min}..={max} {unit}", name = range.name, unit = range.unit, min = range.min, max = range.max)]
+#[error(
+    "{name} {shown} {unit} is outside {min}..={max} {unit}",
+    name = range.name,
+    shown = show(*value),
+    unit = range.unit,
+    min = range.min,
+    max = range.max
+)]
 pub struct OutOfRange {
     pub range: Range,
     pub value: f64,
+}
+
+/// A number as a user typed it: in exponent form when plain digits would run long.
+fn show(value: f64) -> String {
+    let magnitude = value.abs();
+    if magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 impl Range {
@@ -77,7 +94,10 @@ mod tests {
             assert!(RESOLUTION.check(bad).is_err(), "{bad}");
         }
         let message = RESOLUTION.parse("1e200").unwrap_err();
-        assert!(message.contains("resolution 1e200"), "{message}");
+        assert!(
+            message.starts_with("resolution 1e200 m per cell"),
+            "{message}"
+        );
         assert!(RESOLUTION.parse("abc").is_err());
         assert!(RESOLUTION.help("Map scale").contains("0.0001..=100"));
     }

@@ -48,20 +48,11 @@ impl GroupId {
         u32::from_str_radix(pid, 16).ok()
     }
 
-    /// The pid of the group's coordinator (part of the id).
-    pub fn coordinator(&self) -> Option<u32> {
-        let (pid, _) = self.0.split_once('x')?;
-        u32::from_str_radix(pid, 16).ok()
-    }
-
-    /// Removes the group's files when its coordinator is gone (it was killed and could not);
-    /// called by each child as it leaves, after its own node is gone. A sibling still
-    /// leaving keeps what it has mapped. Returns how many files went.
-    pub fn remove_files_if_abandoned(&self) -> usize {
-        if self
-            .coordinator()
-            .is_some_and(crate::parent::process_alive)
-        {
+    /// Removes the group's files when its coordinator, the child's `parent`, is gone (it
+    /// was killed and could not); called by each child as it leaves, after its own node is
+    /// gone. A sibling still leaving keeps what it has mapped. Returns how many files went.
+    pub fn remove_files_if_abandoned(&self, parent: u32) -> usize {
+        if crate::parent::parent_alive(parent) {
             return 0;
         }
         let prefix = self.file_prefix();
@@ -127,8 +118,8 @@ pub fn ensure_private_dir(dir: &std::path::Path) -> Result<(), IpcError> {
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
         Err(e) => return Err(ipc_err(format!("create {}", dir.display()))(e)),
     }
-    let meta = std::fs::symlink_metadata(dir)
-        .map_err(ipc_err(format!("look at {}", dir.display())))?;
+    let meta =
+        std::fs::symlink_metadata(dir).map_err(ipc_err(format!("look at {}", dir.display())))?;
     // SAFETY: geteuid has no preconditions and cannot fail.
     let uid = unsafe { libc::geteuid() };
     let problem = if !meta.is_dir() {
@@ -136,7 +127,10 @@ pub fn ensure_private_dir(dir: &std::path::Path) -> Result<(), IpcError> {
     } else if meta.uid() != uid {
         Some(format!("it belongs to user {}, not to {uid}", meta.uid()))
     } else if meta.mode() & 0o022 != 0 {
-        Some(format!("others may write to it (mode {:o})", meta.mode() & 0o777))
+        Some(format!(
+            "others may write to it (mode {:o})",
+            meta.mode() & 0o777
+        ))
     } else {
         None
     };
@@ -260,7 +254,10 @@ mod tests {
         ensure_private_dir(&dir).unwrap();
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
         let error = ensure_private_dir(&dir).unwrap_err().to_string();
-        assert!(error.contains("others may write") && error.contains("remove it"), "{error}");
+        assert!(
+            error.contains("others may write") && error.contains("remove it"),
+            "{error}"
+        );
         // SAFETY: chown takes a path we own and plain ids; as root this makes the folder
         // another user's (elsewhere the call fails and the check is skipped).
         let path = std::ffi::CString::new(dir.to_string_lossy().as_bytes()).unwrap();
@@ -282,6 +279,5 @@ mod tests {
         );
         assert_eq!(GroupId::coordinator_of_file("iox2_other"), None);
         assert_eq!(GroupId::coordinator_of_file("iox2_tszzzx1_a"), None);
-        assert_eq!(group.coordinator(), Some(std::process::id()));
     }
 }

@@ -9,10 +9,10 @@
 use super::{SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
-use maps::queries::{self as lines, Line, LineError};
 use coordinator::{PlanError, PlanRequest};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
+use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
 use std::io::Write;
 use std::path::PathBuf;
@@ -68,7 +68,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         }
         None => {
             let grid = default_map();
-            let frame = MapFrame::at_origin(&grid, args.scale.resolution.unwrap_or(DEFAULT_RESOLUTION));
+            let frame =
+                MapFrame::at_origin(&grid, args.scale.resolution.unwrap_or(DEFAULT_RESOLUTION));
             (grid, frame)
         }
     };

@@ -2,12 +2,12 @@
 //! grid paths with a robot, and answers each with the smooth path and the simulated runs.
 
 use crate::pipeline;
+use crossbeam_channel::RecvTimeoutError;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
-use crossbeam_channel::RecvTimeoutError;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -32,9 +32,12 @@ pub enum TrackerError {
 /// tracker whose coordinator was killed removes the group's files as it leaves.
 pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     let result = serve(group, parent);
-    let removed = group.remove_files_if_abandoned();
+    let removed = group.remove_files_if_abandoned(parent);
     if removed > 0 {
-        tracing::debug!(removed, "removed the files of the group its coordinator left");
+        tracing::debug!(
+            removed,
+            "removed the files of the group its coordinator left"
+        );
     }
     result
 }

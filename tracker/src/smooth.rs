@@ -174,7 +174,10 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
     let all_fit = reports.iter().all(|r| r.kind != CornerKind::Sharp);
     Smoothed {
         // Folded from +0: `sum` of no pieces is -0, which prints as `-0.000`.
-        length_polyline: keys.windows(2).map(|w| (w[1] - w[0]).norm()).fold(0.0, |a, b| a + b),
+        length_polyline: keys
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .fold(0.0, |a, b| a + b),
         length: pieces.iter().map(Piece::length).fold(0.0, |a, b| a + b),
         valid: all_fit
             && max_heading_jump <= HEADING_TOLERANCE

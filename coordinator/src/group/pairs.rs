@@ -6,14 +6,15 @@ use super::error::{GroupError, PairFault};
 use shared::Side;
 use std::time::{Duration, Instant};
 
-/// Starts in a row of one pair that may die before it is ready, and trackers in a row that
-/// may die on one path.
-pub const MAX_ATTEMPTS: u32 = 3;
-/// Runs of one query that may end in a replaced pair before the group gives up on it: a
-/// query that keeps breaking its workers fails the group, but a few deaths from outside
-/// (a user's kill, in the middle of a busy group, may hit the same retried query again) do
-/// not.
-pub const MAX_QUERY_ATTEMPTS: u32 = 5;
+/// How often in a row a thing may fail before the group gives up on it: a pair's start that
+/// dies before it is ready (a broken executable fails the group within a second), a query
+/// whose run ends in a replaced pair (a query that keeps breaking its workers). Five, not
+/// fewer: a few deaths from outside (a user's or an OOM killer's kill on a busy machine,
+/// where workers take a while to come up) can hit the same start or the same retried query
+/// in a row, and must not fail the group.
+pub const MAX_FAILURES: u32 = 5;
+/// Trackers in a row that may die on one path.
+pub const MAX_TRACKER_DEATHS: u32 = 3;
 /// How long workers may take to come up.
 pub const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
 
@@ -86,10 +87,10 @@ impl GroupPlanner {
     /// failing its workers, or a pair that keeps dying before it is ready, fails the group.
     pub(super) fn replace_pair(&mut self, pair: usize, fault: PairFault) -> Result<(), GroupError> {
         if let Some(active) = self.pairs[pair].take() {
-            if active.attempts + 1 >= MAX_QUERY_ATTEMPTS {
+            if active.attempts + 1 >= MAX_FAILURES {
                 return Err(GroupError::QueryKeepsFailing {
                     query: active.query,
-                    attempts: MAX_QUERY_ATTEMPTS,
+                    attempts: MAX_FAILURES,
                     last: fault,
                 });
             }
@@ -99,10 +100,10 @@ impl GroupPlanner {
         // A pair that keeps dying before it is ready (a broken executable, say) is not
         // started for ever.
         let failed = self.starting[pair].map_or(0, |s| s.failed + 1);
-        if failed >= MAX_ATTEMPTS {
+        if failed >= MAX_FAILURES {
             return Err(GroupError::PairKeepsDying {
                 pair,
-                attempts: MAX_ATTEMPTS,
+                attempts: MAX_FAILURES,
                 last: fault,
             });
         }

@@ -4,7 +4,7 @@
 
 use super::GroupPlanner;
 use super::error::GroupError;
-use super::pairs::{MAX_ATTEMPTS, STARTUP_TIMEOUT};
+use super::pairs::{MAX_TRACKER_DEATHS, STARTUP_TIMEOUT};
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::AllocationStrategy;
 use search::{Cell, Grid, NodeId};
@@ -65,7 +65,7 @@ impl GroupPlanner {
         robot: &Robot,
         track: bool,
     ) -> Result<Outcome, GroupError> {
-        for _ in 0..MAX_ATTEMPTS {
+        for _ in 0..MAX_TRACKER_DEATHS {
             if !self.tracker_is_up(tracker) && !self.start_tracker(tracker)? {
                 continue;
             }
@@ -73,7 +73,7 @@ impl GroupPlanner {
                 return Ok(outcome);
             }
         }
-        Err(GroupError::TrackerKeepsDying(MAX_ATTEMPTS))
+        Err(GroupError::TrackerKeepsDying(MAX_TRACKER_DEATHS))
     }
 
     fn tracker_is_up(&self, tracker: &Tracker) -> bool {

@@ -8,6 +8,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    restore_sigpipe();
     init_logging();
     let cli = cli::Cli::parse();
     match cli::run(cli) {
@@ -16,6 +17,18 @@ fn main() -> ExitCode {
             eprintln!("twinstar: error: {error:#}");
             exit::classify(&error).into()
         }
+    }
+}
+
+/// Output piped into a program that stops reading (`twinstar plan | head`) ends this process
+/// quietly, as it ends any Unix tool: Rust ignores SIGPIPE, and printing to a closed pipe
+/// would then panic. A coordinator that ends so is left by its children (they watch it),
+/// which take the group's files with them.
+fn restore_sigpipe() {
+    // SAFETY: signal(2) with a standard signal and the default disposition, before any
+    // thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -694,3 +694,25 @@ fn endless_input_is_bounded() {
     ]);
     assert_fails(&out, 3, "is larger than the");
 }
+
+/// Output into a pipe that closes early ends twinstar as it ends any Unix tool (by SIGPIPE),
+/// without a panic.
+#[test]
+fn a_closed_output_pipe_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_twinstar"))
+        .args(["serve", "--mode", "inproc"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut stdin = child.stdin.take().unwrap();
+    // The first answer meets the closed pipe; the server may be gone before all is written.
+    let _ = stdin.write_all("2 2 60 38\n".repeat(1000).as_bytes());
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+}

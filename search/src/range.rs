@@ -15,16 +15,25 @@ pub struct Range {
 /// A value outside its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "{name} {shown} {unit} is outside {min}..={max} {unit}",
+    "{name} {shown}{unit} is outside {min}..={max}{unit}",
     name = range.name,
     shown = show(*value),
-    unit = range.unit,
+    unit = spaced(range.unit),
     min = range.min,
     max = range.max
 )]
 pub struct OutOfRange {
     pub range: Range,
     pub value: f64,
+}
+
+/// A unit after a number (none for plain numbers).
+fn spaced(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
 }
 
 /// A number as a user typed it: in exponent form when plain digits would run long.
@@ -61,7 +70,7 @@ impl Range {
 
     /// `what` and the range, for a command line's help.
     pub fn help(&self, what: &str) -> String {
-        format!("{what} ({}..={} {})", self.min, self.max, self.unit)
+        format!("{what} ({}..={}{})", self.min, self.max, spaced(self.unit))
     }
 }
 
@@ -72,6 +81,14 @@ pub const RESOLUTION: Range = Range {
     min: 1e-4,
     max: 100.0,
     unit: "m per cell",
+};
+
+/// The share of blocked cells of a random map.
+pub const DENSITY: Range = Range {
+    name: "density",
+    min: 0.0,
+    max: 1.0,
+    unit: "",
 };
 
 /// Metric coordinates (map origins, start and goal in metres): a thousand kilometres either

@@ -5,6 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use maps::movingai::write_map;
 use search::random::random_grid;
+use search::range::DENSITY;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -12,8 +13,8 @@ pub struct GenMapArgs {
     /// Cells a side (the paper uses 30, 50, 150, 300 and 1000).
     #[arg(long)]
     size: u32,
-    /// Probability that a cell is blocked, 0 to 1.
-    #[arg(long, value_parser = parse_density)]
+    #[arg(long, help = DENSITY.help("Probability that a cell is blocked"),
+          value_parser = |s: &str| DENSITY.parse(s))]
     density: f64,
     /// Seed of the portable random generator: the same seed gives the same map everywhere.
     #[arg(long, default_value_t = 1)]
@@ -21,13 +22,6 @@ pub struct GenMapArgs {
     /// Output `.map` file.
     #[arg(long)]
     out: PathBuf,
-}
-
-fn parse_density(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
-        _ => Err(format!("`{text}` is not a probability between 0 and 1")),
-    }
 }
 
 pub fn run(args: GenMapArgs) -> anyhow::Result<Exit> {

@@ -4,7 +4,7 @@
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use coordinator::bench::paper_table::{self, Experiment, METHODS, Row};
+use coordinator::bench::paper_table::{self, DENSITY, Experiment, METHODS, Row};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -13,8 +13,9 @@ pub struct PaperTableArgs {
     /// Grid sizes (cells a side).
     #[arg(long, value_delimiter = ',', default_values_t = [30, 50, 150, 300, 1000])]
     scales: Vec<u32>,
-    /// Probability that a cell is blocked, the same at every scale.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2,
+          help = DENSITY.help("Probability that a cell is blocked, the same at every scale"),
+          value_parser = |s: &str| DENSITY.parse(s))]
     density: f64,
     /// Maps per scale (seeds 1..=N).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
@@ -28,9 +29,6 @@ pub struct PaperTableArgs {
 }
 
 pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
-    if !(0.0..1.0).contains(&args.density) {
-        anyhow::bail!("--density {} is not a probability below 1", args.density);
-    }
     let experiment = Experiment {
         scales: args.scales.clone(),
         density: args.density,

@@ -7,9 +7,19 @@ use super::percentile;
 use crate::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
 use crate::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::random::random_grid;
+use search::range::Range;
 use search::{Cell, GridError, Heuristic, MoveRules};
 use shared::MeetRule;
 use std::path::PathBuf;
+
+/// Obstacle densities the experiment takes: at 1 every cell is blocked and no query can be
+/// posed.
+pub const DENSITY: Range = Range {
+    name: "density",
+    min: 0.0,
+    max: 0.99,
+    unit: "",
+};
 
 /// The three ways a query is answered, in table order.
 pub const METHODS: [&str; 3] = ["A* (one direction)", "paper's rule", "twinstar optimal"];

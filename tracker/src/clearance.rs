@@ -78,17 +78,61 @@ pub fn inflate_for(grid: &Grid, robot: &shared::robot::Robot) -> Grid {
 }
 
 /// The map as the robot's centre sees it: a cell is blocked when a disc of `radius` at its
-/// centre would touch an obstacle or leave the map. A grid path on this map keeps the robot
-/// clear at every cell centre.
+/// centre would touch an obstacle (a cell not of ground) or leave the map. A grid path on
+/// this map keeps the robot clear at every cell centre.
+///
+/// Exactly [`Obstacles::disc_is_free`] at every cell centre, in O(cells x radius) instead of
+/// O(cells x radius^2): the distance from a centre to a square is separable
+/// (`max(0, |dx| - 1/2)^2 + max(0, |dy| - 1/2)^2`) and grows with `|dx|`, so the nearest
+/// square of each row is the one nearest along the row, found for every cell in two sweeps;
+/// each cell then looks up the rows within its radius.
 pub fn inflate(grid: &Grid, radius: f64) -> Grid {
-    let obstacles = Obstacles::new(grid);
+    let (width, height) = (grid.width() as usize, grid.height() as usize);
+    // Rows and columns further than this cannot touch the disc.
+    let reach = radius.max(0.0).ceil().min(f64::from(u16::MAX - 1)) as usize;
+    let cap = (reach + 1) as u16;
+    let blocked =
+        |x: usize, y: usize| grid.terrain(Cell::new(x as u32, y as u32)) != Terrain::Ground;
+    // Per cell, how far along its row the nearest obstacle is (the map's sides count),
+    // capped where it no longer matters.
+    let mut along = vec![cap; width * height];
+    for y in 0..height {
+        let row = &mut along[y * width..(y + 1) * width];
+        let mut distance = 0usize; // to the left side, just outside column 0
+        for (x, slot) in row.iter_mut().enumerate() {
+            distance = if blocked(x, y) { 0 } else { distance + 1 };
+            *slot = distance.min(usize::from(cap)) as u16;
+        }
+        distance = 0; // to the right side
+        for (x, slot) in row.iter_mut().enumerate().rev() {
+            distance = if blocked(x, y) { 0 } else { distance + 1 };
+            *slot = (*slot).min(distance.min(usize::from(cap)) as u16);
+        }
+    }
+    let gap = |cells: usize| (cells as f64 - 0.5).max(0.0);
     let mut inflated = grid.clone();
-    for y in 0..grid.height() {
-        for x in 0..grid.width() {
-            let cell = Cell::new(x, y);
-            if grid.is_passable(cell)
-                && !obstacles.disc_is_free(crate::keypoints::centre(cell), radius)
-            {
+    for y in 0..height {
+        for x in 0..width {
+            let cell = Cell::new(x as u32, y as u32);
+            if !grid.is_passable(cell) {
+                continue;
+            }
+            let mut nearest = radius * radius;
+            for dy in 0..=reach {
+                let vertical = gap(dy).powi(2);
+                if vertical >= nearest {
+                    break;
+                }
+                for row in [y.checked_sub(dy), Some(y + dy)] {
+                    // Rows outside the map are obstacles all along.
+                    let across = match row {
+                        Some(row) if row < height => gap(usize::from(along[row * width + x])),
+                        _ => 0.0,
+                    };
+                    nearest = nearest.min(across * across + vertical);
+                }
+            }
+            if nearest.sqrt() < radius {
                 inflated.set_passable(cell, false);
             }
         }
@@ -193,6 +237,45 @@ mod tests {
         // A diagonal passing a square's corner.
         let d = segment_to_square(Point::new(0.0, 3.0), Point::new(3.0, 0.0), 2, 2);
         assert!((d - (1.0 / 2f64.sqrt())).abs() < 1e-12, "{d}");
+    }
+
+    /// The sweeps give exactly what the disc test gives at every cell centre, on maps with
+    /// obstacles, water and the map's edges, for radii that are whole and not.
+    #[test]
+    fn inflation_agrees_with_the_disc_test() {
+        use search::grid::Terrain;
+        for seed in 0..12 {
+            let mut grid =
+                search::random::random_grid(23, 17, 0.08 + 0.02 * seed as f64, seed).unwrap();
+            grid.set_terrain(Cell::new(11, 8), Terrain::Water);
+            let obstacles = Obstacles::new(&grid);
+            for radius in [
+                0.0,
+                0.3,
+                0.5,
+                std::f64::consts::FRAC_1_SQRT_2,
+                1.0,
+                1.2,
+                2.0,
+                2.5,
+                3.7,
+                6.0,
+            ] {
+                let inflated = inflate(&grid, radius);
+                for y in 0..grid.height() {
+                    for x in 0..grid.width() {
+                        let cell = Cell::new(x, y);
+                        let expected = grid.is_passable(cell)
+                            && obstacles.disc_is_free(crate::keypoints::centre(cell), radius);
+                        assert_eq!(
+                            inflated.is_passable(cell),
+                            expected,
+                            "seed {seed}, radius {radius}, {cell}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -716,3 +716,71 @@ fn a_closed_output_pipe_ends_quietly() {
     assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{}", stderr(&out));
     assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
 }
+
+/// Values that would overflow the figures are refused where they come in: a map_server
+/// YAML resolution of 1e308 with its file, line and value (exit 3).
+#[test]
+fn overflowing_map_values_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = movingai_to_ros(MAP, dir.path(), "m", 0.05, [0.0, 0.0, 0.0]);
+    let text = std::fs::read_to_string(&yaml).unwrap();
+    let huge = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("resolution") {
+                "resolution: 1e308".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&yaml, huge).unwrap();
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        yaml.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,3",
+    ]);
+    assert_fails(&out, 3, "resolution");
+    assert!(stderr(&out).contains("1e308"), "{}", stderr(&out));
+}
+
+/// A map that cannot be written is a write error (exit 1), said as such.
+#[test]
+fn gen_map_says_it_cannot_write() {
+    let out = twinstar(&[
+        "gen-map",
+        "--size",
+        "8",
+        "--density",
+        "0.1",
+        "--out",
+        "/nonexistent/x.map",
+    ]);
+    assert_fails(&out, 1, "cannot write /nonexistent/x.map");
+}
+
+/// Nothing prints as minus zero: a smoothed path from a cell to itself, and a bench of no
+/// scenarios.
+#[test]
+fn no_minus_zero() {
+    let out = twinstar(&[
+        "plan", "--start", "2,2", "--goal", "2,2", "--smooth", "--mode", "inproc",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(!stdout(&out).contains("-0.0"), "{}", stdout(&out));
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let rows = scen_rows("m.map", (6, 4), &[(0, 0, 1, 3, 3.0)]);
+    let scen = write(dir.path(), "m.map.scen", &rows);
+    let (scen, map) = (scen.to_str().unwrap(), map.to_str().unwrap());
+    let out = twinstar(&[
+        "bench", "--scen", scen, "--map", map, "--mode", "inproc", "--limit", "0",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(stdout(&out).contains("(total 0.00 s)"), "{}", stdout(&out));
+}

@@ -11,7 +11,7 @@
 
 use crate::error::{ImageProblem, LoadError, ParseErrorKind};
 use search::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
-use search::range::{COORDINATE, RESOLUTION};
+use search::range::{COORDINATE, RESOLUTION, show};
 use std::path::{Path, PathBuf};
 
 /// What cells of unknown occupancy are for the planner.
@@ -179,7 +179,7 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
     if RESOLUTION.check(yaml.resolution).is_err() {
         return Err(bad(
             "resolution",
-            yaml.resolution.to_string(),
+            show(yaml.resolution),
             "number of metres per cell from 0.0001 to 100",
         ));
     }
@@ -187,9 +187,10 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
     let origin: [f64; 3] = match yaml.origin.as_slice() {
         &[x, y, yaw] if within(x) && within(y) && yaw.is_finite() => [x, y, yaw],
         other => {
+            let shown: Vec<String> = other.iter().map(|&v| show(v)).collect();
             return Err(bad(
                 "origin",
-                format!("{other:?}"),
+                format!("[{}]", shown.join(", ")),
                 "list [x, y, yaw] with x and y within 1000 km and a finite yaw",
             ));
         }

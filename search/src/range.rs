@@ -37,7 +37,7 @@ fn spaced(unit: &str) -> String {
 }
 
 /// A number as a user typed it: in exponent form when plain digits would run long.
-fn show(value: f64) -> String {
+pub fn show(value: f64) -> String {
     let magnitude = value.abs();
     if magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
         format!("{value:e}")

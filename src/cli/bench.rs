@@ -27,7 +27,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "N")]
     limit: Option<usize>,
     #[command(flatten)]
-    search: SearchArgs,
+    pub(super) search: SearchArgs,
     /// Also run the single-process A* on the same scenarios, alternating with the chosen
     /// mode in chunks of 50 so both see the same machine load, and report the speed ratio.
     #[arg(long)]

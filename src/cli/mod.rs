@@ -61,6 +61,12 @@ enum Command {
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
+    if cli.command.starts_groups() {
+        // Take over SIGINT and SIGTERM now, not when the group starts: one that comes while
+        // the map is read or grown then still ends the command as an interruption (130),
+        // once that bounded work is done, with nothing left behind.
+        let _ = coordinator::group::interrupted();
+    }
     match cli.command {
         Command::Plan(args) => plan::run(args),
         Command::Demo(args) => plan::demo(args),
@@ -71,6 +77,21 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
         Command::PlannerBwd(args) => worker::run(&args, planner_bwd::run),
         Command::Tracker(args) => worker::run_tracker(&args),
+    }
+}
+
+impl Command {
+    /// Whether the command runs process groups.
+    fn starts_groups(&self) -> bool {
+        let search = match self {
+            Command::Plan(args) => &args.search,
+            Command::Demo(args) => &args.search,
+            Command::Serve(args) => &args.search,
+            Command::Bench(args) => &args.search,
+            Command::PaperTable(_) => return true,
+            _ => return false,
+        };
+        search.mode == Mode::Group
     }
 }
 
@@ -118,6 +139,9 @@ impl SearchArgs {
 
     /// The planner these options ask for, on `grid`.
     fn planner(&self, grid: Grid) -> anyhow::Result<Box<dyn Planner>> {
+        if self.mode == Mode::Group && coordinator::group::interrupted() {
+            return Err(coordinator::group::GroupError::Interrupted.into());
+        }
         let mode = match self.mode {
             Mode::Inproc => coordinator::Mode::InProcess,
             Mode::Group => coordinator::Mode::Group(GroupOptions {

@@ -37,7 +37,7 @@ pub struct PlanArgs {
     #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
     goal_m: Option<[f64; 2]>,
     #[command(flatten)]
-    search: SearchArgs,
+    pub(super) search: SearchArgs,
     /// Smooth the path for the robot: plan on the map grown by the robot's radius, reduce the
     /// path to key points, join them with polar-polynomial corners.
     #[arg(long)]
@@ -94,7 +94,7 @@ struct PlanJson<'a> {
 #[derive(Debug, Args)]
 pub struct DemoArgs {
     #[command(flatten)]
-    search: SearchArgs,
+    pub(super) search: SearchArgs,
     #[command(flatten)]
     robot: RobotArgs,
     #[command(flatten)]

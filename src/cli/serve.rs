@@ -32,7 +32,7 @@ pub struct ServeArgs {
     #[command(flatten)]
     scale: super::ScaleArg,
     #[command(flatten)]
-    search: SearchArgs,
+    pub(super) search: SearchArgs,
     /// Include each path's cells in its answer.
     #[arg(long)]
     paths: bool,

@@ -47,6 +47,15 @@ pub fn show(value: f64) -> String {
 }
 
 impl Range {
+    pub const fn new(name: &'static str, min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            name,
+            min,
+            max,
+            unit,
+        }
+    }
+
     /// `value` when it lies in the range (never NaN or infinite).
     pub fn check(&self, value: f64) -> Result<f64, OutOfRange> {
         if (self.min..=self.max).contains(&value) {
@@ -76,29 +85,14 @@ impl Range {
 
 /// Map scale. A ten-thousandth of a millimetre to a hundred metres a cell covers every map a
 /// robot uses, and keeps metric coordinates of the largest map well inside f64's precision.
-pub const RESOLUTION: Range = Range {
-    name: "resolution",
-    min: 1e-4,
-    max: 100.0,
-    unit: "m per cell",
-};
+pub const RESOLUTION: Range = Range::new("resolution", 1e-4, 100.0, "m per cell");
 
 /// The share of blocked cells of a random map.
-pub const DENSITY: Range = Range {
-    name: "density",
-    min: 0.0,
-    max: 1.0,
-    unit: "",
-};
+pub const DENSITY: Range = Range::new("density", 0.0, 1.0, "");
 
 /// Metric coordinates (map origins, start and goal in metres): a thousand kilometres either
 /// way of the frame's origin.
-pub const COORDINATE: Range = Range {
-    name: "coordinate",
-    min: -1e6,
-    max: 1e6,
-    unit: "m",
-};
+pub const COORDINATE: Range = Range::new("coordinate", -1e6, 1e6, "m");
 
 #[cfg(test)]
 mod tests {

@@ -95,43 +95,14 @@ pub enum RobotError {
 pub const MAX_RADIUS_CELLS: f64 = 64.0;
 
 /// From a toy robot of a millimetre to a vehicle of ten metres.
-pub const RADIUS: Range = Range {
-    name: "robot radius",
-    min: 1e-3,
-    max: 10.0,
-    unit: "m",
-};
+pub const RADIUS: Range = Range::new("robot radius", 1e-3, 10.0, "m");
 /// Turning radii from a kilometre down to a millimetre.
-pub const MAX_CURVATURE: Range = Range {
-    name: "max curvature",
-    min: 1e-3,
-    max: 1000.0,
-    unit: "1/m",
-};
+pub const MAX_CURVATURE: Range = Range::new("max curvature", 1e-3, 1000.0, "1/m");
 /// A millimetre a second to 36 km/h; the simulation's steps are bounded besides
 /// (`tracker::follow::MAX_STEPS`).
-pub const SPEED: Range = Range {
-    name: "speed",
-    min: 1e-3,
-    max: 10.0,
-    unit: "m/s",
-};
-pub const MAX_ANGULAR_SPEED: Range = Range {
-    name: "max angular speed",
-    min: 1e-3,
-    max: 100.0,
-    unit: "rad/s",
-};
-pub const MAX_ANGULAR_ACCEL: Range = Range {
-    name: "max angular acceleration",
-    min: 1e-3,
-    max: 1000.0,
-    unit: "rad/s^2",
-};
+pub const SPEED: Range = Range::new("speed", 1e-3, 10.0, "m/s");
+pub const MAX_ANGULAR_SPEED: Range = Range::new("max angular speed", 1e-3, 100.0, "rad/s");
+pub const MAX_ANGULAR_ACCEL: Range =
+    Range::new("max angular acceleration", 1e-3, 1000.0, "rad/s^2");
 /// A tenth of a millisecond (a 10 kHz controller) to ten seconds.
-pub const CONTROL_PERIOD: Range = Range {
-    name: "control period",
-    min: 1e-4,
-    max: 10.0,
-    unit: "s",
-};
+pub const CONTROL_PERIOD: Range = Range::new("control period", 1e-4, 10.0, "s");

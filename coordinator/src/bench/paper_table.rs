@@ -14,12 +14,7 @@ use std::path::PathBuf;
 
 /// Obstacle densities the experiment takes: at 1 every cell is blocked and no query can be
 /// posed.
-pub const DENSITY: Range = Range {
-    name: "density",
-    min: 0.0,
-    max: 0.99,
-    unit: "",
-};
+pub const DENSITY: Range = Range::new("density", 0.0, 0.99, "");
 
 /// The three ways a query is answered, in table order.
 pub const METHODS: [&str; 3] = ["A* (one direction)", "paper's rule", "twinstar optimal"];

@@ -4,7 +4,7 @@
 //! come in, are `movingai`'s.)
 
 use search::Cell;
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 
 /// Longest line accepted, in bytes: a query is four numbers.
 pub const MAX_LINE: usize = 4096;
@@ -25,32 +25,15 @@ pub enum Line {
 /// more than [`MAX_LINE`] bytes of a line.
 pub fn read_line(input: &mut impl BufRead) -> std::io::Result<Option<Line>> {
     let mut line = Vec::new();
-    let mut too_long = false;
-    loop {
-        let buffer = input.fill_buf()?;
-        if buffer.is_empty() {
-            if line.is_empty() && !too_long {
-                return Ok(None);
-            }
-            break;
-        }
-        let (chunk, ends) = match buffer.iter().position(|&b| b == b'\n') {
-            Some(at) => (&buffer[..at], Some(at + 1)),
-            None => (buffer, None),
-        };
-        if !too_long && line.len() + chunk.len() <= MAX_LINE {
-            line.extend_from_slice(chunk);
-        } else {
-            too_long = true;
-            line.clear();
-        }
-        let used = ends.unwrap_or(buffer.len());
-        input.consume(used);
-        if ends.is_some() {
-            break;
-        }
+    // The line and its newline, or one byte more than a line may have.
+    let mut bounded = Read::take(&mut *input, MAX_LINE as u64 + 1);
+    if bounded.read_until(b'\n', &mut line)? == 0 {
+        return Ok(None);
     }
-    if too_long {
+    if line.last() == Some(&b'\n') {
+        line.pop();
+    } else if line.len() > MAX_LINE {
+        input.skip_until(b'\n')?;
         return Ok(Some(Line::TooLong));
     }
     if line.last() == Some(&b'\r') {

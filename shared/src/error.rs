@@ -27,6 +27,19 @@ pub enum IpcError {
     Undelivered { context: &'static str },
 }
 
+impl IpcError {
+    /// The same error, saying which service it concerns.
+    pub(crate) fn within(self, service: &str) -> Self {
+        match self {
+            IpcError::Failed { context, source } => IpcError::Failed {
+                context: format!("{context} ({service})"),
+                source,
+            },
+            other => other,
+        }
+    }
+}
+
 /// Maps an error into an [`IpcError`] that says what was being done.
 pub fn ipc_err<E: Error + Send + Sync + 'static>(
     context: impl Into<String>,

@@ -50,13 +50,19 @@ impl GroupId {
 
     /// Removes the group's files when its coordinator, the child's `parent`, is gone (it
     /// was killed and could not); called by each child as it leaves, after its own node is
-    /// gone. A sibling still leaving keeps what it has mapped. Returns how many files went.
-    pub fn remove_files_if_abandoned(&self, parent: u32) -> usize {
+    /// gone. A sibling still leaving keeps what it has mapped.
+    pub fn remove_files_if_abandoned(&self, parent: u32) {
         if crate::parent::parent_alive(parent) {
-            return 0;
+            return;
         }
         let prefix = self.file_prefix();
-        remove_group_files(|name| name.starts_with(&prefix))
+        let removed = remove_group_files(|name| name.starts_with(&prefix));
+        if removed > 0 {
+            tracing::debug!(
+                removed,
+                "removed the files of the group its coordinator left"
+            );
+        }
     }
 
     /// The prefix of every file the group's iceoryx2 resources use.
@@ -103,9 +109,13 @@ impl std::fmt::Display for GroupId {
 /// Every file in it and every shared-memory segment is created readable and writable by its
 /// owner only.
 pub fn root_dir() -> std::path::PathBuf {
+    std::path::PathBuf::from(format!("/tmp/iceoryx2-{}/", euid()))
+}
+
+/// The user this process acts as.
+fn euid() -> u32 {
     // SAFETY: geteuid has no preconditions and cannot fail.
-    let uid = unsafe { libc::geteuid() };
-    std::path::PathBuf::from(format!("/tmp/iceoryx2-{uid}/"))
+    unsafe { libc::geteuid() }
 }
 
 /// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, and
@@ -120,8 +130,7 @@ pub fn ensure_private_dir(dir: &std::path::Path) -> Result<(), IpcError> {
     }
     let meta =
         std::fs::symlink_metadata(dir).map_err(ipc_err(format!("look at {}", dir.display())))?;
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    let uid = unsafe { libc::geteuid() };
+    let uid = euid();
     let problem = if !meta.is_dir() {
         Some("it is not a folder".to_string())
     } else if meta.uid() != uid {

@@ -37,17 +37,26 @@ impl<P: Debug + IceoryxSend + ?Sized + 'static, H: Debug + ZeroCopySend> Sender<
         for notifier in &self.receivers {
             notifier
                 .notify()
-                .map_err(ipc_err(format!("wake the receiver of {}", self.what)))?;
+                .map_err(|e| self.failed("wake the receiver of", e))?;
         }
         Ok(())
     }
 
     /// Connects subscribers that came up since the last send, handing them the history.
     pub fn update_connections(&self) -> Result<(), IpcError> {
-        self.publisher.update_connections().map_err(ipc_err(format!(
-            "connect the new receivers of {}",
-            self.what
-        )))
+        self.publisher
+            .update_connections()
+            .map_err(|e| self.failed("connect the new receivers of", e))
+    }
+
+    /// The error of `doing` this sender's messages. Built only on failure: a context
+    /// formatted up front would cost an allocation on every message.
+    fn failed<E: std::error::Error + Send + Sync + 'static>(
+        &self,
+        doing: &str,
+        source: E,
+    ) -> IpcError {
+        ipc_err(format!("{doing} {}", self.what))(source)
     }
 
     fn woken(&self, delivered: usize) -> Result<usize, IpcError> {
@@ -65,12 +74,12 @@ impl<T: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Default
         let mut sample = self
             .publisher
             .loan_slice_uninit(items.len())
-            .map_err(ipc_err(format!("loan {}", self.what)))?;
+            .map_err(|e| self.failed("loan", e))?;
         *sample.user_header_mut() = header;
         sample
             .write_from_slice(items)
             .send()
-            .map_err(ipc_err(format!("send {}", self.what)))
+            .map_err(|e| self.failed("send", e))
     }
 
     /// Publishes, and wakes the receivers when any got it.
@@ -85,7 +94,7 @@ impl<P: Debug + ZeroCopySend + Copy + 'static> Sender<P, ()> {
     pub fn publish(&self, value: P) -> Result<usize, IpcError> {
         self.publisher
             .send_copy(value)
-            .map_err(ipc_err(format!("send {}", self.what)))
+            .map_err(|e| self.failed("send", e))
     }
 
     /// Publishes, and wakes the receivers when any got it.

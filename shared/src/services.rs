@@ -183,19 +183,6 @@ where
     result.map_err(|e| e.within(name))
 }
 
-impl IpcError {
-    /// The same error, saying which service it concerns.
-    fn within(self, service: &str) -> Self {
-        match self {
-            IpcError::Failed { context, source } => IpcError::Failed {
-                context: format!("{context} ({service})"),
-                source,
-            },
-            other => other,
-        }
-    }
-}
-
 /// The map: one sample, kept in history for every worker that connects.
 pub fn map_service(node: &IpcNode, access: Access) -> Result<MapService, IpcError> {
     pubsub(node, names::MAP, access, |pairs| Qos::latest(2 * pairs))

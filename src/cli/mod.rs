@@ -57,7 +57,7 @@ enum Command {
     /// Tracker of a process group: smooths paths and simulates the robot (started by the
     /// coordinator).
     #[command(hide = true, name = roles::TRACKER)]
-    Tracker(worker::TrackerCli),
+    Tracker(worker::ChildOf),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
@@ -382,8 +382,8 @@ mod tests {
             let args = std::iter::once("twinstar".to_string()).chain(role.args(&group, 42));
             let cli = Cli::try_parse_from(args).unwrap();
             let parsed = match cli.command {
-                Command::PlannerFwd(w) => format!("fwd {} {} {}", w.group, w.pair, w.parent),
-                Command::PlannerBwd(w) => format!("bwd {} {} {}", w.group, w.pair, w.parent),
+                Command::PlannerFwd(w) => format!("fwd {} {} {}", w.of.group, w.pair, w.of.parent),
+                Command::PlannerBwd(w) => format!("bwd {} {} {}", w.of.group, w.pair, w.of.parent),
                 Command::Tracker(t) => format!("tracker {} {}", t.group, t.parent),
                 other => panic!("{role:?} parsed as {other:?}"),
             };

@@ -104,8 +104,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         };
         number += 1;
         let query = match &line {
-            Line::Text(text) if text.trim().is_empty() || text.trim().starts_with('#') => continue,
-            Line::Text(text) => lines::parse_query(text),
+            Line::Text(text) => match text.trim() {
+                "" => continue,
+                comment if comment.starts_with('#') => continue,
+                query => lines::parse_query(query),
+            },
             Line::NotText => Err(LineError::NotText),
             Line::TooLong => Err(LineError::TooLong),
         };

@@ -8,17 +8,24 @@ use shared::GroupId;
 use shared::roles::flags;
 use worker::{WorkerArgs, WorkerError};
 
+/// What every child is told: its group and its parent.
 #[derive(Debug, Args)]
-pub struct WorkerCli {
+pub struct ChildOf {
     /// The process group (its iceoryx2 file prefix).
     #[arg(long = flags::GROUP, value_parser = GroupId::parse)]
     pub group: GroupId,
+    /// The coordinator's pid: the child leaves when it goes away.
+    #[arg(long = flags::PARENT)]
+    pub parent: u32,
+}
+
+#[derive(Debug, Args)]
+pub struct WorkerCli {
+    #[command(flatten)]
+    pub of: ChildOf,
     /// Which pair of the group.
     #[arg(long = flags::PAIR)]
     pub pair: u32,
-    /// The coordinator's pid: the worker leaves when it goes away.
-    #[arg(long = flags::PARENT)]
-    pub parent: u32,
 }
 
 pub fn run(
@@ -26,25 +33,15 @@ pub fn run(
     worker: fn(&WorkerArgs) -> Result<(), WorkerError>,
 ) -> anyhow::Result<Exit> {
     let args = WorkerArgs {
-        group: cli.group.clone(),
+        group: cli.of.group.clone(),
         pair: cli.pair,
-        parent: cli.parent,
+        parent: cli.of.parent,
     };
     worker(&args)?;
     Ok(Exit::Success)
 }
 
-#[derive(Debug, Args)]
-pub struct TrackerCli {
-    /// The process group (its iceoryx2 file prefix).
-    #[arg(long = flags::GROUP, value_parser = GroupId::parse)]
-    pub group: GroupId,
-    /// The coordinator's pid: the tracker leaves when it goes away.
-    #[arg(long = flags::PARENT)]
-    pub parent: u32,
-}
-
-pub fn run_tracker(cli: &TrackerCli) -> anyhow::Result<Exit> {
+pub fn run_tracker(cli: &ChildOf) -> anyhow::Result<Exit> {
     tracker::process::run(&cli.group, cli.parent)?;
     Ok(Exit::Success)
 }

@@ -8,7 +8,6 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
-use std::sync::Arc;
 use std::time::Duration;
 
 /// How long the tracker sleeps before it checks on its parent again.
@@ -32,13 +31,7 @@ pub enum TrackerError {
 /// tracker whose coordinator was killed removes the group's files as it leaves.
 pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     let result = serve(group, parent);
-    let removed = group.remove_files_if_abandoned(parent);
-    if removed > 0 {
-        tracing::debug!(
-            removed,
-            "removed the files of the group its coordinator left"
-        );
-    }
+    group.remove_files_if_abandoned(parent);
     result
 }
 
@@ -80,8 +73,8 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     results.send_slice(TrackResult::default(), &[])?;
 
     let sleep = || -> Result<bool, TrackerError> {
-        if !parent_alive(parent) {
-            return Err(TrackerError::Orphaned(parent));
+        if !still_wanted(parent)? {
+            return Ok(false);
         }
         match wake_me.timed_wait(|_| {}, IDLE_CHECK) {
             Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
@@ -105,8 +98,7 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             len: map.payload().len(),
         },
     )?;
-    // Shared with the thread that runs each job.
-    let grid = Arc::new(grid);
+    let smoother = Smoother::start(grid);
     loop {
         while let Some(request) = requests
             .receive()
@@ -116,8 +108,7 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             if header.query == 0 {
                 return Ok(()); // the coordinator's shutdown
             }
-            let (grid, nodes) = (Arc::clone(&grid), request.payload().to_vec());
-            let Some(answer) = watched(parent, move || answer(&grid, &header, &nodes))? else {
+            let Some(answer) = smoother.run(parent, header, request.payload())? else {
                 return Ok(()); // a termination request
             };
             let (ok, bytes) = match &answer {
@@ -140,27 +131,56 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     }
 }
 
-/// Runs `job` on a thread of its own while this one watches the parent and for termination
-/// requests, so that a long job never keeps the tracker alive after its coordinator: an
-/// orphan leaves within [`WATCH_PERIOD`]. `None` on a termination request; the job's thread
-/// ends with the process.
-fn watched<T: Send + 'static>(
-    parent: u32,
-    job: impl FnOnce() -> T + Send + 'static,
-) -> Result<Option<T>, TrackerError> {
-    let (done, result) = crossbeam_channel::bounded(1);
-    std::thread::spawn(move || done.send(job()));
-    loop {
-        match result.recv_timeout(WATCH_PERIOD) {
-            Ok(value) => return Ok(Some(value)),
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => return Err(TrackerError::JobFailed),
-        }
-        if !parent_alive(parent) {
-            return Err(TrackerError::Orphaned(parent));
-        }
-        if SignalHandler::termination_requested() {
-            return Ok(None);
+/// False on a termination request; an error when the coordinator is gone.
+fn still_wanted(parent: u32) -> Result<bool, TrackerError> {
+    if !parent_alive(parent) {
+        return Err(TrackerError::Orphaned(parent));
+    }
+    Ok(!SignalHandler::termination_requested())
+}
+
+/// The thread that smooths, one for the tracker's life, so that the main thread can watch
+/// the parent and for termination requests while a job runs: a long job never keeps the
+/// tracker alive after its coordinator (an orphan leaves within [`WATCH_PERIOD`]).
+struct Smoother {
+    jobs: crossbeam_channel::Sender<(TrackRequest, Vec<NodeId>)>,
+    answers: crossbeam_channel::Receiver<Result<String, String>>,
+}
+
+impl Smoother {
+    fn start(grid: Grid) -> Self {
+        let (jobs, queue) = crossbeam_channel::bounded::<(TrackRequest, Vec<NodeId>)>(1);
+        let (done, answers) = crossbeam_channel::bounded(1);
+        std::thread::spawn(move || {
+            for (header, nodes) in queue {
+                if done.send(answer(&grid, &header, &nodes)).is_err() {
+                    break;
+                }
+            }
+        });
+        Self { jobs, answers }
+    }
+
+    /// The answer to one request; `None` on a termination request (the job's thread ends
+    /// with the process).
+    fn run(
+        &self,
+        parent: u32,
+        header: TrackRequest,
+        nodes: &[NodeId],
+    ) -> Result<Option<Result<String, String>>, TrackerError> {
+        self.jobs
+            .send((header, nodes.to_vec()))
+            .map_err(|_| TrackerError::JobFailed)?;
+        loop {
+            match self.answers.recv_timeout(WATCH_PERIOD) {
+                Ok(answer) => return Ok(Some(answer)),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return Err(TrackerError::JobFailed),
+            }
+            if !still_wanted(parent)? {
+                return Ok(None);
+            }
         }
     }
 }

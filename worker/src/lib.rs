@@ -66,13 +66,7 @@ pub enum WorkerError {
 /// arrives. A worker whose coordinator was killed removes the group's files as it leaves.
 pub fn run<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     let result = serve::<D>(args);
-    let removed = args.group.remove_files_if_abandoned(args.parent);
-    if removed > 0 {
-        tracing::debug!(
-            removed,
-            "removed the files of the group its coordinator left"
-        );
-    }
+    args.group.remove_files_if_abandoned(args.parent);
     result
 }
 

@@ -2,8 +2,9 @@
 
 use shared::roles::Role;
 use shared::{GroupId, Side};
-use std::path::Path;
+use std::path::PathBuf;
 use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How long workers get to leave after a shutdown command before they are killed.
@@ -29,32 +30,43 @@ pub struct WorkerExit {
     pub pair: Option<usize>,
 }
 
-/// All workers of a group. Dropping it kills and reaps whatever is still running, so no
-/// path out of the coordinator leaves a zombie or an orphan.
-#[derive(Debug, Default)]
+/// A child that could not be started.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("cannot start a worker from {}", executable.display())]
+pub struct SpawnError {
+    pub executable: PathBuf,
+    #[source]
+    pub source: Arc<std::io::Error>,
+}
+
+/// All workers of a group, started from one executable. Dropping it kills and reaps
+/// whatever is still running, so no path out of the coordinator leaves a zombie or an
+/// orphan.
+#[derive(Debug)]
 pub struct Children {
+    executable: PathBuf,
+    group: GroupId,
     workers: Vec<Worker>,
 }
 
 impl Children {
     /// Starts the two workers of every pair.
-    pub fn spawn(executable: &Path, group: &GroupId, pairs: usize) -> Result<Self, std::io::Error> {
-        let mut children = Children::default();
+    pub fn spawn(executable: PathBuf, group: GroupId, pairs: usize) -> Result<Self, SpawnError> {
+        let mut children = Children {
+            executable,
+            group,
+            workers: Vec::new(),
+        };
         for pair in 0..pairs {
-            children.spawn_pair(executable, group, pair)?;
+            children.spawn_pair(pair)?;
         }
         Ok(children)
     }
 
     /// Starts the two workers of `pair`.
-    pub fn spawn_pair(
-        &mut self,
-        executable: &Path,
-        group: &GroupId,
-        pair: usize,
-    ) -> Result<(), std::io::Error> {
+    pub fn spawn_pair(&mut self, pair: usize) -> Result<(), SpawnError> {
         for side in Side::BOTH {
-            self.start(executable, group, Role::Search { side, pair })?;
+            self.start(Role::Search { side, pair })?;
         }
         Ok(())
     }
@@ -71,26 +83,21 @@ impl Children {
     }
 
     /// Starts the tracker.
-    pub fn spawn_tracker(
-        &mut self,
-        executable: &Path,
-        group: &GroupId,
-    ) -> Result<(), std::io::Error> {
-        self.start(executable, group, Role::Tracker)
+    pub fn spawn_tracker(&mut self) -> Result<(), SpawnError> {
+        self.start(Role::Tracker)
     }
 
-    /// Starts `<executable>` in `role`, with this process as its parent.
-    fn start(
-        &mut self,
-        executable: &Path,
-        group: &GroupId,
-        role: Role,
-    ) -> Result<(), std::io::Error> {
-        let child = Command::new(executable)
-            .args(role.args(group, std::process::id()))
+    /// Starts the executable in `role`, with this process as its parent.
+    fn start(&mut self, role: Role) -> Result<(), SpawnError> {
+        let child = Command::new(&self.executable)
+            .args(role.args(&self.group, std::process::id()))
             .stdin(Stdio::null())
             .stdout(Stdio::null())
-            .spawn()?;
+            .spawn()
+            .map_err(|source| SpawnError {
+                executable: self.executable.clone(),
+                source: Arc::new(source),
+            })?;
         self.workers.push(Worker {
             name: format!("{role} (pid {})", child.id()),
             role,

@@ -1,6 +1,6 @@
 //! What can go wrong with the group itself (as opposed to one query).
 
-use super::children::WorkerExit;
+use super::children::{SpawnError, WorkerExit};
 use shared::{IpcError, Side, UnknownCode};
 use std::sync::Arc;
 use std::time::Duration;
@@ -9,12 +9,8 @@ use std::time::Duration;
 pub enum GroupError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
-    #[error("cannot start a worker from {executable}")]
-    Spawn {
-        executable: String,
-        #[source]
-        source: Arc<std::io::Error>,
-    },
+    #[error(transparent)]
+    Spawn(#[from] SpawnError),
     #[error(transparent)]
     WorkerExit(#[from] WorkerExit),
     #[error("the workers did not come up within {0:?}")]
@@ -58,10 +54,10 @@ pub enum PairFault {
 /// its query run again.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProtocolError {
-    #[error("query {query}: worker {side} sent a {what} with a bad code")]
+    #[error("query {query}: worker {} sent a {what} with a bad code", side.name())]
     Code {
         query: u64,
-        side: &'static str,
+        side: Side,
         what: &'static str,
         #[source]
         code: UnknownCode,

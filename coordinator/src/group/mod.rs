@@ -114,11 +114,7 @@ impl GroupPlanner {
         let node = group.node("coordinator")?;
         files.make_private()?;
         let ports = Ports::create(&node, pairs, graph.view().masks().len())?;
-        let children =
-            Children::spawn(&options.executable, &group, pairs).map_err(|e| GroupError::Spawn {
-                executable: options.executable.display().to_string(),
-                source: std::sync::Arc::new(e),
-            })?;
+        let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let mut planner = Self {
             grid,
             rules,

@@ -116,9 +116,7 @@ impl GroupPlanner {
             failed = cleaned.failed_cleanups,
             "removed the dead workers' iceoryx2 resources"
         );
-        self.children
-            .spawn_pair(&self.options.executable, &self.group, pair)
-            .map_err(|e| self.spawn_error(e))?;
+        self.children.spawn_pair(pair)?;
         self.starting[pair] = Some(Starting::new(failed));
         self.restarts += 1;
         Ok(())
@@ -154,12 +152,5 @@ impl GroupPlanner {
             self.ports.commands[pair].wake()?;
         }
         Ok(())
-    }
-
-    pub(super) fn spawn_error(&self, source: std::io::Error) -> GroupError {
-        GroupError::Spawn {
-            executable: self.options.executable.display().to_string(),
-            source: std::sync::Arc::new(source),
-        }
     }
 }

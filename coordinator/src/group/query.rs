@@ -146,7 +146,7 @@ impl GroupPlanner {
             Err(code) => {
                 return Ok(Some(ProtocolError::Code {
                     query: report.query,
-                    side: side.name(),
+                    side,
                     what: "report",
                     code,
                 }));

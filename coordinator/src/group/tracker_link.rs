@@ -82,9 +82,7 @@ impl GroupPlanner {
 
     /// Starts a tracker process and waits until it is up; false when it died first.
     fn start_tracker(&mut self, tracker: &mut Tracker) -> Result<bool, GroupError> {
-        self.children
-            .spawn_tracker(&self.options.executable, &self.group)
-            .map_err(|e| self.spawn_error(e))?;
+        self.children.spawn_tracker()?;
         // The tracker says it is up with an empty result for query 0.
         let deadline = Instant::now() + STARTUP_TIMEOUT;
         loop {

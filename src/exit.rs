@@ -49,6 +49,12 @@ pub enum Usage {
         map: std::path::PathBuf,
         set: f64,
     },
+    #[error(
+        "--engine jps cannot run with --meet paper: the paper's rule stops at a cell both sides \
+         closed, and jump point search closes only jump points (leave --engine out, or use \
+         --engine astar)"
+    )]
+    JpsWithPaperRule,
 }
 
 /// The exit code for an error, by what went wrong.

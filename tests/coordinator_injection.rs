@@ -77,6 +77,7 @@ fn case(fault: &str, replaces: bool) {
         start: Cell::new(0, 0),
         goal: Cell::new(399, 399),
         heuristic: Heuristic::Octile,
+        engine: search::Engine::Astar,
         explored: false,
     };
     let expected = InProcessPlanner::new(grid.clone(), MoveRules::default())

@@ -43,7 +43,9 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
 
     let grid = Grid::new(60, 60).unwrap();
     let graph = Graph::new(&grid, MoveRules::default());
-    let masks = graph.view().masks();
+    // The shared map: the move table, then the terrain of every node.
+    let mut masks = graph.view().masks().to_vec();
+    masks.extend(grid.padded_terrain_codes());
     let worker_wake = wake_service(&node, &names::wake(0, Side::Forward), access).unwrap();
     let wake_worker = || vec![worker_wake.notifier_builder().create().unwrap()];
     let map = map_service(&node, access)
@@ -115,7 +117,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         width: grid.width(),
         height: grid.height(),
     };
-    map.send_slice(header, masks).unwrap();
+    map.send_slice(header, &masks).unwrap();
 
     let send = |command: Command| {
         commands.send(command).unwrap();
@@ -126,6 +128,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             goal,
             heuristic: search::Heuristic::Octile,
             meet_rule: MeetRule::Optimal,
+            engine: search::Engine::Astar,
             batch: 16,
             prune: false,
             explored: false,
@@ -138,6 +141,12 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     wait_for!(reports, drain_all, report_state(WorkerState::Rejected, 1));
     send(Command {
         heuristic: 99,
+        ..start(2, s, g)
+    });
+    wait_for!(reports, drain_all, report_state(WorkerState::Rejected, 2));
+    // An unknown engine (a rejected job does not use up its query number).
+    send(Command {
+        engine: 7,
         ..start(2, s, g)
     });
     wait_for!(reports, drain_all, report_state(WorkerState::Rejected, 2));

@@ -1,7 +1,11 @@
 //! Answering one query at a time.
 
 use crate::group::GroupError;
-use search::{Cell, Graph, Grid, Heuristic, MoveRules, Path, QueryError, Search, astar};
+use search::grid::Terrain;
+use search::{
+    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Path, QueryError, Search, astar,
+    jps,
+};
 use shared::HalfHeader;
 use shared::robot::Robot;
 use std::time::{Duration, Instant};
@@ -13,6 +17,8 @@ pub struct PlanRequest {
     pub start: Cell,
     pub goal: Cell,
     pub heuristic: Heuristic,
+    /// The engine asked for; A* runs where it does not apply ([`Engine::resolve`]).
+    pub engine: Engine,
     /// Also return the cells each side closed (for pictures; costs a copy of them).
     pub explored: bool,
 }
@@ -22,7 +28,9 @@ pub struct PlanRequest {
 pub struct PlanOutcome {
     /// `None` when the goal cannot be reached from the start.
     pub path: Option<Path>,
-    /// Nodes expanded, over all searches of the query.
+    /// The engine that ran.
+    pub engine: Engine,
+    /// Nodes (jump points, for jump point search) expanded, over all searches of the query.
     pub expansions: u64,
     /// Time spent answering, validation included.
     pub elapsed: Duration,
@@ -139,7 +147,7 @@ pub trait Planner {
 /// Where queries are answered.
 #[derive(Debug, Clone)]
 pub enum Mode {
-    /// The single-process A*, in this process.
+    /// One search in this process.
     InProcess,
     /// The process group.
     Group(crate::group::GroupOptions),
@@ -157,11 +165,14 @@ pub fn start_planner(
     })
 }
 
-/// Single-process A*: the baseline and the reference for every other mode.
+/// One search in this process: the baseline and the reference for every other mode.
 pub struct InProcessPlanner {
     grid: Grid,
     graph: Graph,
     search: Search,
+    jps: Jps,
+    /// Jump point maps by terrain code, built when a query first starts on that terrain.
+    jump_maps: [Option<JumpMap>; 4],
 }
 
 impl InProcessPlanner {
@@ -171,7 +182,16 @@ impl InProcessPlanner {
             grid,
             graph,
             search: Search::new(),
+            jps: Jps::new(),
+            jump_maps: Default::default(),
         }
+    }
+
+    /// The jump point map of `terrain`, built on first use.
+    fn jump_map(&mut self, terrain: Terrain) -> &JumpMap {
+        let grid = &self.grid;
+        self.jump_maps[usize::from(terrain.code())]
+            .get_or_insert_with(|| JumpMap::of_terrain(grid, terrain))
     }
 }
 
@@ -191,18 +211,27 @@ impl Planner for InProcessPlanner {
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {
         let started = Instant::now();
         self.grid.check_query(request.start, request.goal)?;
-        let outcome = astar(
-            &mut self.search,
-            self.graph.view(),
-            request.start,
-            request.goal,
-            request.heuristic,
-        );
+        let engine = request.engine.resolve(self.rules(), request.heuristic);
+        let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
+        let outcome = match engine {
+            Engine::Astar => astar(&mut self.search, self.graph.view(), start, goal, heuristic),
+            Engine::Jps => {
+                let terrain = self.grid.terrain(start);
+                let mut search = std::mem::take(&mut self.jps);
+                let outcome = jps(&mut search, self.jump_map(terrain), start, goal, heuristic);
+                self.jps = search;
+                outcome
+            }
+        };
         let explored = request.explored.then(|| {
             let view = self.graph.view();
+            let closed = |node| match engine {
+                Engine::Astar => self.search.is_closed(node),
+                Engine::Jps => self.jps.is_closed(node),
+            };
             let forward = (0..self.grid.height())
                 .flat_map(|y| (0..self.grid.width()).map(move |x| Cell::new(x, y)))
-                .filter(|&cell| self.search.is_closed(view.node(cell)))
+                .filter(|&cell| closed(view.node(cell)))
                 .collect();
             Explored {
                 forward,
@@ -211,6 +240,7 @@ impl Planner for InProcessPlanner {
         });
         Ok(PlanOutcome {
             path: outcome.path,
+            engine,
             expansions: outcome.expansions,
             elapsed: started.elapsed(),
             optimal: request.heuristic.is_admissible(self.graph.rules()),

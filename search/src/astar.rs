@@ -14,8 +14,9 @@ use crate::g_buckets::GBuckets;
 use crate::grid::{Cell, NodeId};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
 use crate::moves::{COSTS, GraphView};
-use crate::open_list::{Keyed, OpenList};
-use std::cmp::Ordering;
+use crate::node_table::NodeTable;
+pub use crate::open_list::F_TOLERANCE;
+use crate::open_list::{Keyed, OpenEntry, OpenList};
 
 /// Improvements below this are floating-point noise between equal sums of 1 and sqrt(2):
 /// distinct path costs on maps of up to 32768 cells a side differ by far more.
@@ -30,71 +31,6 @@ pub enum Status {
     Reached,
     /// The open list ran empty without reaching the target: the target is unreachable.
     Exhausted,
-}
-
-#[derive(Debug, Clone, Copy, Default)]
-struct NodeState {
-    g: f64,
-    parent: NodeId,
-    /// `generation << 1 | closed`. Entries from older queries have another generation.
-    stamp: u32,
-}
-
-/// An open-list entry, 16 bytes. The heap's top is the smallest `f`, ties going to the
-/// larger `g` (the deeper node, which is closer to the target).
-///
-/// `f` is rounded to a multiple of 2^-20 so that equal sums of 1 and sqrt(2) computed in
-/// different orders tie exactly (distinct costs differ by far more), and the order is one
-/// integer comparison: non-negative floats order like their bit patterns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct OpenEntry {
-    /// Bits of the rounded `f`.
-    f_bits: u64,
-    /// Bitwise complement of the bits of `g` as `f32`: larger `g`, smaller value.
-    tie: u32,
-    node: NodeId,
-}
-
-const F_GRAIN: f64 = (1u64 << 20) as f64;
-
-/// How far [`Search::fmin`] may lie from the exact smallest `f`: `f` is rounded to the
-/// nearest multiple of 2^-20. Bounds compared with path costs must allow for it; distinct
-/// path costs on maps up to the size limit differ by far more (about 1e-5 or more).
-pub const F_TOLERANCE: f64 = 1.0 / F_GRAIN;
-
-impl OpenEntry {
-    fn new(f: f64, g: f64, node: NodeId) -> Self {
-        Self {
-            // Round half up by truncation: `f` is non-negative and far below 2^43.
-            f_bits: (((f * F_GRAIN + 0.5) as u64) as f64 / F_GRAIN).to_bits(),
-            tie: !(g as f32).to_bits(),
-            node,
-        }
-    }
-
-    /// Whether the entry was pushed with this `g` (to single precision).
-    fn has_g(&self, g: f64) -> bool {
-        !self.tie == (g as f32).to_bits()
-    }
-}
-
-impl Keyed for OpenEntry {
-    fn f(&self) -> f64 {
-        f64::from_bits(self.f_bits)
-    }
-}
-
-impl Ord for OpenEntry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: the smaller key is the greater entry.
-        (other.f_bits, other.tie).cmp(&(self.f_bits, self.tie))
-    }
-}
-
-impl PartialOrd for OpenEntry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -114,11 +50,10 @@ struct Query {
 /// One search direction, reusable across queries.
 #[derive(Debug, Default)]
 pub struct Search {
-    nodes: Vec<NodeState>,
+    table: NodeTable,
     open: OpenList<OpenEntry>,
     /// Open nodes counted by g, when the spec asks for gmin.
     open_by_g: GBuckets,
-    generation: u32,
     query: Option<Query>,
     status: Option<Status>,
     expansions: u64,
@@ -171,15 +106,7 @@ impl Search {
     /// If `root` or `target` lies outside the graph.
     pub fn begin(&mut self, graph: GraphView<'_>, spec: SearchSpec) {
         assert!(graph.contains(spec.root) && graph.contains(spec.target));
-        if self.nodes.len() != graph.node_count() {
-            self.nodes = vec![NodeState::default(); graph.node_count()];
-            self.generation = 0;
-        }
-        self.generation += 1;
-        if self.generation >= 1 << 31 {
-            self.nodes.fill(NodeState::default());
-            self.generation = 1;
-        }
+        self.table.begin(graph.node_count());
         self.open.clear();
         self.open_by_g.clear();
         self.closed_log.clear();
@@ -202,12 +129,7 @@ impl Search {
         };
         self.query = Some(query);
         self.status = Some(Status::Searching);
-        let stamp = self.open_stamp();
-        self.nodes[root as usize] = NodeState {
-            g: 0.0,
-            parent: root,
-            stamp,
-        };
+        self.table.open(root, 0.0, root);
         let h = Self::heuristic_at(&query, graph, root);
         self.push(root, 0.0, h);
         if query.track_gmin {
@@ -249,15 +171,13 @@ impl Search {
 
     /// Cost from the root to `node`, if this query has reached it.
     pub fn g(&self, node: NodeId) -> Option<f64> {
-        let state = self.nodes.get(node as usize)?;
-        (state.stamp >> 1 == self.generation).then_some(state.g)
+        self.table.g(node)
     }
 
     /// The node `node` was reached from (the root is its own parent), if the query has
     /// reached it.
     pub fn parent(&self, node: NodeId) -> Option<NodeId> {
-        self.g(node)?;
-        Some(self.nodes[node as usize].parent)
+        self.table.parent(node)
     }
 
     /// Moves the nodes expanded since the last call (and the target, once reached) into
@@ -284,15 +204,13 @@ impl Search {
 
     /// Whether `node` has been expanded (closed) in this query.
     pub fn is_closed(&self, node: NodeId) -> bool {
-        self.nodes
-            .get(node as usize)
-            .is_some_and(|s| s.stamp == self.closed_stamp())
+        self.table.is_closed(node)
     }
 
     /// Smallest `f` on the open list (within [`F_TOLERANCE`]), or `None` when it is empty.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(&top) = self.open.peek() {
-            if self.is_open(top.node) && top.has_g(self.nodes[top.node as usize].g) {
+            if self.table.is_open(top.node) && top.has_g(self.table.nodes[top.node as usize].g) {
                 return Some(top.f());
             }
             self.open.pop();
@@ -318,7 +236,7 @@ impl Search {
         let mut nodes: Vec<NodeId> = self
             .open
             .iter()
-            .filter(|e| self.is_open(e.node))
+            .filter(|e| self.table.is_open(e.node))
             .map(|e| e.node)
             .collect();
         nodes.sort_unstable();
@@ -328,31 +246,7 @@ impl Search {
 
     /// Nodes from the root to `node` along parent links, if the query has reached `node`.
     pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
-        self.g(node)?;
-        let mut path = vec![node];
-        let mut at = node;
-        loop {
-            let parent = self.nodes[at as usize].parent;
-            if parent == at {
-                break;
-            }
-            path.push(parent);
-            at = parent;
-        }
-        path.reverse();
-        Some(path)
-    }
-
-    fn open_stamp(&self) -> u32 {
-        self.generation << 1
-    }
-
-    fn closed_stamp(&self) -> u32 {
-        self.generation << 1 | 1
-    }
-
-    fn is_open(&self, node: NodeId) -> bool {
-        self.nodes[node as usize].stamp == self.open_stamp()
+        self.table.path_to(node)
     }
 
     fn heuristic_at(query: &Query, graph: GraphView<'_>, node: NodeId) -> f64 {
@@ -370,16 +264,16 @@ impl Search {
     fn expand_with<H: Estimate>(&mut self, graph: GraphView<'_>, budget: u64) -> Status {
         let query = self.query.expect("query begun");
         let stride = graph.stride();
-        let open_stamp = self.open_stamp();
-        let closed_stamp = self.closed_stamp();
-        let generation = self.generation;
+        let open_stamp = self.table.open_stamp();
+        let closed_stamp = self.table.closed_stamp();
+        let generation = self.table.generation;
         let mut done = 0u64;
         while done < budget {
             let Some(top) = self.open.pop() else {
                 return Status::Exhausted;
             };
             let node = top.node;
-            let state = &mut self.nodes[node as usize];
+            let state = &mut self.table.nodes[node as usize];
             let g = state.g;
             // Outdated: the node was expanded since, or improved and pushed again.
             if state.stamp != open_stamp || !top.has_g(state.g) {
@@ -420,7 +314,7 @@ impl Search {
                 mask &= mask - 1;
                 let next = (node as i64 + graph.offset(d)) as NodeId;
                 let g = g + COSTS[d];
-                let next_state = &mut self.nodes[next as usize];
+                let next_state = &mut self.table.nodes[next as usize];
                 let seen = next_state.stamp >> 1 == generation;
                 if seen && g >= next_state.g - COST_EPS {
                     continue;
@@ -431,11 +325,9 @@ impl Search {
                     }
                     self.open_by_g.add(g);
                 }
-                *next_state = NodeState {
-                    g,
-                    parent: node,
-                    stamp: open_stamp,
-                };
+                next_state.g = g;
+                next_state.parent = node;
+                next_state.stamp = open_stamp;
                 let (dx, dy) = crate::moves::DELTAS[d];
                 let h = H::estimate(
                     (x + dx as f64 - query.target_x).abs(),
@@ -472,9 +364,9 @@ impl Path {
     }
 }
 
-/// Outcome of a single-direction A* query.
+/// Outcome of a single-direction query (A* or jump point search).
 #[derive(Debug, Clone, PartialEq)]
-pub struct AstarOutcome {
+pub struct Outcome {
     /// `None` when the goal is unreachable.
     pub path: Option<Path>,
     pub expansions: u64,
@@ -487,7 +379,7 @@ pub fn astar(
     start: Cell,
     goal: Cell,
     heuristic: Heuristic,
-) -> AstarOutcome {
+) -> Outcome {
     search.begin(
         graph,
         SearchSpec {
@@ -509,7 +401,7 @@ pub fn astar(
             .collect(),
         cost: search.g(goal_node).expect("reached goal has a cost"),
     });
-    AstarOutcome {
+    Outcome {
         path,
         expansions: search.expansions(),
     }

@@ -184,6 +184,11 @@ impl Grid {
             .collect()
     }
 
+    /// The terrain code of every node of the padded array, border included.
+    pub fn padded_terrain_codes(&self) -> Vec<u8> {
+        self.terrain.iter().map(|t| t.code()).collect()
+    }
+
     /// The grid whose terrain codes, row by row, are `codes`; `None` when the size or a code
     /// is wrong.
     pub fn from_terrain_codes(width: u32, height: u32, codes: &[u8]) -> Option<Grid> {

@@ -14,18 +14,25 @@
 //! ```
 
 pub mod astar;
+pub mod bitgrid;
+pub mod engine;
 pub mod error;
 mod g_buckets;
 pub mod grid;
 pub mod heuristic;
+pub mod jps;
 pub mod meeting;
 pub mod moves;
+mod node_table;
 mod open_list;
 pub mod random;
 pub mod range;
 
-pub use astar::{Path, Pruning, Search, SearchSpec, Status, astar};
+pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar};
+pub use bitgrid::JumpMap;
+pub use engine::Engine;
 pub use error::{GridError, QueryError};
 pub use grid::{Cell, Grid, NO_NODE, NodeId};
 pub use heuristic::Heuristic;
+pub use jps::{Jps, jps};
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};

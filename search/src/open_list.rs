@@ -9,6 +9,8 @@
 //! an inconsistent heuristic produces one) joins the current bucket, whose heap still puts it
 //! first, so the order stays exact.
 
+use crate::grid::NodeId;
+use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// Buckets per unit of `f`.
@@ -85,6 +87,63 @@ impl<T: Keyed> OpenList<T> {
     /// All entries, in no particular order.
     pub fn iter(&self) -> impl Iterator<Item = &T> {
         self.buckets.iter().flat_map(|b| b.iter())
+    }
+}
+
+/// An open-list entry, 16 bytes. The heap's top is the smallest `f`, ties going to the
+/// larger `g` (the deeper node, which is closer to the target).
+///
+/// `f` is rounded to a multiple of 2^-20 so that equal sums of 1 and sqrt(2) computed in
+/// different orders tie exactly (distinct costs differ by far more), and the order is one
+/// integer comparison: non-negative floats order like their bit patterns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct OpenEntry {
+    /// Bits of the rounded `f`.
+    pub f_bits: u64,
+    /// Bitwise complement of the bits of `g` as `f32`: larger `g`, smaller value.
+    pub tie: u32,
+    pub node: NodeId,
+}
+
+const F_GRAIN: f64 = (1u64 << 20) as f64;
+
+/// How far [`Search::fmin`] may lie from the exact smallest `f`: `f` is rounded to the
+/// nearest multiple of 2^-20. Bounds compared with path costs must allow for it; distinct
+/// path costs on maps up to the size limit differ by far more (about 1e-5 or more).
+pub const F_TOLERANCE: f64 = 1.0 / F_GRAIN;
+
+impl OpenEntry {
+    pub fn new(f: f64, g: f64, node: NodeId) -> Self {
+        Self {
+            // Round half up by truncation: `f` is non-negative and far below 2^43.
+            f_bits: (((f * F_GRAIN + 0.5) as u64) as f64 / F_GRAIN).to_bits(),
+            tie: !(g as f32).to_bits(),
+            node,
+        }
+    }
+
+    /// Whether the entry was pushed with this `g` (to single precision).
+    pub fn has_g(&self, g: f64) -> bool {
+        !self.tie == (g as f32).to_bits()
+    }
+}
+
+impl Keyed for OpenEntry {
+    fn f(&self) -> f64 {
+        f64::from_bits(self.f_bits)
+    }
+}
+
+impl Ord for OpenEntry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: the smaller key is the greater entry.
+        (other.f_bits, other.tie).cmp(&(self.f_bits, self.tie))
+    }
+}
+
+impl PartialOrd for OpenEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
     }
 }
 

@@ -3,10 +3,12 @@
 
 use proptest::prelude::*;
 use search::astar::G_RESOLUTION;
+use search::grid::Terrain;
 use search::moves::{COSTS, DELTAS, check_path, is_move_allowed};
 use search::random::random_grid;
 use search::{
-    Cell, Connectivity, Graph, Grid, Heuristic, MoveRules, Search, SearchSpec, Status, astar,
+    Cell, Connectivity, Engine, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Search,
+    SearchSpec, Status, astar, jps,
 };
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -259,4 +261,65 @@ fn start_equal_to_goal_costs_nothing() {
         (path.cells, path.cost, outcome.expansions),
         (vec![c], 0.0, 0)
     );
+}
+
+/// A random grid with patches of water, some of the time, and a start and goal of the same
+/// terrain.
+fn jps_case() -> impl Strategy<Value = (Grid, Cell, Cell)> {
+    (2u32..90, 2u32..60, 0.0f64..0.5, any::<u64>(), any::<bool>()).prop_flat_map(
+        |(w, h, density, seed, water)| {
+            let mut grid = random_grid(w, h, density, seed).unwrap();
+            if water {
+                for y in 0..h / 2 {
+                    for x in 0..w / 3 {
+                        if grid.is_passable(Cell::new(x, y)) {
+                            grid.set_terrain(Cell::new(x, y), Terrain::Water);
+                        }
+                    }
+                }
+            }
+            (Just(grid), 0..w, 0..h, 0..w, 0..h).prop_map(|(mut grid, sx, sy, gx, gy)| {
+                let (start, goal) = (Cell::new(sx, sy), Cell::new(gx, gy));
+                let terrain = match grid.terrain(start) {
+                    Terrain::Blocked => Terrain::Ground,
+                    other => other,
+                };
+                grid.set_terrain(start, terrain);
+                grid.set_terrain(goal, terrain);
+                (grid, start, goal)
+            })
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Jump point search returns the optimal cost of every query, as a path that obeys the
+    /// move rule, with each heuristic it applies to; one search object serves both
+    /// directions of each query.
+    #[test]
+    fn jump_point_search_finds_optimal_valid_paths((grid, start, goal) in jps_case()) {
+        let rules = MoveRules::default();
+        let map = JumpMap::of_terrain(&grid, grid.terrain(start));
+        let mut search = Jps::new();
+        for (from, to) in [(start, goal), (goal, start)] {
+            let truth = reference_distances(&grid, rules, from).get(&to).copied();
+            for h in [Heuristic::Octile, Heuristic::Euclidean, Heuristic::Chebyshev] {
+                prop_assert_eq!(Engine::Jps.resolve(rules, h), Engine::Jps);
+                let outcome = jps(&mut search, &map, from, to, h);
+                match (&outcome.path, truth) {
+                    (None, None) => prop_assert_eq!(search.status(), Status::Exhausted),
+                    (Some(path), Some(cost)) => {
+                        prop_assert!((path.cost - cost).abs() < 1e-9, "{h}: {} vs {cost}", path.cost);
+                        prop_assert_eq!(path.cells.first(), Some(&from));
+                        prop_assert_eq!(path.cells.last(), Some(&to));
+                        let checked = check_path(&grid, rules, &path.cells).unwrap();
+                        prop_assert!((checked - path.cost).abs() < 1e-9);
+                    }
+                    (found, truth) => prop_assert!(false, "{h}: found {found:?}, truth {truth:?}"),
+                }
+            }
+        }
+    }
 }

@@ -8,7 +8,7 @@ use crate::error::UnknownCode;
 use crate::robot::Robot;
 use iceoryx2::prelude::ZeroCopySend;
 pub use search::NO_NODE;
-use search::{Heuristic, NodeId};
+use search::{Engine, Heuristic, NodeId};
 
 /// An enum that travels as a `u32` code: `code`, `from_code` (which refuses unknown codes)
 /// and `name` (for logs, flags and service names).
@@ -115,7 +115,9 @@ wire_enum! {
     }
 }
 
-/// Header of the shared map: the mask table of [`search::Graph`] is the payload.
+/// Header of the shared map. The payload is the mask table of [`search::Graph`], then the
+/// terrain code of every node ([`search::Grid::padded_terrain_codes`]), both over the padded
+/// grid: the workers build jump point maps from the terrain.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
 #[type_name("twinstar::MapHeader")]
@@ -146,6 +148,8 @@ pub struct Command {
     pub prune: u32,
     /// 1: send every node this side closes with the half path (for pictures).
     pub explored: u32,
+    /// [`Engine::code`]: the engine the coordinator resolved for the query.
+    pub engine: u32,
 }
 
 /// One closed node as streamed to the other side.
@@ -276,6 +280,7 @@ impl Command {
             batch: job.batch,
             prune: u32::from(job.prune),
             explored: u32::from(job.explored),
+            engine: job.engine.code(),
         }
     }
 
@@ -310,6 +315,10 @@ impl Command {
                 code: self.heuristic,
             })?,
             meet_rule: MeetRule::from_code(self.meet_rule)?,
+            engine: Engine::from_code(self.engine).ok_or(UnknownCode {
+                kind: "engine",
+                code: self.engine,
+            })?,
             batch: self.batch,
             prune: self.prune == 1,
             explored: self.explored == 1,
@@ -324,9 +333,11 @@ pub struct Job {
     pub goal: NodeId,
     pub heuristic: Heuristic,
     pub meet_rule: MeetRule,
+    /// One that applies to the query's rules and heuristic.
+    pub engine: Engine,
     /// Expansions between two batches (and reports).
     pub batch: u32,
-    /// Prune with the other side's bounds (NBA*).
+    /// Prune with the other side's bounds (NBA*; only the f test for jump point search).
     pub prune: bool,
     /// Send every node this side closes with the half path (for pictures).
     pub explored: bool,

@@ -4,11 +4,12 @@ use super::{RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::InProcessPlanner;
+use coordinator::bench::Settings;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;
-use search::Grid;
+use search::{Engine, Grid};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -28,8 +29,9 @@ pub struct BenchArgs {
     limit: Option<usize>,
     #[command(flatten)]
     pub(super) search: SearchArgs,
-    /// Also run the single-process A* on the same scenarios, alternating with the chosen
-    /// mode in chunks of 50 so both see the same machine load, and report the speed ratio.
+    /// Also run A* and jump point search in this process on the same scenarios, taking turns
+    /// with the chosen mode and engine in chunks of 50 so all see the same machine load, and
+    /// report each one's speed against the in-process A*.
     #[arg(long)]
     compare: bool,
     /// Instead of costs, check smoothing: plan every scenario on the map grown by the robot's
@@ -54,30 +56,51 @@ enum Summary {
     Compared(Comparison),
 }
 
-/// Scenarios per turn when `--compare` alternates between the two planners.
+/// Scenarios per turn when `--compare` takes turns between the planners.
 const COMPARE_CHUNK: usize = 50;
 
-/// `--compare` as JSON: both reports and the ratios (baseline over candidate: above 1 means
-/// the candidate is faster).
+/// `--compare` as JSON: the baseline (A* in process) and each other run with its ratios
+/// (baseline over candidate: above 1 means the candidate is faster).
 #[derive(Debug, serde::Serialize)]
 struct Comparison {
     baseline: BenchReport,
-    candidate: BenchReport,
+    candidates: Vec<Candidate>,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Candidate {
+    report: BenchReport,
     speedup_mean: f64,
     speedup_median: f64,
     throughput_ratio: f64,
 }
 
 impl Comparison {
-    fn new(baseline: BenchReport, candidate: BenchReport) -> Self {
+    fn new(mut reports: Vec<BenchReport>) -> Self {
+        let baseline = reports.remove(0);
         let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        let candidates = reports
+            .into_iter()
+            .map(|report| Candidate {
+                speedup_mean: ratio(baseline.mean_ms, report.mean_ms),
+                speedup_median: ratio(baseline.median_ms, report.median_ms),
+                throughput_ratio: ratio(report.queries_per_s, baseline.queries_per_s),
+                report,
+            })
+            .collect();
         Self {
-            speedup_mean: ratio(baseline.mean_ms, candidate.mean_ms),
-            speedup_median: ratio(baseline.median_ms, candidate.median_ms),
-            throughput_ratio: ratio(candidate.queries_per_s, baseline.queries_per_s),
             baseline,
-            candidate,
+            candidates,
         }
+    }
+
+    fn mismatched(&self) -> usize {
+        self.baseline.mismatched
+            + self
+                .candidates
+                .iter()
+                .map(|c| c.report.mismatched)
+                .sum::<usize>()
     }
 }
 
@@ -92,9 +115,25 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     if args.smooth {
         return smooth_bench(&args, &file, grid, map.frame.resolution);
     }
-    let mut baseline = args
-        .compare
-        .then(|| InProcessPlanner::new(grid.clone(), args.search.rules()));
+    let settings = args.search.settings()?;
+    let rules = args.search.rules();
+    // The baseline, and jump point search in process where it applies, unless the chosen
+    // run is that one.
+    let mut in_process: Vec<(InProcessPlanner, Settings)> = Vec::new();
+    if args.compare {
+        let heuristic = settings.heuristic;
+        for engine in [Engine::Astar, Engine::Jps] {
+            let chosen =
+                !args.search.in_group() && engine == settings.engine.resolve(rules, heuristic);
+            let applies = engine.resolve(rules, heuristic) == engine;
+            if applies && (engine == Engine::Astar || !chosen) {
+                in_process.push((
+                    InProcessPlanner::new(grid.clone(), rules),
+                    Settings { heuristic, engine },
+                ));
+            }
+        }
+    }
     let mut planner = args.search.planner(grid)?;
     let scenarios = bench::select(&file, args.limit);
     let bar = ProgressBar::new(scenarios.len() as u64).with_style(
@@ -107,32 +146,39 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
     );
-    let heuristic = args.search.heuristic();
     let mut progress = || bar.inc(1);
-    let summary = match baseline.as_mut() {
-        Some(baseline) => {
-            let (base, cand) = bench::compare(
-                baseline,
-                &mut *planner,
-                &file,
-                &scenarios,
-                heuristic,
-                COMPARE_CHUNK,
-                &mut progress,
-            )?;
-            Summary::Compared(Comparison::new(base, cand))
-        }
-        None => Summary::Single(bench::run(
+    let summary = if args.compare {
+        let mut contenders: Vec<bench::Contender> = in_process
+            .iter_mut()
+            .map(|(planner, settings)| bench::Contender {
+                planner,
+                settings: *settings,
+            })
+            .collect();
+        contenders.push(bench::Contender {
+            planner: &mut *planner,
+            settings,
+        });
+        let reports = bench::compare(
+            &mut contenders,
+            &file,
+            &scenarios,
+            COMPARE_CHUNK,
+            &mut progress,
+        )?;
+        Summary::Compared(Comparison::new(reports))
+    } else {
+        Summary::Single(bench::run(
             &mut *planner,
             &file,
             &scenarios,
-            heuristic,
+            settings,
             &mut progress,
-        )?),
+        )?)
     };
     bar.finish_and_clear();
     let mismatched = match &summary {
-        Summary::Compared(c) => c.baseline.mismatched + c.candidate.mismatched,
+        Summary::Compared(c) => c.mismatched(),
         Summary::Single(report) => report.mismatched,
     };
     match summary {
@@ -141,17 +187,23 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         }
         Summary::Compared(comparison) => {
             print_text(&comparison.baseline);
+            for candidate in &comparison.candidates {
+                println!();
+                print_text(&candidate.report);
+            }
             println!();
-            print_text(&comparison.candidate);
-            println!();
-            println!(
-                "speedup     {:.2}x mean, {:.2}x median ({} against {}, same run); throughput {:.2}x",
-                comparison.speedup_mean,
-                comparison.speedup_median,
-                comparison.candidate.mode,
-                comparison.baseline.mode,
-                comparison.throughput_ratio
-            );
+            for candidate in &comparison.candidates {
+                println!(
+                    "speedup     {:.3}x mean, {:.3}x median ({} {} against {} {}, same run); throughput {:.3}x",
+                    candidate.speedup_mean,
+                    candidate.speedup_median,
+                    candidate.report.mode,
+                    candidate.report.engine,
+                    comparison.baseline.mode,
+                    comparison.baseline.engine,
+                    candidate.throughput_ratio
+                );
+            }
         }
         Summary::Single(report) if args.json => {
             println!("{}", serde_json::to_string_pretty(&report)?)
@@ -180,10 +232,11 @@ fn print_listed(listed: &[Mismatch], total: usize) {
 
 fn print_text(report: &BenchReport) {
     println!(
-        "{}: {} scenarios ({}, {})",
+        "{}: {} scenarios ({} {}, {})",
         report.scen.display(),
         report.scenarios,
         report.mode,
+        report.engine,
         report.heuristic
     );
     println!(
@@ -255,7 +308,7 @@ fn smooth_bench(
         &grid,
         args.scen.clone(),
         &scenarios,
-        args.search.heuristic(),
+        args.search.settings()?,
         &robot,
         args.track,
     )?;

@@ -11,10 +11,11 @@ use crate::exit::{Exit, Usage};
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coordinator::Planner;
+use coordinator::bench::Settings;
 use coordinator::group::{DEFAULT_BATCH, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
 use search::range::{COORDINATE, RESOLUTION};
-use search::{Cell, Connectivity, Grid, Heuristic, MoveRules};
+use search::{Cell, Connectivity, Engine, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
 use shared::robot::{self, Robot};
 use shared::roles;
@@ -101,6 +102,11 @@ struct SearchArgs {
     /// Distance estimate guiding the search.
     #[arg(long, value_enum, default_value_t = HeuristicArg::Octile)]
     heuristic: HeuristicArg,
+    /// Search engine. `jps`, jump point search, is the default: it runs where it gives A*'s
+    /// answers (8-connected moves without corner cutting; octile, euclidean or chebyshev
+    /// heuristic; the optimal stopping rule) and A* runs elsewhere. `astar` always runs A*.
+    #[arg(long, value_enum)]
+    engine: Option<EngineArg>,
     /// 8-connected moves (diagonals cost sqrt 2) or 4-connected.
     #[arg(long, value_enum, default_value_t = ConnectivityArg::Eight)]
     connectivity: ConnectivityArg,
@@ -161,6 +167,28 @@ impl SearchArgs {
         Ok(coordinator::start_planner(grid, self.rules(), mode)?)
     }
 
+    /// The engine asked for (an explicit `jps` with the paper's rule is refused).
+    fn engine(&self) -> Result<Engine, Usage> {
+        match (self.engine, self.meet) {
+            (Some(EngineArg::Jps), MeetArg::Paper) if self.mode == Mode::Group => {
+                Err(Usage::JpsWithPaperRule)
+            }
+            (engine, _) => Ok(engine.map_or(Engine::Jps, Engine::from)),
+        }
+    }
+
+    fn in_group(&self) -> bool {
+        self.mode == Mode::Group
+    }
+
+    /// How every query is asked.
+    fn settings(&self) -> Result<Settings, Usage> {
+        Ok(Settings {
+            heuristic: self.heuristic(),
+            engine: self.engine()?,
+        })
+    }
+
     fn heuristic(&self) -> Heuristic {
         match self.heuristic {
             HeuristicArg::Octile => Heuristic::Octile,
@@ -179,6 +207,21 @@ enum HeuristicArg {
     Chebyshev,
     Manhattan,
     Zero,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EngineArg {
+    Jps,
+    Astar,
+}
+
+impl From<EngineArg> for Engine {
+    fn from(engine: EngineArg) -> Engine {
+        match engine {
+            EngineArg::Jps => Engine::Jps,
+            EngineArg::Astar => Engine::Astar,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

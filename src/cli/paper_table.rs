@@ -23,6 +23,10 @@ pub struct PaperTableArgs {
     /// Runs of each query; the median time is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
     repeats: u32,
+    /// Engine of the one-direction search and of the optimal group (the paper's rule runs
+    /// A*: it is defined on the cells both sides closed).
+    #[arg(long, value_enum, default_value_t = super::EngineArg::Jps)]
+    engine: super::EngineArg,
     /// Also write one row per map and method as CSV.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -34,6 +38,7 @@ pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
         density: args.density,
         seeds: args.seeds,
         repeats: args.repeats,
+        engine: args.engine.into(),
         executable: std::env::current_exe()
             .context("cannot find the twinstar executable to start workers from")?,
     };

@@ -8,7 +8,7 @@ use clap::{ArgGroup, Args};
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
-use search::{Cell, Heuristic, MoveRules, QueryError};
+use search::{Cell, Engine, Heuristic, MoveRules, QueryError};
 use shared::robot::Robot;
 use std::path::{Path, PathBuf};
 use tracker::pipeline::Outcome;
@@ -66,6 +66,8 @@ struct PlanJson<'a> {
     heuristic: Heuristic,
     moves: MoveRules,
     mode: &'static str,
+    /// The engine that ran (`astar` where jump point search does not apply).
+    engine: Engine,
     found: bool,
     /// Where the map lies in the world (metres, radians).
     frame: MapFrame,
@@ -203,6 +205,7 @@ fn execute(
     } = job;
     let LoadedMap { grid, frame } = map;
     let heuristic = search.heuristic();
+    let engine = search.engine()?;
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
@@ -226,6 +229,7 @@ fn execute(
         start,
         goal,
         heuristic,
+        engine,
         explored: picture.wanted(),
     })?;
     let smoothed = match (&outcome.path, smoothing) {
@@ -350,6 +354,7 @@ fn to_json<'a>(
         heuristic,
         moves: planner.rules(),
         mode: planner.mode(),
+        engine: outcome.engine,
         found: outcome.path.is_some(),
         cost: outcome.path.as_ref().map(|p| p.cost),
         optimal: outcome.optimal,
@@ -396,10 +401,14 @@ fn print_text(
         ),
         None => println!("expanded    {} nodes", outcome.expansions),
     }
+    if outcome.engine == Engine::Jps {
+        println!("engine      jps (the nodes expanded are jump points)");
+    }
     println!(
-        "time        {:.3} ms ({})",
+        "time        {:.3} ms ({}, {})",
         outcome.elapsed.as_secs_f64() * 1e3,
-        planner.mode()
+        planner.mode(),
+        outcome.engine
     );
     if outcome.optimal {
         println!("heuristic   {heuristic} (admissible: the cost is optimal)");

@@ -75,6 +75,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     };
     let mut planner = args.search.planner(grid)?;
     let heuristic = args.search.heuristic();
+    let engine = args.search.engine()?;
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.
@@ -122,6 +123,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                     start,
                     goal,
                     heuristic,
+                    engine,
                     explored: false,
                 };
                 match planner.plan(request) {

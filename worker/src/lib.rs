@@ -9,9 +9,11 @@
 //! closed sets that the coordinator's stopping rule relies on (ARCHITECTURE.md, "The stopping
 //! rule, and why it is safe with delayed messages").
 
+mod engine;
 mod ports;
 mod query;
 
+use engine::SharedMap;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use iceoryx2_bb_posix::signal::SignalHandler;
@@ -50,7 +52,7 @@ pub enum WorkerError {
     #[error("the coordinator (pid {0}) is gone")]
     Orphaned(u32),
     #[error(
-        "the shared map is malformed: {width}x{height} needs {expected} mask bytes, got {found}"
+        "the shared map is malformed: {width}x{height} needs {expected} bytes (masks and terrain), got {found}"
     )]
     MapLength {
         width: u32,
@@ -111,8 +113,8 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
             return Ok(());
         }
     };
-    let graph = map_view(*map.user_header(), map.payload())?;
-    let mut worker = Worker::new::<D>(args.pair, graph);
+    let shared = map_view(*map.user_header(), map.payload())?;
+    let mut worker = Worker::new::<D>(args.pair, shared);
     loop {
         if SignalHandler::termination_requested() {
             return Ok(());
@@ -129,17 +131,22 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     }
 }
 
-/// The mask table of the shared map, checked before use: it comes from another process.
-fn map_view(header: MapHeader, masks: &[u8]) -> Result<GraphView<'_>, WorkerError> {
+/// The shared map, checked before use: it comes from another process. The payload is the
+/// mask table, then the terrain code of every node, both over the padded grid.
+fn map_view(header: MapHeader, payload: &[u8]) -> Result<SharedMap<'_>, WorkerError> {
     check_size(header.width, header.height)?;
-    let expected = (header.width as usize + 2) * (header.height as usize + 2);
-    if masks.len() != expected {
+    let nodes = (header.width as usize + 2) * (header.height as usize + 2);
+    if payload.len() != 2 * nodes {
         return Err(WorkerError::MapLength {
             width: header.width,
             height: header.height,
-            expected,
-            found: masks.len(),
+            expected: 2 * nodes,
+            found: payload.len(),
         });
     }
-    Ok(GraphView::new(header.width, header.height, masks))
+    let (masks, terrain) = payload.split_at(nodes);
+    Ok(SharedMap {
+        graph: GraphView::new(header.width, header.height, masks),
+        terrain,
+    })
 }

@@ -2,9 +2,11 @@
 //! other side, report, and send the half path when the coordinator stops the query.
 
 use crate::Direction;
+use crate::engine::{Searcher, SharedMap};
 use crate::ports::Ports;
+use search::grid::Terrain;
 use search::meeting::{Connection, Mirror};
-use search::{Cell, GraphView, NodeId, Pruning, Search, SearchSpec, Status};
+use search::{Cell, Engine, NodeId, Pruning, SearchSpec, Status};
 use shared::*;
 use std::time::{Duration, Instant};
 
@@ -59,8 +61,8 @@ pub struct Worker<'map> {
     /// This side's root and target from a query's start and goal ([`Direction`]).
     ends: fn(NodeId, NodeId) -> (NodeId, NodeId),
     pair: u32,
-    graph: GraphView<'map>,
-    search: Search,
+    map: SharedMap<'map>,
+    search: Searcher,
     mirror: Mirror,
     job: Option<Running>,
     /// The last query started (queries arrive in increasing order).
@@ -75,13 +77,13 @@ pub struct Worker<'map> {
 }
 
 impl<'map> Worker<'map> {
-    pub fn new<D: Direction>(pair: u32, graph: GraphView<'map>) -> Self {
+    pub fn new<D: Direction>(pair: u32, map: SharedMap<'map>) -> Self {
         Self {
             side: D::SIDE,
             ends: D::root_and_target,
             pair,
-            graph,
-            search: Search::new(),
+            map,
+            search: Searcher::default(),
             mirror: Mirror::default(),
             job: None,
             last_query: 0,
@@ -146,7 +148,8 @@ impl<'map> Worker<'map> {
 
     /// Starts a job; false when it is rejected (and logged).
     fn start(&mut self, command: &Command) -> bool {
-        let n = self.graph.node_count();
+        let graph = self.map.graph;
+        let n = graph.node_count();
         let job = match command.job() {
             Ok(job) => job,
             Err(unknown) => {
@@ -154,22 +157,26 @@ impl<'map> Worker<'map> {
                 return false;
             }
         };
-        let ends_valid = self.graph.is_map_node(job.start) && self.graph.is_map_node(job.goal);
+        let (root, target) = (self.ends)(job.start, job.goal);
+        let ends_valid = graph.is_map_node(job.start)
+            && graph.is_map_node(job.goal)
+            // Jump point search runs on the map of the root's terrain.
+            && Terrain::from_code(self.map.terrain[root as usize]).is_some_and(Terrain::is_passable);
         if command.query <= self.last_query || !ends_valid || job.batch == 0 {
             tracing::error!(?command, "rejected a job");
             return false;
         }
-        let (root, target) = (self.ends)(job.start, job.goal);
         tracing::trace!(query = command.query, "start");
-        let root = self.graph.cell(root);
-        let target = self.graph.cell(target);
+        let root = graph.cell(root);
+        let target = graph.cell(target);
         self.search.begin(
-            self.graph,
+            self.map,
+            job.engine,
             SearchSpec {
                 root,
                 target,
                 heuristic: job.heuristic,
-                track_gmin: job.meet_rule == MeetRule::Optimal,
+                track_gmin: job.meet_rule == MeetRule::Optimal && job.engine == Engine::Astar,
                 record_closed: true,
             },
         );
@@ -334,7 +341,7 @@ impl<'map> Worker<'map> {
                 other_fmin: job.peer_fmin,
             }));
         }
-        let status = self.search.expand(self.graph, job.batch);
+        let status = self.search.expand(self.map, job.batch);
         job.batch = (job.batch * 2).min(job.batch_max);
         let mut closed = std::mem::take(&mut self.closed);
         // A pruned node the other side has closed is still a connection (and must be
@@ -386,7 +393,7 @@ impl<'map> Worker<'map> {
             job.best_closed.improve(candidate);
         }
         if let Some(node) = last {
-            let cell = self.graph.cell(node);
+            let cell = self.map.graph.cell(node);
             let dx = f64::from(cell.x) - f64::from(job.root.x);
             let dy = f64::from(cell.y) - f64::from(job.root.y);
             job.reach = dx.hypot(dy);

@@ -3,7 +3,7 @@
 use crate::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use maps::movingai::{Scenario, ScenarioFile};
 use search::moves::check_path;
-use search::{Cell, Heuristic, Path};
+use search::{Cell, Engine, Heuristic, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -41,6 +41,8 @@ enum Verdict {
 pub struct BenchReport {
     pub scen: PathBuf,
     pub mode: &'static str,
+    /// The engine that ran.
+    pub engine: Engine,
     pub heuristic: Heuristic,
     pub scenarios: usize,
     pub matched: usize,
@@ -123,16 +125,25 @@ pub fn select(file: &ScenarioFile, limit: Option<usize>) -> Vec<&Scenario> {
     }
 }
 
+/// How every query of a run is asked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Settings {
+    pub heuristic: Heuristic,
+    /// The engine asked for (A* runs where jump point search does not apply).
+    pub engine: Engine,
+}
+
 /// The queries of `scenarios`.
 fn requests<'a>(
     scenarios: impl Iterator<Item = &'a Scenario>,
-    heuristic: Heuristic,
+    settings: Settings,
 ) -> Vec<PlanRequest> {
     scenarios
         .map(|scenario| PlanRequest {
             start: scenario.start,
             goal: scenario.goal,
-            heuristic,
+            heuristic: settings.heuristic,
+            engine: settings.engine,
             explored: false,
         })
         .collect()
@@ -143,34 +154,48 @@ pub fn run(
     planner: &mut dyn Planner,
     file: &ScenarioFile,
     scenarios: &[&Scenario],
-    heuristic: Heuristic,
+    settings: Settings,
     progress: &mut dyn FnMut(),
 ) -> Result<BenchReport, BenchError> {
     let mut tally = Tally::default();
-    tally.run(planner, file, scenarios, heuristic, progress)?;
-    Ok(tally.report(file, &*planner, heuristic))
+    tally.run(planner, file, scenarios, settings, progress)?;
+    Ok(tally.report(file, &*planner, settings))
 }
 
-/// Runs the same scenarios through a baseline and a candidate planner, alternating in
-/// chunks of `chunk` scenarios so that both see the same machine load, and reports both.
+/// One planner and how it is asked, in a comparison.
+pub struct Contender<'a> {
+    pub planner: &'a mut dyn Planner,
+    pub settings: Settings,
+}
+
+/// Runs the same scenarios through every contender, taking turns in chunks of `chunk`
+/// scenarios so that all see the same machine load, and reports each, in order. `progress`
+/// is called once a scenario has been through all of them.
 pub fn compare(
-    baseline: &mut dyn Planner,
-    candidate: &mut dyn Planner,
+    contenders: &mut [Contender<'_>],
     file: &ScenarioFile,
     scenarios: &[&Scenario],
-    heuristic: Heuristic,
     chunk: usize,
     progress: &mut dyn FnMut(),
-) -> Result<(BenchReport, BenchReport), BenchError> {
-    let (mut base, mut cand) = (Tally::default(), Tally::default());
+) -> Result<Vec<BenchReport>, BenchError> {
+    let mut tallies: Vec<Tally> = contenders.iter().map(|_| Tally::default()).collect();
     for part in scenarios.chunks(chunk.max(1)) {
-        base.run(baseline, file, part, heuristic, &mut || {})?;
-        cand.run(candidate, file, part, heuristic, progress)?;
+        for (contender, tally) in contenders.iter_mut().zip(&mut tallies) {
+            tally.run(
+                contender.planner,
+                file,
+                part,
+                contender.settings,
+                &mut || {},
+            )?;
+        }
+        part.iter().for_each(|_| progress());
     }
-    Ok((
-        base.report(file, &*baseline, heuristic),
-        cand.report(file, &*candidate, heuristic),
-    ))
+    Ok(contenders
+        .iter()
+        .zip(tallies)
+        .map(|(contender, tally)| tally.report(file, &*contender.planner, contender.settings))
+        .collect())
 }
 
 /// What one planner's answers add up to, over one or more runs.
@@ -203,7 +228,7 @@ impl Tally {
         planner: &mut dyn Planner,
         file: &ScenarioFile,
         scenarios: &[&Scenario],
-        heuristic: Heuristic,
+        settings: Settings,
         progress: &mut dyn FnMut(),
     ) -> Result<(), BenchError> {
         let (map_width, map_height) = (planner.grid().width(), planner.grid().height());
@@ -220,7 +245,7 @@ impl Tally {
                 map_height,
             });
         }
-        let requests = requests(scenarios.iter().copied(), heuristic);
+        let requests = requests(scenarios.iter().copied(), settings);
         let mut outcomes: Vec<Option<Result<PlanOutcome, PlanError>>> =
             (0..requests.len()).map(|_| None).collect();
         let wall = Instant::now();
@@ -278,13 +303,9 @@ impl Tally {
         Ok(())
     }
 
-    fn report(
-        self,
-        file: &ScenarioFile,
-        planner: &dyn Planner,
-        heuristic: Heuristic,
-    ) -> BenchReport {
-        let mut report = self.summary(file, planner.mode(), heuristic);
+    fn report(self, file: &ScenarioFile, planner: &dyn Planner, settings: Settings) -> BenchReport {
+        let engine = settings.engine.resolve(planner.rules(), settings.heuristic);
+        let mut report = self.summary(file, planner.mode(), engine, settings.heuristic);
         report.worker_restarts = planner.restarts();
         report
     }
@@ -293,6 +314,7 @@ impl Tally {
         mut self,
         file: &ScenarioFile,
         mode: &'static str,
+        engine: Engine,
         heuristic: Heuristic,
     ) -> BenchReport {
         // Folded from +0: `sum` of no times is -0, which prints as `-0.00`.
@@ -306,6 +328,7 @@ impl Tally {
         BenchReport {
             scen: file.path.clone(),
             mode,
+            engine,
             heuristic,
             scenarios: self.scenarios,
             matched: self.scenarios - mismatched - shorter_than_published,
@@ -453,15 +476,27 @@ mod tests {
         let file = parse_scenarios(text, Path::new("a.map.scen")).unwrap();
         let mut planner = InProcessPlanner::new(Grid::new(3, 1).unwrap(), MoveRules::default());
         let all = select(&file, None);
-        let report = run(&mut planner, &file, &all, Heuristic::Octile, &mut || {}).unwrap();
-        assert_eq!(
-            (
-                report.matched,
-                report.mismatched,
-                report.shorter_than_published
-            ),
-            (1, 1, 1)
-        );
+        for engine in Engine::ALL {
+            let settings = Settings {
+                heuristic: Heuristic::Octile,
+                engine,
+            };
+            let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
+            assert_eq!(report.engine, engine);
+            assert_eq!(
+                (
+                    report.matched,
+                    report.mismatched,
+                    report.shorter_than_published
+                ),
+                (1, 1, 1)
+            );
+        }
+        let settings = Settings {
+            heuristic: Heuristic::Octile,
+            engine: Engine::Jps,
+        };
+        let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
         assert_eq!(report.mismatches[0].line, 3);
         assert_eq!(report.mismatches[0].found, Some(2.0));
         assert_eq!(report.shorter[0].line, 4);

@@ -8,7 +8,7 @@ use crate::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
 use crate::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::random::random_grid;
 use search::range::Range;
-use search::{Cell, GridError, Heuristic, MoveRules};
+use search::{Cell, Engine, GridError, Heuristic, MoveRules};
 use shared::MeetRule;
 use std::path::PathBuf;
 
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 pub const DENSITY: Range = Range::new("density", 0.0, 0.99, "");
 
 /// The three ways a query is answered, in table order.
-pub const METHODS: [&str; 3] = ["A* (one direction)", "paper's rule", "twinstar optimal"];
+pub const METHODS: [&str; 3] = ["one direction", "paper's rule", "twinstar optimal"];
 
 /// The experiment.
 #[derive(Debug, Clone)]
@@ -30,6 +30,9 @@ pub struct Experiment {
     pub seeds: u64,
     /// Runs of each query; the median time is reported.
     pub repeats: u32,
+    /// The engine of the one-direction search and of the optimal group (the paper's rule
+    /// is defined on closed cells, so its group runs A*).
+    pub engine: Engine,
     /// The twinstar executable the groups' workers are started from.
     pub executable: PathBuf,
 }
@@ -73,6 +76,7 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                 start: Cell::new(0, 0),
                 goal: Cell::new(scale - 1, scale - 1),
                 heuristic: Heuristic::Octile,
+                engine: experiment.engine,
                 explored: false,
             };
             let group = |meet| -> Result<Box<dyn Planner>, PlanError> {

@@ -7,7 +7,7 @@ use super::percentile;
 use crate::group::GroupError;
 use crate::{PlanError, Planner};
 use maps::movingai::Scenario;
-use search::{Grid, Heuristic};
+use search::Grid;
 use shared::robot::Robot;
 use std::path::PathBuf;
 use tracker::pipeline;
@@ -81,7 +81,7 @@ pub fn run(
     obstacles: &Grid,
     scen: PathBuf,
     scenarios: &[&Scenario],
-    heuristic: Heuristic,
+    settings: super::Settings,
     robot: &Robot,
     track: bool,
 ) -> Result<SmoothReport, PlanError> {
@@ -96,7 +96,7 @@ pub fn run(
         .iter()
         .filter(|s| planner.grid().check_query(s.start, s.goal).is_ok())
         .collect();
-    let requests = super::requests(fitting.iter().map(|s| **s), heuristic);
+    let requests = super::requests(fitting.iter().map(|s| **s), settings);
     report.robot_does_not_fit = scenarios.len() - requests.len();
     let mut paths = vec![None; requests.len()];
     planner.plan_all(&requests, &mut |i, outcome| {

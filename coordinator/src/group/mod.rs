@@ -113,7 +113,10 @@ impl GroupPlanner {
         let files = GroupFiles::new(&group)?;
         let node = group.node("coordinator")?;
         files.make_private()?;
-        let ports = Ports::create(&node, pairs, graph.view().masks().len())?;
+        // The shared map: the move table, then the terrain of every node.
+        let mut map = graph.view().masks().to_vec();
+        map.extend(grid.padded_terrain_codes());
+        let ports = Ports::create(&node, pairs, map.len())?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let mut planner = Self {
             grid,
@@ -137,7 +140,7 @@ impl GroupPlanner {
             width: planner.grid.width(),
             height: planner.grid.height(),
         };
-        planner.ports.map.send_slice(header, graph.view().masks())?;
+        planner.ports.map.send_slice(header, &map)?;
         Ok(planner)
     }
 

@@ -9,7 +9,7 @@ use super::stopping::{Decision, Frontiers};
 use crate::planner::{Explored, GroupStats, PlanOutcome, PlanRequest};
 use search::meeting::Connection;
 use search::moves::check_path;
-use search::{Cell, NodeId, Path};
+use search::{Cell, Engine, NodeId, Path};
 use shared::*;
 use std::time::{Duration, Instant};
 
@@ -28,6 +28,8 @@ pub struct Active {
     pub index: usize,
     pub query: u64,
     pub request: PlanRequest,
+    /// The engine both sides run.
+    engine: Engine,
     /// Earlier runs of this request that a replaced pair cut short.
     pub attempts: u32,
     started: Instant,
@@ -57,6 +59,15 @@ const QUIET_TIMEOUT: Duration = Duration::from_secs(10);
 pub type Pending = (usize, PlanRequest, u32);
 
 impl GroupPlanner {
+    /// The engine that answers `request`: the one asked for where it applies, and A* for the
+    /// paper's rule, which is defined on the cells both sides closed.
+    fn engine_for(&self, request: &PlanRequest) -> Engine {
+        match self.options.meet {
+            MeetRule::Paper => Engine::Astar,
+            MeetRule::Optimal => request.engine.resolve(self.rules, request.heuristic),
+        }
+    }
+
     /// Starts a query on `pair`.
     pub(super) fn dispatch(
         &mut self,
@@ -66,11 +77,13 @@ impl GroupPlanner {
         self.next_query += 1;
         let query = self.next_query;
         tracing::debug!(query, pair, ?request, "dispatch");
+        let engine = self.engine_for(&request);
         let job = Job {
             start: self.grid.node(request.start),
             goal: self.grid.node(request.goal),
             heuristic: request.heuristic,
             meet_rule: self.options.meet,
+            engine,
             batch: self.options.batch.max(1),
             prune: self.options.prune,
             explored: request.explored,
@@ -85,6 +98,7 @@ impl GroupPlanner {
             index,
             query,
             request,
+            engine,
             attempts,
             started: Instant::now(),
             heard: Instant::now(),
@@ -250,6 +264,7 @@ impl GroupPlanner {
         Ok(PlanOutcome {
             explored,
             path,
+            engine: active.engine,
             expansions: fwd.header.expansions + bwd.header.expansions,
             elapsed: active.started.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal

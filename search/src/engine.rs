@@ -1,0 +1,98 @@
+//! Which search engine answers a query.
+
+use crate::heuristic::Heuristic;
+use crate::moves::{Connectivity, MoveRules};
+
+/// The search engines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// Jump point search ([`crate::jps`]): the default, where it applies.
+    #[default]
+    Jps,
+    /// A* on every cell ([`crate::astar`]): any move rule, any heuristic.
+    Astar,
+}
+
+impl Engine {
+    pub const ALL: [Engine; 2] = [Engine::Jps, Engine::Astar];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Jps => "jps",
+            Engine::Astar => "astar",
+        }
+    }
+
+    /// The code carried in messages.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    pub fn from_code(code: u32) -> Option<Engine> {
+        Self::ALL.get(code as usize).copied()
+    }
+
+    /// The engine that runs when this one is asked for: jump point search gives A*'s answers
+    /// only on uniform 8-connected moves without corner cutting, with a consistent heuristic
+    /// that estimates (octile, Euclidean, Chebyshev); elsewhere A* runs.
+    pub fn resolve(self, rules: MoveRules, heuristic: Heuristic) -> Engine {
+        let jps_applies = rules.connectivity == Connectivity::Eight
+            && !rules.corner_cutting
+            && matches!(
+                heuristic,
+                Heuristic::Octile | Heuristic::Euclidean | Heuristic::Chebyshev
+            );
+        match self {
+            Engine::Jps if jps_applies => Engine::Jps,
+            _ => Engine::Astar,
+        }
+    }
+}
+
+impl std::fmt::Display for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jps_falls_back_to_astar_where_it_does_not_apply() {
+        let eight = MoveRules::default();
+        assert_eq!(Engine::Jps.resolve(eight, Heuristic::Octile), Engine::Jps);
+        assert_eq!(
+            Engine::Jps.resolve(eight, Heuristic::Euclidean),
+            Engine::Jps
+        );
+        assert_eq!(
+            Engine::Jps.resolve(eight, Heuristic::Manhattan),
+            Engine::Astar
+        );
+        assert_eq!(Engine::Jps.resolve(eight, Heuristic::Zero), Engine::Astar);
+        let cutting = MoveRules {
+            corner_cutting: true,
+            ..eight
+        };
+        assert_eq!(
+            Engine::Jps.resolve(cutting, Heuristic::Octile),
+            Engine::Astar
+        );
+        let four = MoveRules {
+            connectivity: Connectivity::Four,
+            ..eight
+        };
+        assert_eq!(Engine::Jps.resolve(four, Heuristic::Octile), Engine::Astar);
+        assert_eq!(
+            Engine::Astar.resolve(eight, Heuristic::Octile),
+            Engine::Astar
+        );
+        for engine in Engine::ALL {
+            assert_eq!(Engine::from_code(engine.code()), Some(engine));
+        }
+        assert_eq!(Engine::from_code(2), None);
+    }
+}

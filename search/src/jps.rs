@@ -1,0 +1,498 @@
+//! Jump point search (Harabor and Grastien, AAAI 2011 and ICAPS 2014), block-based, with the
+//! intermediate diagonal jump points pruned: one search direction, driven step by step like
+//! [`crate::Search`].
+//!
+//! JPS is A* restricted to the canonical paths of a uniform-cost 8-connected grid without
+//! corner cutting (diagonal moves first, straight ones after, turns only where an obstacle
+//! forces them). Only jump points enter the open list: the root, cells with a forced
+//! neighbour, and the target. A node's successors are found by scanning from it: straight
+//! scans in the directions its arrival allows, and diagonal rays that run both straight scans
+//! at every step and add what they find as the node's own successors (the diagonal cells
+//! themselves never enter the open list). Straight scans read 64 cells a word
+//! ([`crate::bitgrid`]). Expanded jump points have optimal `g`, as in A*.
+//!
+//! Node ids are the padded ids of [`crate::Grid`], so paths, messages and checks are shared
+//! with the A* engine. A path between two jump points is their diagonal-first line, which is
+//! the way the scan went.
+
+use crate::astar::{Outcome, Path, Pruning, SearchSpec, Status};
+use crate::bitgrid::{JumpMap, Stop};
+use crate::g_buckets::GBuckets;
+use crate::grid::{Cell, NodeId, padded_cell, padded_node};
+use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
+use crate::node_table::NodeTable;
+use crate::open_list::{Keyed, OpenEntry};
+use std::collections::BinaryHeap;
+use std::f64::consts::SQRT_2;
+
+/// Improvements below this are floating-point noise (as in the A* engine).
+const COST_EPS: f64 = 1e-9;
+
+/// A step along each axis: -1, 0 or 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Heading {
+    dx: i32,
+    dy: i32,
+}
+
+const EAST: Heading = Heading { dx: 1, dy: 0 };
+const WEST: Heading = Heading { dx: -1, dy: 0 };
+const SOUTH: Heading = Heading { dx: 0, dy: 1 };
+const NORTH: Heading = Heading { dx: 0, dy: -1 };
+
+#[derive(Debug, Clone, Copy)]
+struct Query {
+    target: NodeId,
+    target_cell: Cell,
+    heuristic: Heuristic,
+    track_gmin: bool,
+    record_closed: bool,
+}
+
+/// One jump point search direction, reusable across queries.
+#[derive(Debug, Default)]
+pub struct Jps {
+    table: NodeTable,
+    /// Jump points are few, and a jump can raise `f` by far more than the A* engine's ring
+    /// of buckets covers: one binary heap.
+    open: BinaryHeap<OpenEntry>,
+    open_by_g: GBuckets,
+    stride: u32,
+    query: Option<Query>,
+    status: Option<Status>,
+    expansions: u64,
+    closed_log: Vec<NodeId>,
+    pruned_log: Vec<NodeId>,
+    /// Jump points with `f` at or above this are closed unexpanded.
+    bound: f64,
+    pruned: u64,
+}
+
+impl Jps {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Starts a new query on `map`, whose free cells must be those of the root's terrain.
+    /// The same map must be passed to every later call.
+    ///
+    /// # Panics
+    /// If `root` or `target` lies outside the map.
+    pub fn begin(&mut self, map: &JumpMap, spec: SearchSpec) {
+        let (width, height) = (map.width(), map.height());
+        assert!(spec.root.x < width && spec.root.y < height);
+        assert!(spec.target.x < width && spec.target.y < height);
+        self.stride = width + 2;
+        self.table
+            .begin(self.stride as usize * (height as usize + 2));
+        self.open.clear();
+        self.open_by_g.clear();
+        self.closed_log.clear();
+        self.pruned_log.clear();
+        self.bound = f64::INFINITY;
+        self.pruned = 0;
+        self.expansions = 0;
+        let root = padded_node(self.stride, spec.root);
+        let query = Query {
+            target: padded_node(self.stride, spec.target),
+            target_cell: spec.target,
+            heuristic: spec.heuristic,
+            track_gmin: spec.track_gmin,
+            record_closed: spec.record_closed,
+        };
+        self.query = Some(query);
+        self.table.open(root, 0.0, root);
+        let h = self.h(spec.root);
+        self.open.push(OpenEntry::new(h, 0.0, root));
+        if query.track_gmin {
+            self.open_by_g.add(0.0);
+        }
+        self.status = Some(Status::Searching);
+    }
+
+    /// Expands up to `budget` jump points and says where the search stands.
+    pub fn expand(&mut self, map: &JumpMap, budget: u64) -> Status {
+        let query = self.query.expect("expand called before begin");
+        if self.status != Some(Status::Searching) {
+            return self.status();
+        }
+        let status = match query.heuristic {
+            Heuristic::Octile => self.expand_with::<Octile>(map, budget),
+            Heuristic::Euclidean => self.expand_with::<Euclidean>(map, budget),
+            Heuristic::Chebyshev => self.expand_with::<Chebyshev>(map, budget),
+            Heuristic::Manhattan => self.expand_with::<Manhattan>(map, budget),
+            Heuristic::Zero => self.expand_with::<Zero>(map, budget),
+        };
+        self.status = Some(status);
+        status
+    }
+
+    /// Runs the query to the end.
+    pub fn run(&mut self, map: &JumpMap) -> Status {
+        self.expand(map, u64::MAX)
+    }
+
+    pub fn status(&self) -> Status {
+        self.status.unwrap_or(Status::Searching)
+    }
+
+    /// Jump points expanded in this query.
+    pub fn expansions(&self) -> u64 {
+        self.expansions
+    }
+
+    /// Cost from the root to the jump point `node`, if this query has reached it.
+    pub fn g(&self, node: NodeId) -> Option<f64> {
+        self.table.g(node)
+    }
+
+    /// The jump point `node` was reached from (the root is its own parent).
+    pub fn parent(&self, node: NodeId) -> Option<NodeId> {
+        self.table.parent(node)
+    }
+
+    /// Whether the jump point `node` has been expanded (or pruned) in this query.
+    pub fn is_closed(&self, node: NodeId) -> bool {
+        self.table.is_closed(node)
+    }
+
+    /// Moves the jump points expanded since the last call (and the target, once reached)
+    /// into `into`. Nothing unless the spec set `record_closed`.
+    pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
+        into.append(&mut self.closed_log);
+    }
+
+    /// Moves the jump points pruned since the last call into `into`.
+    pub fn take_pruned(&mut self, into: &mut Vec<NodeId>) {
+        into.append(&mut self.pruned_log);
+    }
+
+    /// Jump points closed unexpanded by the bound, in this query.
+    pub fn pruned(&self) -> u64 {
+        self.pruned
+    }
+
+    /// Prunes with the cost of the best connection known: a jump point whose `f` reaches it
+    /// cannot lie on a cheaper path. Only `best` is used: NBA*'s second test needs the other
+    /// side's frontier to cut every path, and a jump point frontier does not.
+    pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
+        self.bound = pruning.map_or(f64::INFINITY, |p| p.best);
+    }
+
+    /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
+    pub fn fmin(&mut self) -> Option<f64> {
+        while let Some(&top) = self.open.peek() {
+            if self.table.is_open(top.node) && top.has_g(self.table.nodes[top.node as usize].g) {
+                return Some(top.f());
+            }
+            self.open.pop();
+        }
+        None
+    }
+
+    /// A lower bound on the smallest `g` on the open list.
+    ///
+    /// # Panics
+    /// If the query was started without `track_gmin`.
+    pub fn gmin(&mut self) -> Option<f64> {
+        assert!(
+            self.query.is_some_and(|q| q.track_gmin),
+            "gmin needs track_gmin"
+        );
+        self.open_by_g.min()
+    }
+
+    /// Every cell from the root to the jump point `node`, if the query has reached it.
+    pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
+        let jump_points = self.table.path_to(node)?;
+        let mut cells = vec![jump_points[0]];
+        for leg in jump_points.windows(2) {
+            self.push_line(leg[0], leg[1], &mut cells);
+        }
+        Some(cells)
+    }
+
+    /// Appends the cells after `from` up to `to` along their diagonal-first line.
+    fn push_line(&self, from: NodeId, to: NodeId, cells: &mut Vec<NodeId>) {
+        let (a, b) = (self.cell(from), self.cell(to));
+        let (mut x, mut y) = (i64::from(a.x), i64::from(a.y));
+        let (tx, ty) = (i64::from(b.x), i64::from(b.y));
+        while (x, y) != (tx, ty) {
+            x += (tx - x).signum();
+            y += (ty - y).signum();
+            cells.push(padded_node(self.stride, Cell::new(x as u32, y as u32)));
+        }
+    }
+
+    fn cell(&self, node: NodeId) -> Cell {
+        padded_cell(self.stride, node)
+    }
+
+    fn h(&self, cell: Cell) -> f64 {
+        let query = self.query.expect("query begun");
+        let (dx, dy) = axis_distances(cell, query.target_cell);
+        query.heuristic.estimate(dx, dy)
+    }
+
+    fn expand_with<H: Estimate>(&mut self, map: &JumpMap, budget: u64) -> Status {
+        let query = self.query.expect("query begun");
+        let open_stamp = self.table.open_stamp();
+        let closed_stamp = self.table.closed_stamp();
+        let mut done = 0u64;
+        while done < budget {
+            let Some(top) = self.open.pop() else {
+                return Status::Exhausted;
+            };
+            let node = top.node;
+            let state = &mut self.table.nodes[node as usize];
+            if state.stamp != open_stamp || !top.has_g(state.g) {
+                continue;
+            }
+            state.stamp = closed_stamp;
+            let (g, parent) = (state.g, state.parent);
+            if query.track_gmin {
+                self.open_by_g.remove(g);
+            }
+            if node == query.target {
+                if query.record_closed {
+                    self.closed_log.push(node);
+                }
+                return Status::Reached;
+            }
+            if top.f() >= self.bound {
+                self.pruned += 1;
+                self.pruned_log.push(node);
+                continue;
+            }
+            if query.record_closed {
+                self.closed_log.push(node);
+            }
+            done += 1;
+            self.expansions += 1;
+            let mut scan = Scan::<H> {
+                map,
+                search: self,
+                query,
+                parent: node,
+                _heuristic: std::marker::PhantomData,
+            };
+            scan.successors(parent, g);
+        }
+        Status::Searching
+    }
+
+    /// Offers `node` at cost `g` through `parent`.
+    #[inline]
+    fn relax<H: Estimate>(&mut self, query: &Query, cell: Cell, g: f64, parent: NodeId) {
+        let node = padded_node(self.stride, cell);
+        if let Some(old) = self.table.g(node) {
+            if g >= old - COST_EPS {
+                return;
+            }
+            if query.track_gmin && self.table.is_open(node) {
+                self.open_by_g.remove(old);
+            }
+        }
+        if query.track_gmin {
+            self.open_by_g.add(g);
+        }
+        self.table.open(node, g, parent);
+        let (dx, dy) = axis_distances(cell, query.target_cell);
+        self.open
+            .push(OpenEntry::new(g + H::estimate(dx, dy), g, node));
+    }
+}
+
+fn axis_distances(a: Cell, b: Cell) -> (f64, f64) {
+    (f64::from(a.x.abs_diff(b.x)), f64::from(a.y.abs_diff(b.y)))
+}
+
+/// The scans of one expansion.
+struct Scan<'a, 's, H> {
+    map: &'a JumpMap,
+    search: &'s mut Jps,
+    query: Query,
+    /// The jump point being expanded: the parent of everything found.
+    parent: NodeId,
+    _heuristic: std::marker::PhantomData<H>,
+}
+
+impl<H: Estimate> Scan<'_, '_, H> {
+    /// Scans from the expanded node, reached from `from`, whose cost is `g`.
+    fn successors(&mut self, from: NodeId, g: f64) {
+        let here = self.search.cell(self.parent);
+        if from == self.parent {
+            for heading in [EAST, WEST, SOUTH, NORTH] {
+                self.straight(here, heading, g);
+            }
+            for (dx, dy) in [(1, 1), (1, -1), (-1, 1), (-1, -1)] {
+                self.diagonal(here, Heading { dx, dy }, g);
+            }
+            return;
+        }
+        let came = self.search.cell(from);
+        let heading = arrival(came, here);
+        self.straight(here, heading, g);
+        debug_assert!(
+            heading.dx == 0 || heading.dy == 0,
+            "only the target ends a diagonal"
+        );
+        // Each side: a free cell beside this one whose neighbour behind is blocked could
+        // not be reached on a canonical path that avoids this cell.
+        let map = self.map;
+        let free = |dx: i32, dy: i32| {
+            map.is_free(
+                here.x.wrapping_add_signed(dx),
+                here.y.wrapping_add_signed(dy),
+            )
+        };
+        for side in [-1, 1] {
+            let (sx, sy) = if heading.dx != 0 {
+                (0, side)
+            } else {
+                (side, 0)
+            };
+            if free(sx, sy) && !free(sx - heading.dx, sy - heading.dy) {
+                self.straight(here, Heading { dx: sx, dy: sy }, g);
+                let diagonal = Heading {
+                    dx: heading.dx + sx,
+                    dy: heading.dy + sy,
+                };
+                self.diagonal(here, diagonal, g);
+            }
+        }
+    }
+
+    /// A straight scan from `from` (cost `g` there): offers the target if the scan passes
+    /// it, else the jump point it stops at.
+    #[inline]
+    fn straight(&mut self, from: Cell, heading: Heading, g: f64) {
+        let Cell { x, y } = from;
+        let target = self.query.target_cell;
+        let stop: Stop = match heading {
+            EAST => self.map.east(x, y),
+            WEST => self.map.west(x, y),
+            SOUTH => self.map.south(x, y),
+            _ => self.map.north(x, y),
+        };
+        let (along, across, target_along, target_across) = if heading.dy == 0 {
+            (x, y, target.x, target.y)
+        } else {
+            (y, x, target.y, target.x)
+        };
+        let forward = heading.dx + heading.dy > 0;
+        // The target test: one compare of distances along the scan.
+        let reach = stop.at.abs_diff(along);
+        let to_target = target_along.wrapping_sub(along);
+        let to_target = if forward {
+            to_target
+        } else {
+            to_target.wrapping_neg()
+        };
+        if target_across == across && to_target != 0 && to_target <= reach {
+            self.offer(target, g + f64::from(to_target));
+        } else if stop.jump_point {
+            let cell = if heading.dy == 0 {
+                Cell::new(stop.at, y)
+            } else {
+                Cell::new(x, stop.at)
+            };
+            self.offer(cell, g + f64::from(reach));
+        }
+    }
+
+    /// A diagonal ray from `from`: at each cell, the two straight scans along its
+    /// components; stops where the next diagonal move is not allowed, or at the target.
+    fn diagonal(&mut self, from: Cell, heading: Heading, g: f64) {
+        let horizontal = Heading {
+            dx: heading.dx,
+            dy: 0,
+        };
+        let vertical = Heading {
+            dx: 0,
+            dy: heading.dy,
+        };
+        let (mut x, mut y) = (from.x, from.y);
+        let mut g = g;
+        loop {
+            let nx = x.wrapping_add_signed(heading.dx);
+            let ny = y.wrapping_add_signed(heading.dy);
+            let map = self.map;
+            if !(map.is_free(nx, y) && map.is_free(x, ny) && map.is_free(nx, ny)) {
+                return;
+            }
+            (x, y) = (nx, ny);
+            g += SQRT_2;
+            let here = Cell::new(x, y);
+            if here == self.query.target_cell {
+                self.offer(here, g);
+                return;
+            }
+            self.straight(here, vertical, g);
+            self.straight(here, horizontal, g);
+        }
+    }
+
+    #[inline]
+    fn offer(&mut self, cell: Cell, g: f64) {
+        self.search.relax::<H>(&self.query, cell, g, self.parent);
+    }
+}
+
+/// The direction of the last move from jump point `from` to `to`: straight along the longer
+/// axis (a successor off a diagonal ray is reached by a straight scan), diagonal when the
+/// two are on one diagonal (only the target is).
+fn arrival(from: Cell, to: Cell) -> Heading {
+    let dx = i64::from(to.x) - i64::from(from.x);
+    let dy = i64::from(to.y) - i64::from(from.y);
+    match dx.abs().cmp(&dy.abs()) {
+        std::cmp::Ordering::Greater => Heading {
+            dx: dx.signum() as i32,
+            dy: 0,
+        },
+        std::cmp::Ordering::Less => Heading {
+            dx: 0,
+            dy: dy.signum() as i32,
+        },
+        std::cmp::Ordering::Equal => Heading {
+            dx: dx.signum() as i32,
+            dy: dy.signum() as i32,
+        },
+    }
+}
+
+/// Jump point search from `start` to `goal` on `map`, reusing `search`.
+pub fn jps(
+    search: &mut Jps,
+    map: &JumpMap,
+    start: Cell,
+    goal: Cell,
+    heuristic: Heuristic,
+) -> Outcome {
+    search.begin(
+        map,
+        SearchSpec {
+            root: start,
+            target: goal,
+            heuristic,
+            track_gmin: false,
+            record_closed: false,
+        },
+    );
+    let status = search.run(map);
+    let stride = map.width() + 2;
+    let goal_node = padded_node(stride, goal);
+    let path = (status == Status::Reached).then(|| Path {
+        cells: search
+            .path_to(goal_node)
+            .expect("reached goal has a path")
+            .into_iter()
+            .map(|n| padded_cell(stride, n))
+            .collect(),
+        cost: search.g(goal_node).expect("reached goal has a cost"),
+    });
+    Outcome {
+        path,
+        expansions: search.expansions(),
+    }
+}

@@ -1,0 +1,121 @@
+//! The worker's search, A* or jump point search, behind the one interface the query loop
+//! uses. Node ids are the padded grid's in both, so batches, the mirror and half paths do
+//! not depend on the engine.
+
+use search::{Engine, GraphView, Jps, JumpMap, NodeId, Pruning, Search, SearchSpec, Status};
+
+/// The shared map as a worker sees it: the move table, and the terrain of every node (for
+/// the jump point maps).
+#[derive(Debug, Clone, Copy)]
+pub struct SharedMap<'map> {
+    pub graph: GraphView<'map>,
+    /// One terrain code per node of the padded grid.
+    pub terrain: &'map [u8],
+}
+
+/// Both engines, one of them running the current query.
+#[derive(Debug, Default)]
+pub struct Searcher {
+    astar: Search,
+    jps: Jps,
+    /// Jump point maps by terrain code, built the first time a query starts on it.
+    jump_maps: [Option<JumpMap>; 4],
+    running: Engine,
+    terrain: usize,
+}
+
+impl Searcher {
+    /// Starts a query with `engine` (one that applies: the coordinator resolved it).
+    pub fn begin(&mut self, map: SharedMap<'_>, engine: Engine, spec: SearchSpec) {
+        self.running = engine;
+        match engine {
+            Engine::Astar => self.astar.begin(map.graph, spec),
+            Engine::Jps => {
+                let root = map.graph.node(spec.root) as usize;
+                // The worker refused a job whose root has no passable terrain code.
+                self.terrain = usize::from(map.terrain[root]);
+                let (width, height) = (map.graph.width(), map.graph.height());
+                let stride = width as usize + 2;
+                let code = self.terrain as u8;
+                let jump_map = self.jump_maps[self.terrain].get_or_insert_with(|| {
+                    JumpMap::from_fn(width, height, |x, y| {
+                        map.terrain[(y as usize + 1) * stride + x as usize + 1] == code
+                    })
+                });
+                self.jps.begin(jump_map, spec);
+            }
+        }
+    }
+
+    pub fn expand(&mut self, map: SharedMap<'_>, budget: u64) -> Status {
+        match self.running {
+            Engine::Astar => self.astar.expand(map.graph, budget),
+            Engine::Jps => {
+                let jump_map = self.jump_maps[self.terrain]
+                    .as_ref()
+                    .expect("built when the query began");
+                self.jps.expand(jump_map, budget)
+            }
+        }
+    }
+
+    /// A lower bound on the g of every node not closed yet: the smallest g on the open list
+    /// for A*. For jump point search it is 0: the cells between two jump points are never on
+    /// the open list, so its smallest g bounds nothing there, and 0 keeps the coordinator's
+    /// g test sound (it can then stop only on a connection of cost 0).
+    pub fn gmin(&mut self) -> Option<f64> {
+        match self.running {
+            Engine::Astar => self.astar.gmin(),
+            Engine::Jps => Some(0.0),
+        }
+    }
+}
+
+/// Dispatches a call that does not depend on the map to the running engine.
+macro_rules! running {
+    ($self:ident.$call:ident($($arg:expr),*)) => {
+        match $self.running {
+            Engine::Astar => $self.astar.$call($($arg),*),
+            Engine::Jps => $self.jps.$call($($arg),*),
+        }
+    };
+}
+
+impl Searcher {
+    pub fn expansions(&self) -> u64 {
+        running!(self.expansions())
+    }
+
+    pub fn g(&self, node: NodeId) -> Option<f64> {
+        running!(self.g(node))
+    }
+
+    pub fn parent(&self, node: NodeId) -> Option<NodeId> {
+        running!(self.parent(node))
+    }
+
+    pub fn is_closed(&self, node: NodeId) -> bool {
+        running!(self.is_closed(node))
+    }
+
+    /// Every cell from the root to `node` (jump points joined by their lines).
+    pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
+        running!(self.path_to(node))
+    }
+
+    pub fn fmin(&mut self) -> Option<f64> {
+        running!(self.fmin())
+    }
+
+    pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
+        running!(self.take_closed(into))
+    }
+
+    pub fn take_pruned(&mut self, into: &mut Vec<NodeId>) {
+        running!(self.take_pruned(into))
+    }
+
+    pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
+        running!(self.set_pruning(pruning))
+    }
+}

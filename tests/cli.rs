@@ -205,7 +205,7 @@ fn bench_checks_costs_and_reports_json() {
         );
     }
 
-    // --compare runs the single-process A* beside the group on the same rows.
+    // --compare runs A* and jump point search in process beside the group, on the same rows.
     let out = twinstar(&[
         "bench",
         "--scen",
@@ -216,11 +216,25 @@ fn bench_checks_costs_and_reports_json() {
     assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
     let v = json(&out);
     assert_eq!(v["baseline"]["mode"], "inproc");
-    assert_eq!(v["candidate"]["mode"], "group");
+    assert_eq!(v["baseline"]["engine"], "astar");
     assert_eq!(v["baseline"]["matched"], 4);
-    assert_eq!(v["candidate"]["matched"], 4);
     assert_eq!(v["baseline"]["group"], serde_json::Value::Null);
-    assert!(v["speedup_mean"].as_f64().unwrap() > 0.0);
+    let runs: Vec<_> = v["candidates"].as_array().unwrap().iter().collect();
+    let kinds: Vec<_> = runs
+        .iter()
+        .map(|c| (c["report"]["mode"].clone(), c["report"]["engine"].clone()))
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            (serde_json::json!("inproc"), serde_json::json!("jps")),
+            (serde_json::json!("group"), serde_json::json!("jps"))
+        ]
+    );
+    for run in runs {
+        assert_eq!(run["report"]["matched"], 4);
+        assert!(run["speedup_mean"].as_f64().unwrap() > 0.0);
+    }
 
     // --limit spreads the rows: 2 of 4 takes rows 1 and 3.
     let out = twinstar(&[
@@ -595,7 +609,7 @@ fn paper_table_compares_the_three_methods() {
     ]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let text = stdout(&out);
-    for name in ["A* (one direction)", "paper's rule", "twinstar optimal"] {
+    for name in ["one direction", "paper's rule", "twinstar optimal"] {
         assert_eq!(text.matches(name).count(), 2, "{text}");
     }
     let rows: Vec<Vec<String>> = std::fs::read_to_string(&csv)
@@ -606,8 +620,11 @@ fn paper_table_compares_the_three_methods() {
         .collect();
     assert_eq!(rows.len(), 2 * 3 * 3);
     for map in rows.chunks(3) {
-        let cost = |r: &Vec<String>| r[6].parse::<f64>().unwrap();
-        assert_eq!(map[0][4], map[2][4], "{map:?}");
+        let cost = |r: &Vec<String>| r[7].parse::<f64>().unwrap();
+        // The default engine: jump point search, and A* for the paper's rule.
+        let engines: Vec<&str> = map.iter().map(|r| r[4].as_str()).collect();
+        assert_eq!(engines, ["jps", "astar", "jps"], "{map:?}");
+        assert_eq!(map[0][5], map[2][5], "{map:?}");
         assert!((cost(&map[0]) - cost(&map[2])).abs() < 1e-9, "{map:?}");
         assert!(cost(&map[1]) >= cost(&map[0]) - 1e-9, "{map:?}");
     }

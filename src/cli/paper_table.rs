@@ -62,8 +62,8 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
     );
     let _ = writeln!(
         out,
-        "{:>6} {:>6} | {:<20} {:>8} {:>10} {:>10} {:>10} {:>9}",
-        "scale", "paths", "method", "points", "cost", "excess %", "expanded", "time ms"
+        "{:>6} {:>6} | {:<20} {:<6} {:>8} {:>10} {:>10} {:>10} {:>9}",
+        "scale", "paths", "method", "engine", "points", "cost", "excess %", "expanded", "time ms"
     );
     for &scale in &args.scales {
         let of = |method: usize| {
@@ -90,7 +90,7 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
             });
             let _ = writeln!(
                 out,
-                "{:>6} {:>6} | {:<20} {:>8.1} {:>10.2} {:>10.2} {:>10.0} {:>9.3}",
+                "{:>6} {:>6} | {:<20} {:<6} {:>8.1} {:>10.2} {:>10.2} {:>10.0} {:>9.3}",
                 if method == 0 {
                     scale.to_string()
                 } else {
@@ -102,6 +102,7 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
                     String::new()
                 },
                 name,
+                of(method).next().map_or("-", |r| r.engine.name()),
                 mean(&|r| r.points as f64),
                 mean(&|r| r.cost),
                 excess,
@@ -114,15 +115,17 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
 }
 
 fn csv(args: &PaperTableArgs, rows: &[Row]) -> String {
-    let mut out = String::from("scale,seed,density,method,found,points,cost,expansions,time_ms\n");
+    let mut out =
+        String::from("scale,seed,density,method,engine,found,points,cost,expansions,time_ms\n");
     for r in rows {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{:.6},{},{:.4}",
+            "{},{},{},{},{},{},{},{:.6},{},{:.4}",
             r.scale,
             r.seed,
             args.density,
             METHODS[r.method],
+            r.engine,
             r.found,
             r.points,
             r.cost,

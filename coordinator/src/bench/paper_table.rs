@@ -44,6 +44,8 @@ pub struct Row {
     pub seed: u64,
     /// Index into [`METHODS`].
     pub method: usize,
+    /// The engine that ran.
+    pub engine: Engine,
     pub found: bool,
     pub points: usize,
     pub cost: f64,
@@ -100,6 +102,7 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                     scale,
                     seed,
                     method,
+                    engine: outcome.engine,
                     found: outcome.path.is_some(),
                     points: outcome.path.as_ref().map_or(0, |p| p.cells.len()),
                     cost: outcome.path.as_ref().map_or(0.0, |p| p.cost),

@@ -102,6 +102,63 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(Config { cases: 6, ..Config::default() })]
+
+    /// Jump point search, in process and in the group (one pair and two, tiny batches and
+    /// large), answers every query of a random map in both directions with the cost of an
+    /// independent Dijkstra, on maps with water (a query runs on its start's terrain).
+    #[test]
+    fn jump_point_search_matches_dijkstra_in_both_modes(
+        width in 20u32..90,
+        height in 20u32..70,
+        density in 0.0f64..0.4,
+        seed in any::<u64>(),
+        water in any::<bool>(),
+        picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 25),
+        pairs in 1u32..=2,
+        batch in prop_oneof![Just(2u32), Just(1024)],
+    ) {
+        let mut grid = random_grid(width, height, density, seed).unwrap();
+        if water {
+            for y in 0..height / 2 {
+                for x in 0..width / 3 {
+                    if grid.is_passable(Cell::new(x, y)) {
+                        grid.set_terrain(Cell::new(x, y), search::grid::Terrain::Water);
+                    }
+                }
+            }
+        }
+        let free = free_cells(&grid);
+        let rules = MoveRules::default();
+        let mut rows = Vec::new();
+        for (a, b) in &picks {
+            let (s, g) = (*a.get(&free), *b.get(&free));
+            for (from, to) in [(s, g), (g, s)] {
+                let cost = dijkstra(&grid, rules, from)[(to.y * width + to.x) as usize];
+                if cost.is_finite() {
+                    rows.push((from.x, from.y, to.x, to.y, cost));
+                }
+            }
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let map = write(dir.path(), "random.map", &format_map(&grid));
+        let scen = write(dir.path(), "random.map.scen", &scen_rows("maps/x/random.map", (width, height), &rows));
+        for mode in ["inproc", "group"] {
+            let (pairs, batch) = (pairs.to_string(), batch.to_string());
+            let out = twinstar(&[
+                "bench", "--scen", scen.to_str().unwrap(), "--map", map.to_str().unwrap(),
+                "--mode", mode, "--engine", "jps", "--pairs", &pairs, "--batch", &batch, "--json",
+            ]);
+            prop_assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
+            let v = json(&out);
+            prop_assert_eq!(&v["engine"], "jps");
+            prop_assert_eq!(&v["mismatched"], 0, "{}", mode);
+            prop_assert_eq!(&v["matched"], rows.len());
+        }
+    }
+}
+
 /// A 3x3 room walled in at the start, in a 300x300 open map: the forward side exhausts its
 /// room at once, and the query ends with "no path" before the backward side floods the map.
 #[test]

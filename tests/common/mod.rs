@@ -288,3 +288,41 @@ pub fn movingai_to_ros(
         ),
     )
 }
+
+/// Exact distances from `source` to every cell, by a Dijkstra on cells and the move rule
+/// itself (not on any engine or its tables): the reference the engines are checked against.
+/// Unreachable cells are infinite.
+#[allow(dead_code)] // not every test binary uses it
+pub fn dijkstra(grid: &search::Grid, rules: search::MoveRules, source: search::Cell) -> Vec<f64> {
+    use search::moves::{COSTS, DELTAS, is_move_allowed};
+    use std::cmp::Reverse;
+    let width = grid.width() as usize;
+    let mut dist = vec![f64::INFINITY; width * grid.height() as usize];
+    let index = |c: search::Cell| c.y as usize * width + c.x as usize;
+    dist[index(source)] = 0.0;
+    // Costs as integer keys in units of 2^-30 cells: exact enough, and totally ordered.
+    let key = |d: f64| (d * (1u64 << 30) as f64) as u64;
+    let mut heap = std::collections::BinaryHeap::from([Reverse((0u64, source.x, source.y))]);
+    while let Some(Reverse((k, x, y))) = heap.pop() {
+        let cell = search::Cell::new(x, y);
+        let d = dist[index(cell)];
+        if k > key(d) {
+            continue;
+        }
+        for (&(dx, dy), &cost) in DELTAS.iter().zip(&COSTS) {
+            let (nx, ny) = (i64::from(x) + i64::from(dx), i64::from(y) + i64::from(dy));
+            if nx < 0 || ny < 0 {
+                continue;
+            }
+            let next = search::Cell::new(nx as u32, ny as u32);
+            if !is_move_allowed(grid, rules, cell, next) {
+                continue;
+            }
+            if d + cost < dist[index(next)] - 1e-12 {
+                dist[index(next)] = d + cost;
+                heap.push(Reverse((key(d + cost), next.x, next.y)));
+            }
+        }
+    }
+    dist
+}

@@ -80,24 +80,19 @@ impl BitGrid {
     #[inline(always)]
     fn window_up(&self, row: usize, bit: usize) -> u64 {
         let i = row * self.words_per_row + bit / 64;
-        let shift = bit % 64;
-        let low = self.words[i] >> shift;
-        if shift == 0 {
-            low
-        } else {
-            low | self.words[i + 1] << (64 - shift)
-        }
+        let pair = &self.words[i..i + 2];
+        let wide = u128::from(pair[1]) << 64 | u128::from(pair[0]);
+        (wide >> (bit % 64)) as u64
     }
 
     /// 64 cells of padded row `row` up to bit `bit`, which lands in the highest bit.
     #[inline(always)]
     fn window_down(&self, row: usize, bit: usize) -> u64 {
-        let start = bit - 63;
-        self.window_up(row, start)
+        self.window_up(row, bit - 63)
     }
 
     /// Scans from the free cell `(x, y)` towards larger `x`.
-    #[inline]
+    #[inline(always)]
     pub fn scan_up(&self, x: u32, y: u32) -> Stop {
         let row = y as usize + 1;
         let mut bit = LEAD + x as usize;
@@ -124,7 +119,7 @@ impl BitGrid {
     }
 
     /// Scans from the free cell `(x, y)` towards smaller `x`.
-    #[inline]
+    #[inline(always)]
     pub fn scan_down(&self, x: u32, y: u32) -> Stop {
         let row = y as usize + 1;
         let mut bit = LEAD + x as usize;

@@ -35,11 +35,6 @@ struct Heading {
     dy: i32,
 }
 
-const EAST: Heading = Heading { dx: 1, dy: 0 };
-const WEST: Heading = Heading { dx: -1, dy: 0 };
-const SOUTH: Heading = Heading { dx: 0, dy: 1 };
-const NORTH: Heading = Heading { dx: 0, dy: -1 };
-
 #[derive(Debug, Clone, Copy)]
 struct Query {
     target: NodeId,
@@ -322,21 +317,23 @@ impl<H: Estimate> Scan<'_, '_, H> {
     fn successors(&mut self, from: NodeId, g: f64) {
         let here = self.search.cell(self.parent);
         if from == self.parent {
-            for heading in [EAST, WEST, SOUTH, NORTH] {
-                self.straight(here, heading, g);
-            }
-            for (dx, dy) in [(1, 1), (1, -1), (-1, 1), (-1, -1)] {
-                self.diagonal(here, Heading { dx, dy }, g);
-            }
+            self.straight::<1, 0>(here, g);
+            self.straight::<-1, 0>(here, g);
+            self.straight::<0, 1>(here, g);
+            self.straight::<0, -1>(here, g);
+            self.diagonal::<1, 1>(here, g);
+            self.diagonal::<1, -1>(here, g);
+            self.diagonal::<-1, 1>(here, g);
+            self.diagonal::<-1, -1>(here, g);
             return;
         }
         let came = self.search.cell(from);
         let heading = arrival(came, here);
-        self.straight(here, heading, g);
         debug_assert!(
             heading.dx == 0 || heading.dy == 0,
             "only the target ends a diagonal"
         );
+        self.turn(here, heading, g);
         // Each side: a free cell beside this one whose neighbour behind is blocked could
         // not be reached on a canonical path that avoids this cell.
         let map = self.map;
@@ -353,46 +350,61 @@ impl<H: Estimate> Scan<'_, '_, H> {
                 (side, 0)
             };
             if free(sx, sy) && !free(sx - heading.dx, sy - heading.dy) {
-                self.straight(here, Heading { dx: sx, dy: sy }, g);
-                let diagonal = Heading {
-                    dx: heading.dx + sx,
-                    dy: heading.dy + sy,
-                };
-                self.diagonal(here, diagonal, g);
+                self.turn(here, Heading { dx: sx, dy: sy }, g);
+                self.turn(
+                    here,
+                    Heading {
+                        dx: heading.dx + sx,
+                        dy: heading.dy + sy,
+                    },
+                    g,
+                );
             }
         }
     }
 
-    /// A straight scan from `from` (cost `g` there): offers the target if the scan passes
-    /// it, else the jump point it stops at.
-    #[inline]
-    fn straight(&mut self, from: Cell, heading: Heading, g: f64) {
+    /// The straight scan or diagonal ray of `heading`, compiled once for each.
+    fn turn(&mut self, from: Cell, heading: Heading, g: f64) {
+        match (heading.dx, heading.dy) {
+            (1, 0) => self.straight::<1, 0>(from, g),
+            (-1, 0) => self.straight::<-1, 0>(from, g),
+            (0, 1) => self.straight::<0, 1>(from, g),
+            (0, -1) => self.straight::<0, -1>(from, g),
+            (1, 1) => self.diagonal::<1, 1>(from, g),
+            (1, -1) => self.diagonal::<1, -1>(from, g),
+            (-1, 1) => self.diagonal::<-1, 1>(from, g),
+            _ => self.diagonal::<-1, -1>(from, g),
+        }
+    }
+
+    /// A straight scan from `from` (cost `g` there) along `(DX, DY)`: offers the target if
+    /// the scan passes it, else the jump point it stops at.
+    #[inline(always)]
+    fn straight<const DX: i32, const DY: i32>(&mut self, from: Cell, g: f64) {
         let Cell { x, y } = from;
         let target = self.query.target_cell;
-        let stop: Stop = match heading {
-            EAST => self.map.east(x, y),
-            WEST => self.map.west(x, y),
-            SOUTH => self.map.south(x, y),
+        let stop: Stop = match (DX, DY) {
+            (1, 0) => self.map.east(x, y),
+            (-1, 0) => self.map.west(x, y),
+            (0, 1) => self.map.south(x, y),
             _ => self.map.north(x, y),
         };
-        let (along, across, target_along, target_across) = if heading.dy == 0 {
+        let (along, across, target_along, target_across) = if DY == 0 {
             (x, y, target.x, target.y)
         } else {
             (y, x, target.y, target.x)
         };
-        let forward = heading.dx + heading.dy > 0;
         // The target test: one compare of distances along the scan.
         let reach = stop.at.abs_diff(along);
-        let to_target = target_along.wrapping_sub(along);
-        let to_target = if forward {
-            to_target
+        let to_target = if DX + DY > 0 {
+            target_along.wrapping_sub(along)
         } else {
-            to_target.wrapping_neg()
+            along.wrapping_sub(target_along)
         };
         if target_across == across && to_target != 0 && to_target <= reach {
             self.offer(target, g + f64::from(to_target));
         } else if stop.jump_point {
-            let cell = if heading.dy == 0 {
+            let cell = if DY == 0 {
                 Cell::new(stop.at, y)
             } else {
                 Cell::new(x, stop.at)
@@ -401,23 +413,16 @@ impl<H: Estimate> Scan<'_, '_, H> {
         }
     }
 
-    /// A diagonal ray from `from`: at each cell, the two straight scans along its
-    /// components; stops where the next diagonal move is not allowed, or at the target.
-    fn diagonal(&mut self, from: Cell, heading: Heading, g: f64) {
-        let horizontal = Heading {
-            dx: heading.dx,
-            dy: 0,
-        };
-        let vertical = Heading {
-            dx: 0,
-            dy: heading.dy,
-        };
+    /// A diagonal ray from `from` along `(DX, DY)`: at each cell, the two straight scans
+    /// along its components; stops where the next diagonal move is not allowed, or at the
+    /// target.
+    fn diagonal<const DX: i32, const DY: i32>(&mut self, from: Cell, g: f64) {
         let (mut x, mut y) = (from.x, from.y);
         let mut g = g;
+        let map = self.map;
         loop {
-            let nx = x.wrapping_add_signed(heading.dx);
-            let ny = y.wrapping_add_signed(heading.dy);
-            let map = self.map;
+            let nx = x.wrapping_add_signed(DX);
+            let ny = y.wrapping_add_signed(DY);
             if !(map.is_free(nx, y) && map.is_free(x, ny) && map.is_free(nx, ny)) {
                 return;
             }
@@ -428,8 +433,8 @@ impl<H: Estimate> Scan<'_, '_, H> {
                 self.offer(here, g);
                 return;
             }
-            self.straight(here, vertical, g);
-            self.straight(here, horizontal, g);
+            self.straight::<0, DY>(here, g);
+            self.straight::<DX, 0>(here, g);
         }
     }
 

@@ -269,6 +269,8 @@ impl Jps {
                 search: self,
                 query,
                 parent: node,
+                f: top.f(),
+                target_settled: false,
                 _heuristic: std::marker::PhantomData,
             };
             scan.successors(parent, g);
@@ -309,6 +311,11 @@ struct Scan<'a, 's, H> {
     query: Query,
     /// The jump point being expanded: the parent of everything found.
     parent: NodeId,
+    /// Its `f`: no path costs less than this (`f` never decreases as A* pops).
+    f: f64,
+    /// The target has been offered at `f`: its cost is optimal and it is the next to be
+    /// popped, so the rest of the scans would only find what can never be used.
+    target_settled: bool,
     _heuristic: std::marker::PhantomData<H>,
 }
 
@@ -381,6 +388,9 @@ impl<H: Estimate> Scan<'_, '_, H> {
     /// the scan passes it, else the jump point it stops at.
     #[inline(always)]
     fn straight<const DX: i32, const DY: i32>(&mut self, from: Cell, g: f64) {
+        if self.target_settled {
+            return;
+        }
         let Cell { x, y } = from;
         let target = self.query.target_cell;
         let stop: Stop = match (DX, DY) {
@@ -420,7 +430,7 @@ impl<H: Estimate> Scan<'_, '_, H> {
         let (mut x, mut y) = (from.x, from.y);
         let mut g = g;
         let map = self.map;
-        loop {
+        while !self.target_settled {
             let nx = x.wrapping_add_signed(DX);
             let ny = y.wrapping_add_signed(DY);
             if !(map.is_free(nx, y) && map.is_free(x, ny) && map.is_free(nx, ny)) {
@@ -441,6 +451,9 @@ impl<H: Estimate> Scan<'_, '_, H> {
     #[inline]
     fn offer(&mut self, cell: Cell, g: f64) {
         self.search.relax::<H>(&self.query, cell, g, self.parent);
+        if cell == self.query.target_cell && g <= self.f + COST_EPS {
+            self.target_settled = true;
+        }
     }
 }
 

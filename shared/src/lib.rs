@@ -14,6 +14,7 @@ pub mod port;
 pub mod robot;
 pub mod roles;
 pub mod services;
+pub mod spin;
 
 pub use error::{IpcError, UnknownCode, ipc_err};
 pub use group::{GroupFiles, GroupId};

@@ -229,6 +229,10 @@ pub struct HalfHeader {
     /// The payload's last `explored` nodes are the nodes this side closed (when the start
     /// command asked for them); the path comes before them.
     pub explored: u32,
+    /// 1: the side reached its target, and the payload is the whole path, from its root to
+    /// its target, sent unasked (the query's answer); 0: the half up to the stop's node.
+    pub whole: u32,
+    pub reserved: u32,
     pub expansions: u64,
     pub batches_sent: u64,
     pub nodes_sent: u64,

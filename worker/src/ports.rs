@@ -6,7 +6,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use search::NodeId;
 use shared::*;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// How long an idle worker polls before it blocks.
 const IDLE_SPIN: Duration = Duration::from_micros(50);
@@ -57,7 +57,9 @@ impl Ports {
                     .backpressure_strategy(BackpressureStrategy::DiscardData)
                     .create()
                     .map_err(ipc_err("publish closed nodes"))?,
-                vec![notifier(&names::wake(pair, side.other()))?],
+                // No wake-up: the other side needs batches only while it searches, and a
+                // searching worker never blocks (it reads its input at every step).
+                Vec::new(),
                 "a batch",
             ),
             reports: Sender::new(
@@ -83,21 +85,18 @@ impl Ports {
     }
 
     /// Polls for a command or a batch for a short while before the worker blocks: an idle
-    /// worker is usually about to get its next command, and waking a blocked process costs
-    /// far more (measured: 12 to over 100 us here) than the spin.
+    /// worker is usually about to get its next command ([`shared::spin`]).
     pub fn spin_for_input(&self) -> Result<bool, IpcError> {
-        let until = Instant::now() + IDLE_SPIN;
-        while Instant::now() < until {
-            let commands = self.commands.has_samples();
-            let batches = self.closed_in.has_samples();
-            if commands.map_err(ipc_err("poll commands"))?
-                || batches.map_err(ipc_err("poll batches"))?
-            {
-                return Ok(true);
-            }
-            std::hint::spin_loop();
-        }
-        Ok(false)
+        shared::spin::poll_for(IDLE_SPIN, || {
+            Ok(self
+                .commands
+                .has_samples()
+                .map_err(ipc_err("poll commands"))?
+                || self
+                    .closed_in
+                    .has_samples()
+                    .map_err(ipc_err("poll batches"))?)
+        })
     }
 
     /// Tells the coordinator this worker is up and connected.
@@ -123,7 +122,7 @@ impl Ports {
     /// Publishes one batch; false when the other side's buffer is full (or it is not
     /// connected yet) and the batch must be offered again later.
     pub fn send_batch(&self, header: BatchHeader, nodes: &[ClosedNode]) -> Result<bool, IpcError> {
-        Ok(self.closed_out.send_slice(header, nodes)? > 0)
+        Ok(self.closed_out.publish_slice(header, nodes)? > 0)
     }
 
     pub fn send_half(&self, header: HalfHeader, path: &[NodeId]) -> Result<(), IpcError> {

@@ -26,6 +26,7 @@ pub enum Step {
 struct Running {
     query: u64,
     root: Cell,
+    target: NodeId,
     meet_rule: MeetRule,
     /// Expansions in the next step: starts small and doubles up to `batch_max`, so that a
     /// short query exchanges its first nodes early and a long one sends few messages.
@@ -44,6 +45,8 @@ struct Running {
     peer_fmin: f64,
     /// Every node closed in this query, when the start command asked for them.
     explored: Option<Vec<NodeId>>,
+    /// The whole path went out when the target was reached: the stop needs no answer.
+    answered: bool,
 }
 
 #[derive(Default)]
@@ -107,6 +110,7 @@ impl<'map> Worker<'map> {
         }
         let flushing = Instant::now();
         self.counters.search += flushing - searched;
+        self.send_whole(ports)?;
         self.flush(ports)?;
         self.counters.messaging += flushing.elapsed();
         Ok(match &self.job {
@@ -186,6 +190,7 @@ impl<'map> Worker<'map> {
         self.job = Some(Running {
             query: command.query,
             root,
+            target: graph.node(target),
             meet_rule: job.meet_rule,
             batch: FIRST_BATCH.min(u64::from(job.batch)),
             batch_max: u64::from(job.batch),
@@ -199,6 +204,7 @@ impl<'map> Worker<'map> {
             prune: job.prune && job.meet_rule == MeetRule::Optimal,
             peer_fmin: 0.0,
             explored: job.explored.then(Vec::new),
+            answered: false,
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -216,6 +222,9 @@ impl<'map> Worker<'map> {
             tracing::debug!(query = command.query, "stop for a query not running here");
             return Ok(());
         };
+        if job.answered {
+            return Ok(());
+        }
         let path = if command.meet == NO_NODE {
             None
         } else {
@@ -229,22 +238,7 @@ impl<'map> Worker<'map> {
             );
         }
         tracing::trace!(query = job.query, "stop");
-        let c = &self.counters;
-        let header = HalfHeader {
-            query: job.query,
-            pair: self.pair,
-            side: self.side.code(),
-            found: u32::from(path.is_some()),
-            explored: 0,
-            expansions: self.search.expansions(),
-            batches_sent: c.batches_sent,
-            nodes_sent: c.nodes_sent,
-            batches_received: c.batches_received,
-            reports_sent: c.reports_sent,
-            messaging_ns: c.messaging.as_nanos() as u64,
-            search_ns: c.search.as_nanos() as u64,
-        };
-        self.counters = Counters::default();
+        let header = self.half_header(&job, path.is_some(), false);
         let explored = match job.explored.take() {
             Some(mut explored) => {
                 // Nodes closed since the last flush have not been streamed yet.
@@ -260,6 +254,45 @@ impl<'map> Worker<'map> {
         let mut payload = path.unwrap_or_default();
         payload.extend_from_slice(&explored);
         ports.send_half(header, &payload)
+    }
+
+    /// The header of this side's half path of `job`, with the query's counters (which it
+    /// resets for the next query).
+    fn half_header(&mut self, job: &Running, found: bool, whole: bool) -> HalfHeader {
+        let c = std::mem::take(&mut self.counters);
+        HalfHeader {
+            query: job.query,
+            pair: self.pair,
+            side: self.side.code(),
+            found: u32::from(found),
+            explored: 0,
+            whole: u32::from(whole),
+            reserved: 0,
+            expansions: self.search.expansions(),
+            batches_sent: c.batches_sent,
+            nodes_sent: c.nodes_sent,
+            batches_received: c.batches_received,
+            reports_sent: c.reports_sent,
+            messaging_ns: c.messaging.as_nanos() as u64,
+            search_ns: c.search.as_nanos() as u64,
+        }
+    }
+
+    /// Sends the whole path once this side has reached its target: the answer, without
+    /// waiting for the coordinator's stop and the other half (a round trip of wake-ups).
+    /// Not when the query wants the closed nodes of both sides, which only the stop brings.
+    fn send_whole(&mut self, ports: &Ports) -> Result<(), IpcError> {
+        let Some(mut job) = self.job.take() else {
+            return Ok(());
+        };
+        if job.state == WorkerState::Reached && !job.answered && job.explored.is_none() {
+            let path = self.search.path_to(job.target).unwrap_or_default();
+            let header = self.half_header(&job, !path.is_empty(), true);
+            ports.send_half(header, &path)?;
+            job.answered = true;
+        }
+        self.job = Some(job);
+        Ok(())
     }
 
     fn take_batches(&mut self, ports: &Ports) -> Result<(), IpcError> {
@@ -412,6 +445,11 @@ impl<'map> Worker<'map> {
         let Some(job) = self.job.as_mut() else {
             return Ok(());
         };
+        if job.answered {
+            // The whole path is out: the query is over for both sides.
+            self.outbox.clear();
+            return Ok(());
+        }
         let fmin = self.search.fmin().unwrap_or(f64::INFINITY);
         if !self.outbox.is_empty() {
             let header = BatchHeader {

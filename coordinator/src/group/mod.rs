@@ -31,12 +31,17 @@ use shared::robot::Robot;
 use shared::*;
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use tracker::pipeline::Outcome;
 use tracker_link::Tracker;
 
 /// How long the coordinator sleeps at most before it checks on its workers.
 const SUPERVISION_PERIOD: Duration = Duration::from_millis(20);
+/// How often a coordinator that is busy with answers checks on its workers (a check is a
+/// system call per worker: on back-to-back short queries it cost as much as the query).
+const BUSY_SUPERVISION_PERIOD: Duration = Duration::from_millis(1);
+/// How long the coordinator polls for news before it blocks ([`shared::spin`]).
+const NEWS_SPIN: Duration = Duration::from_micros(50);
 /// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
 pub const DEFAULT_BATCH: u32 = 1024;
 
@@ -96,6 +101,8 @@ pub struct GroupPlanner {
     children: Children,
     node: IpcNode,
     _files: GroupFiles,
+    /// When the workers were last checked on.
+    supervised: Instant,
 }
 
 impl GroupPlanner {
@@ -134,6 +141,7 @@ impl GroupPlanner {
             children,
             node,
             _files: files,
+            supervised: Instant::now(),
         };
         planner.await_workers()?;
         let header = MapHeader {
@@ -159,14 +167,22 @@ impl GroupPlanner {
     /// Sleeps until a worker has news or the supervision period ends, then checks on the
     /// workers and on Ctrl-C.
     fn sleep(&mut self) -> Result<(), GroupError> {
-        match self.ports.wake.timed_wait(|_| {}, SUPERVISION_PERIOD) {
-            // A signal cut the wait short: a termination request is seen just below.
-            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-            Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
+        // News found by polling leaves its wake-up pending: the next wait takes it at once.
+        let busy = self.ports.spin_for_news(NEWS_SPIN)?;
+        if !busy {
+            match self.ports.wake.timed_wait(|_| {}, SUPERVISION_PERIOD) {
+                // A signal cut the wait short: a termination request is seen just below.
+                Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
+            }
         }
         if SignalHandler::termination_requested() {
             return Err(GroupError::Interrupted);
         }
+        if busy && self.supervised.elapsed() < BUSY_SUPERVISION_PERIOD {
+            return Ok(());
+        }
+        self.supervised = Instant::now();
         self.supervise()
     }
 

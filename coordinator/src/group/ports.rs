@@ -7,6 +7,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
 use search::NodeId;
 use shared::*;
+use std::time::Duration;
 
 pub struct Ports {
     /// The move masks, to every worker of every pair.
@@ -73,6 +74,32 @@ impl Ports {
                 .map_err(ipc_err("listen for wake-ups"))?,
             _closed: closed,
         })
+    }
+
+    /// Polls for a report or a half path for a short while before the coordinator blocks:
+    /// an answer is often microseconds away ([`shared::spin`]).
+    pub fn spin_for_news(&self, patience: Duration) -> Result<bool, IpcError> {
+        shared::spin::poll_for(patience, || {
+            Ok(self
+                .reports
+                .has_samples()
+                .map_err(ipc_err("poll reports"))?
+                || self
+                    .halves
+                    .has_samples()
+                    .map_err(ipc_err("poll half paths"))?)
+        })
+    }
+
+    /// Publishes a command to both workers of a pair without waking them: for a stop that
+    /// wants no answer, which a searching worker reads at its next step (it never blocks)
+    /// and an idle one has no use for.
+    pub fn post(&self, pair: usize, command: Command) -> Result<(), GroupError> {
+        let delivered = self.commands[pair].publish(command)?;
+        if delivered < 2 {
+            return Err(GroupError::CommandUndelivered { pair, delivered });
+        }
+        Ok(())
     }
 
     /// Sends a command to both workers of a pair and wakes them. More receivers than two

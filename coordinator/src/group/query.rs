@@ -204,6 +204,16 @@ impl GroupPlanner {
             }
             let payload = sample.payload();
             match take_half(active, side, header, payload) {
+                Ok(true) if active.stop.is_none() => {
+                    // A whole path before the stop: the other side is still searching.
+                    active.stop = Some(Stop {
+                        meet: Connection::NONE,
+                        at: Instant::now(),
+                    });
+                    self.ports
+                        .post(pair, Command::stop(active.query, NO_NODE))?;
+                    complete.push(pair);
+                }
                 Ok(true) => complete.push(pair),
                 Ok(false) => {}
                 Err(violation) => self.replace_pair(pair, violation.into())?,
@@ -234,9 +244,17 @@ impl GroupPlanner {
         Ok(())
     }
 
-    /// Joins the halves of a finished query into the answer.
+    /// Joins the halves of a finished query into the answer, or takes the whole path a side
+    /// sent when it reached its target.
     pub(super) fn finish(&self, active: &Active) -> Result<PlanOutcome, ProtocolError> {
         let query = active.query;
+        if let Some(side) = Side::BOTH.into_iter().find(|side| {
+            active.halves[side.index()]
+                .as_ref()
+                .is_some_and(|h| h.header.whole == 1)
+        }) {
+            return self.finish_whole(active, side);
+        }
         let ([Some(fwd), Some(bwd)], Some(Stop { meet, .. })) = (&active.halves, active.stop)
         else {
             return Err(ProtocolError::HalvesDoNotJoin { query });
@@ -266,6 +284,51 @@ impl GroupPlanner {
             path,
             engine: active.engine,
             expansions: fwd.header.expansions + bwd.header.expansions,
+            elapsed: active.started.elapsed(),
+            optimal: self.options.meet == MeetRule::Optimal
+                && active.request.heuristic.is_admissible(self.rules),
+            group: Some(stats),
+        })
+    }
+
+    /// The answer from the whole path `side` sent. The other side's counters are not waited
+    /// for: they count as zero.
+    fn finish_whole(&self, active: &Active, side: Side) -> Result<PlanOutcome, ProtocolError> {
+        let query = active.query;
+        let half = active.halves[side.index()]
+            .as_ref()
+            .expect("the whole half is there");
+        let (start, goal) = (active.request.start, active.request.goal);
+        let (root, target) = match side {
+            Side::Forward => (start, goal),
+            Side::Backward => (goal, start),
+        };
+        let ends = |nodes: &[NodeId]| {
+            nodes.first() == Some(&self.grid.node(root))
+                && nodes.last() == Some(&self.grid.node(target))
+        };
+        if half.header.found != 1
+            || !ends(&half.nodes)
+            || !half.nodes.iter().all(|&n| self.grid.is_map_node(n))
+        {
+            return Err(ProtocolError::HalvesDoNotJoin { query });
+        }
+        let mut cells: Vec<Cell> = half.nodes.iter().map(|&n| self.grid.cell(n)).collect();
+        if side == Side::Backward {
+            cells.reverse();
+        }
+        let cost = check_path(&self.grid, self.rules, &cells)
+            .map_err(|source| ProtocolError::InvalidPath { query, source })?;
+        let none = HalfHeader::default();
+        let stats = match side {
+            Side::Forward => GroupStats::from_halves(&half.header, &none, active.reports),
+            Side::Backward => GroupStats::from_halves(&none, &half.header, active.reports),
+        };
+        Ok(PlanOutcome {
+            explored: None,
+            path: Some(Path { cells, cost }),
+            engine: active.engine,
+            expansions: stats.expansions_fwd + stats.expansions_bwd,
             elapsed: active.started.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.rules),
@@ -304,8 +367,10 @@ impl GroupPlanner {
     }
 }
 
-/// Files one half path with its query; true when the query has both. A half path is the
-/// answer to a stop command: one that comes before it, or twice, breaks the protocol.
+/// Files one half path with its query; true when the query has its answer: both halves, or
+/// a whole path. A half path is the answer to a stop command: one that comes before it
+/// (unless it is the whole path of a side that reached its target), or twice, breaks the
+/// protocol.
 fn take_half(
     active: &mut Active,
     side: Side,
@@ -313,7 +378,8 @@ fn take_half(
     payload: &[NodeId],
 ) -> Result<bool, ProtocolError> {
     let query = active.query;
-    if active.stop.is_none() {
+    let whole = header.whole == 1;
+    if active.stop.is_none() && !whole {
         return Err(ProtocolError::EarlyHalf { query, side });
     }
     let slot = &mut active.halves[side.index()];
@@ -332,5 +398,5 @@ fn take_half(
         nodes: payload[..split].to_vec(),
         explored: payload[split..].to_vec(),
     });
-    Ok(active.halves.iter().all(Option::is_some))
+    Ok(whole || active.halves.iter().all(Option::is_some))
 }

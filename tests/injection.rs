@@ -199,10 +199,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         }],
     );
 
-    // The worker goes on to reach the goal by itself.
-    let reached = wait_for!(reports, drain_all, report_state(WorkerState::Reached, 3));
-    assert!(reached.expansions > 0);
-    send(Command::stop(3, g));
+    // The worker goes on to reach the goal by itself, and sends the whole path unasked.
     let half = wait_for!(
         halves,
         drain_all,
@@ -210,6 +207,8 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             (header.query == 3).then(|| (*header, nodes.to_vec()))
         }
     );
+    assert_eq!(half.0.whole, 1);
+    assert!(half.0.expansions > 0);
     assert_eq!(half.0.found, 1);
     let cells: Vec<Cell> = half.1.iter().map(|&n| grid.cell(n)).collect();
     assert_eq!(cells.first(), Some(&Cell::new(2, 3)));

@@ -18,8 +18,10 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// How often an idle server looks after its group and for Ctrl-C.
-const IDLE_CHECK: Duration = Duration::from_millis(20);
+/// How often an idle server looks after its group and for Ctrl-C: often enough that a dead
+/// worker is replaced and Ctrl-C heard within a blink, rarely enough that an idle server
+/// costs nothing measurable (at 20 ms it used 0.3 % of a core).
+const IDLE_CHECK: Duration = Duration::from_millis(100);
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {

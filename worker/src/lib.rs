@@ -89,16 +89,27 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     let _guard = waitset
         .attach_notification(&ports.wake)
         .map_err(ipc_err("attach the wake listener"))?;
-    // Sleeps until a message arrives; false on a termination request.
-    let idle = || -> Result<bool, WorkerError> {
+    // Sleeps until a message arrives; false on a termination request. It polls first only
+    // when it was busy until now (its next message is then usually imminent): a worker that
+    // wakes to check on its parent and finds nothing goes straight back to sleep, so that an
+    // idle group uses no CPU.
+    let mut busy = true;
+    let mut idle = || -> Result<bool, WorkerError> {
         if !parent_alive(args.parent) {
             return Err(WorkerError::Orphaned(args.parent));
         }
-        if ports.spin_for_input()? {
+        if std::mem::take(&mut busy) && ports.spin_for_input()? {
+            busy = true;
             return Ok(true);
         }
         let result = waitset
-            .wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, IDLE_CHECK)
+            .wait_and_process_once_with_timeout(
+                |_| {
+                    busy = true;
+                    CallbackProgression::Stop
+                },
+                IDLE_CHECK,
+            )
             .map_err(ipc_err("wait for work"))?;
         drain(&ports.wake)?;
         Ok(result != WaitSetRunResult::TerminationRequest)

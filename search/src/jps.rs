@@ -20,7 +20,7 @@ use crate::bitgrid::{JumpMap, Stop};
 use crate::g_buckets::GBuckets;
 use crate::grid::{Cell, NodeId, padded_cell, padded_node};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
-use crate::node_table::NodeTable;
+use crate::sparse_table::SparseTable;
 use crate::open_list::{Keyed, OpenEntry};
 use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;
@@ -47,7 +47,8 @@ struct Query {
 /// One jump point search direction, reusable across queries.
 #[derive(Debug, Default)]
 pub struct Jps {
-    table: NodeTable,
+    /// The state of the jump points reached: few, scattered, so hashed.
+    table: SparseTable,
     /// Jump points are few, and a jump can raise `f` by far more than the A* engine's ring
     /// of buckets covers: one binary heap.
     open: BinaryHeap<OpenEntry>,
@@ -78,8 +79,7 @@ impl Jps {
         assert!(spec.root.x < width && spec.root.y < height);
         assert!(spec.target.x < width && spec.target.y < height);
         self.stride = width + 2;
-        self.table
-            .begin(self.stride as usize * (height as usize + 2));
+        self.table.begin();
         self.open.clear();
         self.open_by_g.clear();
         self.closed_log.clear();
@@ -177,7 +177,7 @@ impl Jps {
     /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(&top) = self.open.peek() {
-            if self.table.is_open(top.node) && top.has_g(self.table.nodes[top.node as usize].g) {
+            if self.table.is_open(top.node) && self.table.g(top.node).is_some_and(|g| top.has_g(g)) {
                 return Some(top.f());
             }
             self.open.pop();
@@ -231,20 +231,16 @@ impl Jps {
 
     fn expand_with<H: Estimate>(&mut self, map: &JumpMap, budget: u64) -> Status {
         let query = self.query.expect("query begun");
-        let open_stamp = self.table.open_stamp();
-        let closed_stamp = self.table.closed_stamp();
         let mut done = 0u64;
         while done < budget {
             let Some(top) = self.open.pop() else {
                 return Status::Exhausted;
             };
             let node = top.node;
-            let state = &mut self.table.nodes[node as usize];
-            if state.stamp != open_stamp || !top.has_g(state.g) {
+            // Outdated: the node was expanded since, or improved and pushed again.
+            let Some((g, parent)) = self.table.close_if(node, |g| top.has_g(g)) else {
                 continue;
-            }
-            state.stamp = closed_stamp;
-            let (g, parent) = (state.g, state.parent);
+            };
             if query.track_gmin {
                 self.open_by_g.remove(g);
             }

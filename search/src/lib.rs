@@ -25,6 +25,7 @@ pub mod meeting;
 pub mod moves;
 mod node_table;
 mod open_list;
+mod sparse_table;
 pub mod random;
 pub mod range;
 

@@ -76,6 +76,15 @@ impl BitGrid {
         self.words[row * self.words_per_row + bit / 64] >> (bit % 64) & 1 == 1
     }
 
+    /// Cells `x` and `x + 1` of row `y` in the two lowest bits; `x` and `y` may be one step
+    /// outside the map (as wrapped `u32`), which reads the blocked padding.
+    #[inline(always)]
+    fn two_cells(&self, x: u32, y: u32) -> u64 {
+        let row = (y.wrapping_add(1)) as usize;
+        let bit = (LEAD as u32).wrapping_add(x) as usize;
+        self.window_up(row, bit) & 0b11
+    }
+
     /// 64 cells of padded row `row` from bit `bit` on, the first in the lowest bit.
     #[inline(always)]
     fn window_up(&self, row: usize, bit: usize) -> u64 {
@@ -184,6 +193,18 @@ impl JumpMap {
         self.rows.is_free(x, y)
     }
 
+    /// Whether the diagonal move `(DX, DY)` from the free cell `(x, y)` is allowed: both cells
+    /// beside it and the cell it enters are free (two reads, not three lookups).
+    #[inline(always)]
+    pub fn diagonal_open<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> bool {
+        let left = if DX > 0 { x } else { x.wrapping_sub(1) };
+        let here = self.rows.two_cells(left, y);
+        let next = self.rows.two_cells(left, y.wrapping_add_signed(DY));
+        let both_next = next & (next >> 1);
+        let beside = if DX > 0 { here >> 1 } else { here };
+        beside & both_next & 1 == 1
+    }
+
     /// Scans east (`x` grows) from a free cell: the stop's `at` is an `x`.
     #[inline]
     pub fn east(&self, x: u32, y: u32) -> Stop {
@@ -266,6 +287,17 @@ mod tests {
                     let expected = east_by_cells(&mirrored, width - 1 - x, y);
                     prop_assert_eq!(west, Stop { at: width - 1 - expected.at, ..expected });
                     prop_assert_eq!(map.south(x, y), east_by_cells(&map.columns, y, x));
+                    for (dx, dy, open) in [
+                        (1, 1, map.diagonal_open::<1, 1>(x, y)),
+                        (1, -1, map.diagonal_open::<1, -1>(x, y)),
+                        (-1, 1, map.diagonal_open::<-1, 1>(x, y)),
+                        (-1, -1, map.diagonal_open::<-1, -1>(x, y)),
+                    ] {
+                        let free = |dx: i32, dy: i32| {
+                            grid.is_free(x.wrapping_add_signed(dx), y.wrapping_add_signed(dy))
+                        };
+                        prop_assert_eq!(open, free(dx, 0) && free(0, dy) && free(dx, dy));
+                    }
                     let expected = flipped.south(x, height - 1 - y);
                     prop_assert_eq!(map.north(x, y), Stop { at: height - 1 - expected.at, ..expected });
                 }

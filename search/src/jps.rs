@@ -20,8 +20,8 @@ use crate::bitgrid::{JumpMap, Stop};
 use crate::g_buckets::GBuckets;
 use crate::grid::{Cell, NodeId, padded_cell, padded_node};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
-use crate::sparse_table::SparseTable;
 use crate::open_list::{Keyed, OpenEntry};
+use crate::sparse_table::SparseTable;
 use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;
 
@@ -177,7 +177,8 @@ impl Jps {
     /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(&top) = self.open.peek() {
-            if self.table.is_open(top.node) && self.table.g(top.node).is_some_and(|g| top.has_g(g)) {
+            if self.table.is_open(top.node) && self.table.g(top.node).is_some_and(|g| top.has_g(g))
+            {
                 return Some(top.f());
             }
             self.open.pop();
@@ -427,12 +428,10 @@ impl<H: Estimate> Scan<'_, '_, H> {
         let mut g = g;
         let map = self.map;
         while !self.target_settled {
-            let nx = x.wrapping_add_signed(DX);
-            let ny = y.wrapping_add_signed(DY);
-            if !(map.is_free(nx, y) && map.is_free(x, ny) && map.is_free(nx, ny)) {
+            if !map.diagonal_open::<DX, DY>(x, y) {
                 return;
             }
-            (x, y) = (nx, ny);
+            (x, y) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
             g += SQRT_2;
             let here = Cell::new(x, y);
             if here == self.query.target_cell {

@@ -25,9 +25,9 @@ pub mod meeting;
 pub mod moves;
 mod node_table;
 mod open_list;
-mod sparse_table;
 pub mod random;
 pub mod range;
+mod sparse_table;
 
 pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar};
 pub use bitgrid::JumpMap;

@@ -130,7 +130,11 @@ impl SparseTable {
 
     /// Closes `node` if it is open with a `g` that `current` accepts; gives its g and parent.
     #[inline]
-    pub fn close_if(&mut self, node: NodeId, current: impl Fn(f64) -> bool) -> Option<(f64, NodeId)> {
+    pub fn close_if(
+        &mut self,
+        node: NodeId,
+        current: impl Fn(f64) -> bool,
+    ) -> Option<(f64, NodeId)> {
         let i = self.find(node);
         let generation = self.generation;
         let slot = &mut self.slots[i];

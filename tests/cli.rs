@@ -80,6 +80,42 @@ fn plan_json_gives_a_valid_optimal_path() {
     assert_eq!(json(&out)["cost"].as_f64(), Some(9.0));
 }
 
+/// Jump point search runs by default where it applies, and the output says which engine ran:
+/// the same costs from both engines in both modes, A* where JPS does not apply, and an
+/// explicit `--engine jps` with the paper's rule refused as a usage error.
+#[test]
+fn the_engine_that_ran_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let map = map.to_str().unwrap();
+    for mode in ["inproc", "group"] {
+        let run = |extra: &[&str]| {
+            let mut args = vec!["--json", "--mode", mode];
+            args.extend_from_slice(extra);
+            let out = plan_on(map, "0,0", "3,0", &args);
+            assert_eq!(code(&out), 0, "{}", stderr(&out));
+            json(&out)
+        };
+        let jps = run(&[]);
+        assert_eq!(jps["engine"], "jps");
+        let astar = run(&["--engine", "astar"]);
+        assert_eq!(astar["engine"], "astar");
+        assert_eq!(jps["cost"], astar["cost"]);
+        for fallback in [
+            &["--connectivity", "4"][..],
+            &["--heuristic", "zero"],
+            &["--corner-cutting"],
+        ] {
+            assert_eq!(run(fallback)["engine"], "astar", "{fallback:?}");
+        }
+    }
+    let paper = plan_on(map, "0,0", "3,0", &["--json", "--meet", "paper"]);
+    assert_eq!(json(&paper)["engine"], "astar");
+    let refused = plan_on(map, "0,0", "3,0", &["--engine", "jps", "--meet", "paper"]);
+    assert_eq!(code(&refused), 2, "{}", stderr(&refused));
+    assert!(stderr(&refused).contains("--engine jps cannot run with --meet paper"));
+}
+
 #[test]
 fn manhattan_is_flagged_as_possibly_not_optimal() {
     let out = twinstar(&["plan", "--heuristic", "manhattan", "--json"]);

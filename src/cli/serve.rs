@@ -22,6 +22,8 @@ use std::time::Duration;
 /// worker is replaced and Ctrl-C heard within a blink, rarely enough that an idle server
 /// costs nothing measurable (at 20 ms it used 0.3 % of a core).
 const IDLE_CHECK: Duration = Duration::from_millis(100);
+/// Input lines handed from the reader thread in one message at most.
+const LINE_BATCH: usize = 256;
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {
@@ -55,6 +57,8 @@ enum Answer {
         found: bool,
         cost: Option<f64>,
         cost_m: Option<f64>,
+        /// The engine that ran.
+        engine: search::Engine,
         expansions: u64,
         time_ms: f64,
         #[serde(skip_serializing_if = "Option::is_none")]
@@ -81,11 +85,28 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.
-    let (lines, input) = crossbeam_channel::bounded(64);
+    // The lines already read in travel as one message: a message per line woke the reader
+    // once per query, taking a core from the group's workers (measured: 12.6 against 8 us
+    // per query back to back).
+    let (lines, input) = crossbeam_channel::bounded(4);
     std::thread::spawn(move || {
-        let mut stdin = std::io::stdin().lock();
-        while let Some(line) = lines::read_line(&mut stdin).transpose() {
-            if lines.send(line).is_err() {
+        let mut stdin = std::io::BufReader::with_capacity(1 << 16, std::io::stdin());
+        let mut ended = false;
+        while !ended {
+            let mut batch = Vec::new();
+            while batch.len() < LINE_BATCH {
+                match lines::read_line(&mut stdin).transpose() {
+                    Some(line) => batch.push(line),
+                    None => {
+                        ended = true;
+                        break;
+                    }
+                }
+                if stdin.buffer().is_empty() {
+                    break;
+                }
+            }
+            if !batch.is_empty() && lines.send(batch).is_err() {
                 break;
             }
         }
@@ -94,8 +115,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let mut answered = 0u64;
     let mut number = 0;
     loop {
-        let line = match input.recv_timeout(IDLE_CHECK) {
-            Ok(line) => line?,
+        let batch = match input.recv_timeout(IDLE_CHECK) {
+            Ok(batch) => batch,
             Err(RecvTimeoutError::Timeout) => {
                 if coordinator::group::interrupted() {
                     return Err(coordinator::group::GroupError::Interrupted.into());
@@ -105,57 +126,61 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             }
             Err(RecvTimeoutError::Disconnected) => break,
         };
-        number += 1;
-        let query = match &line {
-            Line::Text(text) => match text.trim() {
-                "" => continue,
-                comment if comment.starts_with('#') => continue,
-                query => lines::parse_query(query),
-            },
-            Line::NotText => Err(LineError::NotText),
-            Line::TooLong => Err(LineError::TooLong),
-        };
-        let answer = match query {
-            Err(error) => Answer::Error {
-                line: number,
-                error: error.to_string(),
-            },
-            Ok((start, goal)) => {
-                let request = PlanRequest {
-                    start,
-                    goal,
-                    heuristic,
-                    engine,
-                    explored: false,
-                };
-                match planner.plan(request) {
-                    Ok(outcome) => Answer::Planned {
-                        line: number,
-                        found: outcome.path.is_some(),
-                        cost: outcome.path.as_ref().map(|p| p.cost),
-                        cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
-                        expansions: outcome.expansions,
-                        time_ms: outcome.elapsed.as_secs_f64() * 1e3,
-                        path: args.paths.then(|| {
-                            outcome
-                                .path
-                                .iter()
-                                .flat_map(|p| p.cells.iter().map(|c| [c.x, c.y]))
-                                .collect()
-                        }),
-                    },
-                    Err(PlanError::Query(e)) => Answer::Error {
-                        line: number,
-                        error: e.to_string(),
-                    },
-                    Err(e) => return Err(e.into()),
+        for line in batch {
+            let line = line?;
+            number += 1;
+            let query = match &line {
+                Line::Text(text) => match text.trim() {
+                    "" => continue,
+                    comment if comment.starts_with('#') => continue,
+                    query => lines::parse_query(query),
+                },
+                Line::NotText => Err(LineError::NotText),
+                Line::TooLong => Err(LineError::TooLong),
+            };
+            let answer = match query {
+                Err(error) => Answer::Error {
+                    line: number,
+                    error: error.to_string(),
+                },
+                Ok((start, goal)) => {
+                    let request = PlanRequest {
+                        start,
+                        goal,
+                        heuristic,
+                        engine,
+                        explored: false,
+                    };
+                    match planner.plan(request) {
+                        Ok(outcome) => Answer::Planned {
+                            line: number,
+                            found: outcome.path.is_some(),
+                            cost: outcome.path.as_ref().map(|p| p.cost),
+                            cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
+                            engine: outcome.engine,
+                            expansions: outcome.expansions,
+                            time_ms: outcome.elapsed.as_secs_f64() * 1e3,
+                            path: args.paths.then(|| {
+                                outcome
+                                    .path
+                                    .iter()
+                                    .flat_map(|p| p.cells.iter().map(|c| [c.x, c.y]))
+                                    .collect()
+                            }),
+                        },
+                        Err(PlanError::Query(e)) => Answer::Error {
+                            line: number,
+                            error: e.to_string(),
+                        },
+                        Err(e) => return Err(e.into()),
+                    }
                 }
-            }
-        };
-        serde_json::to_writer(&mut stdout, &answer)?;
-        stdout.write_all(b"\n")?;
-        stdout.flush()?;
-        answered += 1;
+            };
+            serde_json::to_writer(&mut stdout, &answer)?;
+            stdout.write_all(b"\n")?;
+            stdout.flush()?;
+            answered += 1;
+        }
     }
     tracing::info!(answered, restarts = planner.restarts(), "input ended");
     Ok(Exit::Success)

@@ -1,7 +1,6 @@
 //! Answering one query at a time.
 
 use crate::group::GroupError;
-use search::grid::Terrain;
 use search::{
     Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Path, QueryError, Search, astar,
     jps,
@@ -186,13 +185,6 @@ impl InProcessPlanner {
             jump_maps: Default::default(),
         }
     }
-
-    /// The jump point map of `terrain`, built on first use.
-    fn jump_map(&mut self, terrain: Terrain) -> &JumpMap {
-        let grid = &self.grid;
-        self.jump_maps[usize::from(terrain.code())]
-            .get_or_insert_with(|| JumpMap::of_terrain(grid, terrain))
-    }
 }
 
 impl Planner for InProcessPlanner {
@@ -216,11 +208,11 @@ impl Planner for InProcessPlanner {
         let outcome = match engine {
             Engine::Astar => astar(&mut self.search, self.graph.view(), start, goal, heuristic),
             Engine::Jps => {
-                let terrain = self.grid.terrain(start);
-                let mut search = std::mem::take(&mut self.jps);
-                let outcome = jps(&mut search, self.jump_map(terrain), start, goal, heuristic);
-                self.jps = search;
-                outcome
+                // The map of the start's terrain, built on first use.
+                let (grid, terrain) = (&self.grid, self.grid.terrain(start));
+                let map = self.jump_maps[usize::from(terrain.code())]
+                    .get_or_insert_with(|| JumpMap::of_terrain(grid, terrain));
+                jps(&mut self.jps, map, start, goal, heuristic)
             }
         };
         let explored = request.explored.then(|| {

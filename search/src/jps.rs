@@ -279,18 +279,15 @@ impl Jps {
     #[inline]
     fn relax<H: Estimate>(&mut self, query: &Query, cell: Cell, g: f64, parent: NodeId) {
         let node = padded_node(self.stride, cell);
-        if let Some(old) = self.table.g(node) {
-            if g >= old - COST_EPS {
-                return;
-            }
-            if query.track_gmin && self.table.is_open(node) {
+        let Some(replaced) = self.table.improve(node, g, parent, COST_EPS) else {
+            return;
+        };
+        if query.track_gmin {
+            if let Some((old, true)) = replaced {
                 self.open_by_g.remove(old);
             }
-        }
-        if query.track_gmin {
             self.open_by_g.add(g);
         }
-        self.table.open(node, g, parent);
         let (dx, dy) = axis_distances(cell, query.target_cell);
         self.open
             .push(OpenEntry::new(g + H::estimate(dx, dy), g, node));

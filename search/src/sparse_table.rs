@@ -94,6 +94,37 @@ impl SparseTable {
         };
     }
 
+    /// Records `g` through `parent` for `node` unless its `g` is already at most `g + eps`,
+    /// with one probe. `None` when it is not better; else the entry it replaced, if any, as
+    /// its `g` and whether it was open.
+    #[inline]
+    pub fn improve(
+        &mut self,
+        node: NodeId,
+        g: f64,
+        parent: NodeId,
+        eps: f64,
+    ) -> Option<Option<(f64, bool)>> {
+        let i = self.find(node);
+        let slot = self.slots[i];
+        let old = if self.live(&slot) {
+            if g >= slot.g - eps {
+                return None;
+            }
+            self.slots[i] = Slot {
+                stamp: self.generation << 1,
+                g,
+                parent,
+                node,
+            };
+            Some((slot.g, slot.stamp & 1 == 0))
+        } else {
+            self.open(node, g, parent);
+            None
+        };
+        Some(old)
+    }
+
     /// Doubles the table, keeping the current query's entries.
     fn grow(&mut self) {
         let doubled = vec![Slot::default(); 2 * self.slots.len()];
@@ -181,6 +212,10 @@ mod tests {
         assert_eq!(table.path_to(21), Some(vec![0, 7, 14, 21]));
         table.open(14, 1.5, 0);
         assert_eq!(table.path_to(21), Some(vec![0, 14, 21]));
+        assert_eq!(table.improve(14, 1.5, 7, 1e-9), None);
+        assert_eq!(table.improve(14, 1.0, 7, 1e-9), Some(Some((1.5, true))));
+        assert_eq!(table.improve(1_000_003, 9.0, 0, 1e-9), Some(None));
+        assert_eq!(table.g(1_000_003), Some(9.0));
         table.begin();
         assert_eq!(table.g(14), None);
         assert!(!table.is_open(0) && !table.is_closed(0));

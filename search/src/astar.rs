@@ -11,7 +11,7 @@
 
 pub use crate::g_buckets::G_RESOLUTION;
 use crate::g_buckets::GBuckets;
-use crate::grid::{Cell, NodeId};
+use crate::grid::{Cell, NodeId, padded_cell};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
 use crate::moves::{COSTS, GraphView};
 use crate::node_table::NodeTable;
@@ -372,6 +372,37 @@ pub struct Outcome {
     pub expansions: u64,
 }
 
+impl SearchSpec {
+    /// A query of one search on its own (no g bound, no closed log).
+    pub fn one_way(start: Cell, goal: Cell, heuristic: Heuristic) -> Self {
+        Self {
+            root: start,
+            target: goal,
+            heuristic,
+            track_gmin: false,
+            record_closed: false,
+        }
+    }
+}
+
+impl Outcome {
+    /// The outcome of a finished one-way query on a padded grid with rows of `stride`;
+    /// `path_to_goal` gives the goal's nodes and cost when it was reached.
+    pub(crate) fn finished(
+        status: Status,
+        stride: u32,
+        path_to_goal: impl FnOnce() -> (Vec<NodeId>, f64),
+        expansions: u64,
+    ) -> Self {
+        let path = (status == Status::Reached).then(|| {
+            let (nodes, cost) = path_to_goal();
+            let cells = nodes.into_iter().map(|n| padded_cell(stride, n)).collect();
+            Path { cells, cost }
+        });
+        Self { path, expansions }
+    }
+}
+
 /// Plain A* from `start` to `goal` (Dijkstra with [`Heuristic::Zero`]), reusing `search`.
 pub fn astar(
     search: &mut Search,
@@ -380,29 +411,12 @@ pub fn astar(
     goal: Cell,
     heuristic: Heuristic,
 ) -> Outcome {
-    search.begin(
-        graph,
-        SearchSpec {
-            root: start,
-            target: goal,
-            heuristic,
-            track_gmin: false,
-            record_closed: false,
-        },
-    );
+    search.begin(graph, SearchSpec::one_way(start, goal, heuristic));
     let status = search.run(graph);
-    let goal_node = graph.node(goal);
-    let path = (status == Status::Reached).then(|| Path {
-        cells: search
-            .path_to(goal_node)
-            .expect("reached goal has a path")
-            .into_iter()
-            .map(|n| graph.cell(n))
-            .collect(),
-        cost: search.g(goal_node).expect("reached goal has a cost"),
-    });
-    Outcome {
-        path,
-        expansions: search.expansions(),
-    }
+    let goal = graph.node(goal);
+    let path_to_goal = || {
+        let nodes = search.path_to(goal).expect("a reached goal has a path");
+        (nodes, search.g(goal).expect("a reached goal has a cost"))
+    };
+    Outcome::finished(status, graph.stride(), path_to_goal, search.expansions())
 }

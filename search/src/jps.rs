@@ -15,7 +15,7 @@
 //! with the A* engine. A path between two jump points is their diagonal-first line, which is
 //! the way the scan went.
 
-use crate::astar::{Outcome, Path, Pruning, SearchSpec, Status};
+use crate::astar::{Outcome, Pruning, SearchSpec, Status};
 use crate::bitgrid::{JumpMap, Stop};
 use crate::g_buckets::GBuckets;
 use crate::grid::{Cell, NodeId, padded_cell, padded_node};
@@ -479,30 +479,13 @@ pub fn jps(
     goal: Cell,
     heuristic: Heuristic,
 ) -> Outcome {
-    search.begin(
-        map,
-        SearchSpec {
-            root: start,
-            target: goal,
-            heuristic,
-            track_gmin: false,
-            record_closed: false,
-        },
-    );
+    search.begin(map, SearchSpec::one_way(start, goal, heuristic));
     let status = search.run(map);
     let stride = map.width() + 2;
-    let goal_node = padded_node(stride, goal);
-    let path = (status == Status::Reached).then(|| Path {
-        cells: search
-            .path_to(goal_node)
-            .expect("reached goal has a path")
-            .into_iter()
-            .map(|n| padded_cell(stride, n))
-            .collect(),
-        cost: search.g(goal_node).expect("reached goal has a cost"),
-    });
-    Outcome {
-        path,
-        expansions: search.expansions(),
-    }
+    let goal = padded_node(stride, goal);
+    let path_to_goal = || {
+        let nodes = search.path_to(goal).expect("a reached goal has a path");
+        (nodes, search.g(goal).expect("a reached goal has a cost"))
+    };
+    Outcome::finished(status, stride, path_to_goal, search.expansions())
 }

@@ -12,6 +12,9 @@ use std::time::{Duration, Instant};
 
 /// Expansions in a query's first step (the step doubles from there up to the batch size).
 const FIRST_BATCH: u64 = 64;
+/// How far the target's cost may lie above the best connection for the whole path to stand
+/// as the answer: floating-point noise between equal sums of 1 and sqrt 2 only.
+const WHOLE_PATH_SLACK: f64 = 1e-9;
 
 /// What the loop should do next.
 pub enum Step {
@@ -280,12 +283,18 @@ impl<'map> Worker<'map> {
 
     /// Sends the whole path once this side has reached its target: the answer, without
     /// waiting for the coordinator's stop and the other half (a round trip of wake-ups).
-    /// Not when the query wants the closed nodes of both sides, which only the stop brings.
+    /// Only when the path is the best connection this side knows: after pruning, the target
+    /// may be reached at a higher cost than a connection that justified a prune, and then the
+    /// answer runs through that connection (the stop and the halves). Not when the query
+    /// wants the closed nodes of both sides, which only the stop brings.
     fn send_whole(&mut self, ports: &Ports) -> Result<(), IpcError> {
         let Some(mut job) = self.job.take() else {
             return Ok(());
         };
-        if job.state == WorkerState::Reached && !job.answered && job.explored.is_none() {
+        let reached = job.state == WorkerState::Reached;
+        let target_g = self.search.g(job.target).unwrap_or(f64::INFINITY);
+        let best = target_g <= job.best.cost + WHOLE_PATH_SLACK;
+        if reached && best && !job.answered && job.explored.is_none() {
             let path = self.search.path_to(job.target).unwrap_or_default();
             let header = self.half_header(&job, !path.is_empty(), true);
             ports.send_half(header, &path)?;

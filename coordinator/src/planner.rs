@@ -2,8 +2,8 @@
 
 use crate::group::GroupError;
 use search::{
-    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Path, QueryError, Search, astar,
-    jps,
+    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
+    astar, jps,
 };
 use shared::HalfHeader;
 use shared::robot::Robot;
@@ -170,8 +170,7 @@ pub struct InProcessPlanner {
     graph: Graph,
     search: Search,
     jps: Jps,
-    /// Jump point maps by terrain code, built when a query first starts on that terrain.
-    jump_maps: [Option<JumpMap>; 4],
+    jump_maps: JumpMaps,
 }
 
 impl InProcessPlanner {
@@ -208,10 +207,12 @@ impl Planner for InProcessPlanner {
         let outcome = match engine {
             Engine::Astar => astar(&mut self.search, self.graph.view(), start, goal, heuristic),
             Engine::Jps => {
-                // The map of the start's terrain, built on first use.
-                let (grid, terrain) = (&self.grid, self.grid.terrain(start));
-                let map = self.jump_maps[usize::from(terrain.code())]
-                    .get_or_insert_with(|| JumpMap::of_terrain(grid, terrain));
+                let grid = &self.grid;
+                let (code, width, height) =
+                    (grid.terrain(start).code(), grid.width(), grid.height());
+                let map = self.jump_maps.get(code, width, height, |x, y| {
+                    grid.terrain(Cell::new(x, y)).code()
+                });
                 jps(&mut self.jps, map, start, goal, heuristic)
             }
         };

@@ -177,8 +177,7 @@ impl Jps {
     /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
     pub fn fmin(&mut self) -> Option<f64> {
         while let Some(&top) = self.open.peek() {
-            if self.table.is_open(top.node) && self.table.g(top.node).is_some_and(|g| top.has_g(g))
-            {
+            if self.table.open_g(top.node).is_some_and(|g| top.has_g(g)) {
                 return Some(top.f());
             }
             self.open.pop();

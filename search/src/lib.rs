@@ -30,7 +30,7 @@ pub mod range;
 mod sparse_table;
 
 pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar};
-pub use bitgrid::JumpMap;
+pub use bitgrid::{JumpMap, JumpMaps};
 pub use engine::Engine;
 pub use error::{GridError, QueryError};
 pub use grid::{Cell, Grid, NO_NODE, NodeId};

@@ -151,8 +151,9 @@ impl SparseTable {
         self.get(node).map(|s| s.parent)
     }
 
-    pub fn is_open(&self, node: NodeId) -> bool {
-        self.get(node).is_some_and(|s| s.stamp & 1 == 0)
+    /// The `g` of `node` if it is open.
+    pub fn open_g(&self, node: NodeId) -> Option<f64> {
+        self.get(node).filter(|s| s.stamp & 1 == 0).map(|s| s.g)
     }
 
     pub fn is_closed(&self, node: NodeId) -> bool {
@@ -203,11 +204,11 @@ mod tests {
         assert!(table.slots.len() >= 10_000);
         for node in 0..5000u32 {
             assert_eq!(table.g(node * 7), Some(f64::from(node)));
-            assert!(table.is_open(node * 7));
+            assert_eq!(table.open_g(node * 7), Some(f64::from(node)));
         }
         assert_eq!(table.g(3), None);
         assert_eq!(table.close_if(14, |g| g == 2.0), Some((2.0, 7)));
-        assert!(table.is_closed(14) && !table.is_open(14));
+        assert!(table.is_closed(14) && table.open_g(14).is_none());
         assert_eq!(table.close_if(14, |_| true), None);
         assert_eq!(table.path_to(21), Some(vec![0, 7, 14, 21]));
         table.open(14, 1.5, 0);
@@ -218,6 +219,6 @@ mod tests {
         assert_eq!(table.g(1_000_003), Some(9.0));
         table.begin();
         assert_eq!(table.g(14), None);
-        assert!(!table.is_open(0) && !table.is_closed(0));
+        assert!(table.open_g(0).is_none() && !table.is_closed(0));
     }
 }

@@ -117,23 +117,24 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     }
     let settings = args.search.settings()?;
     let rules = args.search.rules();
-    // The baseline, and jump point search in process where it applies, unless the chosen
-    // run is that one.
-    let mut in_process: Vec<(InProcessPlanner, Settings)> = Vec::new();
-    if args.compare {
-        let heuristic = settings.heuristic;
-        for engine in [Engine::Astar, Engine::Jps] {
-            let chosen =
-                !args.search.in_group() && engine == settings.engine.resolve(rules, heuristic);
-            let applies = engine.resolve(rules, heuristic) == engine;
-            if applies && (engine == Engine::Astar || !chosen) {
-                in_process.push((
-                    InProcessPlanner::new(grid.clone(), rules),
-                    Settings { heuristic, engine },
-                ));
-            }
-        }
-    }
+    // The baseline (A* in process), and jump point search in process where it applies,
+    // unless that is the chosen run.
+    let heuristic = settings.heuristic;
+    let jps_applies = Engine::Jps.resolve(rules, heuristic) == Engine::Jps;
+    let chosen_is_jps_in_process =
+        !args.search.in_group() && settings.engine.resolve(rules, heuristic) == Engine::Jps;
+    let engines: &[Engine] = match (args.compare, jps_applies && !chosen_is_jps_in_process) {
+        (false, _) => &[],
+        (true, false) => &[Engine::Astar],
+        (true, true) => &[Engine::Astar, Engine::Jps],
+    };
+    let mut in_process: Vec<(InProcessPlanner, Settings)> = engines
+        .iter()
+        .map(|&engine| {
+            let planner = InProcessPlanner::new(grid.clone(), rules);
+            (planner, Settings { heuristic, engine })
+        })
+        .collect();
     let mut planner = args.search.planner(grid)?;
     let scenarios = bench::select(&file, args.limit);
     let bar = ProgressBar::new(scenarios.len() as u64).with_style(

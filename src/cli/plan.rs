@@ -5,6 +5,7 @@ use crate::exit::Exit;
 use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
+use coordinator::bench::Settings;
 use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
@@ -204,8 +205,7 @@ fn execute(
         json,
     } = job;
     let LoadedMap { grid, frame } = map;
-    let heuristic = search.heuristic();
-    let engine = search.engine()?;
+    let Settings { heuristic, engine } = search.settings()?;
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;

@@ -9,6 +9,7 @@
 use super::{SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
+use coordinator::bench::Settings;
 use coordinator::{PlanError, PlanRequest};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
@@ -80,8 +81,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         }
     };
     let mut planner = args.search.planner(grid)?;
-    let heuristic = args.search.heuristic();
-    let engine = args.search.engine()?;
+    let Settings { heuristic, engine } = args.search.settings()?;
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.

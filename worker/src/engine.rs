@@ -2,7 +2,7 @@
 //! uses. Node ids are the padded grid's in both, so batches, the mirror and half paths do
 //! not depend on the engine.
 
-use search::{Engine, GraphView, Jps, JumpMap, NodeId, Pruning, Search, SearchSpec, Status};
+use search::{Engine, GraphView, Jps, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status};
 
 /// The shared map as a worker sees it: the move table, and the terrain of every node (for
 /// the jump point maps).
@@ -18,10 +18,10 @@ pub struct SharedMap<'map> {
 pub struct Searcher {
     astar: Search,
     jps: Jps,
-    /// Jump point maps by terrain code, built the first time a query starts on it.
-    jump_maps: [Option<JumpMap>; 4],
+    jump_maps: JumpMaps,
     running: Engine,
-    terrain: usize,
+    /// The terrain code of the running query's root (its jump map).
+    terrain: u8,
 }
 
 impl Searcher {
@@ -33,14 +33,11 @@ impl Searcher {
             Engine::Jps => {
                 let root = map.graph.node(spec.root) as usize;
                 // The worker refused a job whose root has no passable terrain code.
-                self.terrain = usize::from(map.terrain[root]);
+                self.terrain = map.terrain[root];
                 let (width, height) = (map.graph.width(), map.graph.height());
                 let stride = width as usize + 2;
-                let code = self.terrain as u8;
-                let jump_map = self.jump_maps[self.terrain].get_or_insert_with(|| {
-                    JumpMap::from_fn(width, height, |x, y| {
-                        map.terrain[(y as usize + 1) * stride + x as usize + 1] == code
-                    })
+                let jump_map = self.jump_maps.get(self.terrain, width, height, |x, y| {
+                    map.terrain[(y as usize + 1) * stride + x as usize + 1]
                 });
                 self.jps.begin(jump_map, spec);
             }
@@ -51,8 +48,9 @@ impl Searcher {
         match self.running {
             Engine::Astar => self.astar.expand(map.graph, budget),
             Engine::Jps => {
-                let jump_map = self.jump_maps[self.terrain]
-                    .as_ref()
+                let jump_map = self
+                    .jump_maps
+                    .built(self.terrain)
                     .expect("built when the query began");
                 self.jps.expand(jump_map, budget)
             }

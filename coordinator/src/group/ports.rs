@@ -105,10 +105,7 @@ impl Ports {
     /// Sends a command to both workers of a pair and wakes them. More receivers than two
     /// are tools listening in; fewer means a worker is gone.
     pub fn command(&self, pair: usize, command: Command) -> Result<(), GroupError> {
-        let delivered = self.commands[pair].send(command)?;
-        if delivered < 2 {
-            return Err(GroupError::CommandUndelivered { pair, delivered });
-        }
-        Ok(())
+        self.post(pair, command)?;
+        Ok(self.commands[pair].wake()?)
     }
 }

@@ -244,25 +244,43 @@ impl GroupPlanner {
         Ok(())
     }
 
-    /// Joins the halves of a finished query into the answer, or takes the whole path a side
-    /// sent when it reached its target.
+    /// Joins the halves of a finished query into the answer. A whole path that a side sent
+    /// when it reached its target joins the one-node half of the other side's root (whose
+    /// counters are not waited for: they count as zero).
     pub(super) fn finish(&self, active: &Active) -> Result<PlanOutcome, ProtocolError> {
         let query = active.query;
-        if let Some(side) = Side::BOTH.into_iter().find(|side| {
+        let whole = Side::BOTH.into_iter().find(|side| {
             active.halves[side.index()]
                 .as_ref()
                 .is_some_and(|h| h.header.whole == 1)
-        }) {
-            return self.finish_whole(active, side);
-        }
-        let ([Some(fwd), Some(bwd)], Some(Stop { meet, .. })) = (&active.halves, active.stop)
-        else {
-            return Err(ProtocolError::HalvesDoNotJoin { query });
+        });
+        let root_only = |cell: Cell| Half {
+            header: HalfHeader {
+                found: 1,
+                ..HalfHeader::default()
+            },
+            nodes: vec![self.grid.node(cell)],
+            explored: Vec::new(),
         };
-        let path = if meet.exists() {
-            Some(self.join(active, meet.node, fwd, bwd)?)
-        } else {
-            None
+        let (start, goal) = (active.request.start, active.request.goal);
+        let (fwd_root, bwd_root);
+        let (fwd, bwd, meet) = match (whole, &active.halves, active.stop) {
+            (Some(Side::Forward), [Some(fwd), _], _) => {
+                bwd_root = root_only(goal);
+                (fwd, &bwd_root, Some(self.grid.node(goal)))
+            }
+            (Some(Side::Backward), [_, Some(bwd)], _) => {
+                fwd_root = root_only(start);
+                (&fwd_root, bwd, Some(self.grid.node(start)))
+            }
+            (None, [Some(fwd), Some(bwd)], Some(Stop { meet, .. })) => {
+                (fwd, bwd, meet.exists().then_some(meet.node))
+            }
+            _ => return Err(ProtocolError::HalvesDoNotJoin { query }),
+        };
+        let path = match meet {
+            Some(meet) => Some(self.join(active, meet, fwd, bwd)?),
+            None => None,
         };
         let stats = GroupStats::from_halves(&fwd.header, &bwd.header, active.reports);
         let explored = active.request.explored.then(|| {
@@ -276,7 +294,7 @@ impl GroupPlanner {
             Explored {
                 forward: cells(fwd),
                 backward: cells(bwd),
-                meet: meet.exists().then(|| self.grid.cell(meet.node)),
+                meet: meet.map(|node| self.grid.cell(node)),
             }
         });
         Ok(PlanOutcome {
@@ -284,51 +302,6 @@ impl GroupPlanner {
             path,
             engine: active.engine,
             expansions: fwd.header.expansions + bwd.header.expansions,
-            elapsed: active.started.elapsed(),
-            optimal: self.options.meet == MeetRule::Optimal
-                && active.request.heuristic.is_admissible(self.rules),
-            group: Some(stats),
-        })
-    }
-
-    /// The answer from the whole path `side` sent. The other side's counters are not waited
-    /// for: they count as zero.
-    fn finish_whole(&self, active: &Active, side: Side) -> Result<PlanOutcome, ProtocolError> {
-        let query = active.query;
-        let half = active.halves[side.index()]
-            .as_ref()
-            .expect("the whole half is there");
-        let (start, goal) = (active.request.start, active.request.goal);
-        let (root, target) = match side {
-            Side::Forward => (start, goal),
-            Side::Backward => (goal, start),
-        };
-        let ends = |nodes: &[NodeId]| {
-            nodes.first() == Some(&self.grid.node(root))
-                && nodes.last() == Some(&self.grid.node(target))
-        };
-        if half.header.found != 1
-            || !ends(&half.nodes)
-            || !half.nodes.iter().all(|&n| self.grid.is_map_node(n))
-        {
-            return Err(ProtocolError::HalvesDoNotJoin { query });
-        }
-        let mut cells: Vec<Cell> = half.nodes.iter().map(|&n| self.grid.cell(n)).collect();
-        if side == Side::Backward {
-            cells.reverse();
-        }
-        let cost = check_path(&self.grid, self.rules, &cells)
-            .map_err(|source| ProtocolError::InvalidPath { query, source })?;
-        let none = HalfHeader::default();
-        let stats = match side {
-            Side::Forward => GroupStats::from_halves(&half.header, &none, active.reports),
-            Side::Backward => GroupStats::from_halves(&none, &half.header, active.reports),
-        };
-        Ok(PlanOutcome {
-            explored: None,
-            path: Some(Path { cells, cost }),
-            engine: active.engine,
-            expansions: stats.expansions_fwd + stats.expansions_bwd,
             elapsed: active.started.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.rules),

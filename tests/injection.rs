@@ -217,6 +217,33 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     let optimum = 38.0 * std::f64::consts::SQRT_2 + 10.0;
     assert!((cost - optimum).abs() < 1e-9, "{cost} vs {optimum}");
 
+    // A connection cheaper than the target (the other side claims the start at cost 0, sent
+    // before the start command): the worker still closes its target, but its path is not the
+    // best connection, so it must not send it as the answer; it reports and waits for the
+    // stop, and answers it with the half through the connection.
+    batch(
+        4,
+        1,
+        &[ClosedNode {
+            node: s,
+            parent: s,
+            g: 0.0,
+        }],
+    );
+    send(start(4, s, g));
+    let reached = wait_for!(reports, drain_all, report_state(WorkerState::Reached, 4));
+    assert_eq!((reached.meet, reached.cost), (s, 0.0));
+    send(Command::stop(4, s));
+    let half = wait_for!(
+        halves,
+        drain_all,
+        |nodes: &[NodeId], header: &HalfHeader| {
+            (header.query == 4).then(|| (*header, nodes.to_vec()))
+        }
+    );
+    assert_eq!((half.0.whole, half.0.found), (0, 1), "{half:?}");
+    assert_eq!(half.1, vec![s]);
+
     assert!(worker.try_wait().unwrap().is_none(), "the worker died");
     send(Command::shutdown());
     let status = worker.wait().unwrap();

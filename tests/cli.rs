@@ -116,6 +116,35 @@ fn the_engine_that_ran_is_reported() {
     assert!(stderr(&refused).contains("--engine jps cannot run with --meet paper"));
 }
 
+/// The group's coordinator answers a query itself when its own search finishes within the
+/// inline budget, a pair answers the others, and the output says which: the same cost
+/// either way.
+#[test]
+fn who_answered_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write(dir.path(), "m.map", MAP);
+    let map = map.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["--json"];
+        args.extend_from_slice(extra);
+        let out = plan_on(map, "0,0", "3,3", &args);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        json(&out)
+    };
+    let by_coordinator = run(&[]);
+    assert_eq!(by_coordinator["answered_by"], "coordinator");
+    assert!(by_coordinator["group"].is_null());
+    let by_pair = run(&["--inline", "0"]);
+    assert_eq!(by_pair["answered_by"], "pair");
+    assert!(by_pair["group"]["expansions_fwd"].as_u64().is_some());
+    assert_eq!(by_coordinator["cost"], by_pair["cost"]);
+    // The paper's rule is the pairs' own: never answered inline.
+    assert_eq!(run(&["--meet", "paper"])["answered_by"], "pair");
+    assert_eq!(run(&["--mode", "inproc"])["answered_by"], "in_process");
+    let text = stdout(&plan_on(map, "0,0", "3,3", &[]));
+    assert!(text.contains("answered by the coordinator"), "{text}");
+}
+
 #[test]
 fn manhattan_is_flagged_as_possibly_not_optimal() {
     let out = twinstar(&["plan", "--heuristic", "manhattan", "--json"]);

@@ -91,6 +91,7 @@ fn case(fault: &str, replaces: bool) {
         meet: MeetRule::Optimal,
         batch: DEFAULT_BATCH,
         prune: true,
+        inline: 0,
         executable: std::env::current_exe().unwrap(),
     };
     let mut group = GroupPlanner::start(grid, MoveRules::default(), options).unwrap();

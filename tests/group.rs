@@ -84,7 +84,7 @@ proptest! {
         let mut args = vec![
             "bench".to_string(), "--scen".into(), scen.display().to_string(),
             "--map".into(), map.display().to_string(), "--mode".into(), "group".into(),
-            "--pairs".into(), pairs.to_string(), "--batch".into(), batch.to_string(), "--json".into(),
+            "--inline".into(), "0".into(), "--pairs".into(), pairs.to_string(), "--batch".into(), batch.to_string(), "--json".into(),
         ];
         if rules.corner_cutting {
             args.push("--corner-cutting".into());
@@ -148,7 +148,7 @@ proptest! {
             let (pairs, batch) = (pairs.to_string(), batch.to_string());
             let out = twinstar(&[
                 "bench", "--scen", scen.to_str().unwrap(), "--map", map.to_str().unwrap(),
-                "--mode", mode, "--engine", "jps", "--pairs", &pairs, "--batch", &batch, "--json",
+                "--mode", mode, "--engine", "jps", "--inline", "0", "--pairs", &pairs, "--batch", &batch, "--json",
             ]);
             prop_assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
             let v = json(&out);
@@ -179,6 +179,8 @@ fn unreachable_goal_ends_when_one_side_is_exhausted() {
         "1,1",
         "--goal",
         "299,299",
+        "--inline",
+        "0",
         "--json",
     ]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
@@ -233,7 +235,8 @@ fn two_groups_run_at_once() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = random_bench(dir.path(), &grid, &queries);
     let args = [
-        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--batch", "16", "--json",
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1", "--batch", "16",
+        "--json",
     ];
     let first = Run::start(&args);
     let second = Run::start(&args);
@@ -251,7 +254,9 @@ fn interrupted_coordinator_cleans_up() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
     for signal in [libc::SIGINT, libc::SIGTERM] {
-        let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+        let run = Run::start(&[
+            "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
+        ]);
         wait_for_workers(run.pid());
         run.signal(signal);
         let out = run.finish();
@@ -266,7 +271,9 @@ fn interrupted_coordinator_cleans_up() {
 fn workers_leave_when_the_coordinator_is_killed() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let run = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
+    ]);
     let pid = run.pid();
     wait_for_workers(pid);
     run.signal(libc::SIGKILL);
@@ -301,7 +308,9 @@ fn long_bench(dir: &std::path::Path) -> (String, String) {
 fn a_new_group_removes_the_files_of_a_crashed_one() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let crashed = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let crashed = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
+    ]);
     let crashed_pid = crashed.pid();
     wait_for_workers(crashed_pid);
     let _guard = crashed.kill_leaving_files();
@@ -314,7 +323,9 @@ fn a_new_group_removes_the_files_of_a_crashed_one() {
     // something to remove whatever the order.
     std::fs::write(format!("/dev/shm/iox2_ts{crashed_pid:x}x0_planted"), b"").unwrap();
     assert!(!leftovers(crashed_pid).files.is_empty());
-    let running = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let running = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
+    ]);
     wait_for_workers(running.pid());
     let out = twinstar(&["plan", "--json"]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
@@ -407,7 +418,7 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
         .collect();
     let (map, scen) = random_bench(dir.path(), &grid, &queries);
     let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--pairs", "1", "--json",
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1", "--json",
     ]);
     let pid = run.pid();
     wait_for_workers(pid);
@@ -498,7 +509,14 @@ fn serve_replaces_workers_killed_between_queries() {
     let grid = random_grid(120, 120, 0.2, 5).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
     let free = free_cells(&grid);
-    let mut run = Run::serve(&["--map", map.to_str().unwrap(), "--pairs", "1"]);
+    let mut run = Run::serve(&[
+        "--map",
+        map.to_str().unwrap(),
+        "--inline",
+        "0",
+        "--pairs",
+        "1",
+    ]);
     let pid = run.pid();
     let check = |run: &mut Run, i: usize| {
         let (s, g) = (free[i * 31 % free.len()], free[(i * 57 + 999) % free.len()]);
@@ -566,7 +584,14 @@ fn ten_thousand_queries_through_one_group_in_bounded_memory() {
     let grid = random_grid(64, 64, 0.2, 9).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
     let free = free_cells(&grid);
-    let mut run = Run::serve(&["--map", map.to_str().unwrap(), "--pairs", "1"]);
+    let mut run = Run::serve(&[
+        "--map",
+        map.to_str().unwrap(),
+        "--inline",
+        "0",
+        "--pairs",
+        "1",
+    ]);
     let pid = run.pid();
     let total_rss = || {
         rss_kib(pid)
@@ -614,7 +639,9 @@ fn group_files_are_private_to_their_user() {
     use std::os::unix::process::CommandExt;
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let run = Run::start(&["bench", "--scen", &scen, "--map", &map, "--pairs", "1"]);
+    let run = Run::start(&[
+        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
+    ]);
     wait_for_workers(run.pid());
     let files = leftovers(run.pid()).files;
     assert!(files.len() > 10, "{files:?}");
@@ -677,6 +704,8 @@ fn a_killed_tracker_is_replaced_and_no_path_is_lost() {
         scen.to_str().unwrap(),
         "--map",
         map.to_str().unwrap(),
+        "--inline",
+        "0",
         "--pairs",
         "1",
         "--smooth",

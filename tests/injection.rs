@@ -160,7 +160,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             fmin: 0.0,
             best: f64::INFINITY,
             best_node: NO_NODE,
-            reserved: 0,
+            answered: 0,
         };
         to_worker.send_slice(header, nodes).unwrap();
     };

@@ -9,6 +9,6 @@ pub mod group;
 mod planner;
 
 pub use planner::{
-    Explored, GroupStats, InProcessPlanner, Mode, PlanError, PlanOutcome, PlanRequest, Planner,
-    start_planner,
+    AnsweredBy, Explored, GroupStats, InProcessPlanner, Mode, PlanError, PlanOutcome, PlanRequest,
+    Planner, start_planner,
 };

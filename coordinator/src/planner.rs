@@ -3,7 +3,7 @@
 use crate::group::GroupError;
 use search::{
     Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
-    astar, jps,
+    astar_within, jps_within,
 };
 use shared::HalfHeader;
 use shared::robot::Robot;
@@ -36,10 +36,25 @@ pub struct PlanOutcome {
     /// The cost is provably the optimum: the heuristic is admissible under the move rules
     /// (and, in the group, the stopping rule is the optimal one).
     pub optimal: bool,
-    /// How the two sides shared the work, when the process group answered.
+    /// Who searched.
+    pub answered_by: AnsweredBy,
+    /// How the two sides shared the work, when a pair of the group answered.
     pub group: Option<GroupStats>,
     /// When the request asked for it.
     pub explored: Option<Explored>,
+}
+
+/// Who answered a query.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AnsweredBy {
+    /// The one-process planner.
+    InProcess,
+    /// The group's coordinator, with its own search: the query took no more than the
+    /// inline budget of expansions.
+    Coordinator,
+    /// A forward/backward pair of the group.
+    Pair,
 }
 
 /// The cells a query's searches closed, and where the two sides met.
@@ -184,28 +199,31 @@ impl InProcessPlanner {
             jump_maps: Default::default(),
         }
     }
-}
 
-impl Planner for InProcessPlanner {
-    fn grid(&self) -> &Grid {
-        &self.grid
+    /// The move table of the planner's grid.
+    pub fn graph(&self) -> &Graph {
+        &self.graph
     }
 
-    fn rules(&self) -> MoveRules {
-        self.graph.rules()
-    }
-
-    fn mode(&self) -> &'static str {
-        "inproc"
-    }
-
-    fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {
+    /// Answers `request` unless that takes more than `limit` expansions (`Ok(None)`).
+    pub fn plan_within(
+        &mut self,
+        request: PlanRequest,
+        limit: u64,
+    ) -> Result<Option<PlanOutcome>, PlanError> {
         let started = Instant::now();
         self.grid.check_query(request.start, request.goal)?;
         let engine = request.engine.resolve(self.rules(), request.heuristic);
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
         let outcome = match engine {
-            Engine::Astar => astar(&mut self.search, self.graph.view(), start, goal, heuristic),
+            Engine::Astar => astar_within(
+                &mut self.search,
+                self.graph.view(),
+                start,
+                goal,
+                heuristic,
+                limit,
+            ),
             Engine::Jps => {
                 let grid = &self.grid;
                 let (code, width, height) =
@@ -213,8 +231,11 @@ impl Planner for InProcessPlanner {
                 let map = self.jump_maps.get(code, width, height, |x, y| {
                     grid.terrain(Cell::new(x, y)).code()
                 });
-                jps(&mut self.jps, map, start, goal, heuristic)
+                jps_within(&mut self.jps, map, start, goal, heuristic, limit)
             }
+        };
+        let Some(outcome) = outcome else {
+            return Ok(None);
         };
         let explored = request.explored.then(|| {
             let view = self.graph.view();
@@ -231,14 +252,34 @@ impl Planner for InProcessPlanner {
                 ..Explored::default()
             }
         });
-        Ok(PlanOutcome {
+        Ok(Some(PlanOutcome {
             path: outcome.path,
             engine,
             expansions: outcome.expansions,
             elapsed: started.elapsed(),
             optimal: request.heuristic.is_admissible(self.graph.rules()),
+            answered_by: AnsweredBy::InProcess,
             group: None,
             explored,
-        })
+        }))
+    }
+}
+
+impl Planner for InProcessPlanner {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn rules(&self) -> MoveRules {
+        self.graph.rules()
+    }
+
+    fn mode(&self) -> &'static str {
+        "inproc"
+    }
+
+    fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {
+        let outcome = self.plan_within(request, u64::MAX)?;
+        Ok(outcome.expect("a search without a limit finishes"))
     }
 }

@@ -154,11 +154,6 @@ impl Search {
         status
     }
 
-    /// Runs the query to the end.
-    pub fn run(&mut self, graph: GraphView<'_>) -> Status {
-        self.expand(graph, u64::MAX)
-    }
-
     /// Current status (searching before the first expansion).
     pub fn status(&self) -> Status {
         self.status.unwrap_or(Status::Searching)
@@ -411,12 +406,33 @@ pub fn astar(
     goal: Cell,
     heuristic: Heuristic,
 ) -> Outcome {
+    astar_within(search, graph, start, goal, heuristic, u64::MAX)
+        .expect("a search without a limit finishes")
+}
+
+/// [`astar`] that gives up (`None`) once it has expanded `limit` nodes without finishing.
+pub fn astar_within(
+    search: &mut Search,
+    graph: GraphView<'_>,
+    start: Cell,
+    goal: Cell,
+    heuristic: Heuristic,
+    limit: u64,
+) -> Option<Outcome> {
     search.begin(graph, SearchSpec::one_way(start, goal, heuristic));
-    let status = search.run(graph);
+    let status = search.expand(graph, limit);
+    if status == Status::Searching {
+        return None;
+    }
     let goal = graph.node(goal);
     let path_to_goal = || {
         let nodes = search.path_to(goal).expect("a reached goal has a path");
         (nodes, search.g(goal).expect("a reached goal has a cost"))
     };
-    Outcome::finished(status, graph.stride(), path_to_goal, search.expansions())
+    Some(Outcome::finished(
+        status,
+        graph.stride(),
+        path_to_goal,
+        search.expansions(),
+    ))
 }

@@ -122,11 +122,6 @@ impl Jps {
         status
     }
 
-    /// Runs the query to the end.
-    pub fn run(&mut self, map: &JumpMap) -> Status {
-        self.expand(map, u64::MAX)
-    }
-
     pub fn status(&self) -> Status {
         self.status.unwrap_or(Status::Searching)
     }
@@ -478,13 +473,35 @@ pub fn jps(
     goal: Cell,
     heuristic: Heuristic,
 ) -> Outcome {
+    jps_within(search, map, start, goal, heuristic, u64::MAX)
+        .expect("a search without a limit finishes")
+}
+
+/// [`jps`] that gives up (`None`) once it has expanded `limit` jump points without
+/// finishing.
+pub fn jps_within(
+    search: &mut Jps,
+    map: &JumpMap,
+    start: Cell,
+    goal: Cell,
+    heuristic: Heuristic,
+    limit: u64,
+) -> Option<Outcome> {
     search.begin(map, SearchSpec::one_way(start, goal, heuristic));
-    let status = search.run(map);
+    let status = search.expand(map, limit);
+    if status == Status::Searching {
+        return None;
+    }
     let stride = map.width() + 2;
     let goal = padded_node(stride, goal);
     let path_to_goal = || {
         let nodes = search.path_to(goal).expect("a reached goal has a path");
         (nodes, search.g(goal).expect("a reached goal has a cost"))
     };
-    Outcome::finished(status, stride, path_to_goal, search.expansions())
+    Some(Outcome::finished(
+        status,
+        stride,
+        path_to_goal,
+        search.expansions(),
+    ))
 }

@@ -29,11 +29,11 @@ pub mod random;
 pub mod range;
 mod sparse_table;
 
-pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar};
+pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar, astar_within};
 pub use bitgrid::{JumpMap, JumpMaps};
 pub use engine::Engine;
 pub use error::{GridError, QueryError};
 pub use grid::{Cell, Grid, NO_NODE, NodeId};
 pub use heuristic::Heuristic;
-pub use jps::{Jps, jps};
+pub use jps::{Jps, jps, jps_within};
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};

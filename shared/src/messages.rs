@@ -176,7 +176,11 @@ pub struct BatchHeader {
     pub fmin: f64,
     pub best: f64,
     pub best_node: NodeId,
-    pub reserved: u32,
+    /// 1 on the empty batch a side sends after the query's whole path went to the
+    /// coordinator: the receiver drops the query at once (a side that lost the race would
+    /// otherwise search on until the coordinator's stop, on a core the coordinator needs to
+    /// hand out the answer).
+    pub answered: u32,
 }
 
 /// A worker's frontier, sent to the coordinator after every batch it publishes.

@@ -280,6 +280,11 @@ fn print_text(report: &BenchReport) {
     );
     if let Some(g) = &report.group {
         println!(
+            "answered    {} by the coordinator itself (within --inline), {} by a pair",
+            g.answered_by_coordinator,
+            report.scenarios as u64 - g.answered_by_coordinator
+        );
+        println!(
             "sides       forward {} / backward {} expansions; per query {:.1} messages \
              ({:.1} batches, {:.1} reports, {:.0} nodes streamed); messaging {:.1} % of worker time",
             g.expansions_fwd,

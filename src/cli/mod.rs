@@ -12,7 +12,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coordinator::Planner;
 use coordinator::bench::Settings;
-use coordinator::group::{DEFAULT_BATCH, GroupOptions};
+use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
 use search::range::{COORDINATE, RESOLUTION};
 use search::{Cell, Connectivity, Engine, Grid, Heuristic, MoveRules};
@@ -130,6 +130,11 @@ struct SearchArgs {
     /// Turn off the workers' NBA* pruning with the other side's bounds.
     #[arg(long)]
     no_prune: bool,
+    /// Expansions the coordinator spends on a query itself before it hands it to a pair
+    /// (optimal rule; 0: every query goes to a pair). Short queries cost less answered
+    /// there than the wake-ups of a pair's answer.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_INLINE)]
+    inline: u64,
 }
 
 impl SearchArgs {
@@ -160,6 +165,7 @@ impl SearchArgs {
                 },
                 batch: self.batch,
                 prune: !self.no_prune,
+                inline: self.inline,
                 executable: std::env::current_exe()
                     .context("cannot find the twinstar executable to start workers from")?,
             }),

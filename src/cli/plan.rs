@@ -6,7 +6,7 @@ use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::bench::Settings;
-use coordinator::{GroupStats, PlanOutcome, PlanRequest, Planner};
+use coordinator::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
 use search::{Cell, Engine, Heuristic, MoveRules, QueryError};
@@ -69,6 +69,9 @@ struct PlanJson<'a> {
     mode: &'static str,
     /// The engine that ran (`astar` where jump point search does not apply).
     engine: Engine,
+    /// Who searched: `in_process`, the group's `coordinator` (a query within its inline
+    /// budget) or a `pair` of workers.
+    answered_by: AnsweredBy,
     found: bool,
     /// Where the map lies in the world (metres, radians).
     frame: MapFrame,
@@ -86,7 +89,7 @@ struct PlanJson<'a> {
     path_cells: usize,
     expansions: u64,
     time_ms: f64,
-    /// How the group's two sides shared the work (`null` in inproc mode).
+    /// How the group's two sides shared the work (`null` unless a pair answered).
     group: Option<GroupStats>,
     /// With --smooth: the robot, and what smoothing and tracking made of the path.
     robot: Option<Robot>,
@@ -355,6 +358,7 @@ fn to_json<'a>(
         moves: planner.rules(),
         mode: planner.mode(),
         engine: outcome.engine,
+        answered_by: outcome.answered_by,
         found: outcome.path.is_some(),
         cost: outcome.path.as_ref().map(|p| p.cost),
         optimal: outcome.optimal,
@@ -404,8 +408,12 @@ fn print_text(
     if outcome.engine == Engine::Jps {
         println!("engine      jps (the nodes expanded are jump points)");
     }
+    let by = match outcome.answered_by {
+        AnsweredBy::Coordinator => ", answered by the coordinator",
+        AnsweredBy::InProcess | AnsweredBy::Pair => "",
+    };
     println!(
-        "time        {:.3} ms ({}, {})",
+        "time        {:.3} ms ({}, {}{by})",
         outcome.elapsed.as_secs_f64() * 1e3,
         planner.mode(),
         outcome.engine

@@ -10,7 +10,7 @@ use super::{SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
-use coordinator::{PlanError, PlanRequest};
+use coordinator::{AnsweredBy, PlanError, PlanRequest};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
@@ -60,6 +60,8 @@ enum Answer {
         cost_m: Option<f64>,
         /// The engine that ran.
         engine: search::Engine,
+        /// Who searched ([`AnsweredBy`]).
+        answered_by: AnsweredBy,
         expansions: u64,
         time_ms: f64,
         #[serde(skip_serializing_if = "Option::is_none")]
@@ -158,6 +160,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                             cost: outcome.path.as_ref().map(|p| p.cost),
                             cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
                             engine: outcome.engine,
+                            answered_by: outcome.answered_by,
                             expansions: outcome.expansions,
                             time_ms: outcome.elapsed.as_secs_f64() * 1e3,
                             path: args.paths.then(|| {

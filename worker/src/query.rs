@@ -10,8 +10,12 @@ use search::{Cell, Engine, NodeId, Pruning, SearchSpec, Status};
 use shared::*;
 use std::time::{Duration, Instant};
 
-/// Expansions in a query's first step (the step doubles from there up to the batch size).
+/// Expansions in a query's first batch (batches double from there up to the job's size).
 const FIRST_BATCH: u64 = 64;
+/// How often a searching side looks at its commands and the other side's batches: a stop
+/// and the next query wait at most this long (and a step's length) for a side that lost
+/// the race, and an empty look costs about half a microsecond.
+const POLL_PERIOD: Duration = Duration::from_micros(10);
 /// How far the target's cost may lie above the best connection for the whole path to stand
 /// as the answer: floating-point noise between equal sums of 1 and sqrt 2 only.
 const WHOLE_PATH_SLACK: f64 = 1e-9;
@@ -31,10 +35,12 @@ struct Running {
     root: Cell,
     target: NodeId,
     meet_rule: MeetRule,
-    /// Expansions in the next step: starts small and doubles up to `batch_max`, so that a
+    /// Expansions in the next batch: starts small and doubles up to `batch_max`, so that a
     /// short query exchanges its first nodes early and a long one sends few messages.
     batch: u64,
     batch_max: u64,
+    /// Expansions since the last batch went out.
+    unsent: u64,
     state: WorkerState,
     /// Batches published and batches of the other side processed, in this query.
     sent: u64,
@@ -42,6 +48,9 @@ struct Running {
     best: Connection,
     best_closed: Connection,
     reach: f64,
+    /// The closed nodes and a report go out next: a batch is full, the state changed, or
+    /// the other side's news moved the bounds. A report always follows every node closed
+    /// so far (the coordinator's rule counts on `sent`), so no step expands until then.
     report_due: bool,
     prune: bool,
     /// The other side's fmin, from its latest batch.
@@ -79,6 +88,8 @@ pub struct Worker<'map> {
     outbox: Vec<ClosedNode>,
     /// Scratch list of the nodes closed by one expansion step.
     closed: Vec<NodeId>,
+    /// When the commands and batches were last taken.
+    polled: Instant,
     counters: Counters,
 }
 
@@ -96,19 +107,27 @@ impl<'map> Worker<'map> {
             early: Vec::new(),
             outbox: Vec::new(),
             closed: Vec::new(),
+            polled: Instant::now(),
             counters: Counters::default(),
         }
     }
 
     pub fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
         let started = Instant::now();
-        if self.take_commands(ports)? {
-            return Ok(Step::Shutdown);
+        let searching = self
+            .job
+            .as_ref()
+            .is_some_and(|job| job.state == WorkerState::Searching && !job.report_due);
+        if !searching || started - self.polled >= POLL_PERIOD {
+            self.polled = started;
+            if self.take_commands(ports)? {
+                return Ok(Step::Shutdown);
+            }
+            self.take_batches(ports)?;
         }
-        self.take_batches(ports)?;
         let searched = Instant::now();
         self.counters.messaging += searched - started;
-        if self.outbox.is_empty() {
+        if !self.job.as_ref().is_some_and(|job| job.report_due) {
             self.expand();
         }
         let flushing = Instant::now();
@@ -197,6 +216,7 @@ impl<'map> Worker<'map> {
             meet_rule: job.meet_rule,
             batch: FIRST_BATCH.min(u64::from(job.batch)),
             batch_max: u64::from(job.batch),
+            unsent: 0,
             state: WorkerState::Searching,
             sent: 0,
             seen: 0,
@@ -299,6 +319,16 @@ impl<'map> Worker<'map> {
             let header = self.half_header(&job, !path.is_empty(), true);
             ports.send_half(header, &path)?;
             job.answered = true;
+            let ended = BatchHeader {
+                query: job.query,
+                seq: job.sent + 1,
+                fmin: f64::INFINITY,
+                best: target_g,
+                best_node: job.target,
+                answered: 1,
+            };
+            // Best effort: if the other side's buffer is full, the coordinator's stop ends it.
+            ports.send_batch(ended, &[])?;
         }
         self.job = Some(job);
         Ok(())
@@ -327,6 +357,11 @@ impl<'map> Worker<'map> {
         let Some(job) = self.job.as_mut() else {
             return;
         };
+        if header.answered == 1 {
+            tracing::trace!(query = job.query, "the other side answered");
+            self.job = None;
+            return;
+        }
         if header.seq != job.seen + 1 {
             tracing::error!(
                 query = header.query,
@@ -344,6 +379,7 @@ impl<'map> Worker<'map> {
             tracing::error!(?bad, "rejected a batch with an invalid node");
             return;
         }
+        let known = (job.best, job.best_closed);
         for closed in nodes {
             self.mirror.insert(closed.node, closed.g);
             if let Some(own) = self.search.g(closed.node) {
@@ -366,7 +402,10 @@ impl<'map> Worker<'map> {
             });
         }
         job.seen += 1;
-        job.report_due = true;
+        // A better connection may end the query: the coordinator hears of it now. Otherwise
+        // the count of batches seen goes out with this side's next batch (a report per batch
+        // received made the two sides answer each other's batches with tiny ones).
+        job.report_due |= (job.best, job.best_closed) != known;
         self.counters.batches_received += 1;
     }
 
@@ -383,8 +422,12 @@ impl<'map> Worker<'map> {
                 other_fmin: job.peer_fmin,
             }));
         }
-        let status = self.search.expand(self.map, job.batch);
-        job.batch = (job.batch * 2).min(job.batch_max);
+        // A step ends within microseconds, to take commands in time (a whole batch took up
+        // to 0.5 ms: the stop, and the next query, waited that long for it).
+        let budget = (job.batch - job.unsent.min(job.batch)).clamp(1, self.search.step_size());
+        let before = self.search.expansions();
+        let status = self.search.expand(self.map, budget);
+        job.unsent += self.search.expansions() - before;
         let mut closed = std::mem::take(&mut self.closed);
         // A pruned node the other side has closed is still a connection (and must be
         // counted before the report that shows the pruned frontier).
@@ -445,7 +488,7 @@ impl<'map> Worker<'map> {
             Status::Reached => WorkerState::Reached,
             Status::Exhausted => WorkerState::Exhausted,
         };
-        job.report_due = true;
+        job.report_due |= job.unsent >= job.batch || job.state != WorkerState::Searching;
     }
 
     /// Publishes the outbox, then a report when one is due and everything closed so far has
@@ -459,6 +502,9 @@ impl<'map> Worker<'map> {
             self.outbox.clear();
             return Ok(());
         }
+        if !job.report_due {
+            return Ok(());
+        }
         let fmin = self.search.fmin().unwrap_or(f64::INFINITY);
         if !self.outbox.is_empty() {
             let header = BatchHeader {
@@ -467,7 +513,7 @@ impl<'map> Worker<'map> {
                 fmin,
                 best: job.best.cost,
                 best_node: job.best.node,
-                reserved: 0,
+                answered: 0,
             };
             if !ports.send_batch(header, &self.outbox)? {
                 return Ok(());
@@ -477,9 +523,10 @@ impl<'map> Worker<'map> {
             self.counters.nodes_sent += self.outbox.len() as u64;
             self.outbox.clear();
         }
-        if !job.report_due {
-            return Ok(());
+        if job.unsent >= job.batch {
+            job.batch = (job.batch * 2).min(job.batch_max);
         }
+        job.unsent = 0;
         let gmin = if job.meet_rule == MeetRule::Optimal {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {

@@ -1,6 +1,6 @@
 //! Running a Moving AI scenario file through a planner and checking every answer.
 
-use crate::{GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
+use crate::{AnsweredBy, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use maps::movingai::{Scenario, ScenarioFile};
 use search::moves::check_path;
 use search::{Cell, Engine, Heuristic, Path};
@@ -78,6 +78,9 @@ pub struct BenchReport {
 /// The process group's share of the work over a run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GroupSummary {
+    /// Queries the coordinator answered itself (within its inline budget); the counts
+    /// below are over the others, which a pair answered.
+    pub answered_by_coordinator: u64,
     pub expansions_fwd: u64,
     pub expansions_bwd: u64,
     pub messages_per_query: f64,
@@ -270,8 +273,10 @@ impl Tally {
                 })?;
             self.times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
             self.expansions += outcome.expansions;
-            if let Some(stats) = &outcome.group {
-                self.group.add(stats);
+            match (&outcome.group, outcome.answered_by) {
+                (Some(stats), _) => self.group.add(stats),
+                (None, AnsweredBy::Coordinator) => self.group.inline += 1,
+                (None, _) => {}
             }
             if let Some(path) = &outcome.path {
                 let over = path.cost - scenario.optimal_length;
@@ -362,8 +367,11 @@ fn per_second(count: f64, ms: f64) -> f64 {
 /// Sums of [`GroupStats`] over a run.
 #[derive(Debug, Default)]
 struct GroupTotals {
+    /// Queries answered by a pair.
     queries: u64,
     sum: GroupStats,
+    /// Queries the coordinator answered.
+    inline: u64,
 }
 
 impl GroupTotals {
@@ -381,11 +389,12 @@ impl GroupTotals {
     }
 
     fn summary(&self) -> Option<GroupSummary> {
-        (self.queries > 0).then(|| {
-            let q = self.queries as f64;
+        (self.queries + self.inline > 0).then(|| {
+            let q = self.queries.max(1) as f64;
             let s = &self.sum;
             let busy = (s.messaging_ns + s.search_ns) as f64;
             GroupSummary {
+                answered_by_coordinator: self.inline,
                 expansions_fwd: s.expansions_fwd,
                 expansions_bwd: s.expansions_bwd,
                 messages_per_query: s.messages as f64 / q,

@@ -87,6 +87,7 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                     meet,
                     batch: DEFAULT_BATCH,
                     prune: true,
+                    inline: 0,
                     executable: experiment.executable.clone(),
                 };
                 Ok(Box::new(GroupPlanner::start(grid.clone(), rules, options)?))

@@ -17,7 +17,7 @@ mod stale;
 pub mod stopping;
 mod tracker_link;
 
-use crate::planner::{PlanError, PlanOutcome, PlanRequest, Planner};
+use crate::planner::{AnsweredBy, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use children::Children;
 pub use children::WorkerExit;
 pub use error::{GroupError, PairFault, ProtocolError};
@@ -26,7 +26,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
 use ports::Ports;
 use query::{Active, Pending};
-use search::{Cell, Graph, Grid, MoveRules};
+use search::{Cell, Grid, MoveRules};
 use shared::robot::Robot;
 use shared::*;
 use std::collections::VecDeque;
@@ -42,6 +42,9 @@ const SUPERVISION_PERIOD: Duration = Duration::from_millis(20);
 const BUSY_SUPERVISION_PERIOD: Duration = Duration::from_millis(1);
 /// How long the coordinator polls for news before it blocks ([`shared::spin`]).
 const NEWS_SPIN: Duration = Duration::from_micros(50);
+/// Inline budget when not given ([`GroupOptions::inline`]): measured (ARCHITECTURE.md,
+/// "Queries the coordinator answers itself").
+pub const DEFAULT_INLINE: u64 = 64;
 /// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
 pub const DEFAULT_BATCH: u32 = 1024;
 
@@ -62,6 +65,11 @@ pub struct GroupOptions {
     pub batch: u32,
     /// NBA* pruning with the other side's bounds (optimal rule only).
     pub prune: bool,
+    /// Expansions the coordinator spends on a query itself before it hands the query to a
+    /// pair (optimal rule only; 0 hands every query over). A pair's answer costs wake-ups of
+    /// three processes, some 10 us: a query that one search answers in less is answered
+    /// here, and one that takes longer loses at most about that much.
+    pub inline: u64,
     /// The twinstar executable the workers are started from.
     pub executable: PathBuf,
 }
@@ -76,8 +84,9 @@ impl GroupOptions {
 
 /// Answers queries with the process group.
 pub struct GroupPlanner {
-    grid: Grid,
-    rules: MoveRules,
+    /// The coordinator's own search, for the queries it answers itself
+    /// ([`GroupOptions::inline`]); it holds the map.
+    local: InProcessPlanner,
     options: GroupOptions,
     group: GroupId,
     /// Per pair, the query it works on.
@@ -114,20 +123,19 @@ impl GroupPlanner {
         if removed > 0 {
             tracing::info!(removed, "removed the files of crashed groups");
         }
-        let graph = Graph::new(&grid, rules);
+        let local = InProcessPlanner::new(grid, rules);
         let pairs = options.pairs.max(1);
         let group = GroupId::fresh();
         let files = GroupFiles::new(&group)?;
         let node = group.node("coordinator")?;
         files.make_private()?;
         // The shared map: the move table, then the terrain of every node.
-        let mut map = graph.view().masks().to_vec();
-        map.extend(grid.padded_terrain_codes());
+        let mut map = local.graph().view().masks().to_vec();
+        map.extend(local.grid().padded_terrain_codes());
         let ports = Ports::create(&node, pairs, map.len())?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let mut planner = Self {
-            grid,
-            rules,
+            local,
             options: GroupOptions { pairs, ..options },
             group,
             pairs: (0..pairs).map(|_| None).collect(),
@@ -145,8 +153,8 @@ impl GroupPlanner {
         };
         planner.await_workers()?;
         let header = MapHeader {
-            width: planner.grid.width(),
-            height: planner.grid.height(),
+            width: planner.local.grid().width(),
+            height: planner.local.grid().height(),
         };
         planner.ports.map.send_slice(header, &map)?;
         Ok(planner)
@@ -203,8 +211,12 @@ impl GroupPlanner {
                     None if next < requests.len() => {
                         next += 1;
                         let request = requests[next - 1];
-                        if let Err(e) = self.grid.check_query(request.start, request.goal) {
+                        if let Err(e) = self.local.grid().check_query(request.start, request.goal) {
                             done(next - 1, Err(e.into()));
+                            continue;
+                        }
+                        if let Some(answer) = self.answer_inline(request) {
+                            done(next - 1, answer);
                             continue;
                         }
                         (next - 1, request, 0)
@@ -252,6 +264,25 @@ impl GroupPlanner {
         })
     }
 
+    /// The answer to `request` when the coordinator's own search finds it within the inline
+    /// budget. Not for the paper's rule (its answers are the rule's own) nor for a request
+    /// that wants both sides' closed cells.
+    fn answer_inline(&mut self, request: PlanRequest) -> Option<Result<PlanOutcome, PlanError>> {
+        let applies =
+            self.options.inline > 0 && self.options.meet == MeetRule::Optimal && !request.explored;
+        if !applies {
+            return None;
+        }
+        let answer = self
+            .local
+            .plan_within(request, self.options.inline)
+            .transpose()?;
+        Some(answer.map(|outcome| PlanOutcome {
+            answered_by: AnsweredBy::Coordinator,
+            ..outcome
+        }))
+    }
+
     /// A pair that is up and has no query.
     fn free_pair(&self) -> Option<usize> {
         (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
@@ -260,11 +291,11 @@ impl GroupPlanner {
 
 impl Planner for GroupPlanner {
     fn grid(&self) -> &Grid {
-        &self.grid
+        self.local.grid()
     }
 
     fn rules(&self) -> MoveRules {
-        self.rules
+        self.local.rules()
     }
 
     fn mode(&self) -> &'static str {

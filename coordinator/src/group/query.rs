@@ -6,7 +6,7 @@
 use super::GroupPlanner;
 use super::error::{GroupError, ProtocolError};
 use super::stopping::{Decision, Frontiers};
-use crate::planner::{Explored, GroupStats, PlanOutcome, PlanRequest};
+use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
 use search::meeting::Connection;
 use search::moves::check_path;
 use search::{Cell, Engine, NodeId, Path};
@@ -64,7 +64,9 @@ impl GroupPlanner {
     fn engine_for(&self, request: &PlanRequest) -> Engine {
         match self.options.meet {
             MeetRule::Paper => Engine::Astar,
-            MeetRule::Optimal => request.engine.resolve(self.rules, request.heuristic),
+            MeetRule::Optimal => request
+                .engine
+                .resolve(self.local.rules(), request.heuristic),
         }
     }
 
@@ -79,8 +81,8 @@ impl GroupPlanner {
         tracing::debug!(query, pair, ?request, "dispatch");
         let engine = self.engine_for(&request);
         let job = Job {
-            start: self.grid.node(request.start),
-            goal: self.grid.node(request.goal),
+            start: self.local.grid().node(request.start),
+            goal: self.local.grid().node(request.goal),
             heuristic: request.heuristic,
             meet_rule: self.options.meet,
             engine,
@@ -259,7 +261,7 @@ impl GroupPlanner {
                 found: 1,
                 ..HalfHeader::default()
             },
-            nodes: vec![self.grid.node(cell)],
+            nodes: vec![self.local.grid().node(cell)],
             explored: Vec::new(),
         };
         let (start, goal) = (active.request.start, active.request.goal);
@@ -267,11 +269,11 @@ impl GroupPlanner {
         let (fwd, bwd, meet) = match (whole, &active.halves, active.stop) {
             (Some(Side::Forward), [Some(fwd), _], _) => {
                 bwd_root = root_only(goal);
-                (fwd, &bwd_root, Some(self.grid.node(goal)))
+                (fwd, &bwd_root, Some(self.local.grid().node(goal)))
             }
             (Some(Side::Backward), [_, Some(bwd)], _) => {
                 fwd_root = root_only(start);
-                (&fwd_root, bwd, Some(self.grid.node(start)))
+                (&fwd_root, bwd, Some(self.local.grid().node(start)))
             }
             (None, [Some(fwd), Some(bwd)], Some(Stop { meet, .. })) => {
                 (fwd, bwd, meet.exists().then_some(meet.node))
@@ -287,14 +289,14 @@ impl GroupPlanner {
             let cells = |half: &Half| {
                 half.explored
                     .iter()
-                    .filter(|&&n| self.grid.is_map_node(n))
-                    .map(|&n| self.grid.cell(n))
+                    .filter(|&&n| self.local.grid().is_map_node(n))
+                    .map(|&n| self.local.grid().cell(n))
                     .collect()
             };
             Explored {
                 forward: cells(fwd),
                 backward: cells(bwd),
-                meet: meet.map(|node| self.grid.cell(node)),
+                meet: meet.map(|node| self.local.grid().cell(node)),
             }
         });
         Ok(PlanOutcome {
@@ -304,7 +306,8 @@ impl GroupPlanner {
             expansions: fwd.header.expansions + bwd.header.expansions,
             elapsed: active.started.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal
-                && active.request.heuristic.is_admissible(self.rules),
+                && active.request.heuristic.is_admissible(self.local.rules()),
+            answered_by: AnsweredBy::Pair,
             group: Some(stats),
         })
     }
@@ -317,13 +320,13 @@ impl GroupPlanner {
         bwd: &Half,
     ) -> Result<Path, ProtocolError> {
         let query = active.query;
-        let start = self.grid.node(active.request.start);
-        let goal = self.grid.node(active.request.goal);
+        let start = self.local.grid().node(active.request.start);
+        let goal = self.local.grid().node(active.request.goal);
         let joins = |half: &Half, root: NodeId| {
             half.header.found == 1
                 && half.nodes.first() == Some(&root)
                 && half.nodes.last() == Some(&meet)
-                && half.nodes.iter().all(|&n| self.grid.is_map_node(n))
+                && half.nodes.iter().all(|&n| self.local.grid().is_map_node(n))
         };
         if !joins(fwd, start) || !joins(bwd, goal) {
             return Err(ProtocolError::HalvesDoNotJoin { query });
@@ -332,9 +335,9 @@ impl GroupPlanner {
             .nodes
             .iter()
             .chain(bwd.nodes.iter().rev().skip(1))
-            .map(|&n| self.grid.cell(n))
+            .map(|&n| self.local.grid().cell(n))
             .collect();
-        let cost = check_path(&self.grid, self.rules, &cells)
+        let cost = check_path(self.local.grid(), self.local.rules(), &cells)
             .map_err(|source| ProtocolError::InvalidPath { query, source })?;
         Ok(Path { cells, cost })
     }

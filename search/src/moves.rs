@@ -194,6 +194,32 @@ impl<'a> GraphView<'a> {
         self.masks
     }
 
+    /// The cost of the path through `nodes`, each move checked against the move table: the
+    /// check for a path from another process (one table load a move, where [`check_path`]
+    /// reads the terrain around each move). The table has no moves out of an obstacle, so
+    /// every node after a passable first one is passable; the first one (a query's start,
+    /// checked with the query) is the caller's to check.
+    pub fn path_cost(&self, nodes: &[NodeId]) -> Result<f64, InvalidPath> {
+        let mut cost = 0.0;
+        for (index, w) in nodes.windows(2).enumerate() {
+            let step = w[1] as i64 - w[0] as i64;
+            let mask = self.mask(w[0]);
+            let d = (0..DIRECTIONS).find(|&d| self.offsets[d] == step && mask & (1 << d) != 0);
+            let Some(d) = d else {
+                return Err(InvalidPath::Move {
+                    index,
+                    from: self.cell(w[0]),
+                    to: self.cell(w[1]),
+                });
+            };
+            cost += COSTS[d];
+        }
+        if nodes.is_empty() {
+            return Err(InvalidPath::Empty);
+        }
+        Ok(cost)
+    }
+
     /// Neighbours of `node` with the cost of the move there.
     pub fn neighbours(&self, node: NodeId) -> impl Iterator<Item = (NodeId, f64)> + '_ {
         let mask = self.mask(node);
@@ -386,6 +412,17 @@ mod tests {
         let jump = [Cell::new(0, 0), Cell::new(0, 2)];
         assert!(check_path(&grid, rules, &jump).is_err());
         assert_eq!(check_path(&grid, rules, &[]), Err(InvalidPath::Empty));
+
+        // The move table's check gives the same answers.
+        let graph = Graph::new(&grid, rules);
+        let view = graph.view();
+        let nodes = |cells: &[Cell]| cells.iter().map(|&c| view.node(c)).collect::<Vec<_>>();
+        assert!((view.path_cost(&nodes(&ok)).unwrap() - (1.0 + SQRT_2)).abs() < 1e-12);
+        assert_eq!(view.path_cost(&nodes(&cut)), check_path(&grid, rules, &cut));
+        assert!(view.path_cost(&nodes(&jump)).is_err());
+        let wrap = [Cell::new(2, 0), Cell::new(0, 1)];
+        assert!(view.path_cost(&nodes(&wrap)).is_err());
+        assert_eq!(view.path_cost(&[]), Err(InvalidPath::Empty));
     }
 
     #[test]

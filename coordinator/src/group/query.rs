@@ -8,7 +8,6 @@ use super::error::{GroupError, ProtocolError};
 use super::stopping::{Decision, Frontiers};
 use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
 use search::meeting::Connection;
-use search::moves::check_path;
 use search::{Cell, Engine, NodeId, Path};
 use shared::*;
 use std::time::{Duration, Instant};
@@ -331,14 +330,16 @@ impl GroupPlanner {
         if !joins(fwd, start) || !joins(bwd, goal) {
             return Err(ProtocolError::HalvesDoNotJoin { query });
         }
-        let cells: Vec<Cell> = fwd
+        let nodes: Vec<NodeId> = fwd
             .nodes
             .iter()
             .chain(bwd.nodes.iter().rev().skip(1))
-            .map(|&n| self.local.grid().cell(n))
+            .copied()
             .collect();
-        let cost = check_path(self.local.grid(), self.local.rules(), &cells)
+        // The start was checked with the query: the move table checks the rest.
+        let cost = (self.local.graph().view().path_cost(&nodes))
             .map_err(|source| ProtocolError::InvalidPath { query, source })?;
+        let cells = nodes.iter().map(|&n| self.local.grid().cell(n)).collect();
         Ok(Path { cells, cost })
     }
 }

@@ -2,37 +2,48 @@
 //! side's closed g values, and the best connections found through it.
 
 use crate::grid::{NO_NODE, NodeId};
-use crate::sparse_table::SparseTable;
 
-/// The other side's g values, as far as its batches have arrived. A hash table of the nodes
-/// received (the nodes a query exchanges are few beside the map's: with jump point search a
-/// few hundred jump points, whose entries in a table over every node were each a cache miss,
-/// a fifth of a worker's time on a 1024 x 1024 map).
+/// The other side's g values, as far as its batches have arrived. Reused across queries
+/// through generation stamps, like [`crate::Search`].
 #[derive(Debug, Default)]
 pub struct Mirror {
-    table: SparseTable,
-    node_count: usize,
+    g: Vec<f64>,
+    stamp: Vec<u32>,
+    generation: u32,
 }
 
 impl Mirror {
-    /// Forgets the previous query (at no cost: the table's entries carry their query).
+    /// Forgets the previous query.
     pub fn begin(&mut self, node_count: usize) {
-        self.table.begin();
-        self.node_count = node_count;
+        if self.g.len() != node_count {
+            self.g = vec![0.0; node_count];
+            self.stamp = vec![0; node_count];
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
     }
 
     /// Records the other side's `g` of `node`, keeping the smaller of two reports.
     pub fn insert(&mut self, node: NodeId, g: f64) {
-        self.table.improve(node, g, NO_NODE, 0.0);
+        let i = node as usize;
+        if self.stamp[i] != self.generation || g < self.g[i] {
+            self.g[i] = g;
+            self.stamp[i] = self.generation;
+        }
     }
 
     /// The other side's `g` of `node`, if it has closed it.
     pub fn get(&self, node: NodeId) -> Option<f64> {
-        self.table.g(node)
+        let i = node as usize;
+        (self.stamp.get(i) == Some(&self.generation)).then(|| self.g[i])
     }
 
     pub fn node_count(&self) -> usize {
-        self.node_count
+        self.g.len()
     }
 }
 

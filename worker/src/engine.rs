@@ -44,15 +44,6 @@ impl Searcher {
         }
     }
 
-    /// Expansions in one step of the worker's loop: a few microseconds of search in either
-    /// engine (a jump point expansion scans far more cells than an A* one).
-    pub fn step_size(&self) -> u64 {
-        match self.running {
-            Engine::Astar => 512,
-            Engine::Jps => 64,
-        }
-    }
-
     pub fn expand(&mut self, map: SharedMap<'_>, budget: u64) -> Status {
         match self.running {
             Engine::Astar => self.astar.expand(map.graph, budget),

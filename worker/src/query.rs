@@ -12,10 +12,6 @@ use std::time::{Duration, Instant};
 
 /// Expansions in a query's first batch (batches double from there up to the job's size).
 const FIRST_BATCH: u64 = 64;
-/// How often a searching side looks at its commands and the other side's batches: a stop
-/// and the next query wait at most this long (and a step's length) for a side that lost
-/// the race, and an empty look costs about half a microsecond.
-const POLL_PERIOD: Duration = Duration::from_micros(10);
 /// How far the target's cost may lie above the best connection for the whole path to stand
 /// as the answer: floating-point noise between equal sums of 1 and sqrt 2 only.
 const WHOLE_PATH_SLACK: f64 = 1e-9;
@@ -88,8 +84,6 @@ pub struct Worker<'map> {
     outbox: Vec<ClosedNode>,
     /// Scratch list of the nodes closed by one expansion step.
     closed: Vec<NodeId>,
-    /// When the commands and batches were last taken.
-    polled: Instant,
     counters: Counters,
 }
 
@@ -107,24 +101,16 @@ impl<'map> Worker<'map> {
             early: Vec::new(),
             outbox: Vec::new(),
             closed: Vec::new(),
-            polled: Instant::now(),
             counters: Counters::default(),
         }
     }
 
     pub fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
         let started = Instant::now();
-        let searching = self
-            .job
-            .as_ref()
-            .is_some_and(|job| job.state == WorkerState::Searching && !job.report_due);
-        if !searching || started - self.polled >= POLL_PERIOD {
-            self.polled = started;
-            if self.take_commands(ports)? {
-                return Ok(Step::Shutdown);
-            }
-            self.take_batches(ports)?;
+        if self.take_commands(ports)? {
+            return Ok(Step::Shutdown);
         }
+        self.take_batches(ports)?;
         let searched = Instant::now();
         self.counters.messaging += searched - started;
         if !self.job.as_ref().is_some_and(|job| job.report_due) {
@@ -422,9 +408,9 @@ impl<'map> Worker<'map> {
                 other_fmin: job.peer_fmin,
             }));
         }
-        // A step ends within microseconds, to take commands in time (a whole batch took up
-        // to 0.5 ms: the stop, and the next query, waited that long for it).
-        let budget = (job.batch - job.unsent.min(job.batch)).clamp(1, self.search.step_size());
+        // A step runs to the end of the batch (a batch that went out early, with a report a
+        // better connection asked for, leaves the rest of it).
+        let budget = (job.batch - job.unsent.min(job.batch)).max(1);
         let before = self.search.expansions();
         let status = self.search.expand(self.map, budget);
         job.unsent += self.search.expansions() - before;

@@ -14,6 +14,13 @@ fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
     twinstar(&args)
 }
 
+/// `plan --json` on `map`, which must succeed; its answer.
+fn plan_json(map: &str, start: &str, goal: &str, extra: &[&str]) -> serde_json::Value {
+    let out = plan_on(map, start, goal, &[&["--json"][..], extra].concat());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    json(&out)
+}
+
 /// The command failed with `expected` and said `message` on stderr.
 fn assert_fails(output: &Output, expected: i32, message: &str) {
     assert_eq!(code(output), expected, "{}", stderr(output));
@@ -89,13 +96,8 @@ fn the_engine_that_ran_is_reported() {
     let map = write(dir.path(), "m.map", MAP);
     let map = map.to_str().unwrap();
     for mode in ["inproc", "group"] {
-        let run = |extra: &[&str]| {
-            let mut args = vec!["--json", "--mode", mode];
-            args.extend_from_slice(extra);
-            let out = plan_on(map, "0,0", "3,0", &args);
-            assert_eq!(code(&out), 0, "{}", stderr(&out));
-            json(&out)
-        };
+        let run =
+            |extra: &[&str]| plan_json(map, "0,0", "3,0", &[&["--mode", mode], extra].concat());
         let jps = run(&[]);
         assert_eq!(jps["engine"], "jps");
         let astar = run(&["--engine", "astar"]);
@@ -124,13 +126,7 @@ fn who_answered_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let map = write(dir.path(), "m.map", MAP);
     let map = map.to_str().unwrap();
-    let run = |extra: &[&str]| {
-        let mut args = vec!["--json"];
-        args.extend_from_slice(extra);
-        let out = plan_on(map, "0,0", "3,3", &args);
-        assert_eq!(code(&out), 0, "{}", stderr(&out));
-        json(&out)
-    };
+    let run = |extra: &[&str]| plan_json(map, "0,0", "3,3", extra);
     let by_coordinator = run(&[]);
     assert_eq!(by_coordinator["answered_by"], "coordinator");
     assert!(by_coordinator["group"].is_null());

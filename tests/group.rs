@@ -10,7 +10,29 @@ use proptest::prelude::*;
 use proptest::test_runner::Config;
 use search::random::random_grid;
 use search::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
+use std::path::Path;
 use std::time::Duration;
+
+/// `bench` with one pair that answers every query (`--inline 0`: these tests are of the
+/// pair, not of the coordinator's own search), with `extra` arguments.
+fn bench_on_one_pair(scen: &str, map: &str, extra: &[&str]) -> Run {
+    let args = [
+        "bench", "--scen", scen, "--map", map, "--inline", "0", "--pairs", "1",
+    ];
+    Run::start(&[&args[..], extra].concat())
+}
+
+/// `serve` on `map` with one pair that answers every query.
+fn serve_on_one_pair(map: &Path) -> Run {
+    Run::serve(&[
+        "--map",
+        map.to_str().unwrap(),
+        "--inline",
+        "0",
+        "--pairs",
+        "1",
+    ])
+}
 
 /// A scenario file whose lengths are the single-process A*'s costs.
 fn scenarios_from_astar(grid: &Grid, rules: MoveRules, queries: &[(Cell, Cell)]) -> String {
@@ -234,12 +256,9 @@ fn two_groups_run_at_once() {
         .collect();
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = random_bench(dir.path(), &grid, &queries);
-    let args = [
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1", "--batch", "16",
-        "--json",
-    ];
-    let first = Run::start(&args);
-    let second = Run::start(&args);
+    let args = ["--batch", "16", "--json"];
+    let first = bench_on_one_pair(&scen, &map, &args);
+    let second = bench_on_one_pair(&scen, &map, &args);
     for out in [first.finish(), second.finish()] {
         assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
         let v = json(&out);
@@ -254,9 +273,7 @@ fn interrupted_coordinator_cleans_up() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
     for signal in [libc::SIGINT, libc::SIGTERM] {
-        let run = Run::start(&[
-            "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
-        ]);
+        let run = bench_on_one_pair(&scen, &map, &[]);
         wait_for_workers(run.pid());
         run.signal(signal);
         let out = run.finish();
@@ -271,9 +288,7 @@ fn interrupted_coordinator_cleans_up() {
 fn workers_leave_when_the_coordinator_is_killed() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
-    ]);
+    let run = bench_on_one_pair(&scen, &map, &[]);
     let pid = run.pid();
     wait_for_workers(pid);
     run.signal(libc::SIGKILL);
@@ -308,9 +323,7 @@ fn long_bench(dir: &std::path::Path) -> (String, String) {
 fn a_new_group_removes_the_files_of_a_crashed_one() {
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let crashed = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
-    ]);
+    let crashed = bench_on_one_pair(&scen, &map, &[]);
     let crashed_pid = crashed.pid();
     wait_for_workers(crashed_pid);
     let _guard = crashed.kill_leaving_files();
@@ -323,9 +336,7 @@ fn a_new_group_removes_the_files_of_a_crashed_one() {
     // something to remove whatever the order.
     std::fs::write(format!("/dev/shm/iox2_ts{crashed_pid:x}x0_planted"), b"").unwrap();
     assert!(!leftovers(crashed_pid).files.is_empty());
-    let running = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
-    ]);
+    let running = bench_on_one_pair(&scen, &map, &[]);
     wait_for_workers(running.pid());
     let out = twinstar(&["plan", "--json"]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
@@ -417,9 +428,7 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
         })
         .collect();
     let (map, scen) = random_bench(dir.path(), &grid, &queries);
-    let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1", "--json",
-    ]);
+    let run = bench_on_one_pair(&scen, &map, &["--json"]);
     let pid = run.pid();
     wait_for_workers(pid);
     let mut replaced = Vec::new();
@@ -509,14 +518,7 @@ fn serve_replaces_workers_killed_between_queries() {
     let grid = random_grid(120, 120, 0.2, 5).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
     let free = free_cells(&grid);
-    let mut run = Run::serve(&[
-        "--map",
-        map.to_str().unwrap(),
-        "--inline",
-        "0",
-        "--pairs",
-        "1",
-    ]);
+    let mut run = serve_on_one_pair(&map);
     let pid = run.pid();
     let check = |run: &mut Run, i: usize| {
         let (s, g) = (free[i * 31 % free.len()], free[(i * 57 + 999) % free.len()]);
@@ -584,14 +586,7 @@ fn ten_thousand_queries_through_one_group_in_bounded_memory() {
     let grid = random_grid(64, 64, 0.2, 9).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
     let free = free_cells(&grid);
-    let mut run = Run::serve(&[
-        "--map",
-        map.to_str().unwrap(),
-        "--inline",
-        "0",
-        "--pairs",
-        "1",
-    ]);
+    let mut run = serve_on_one_pair(&map);
     let pid = run.pid();
     let total_rss = || {
         rss_kib(pid)
@@ -639,9 +634,7 @@ fn group_files_are_private_to_their_user() {
     use std::os::unix::process::CommandExt;
     let dir = tempfile::tempdir().unwrap();
     let (map, scen) = long_bench(dir.path());
-    let run = Run::start(&[
-        "bench", "--scen", &scen, "--map", &map, "--inline", "0", "--pairs", "1",
-    ]);
+    let run = bench_on_one_pair(&scen, &map, &[]);
     wait_for_workers(run.pid());
     let files = leftovers(run.pid()).files;
     assert!(files.len() > 10, "{files:?}");
@@ -698,19 +691,11 @@ fn a_killed_tracker_is_replaced_and_no_path_is_lost() {
         "open.map.scen",
         &scen_rows("maps/x/open.map", (60, 60), &rows),
     );
-    let run = Run::start(&[
-        "bench",
-        "--scen",
+    let run = bench_on_one_pair(
         scen.to_str().unwrap(),
-        "--map",
         map.to_str().unwrap(),
-        "--inline",
-        "0",
-        "--pairs",
-        "1",
-        "--smooth",
-        "--json",
-    ]);
+        &["--smooth", "--json"],
+    );
     let pid = run.pid();
     let tracker = || {
         leftovers(pid)

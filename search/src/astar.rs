@@ -381,20 +381,24 @@ impl SearchSpec {
 }
 
 impl Outcome {
-    /// The outcome of a finished one-way query on a padded grid with rows of `stride`;
-    /// `path_to_goal` gives the goal's nodes and cost when it was reached.
+    /// The outcome of a one-way query on a padded grid with rows of `stride`, `None` while
+    /// it is still searching; `path_to_goal` gives the goal's nodes and cost when it was
+    /// reached.
     pub(crate) fn finished(
         status: Status,
         stride: u32,
         path_to_goal: impl FnOnce() -> (Vec<NodeId>, f64),
         expansions: u64,
-    ) -> Self {
+    ) -> Option<Self> {
+        if status == Status::Searching {
+            return None;
+        }
         let path = (status == Status::Reached).then(|| {
             let (nodes, cost) = path_to_goal();
             let cells = nodes.into_iter().map(|n| padded_cell(stride, n)).collect();
             Path { cells, cost }
         });
-        Self { path, expansions }
+        Some(Self { path, expansions })
     }
 }
 
@@ -421,18 +425,10 @@ pub fn astar_within(
 ) -> Option<Outcome> {
     search.begin(graph, SearchSpec::one_way(start, goal, heuristic));
     let status = search.expand(graph, limit);
-    if status == Status::Searching {
-        return None;
-    }
     let goal = graph.node(goal);
     let path_to_goal = || {
         let nodes = search.path_to(goal).expect("a reached goal has a path");
         (nodes, search.g(goal).expect("a reached goal has a cost"))
     };
-    Some(Outcome::finished(
-        status,
-        graph.stride(),
-        path_to_goal,
-        search.expansions(),
-    ))
+    Outcome::finished(status, graph.stride(), path_to_goal, search.expansions())
 }

@@ -489,19 +489,11 @@ pub fn jps_within(
 ) -> Option<Outcome> {
     search.begin(map, SearchSpec::one_way(start, goal, heuristic));
     let status = search.expand(map, limit);
-    if status == Status::Searching {
-        return None;
-    }
     let stride = map.width() + 2;
     let goal = padded_node(stride, goal);
     let path_to_goal = || {
         let nodes = search.path_to(goal).expect("a reached goal has a path");
         (nodes, search.g(goal).expect("a reached goal has a cost"))
     };
-    Some(Outcome::finished(
-        status,
-        stride,
-        path_to_goal,
-        search.expansions(),
-    ))
+    Outcome::finished(status, stride, path_to_goal, search.expansions())
 }

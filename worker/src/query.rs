@@ -35,8 +35,8 @@ struct Running {
     /// short query exchanges its first nodes early and a long one sends few messages.
     batch: u64,
     batch_max: u64,
-    /// Expansions since the last batch went out.
-    unsent: u64,
+    /// The search's expansion count when the last batch went out.
+    flushed_at: u64,
     state: WorkerState,
     /// Batches published and batches of the other side processed, in this query.
     sent: u64,
@@ -202,7 +202,7 @@ impl<'map> Worker<'map> {
             meet_rule: job.meet_rule,
             batch: FIRST_BATCH.min(u64::from(job.batch)),
             batch_max: u64::from(job.batch),
-            unsent: 0,
+            flushed_at: 0,
             state: WorkerState::Searching,
             sent: 0,
             seen: 0,
@@ -410,10 +410,11 @@ impl<'map> Worker<'map> {
         }
         // A step runs to the end of the batch (a batch that went out early, with a report a
         // better connection asked for, leaves the rest of it).
-        let budget = (job.batch - job.unsent.min(job.batch)).max(1);
-        let before = self.search.expansions();
-        let status = self.search.expand(self.map, budget);
-        job.unsent += self.search.expansions() - before;
+        let budget = job
+            .batch
+            .saturating_sub(self.search.expansions() - job.flushed_at);
+        let status = self.search.expand(self.map, budget.max(1));
+        let unsent = self.search.expansions() - job.flushed_at;
         let mut closed = std::mem::take(&mut self.closed);
         // A pruned node the other side has closed is still a connection (and must be
         // counted before the report that shows the pruned frontier).
@@ -474,7 +475,7 @@ impl<'map> Worker<'map> {
             Status::Reached => WorkerState::Reached,
             Status::Exhausted => WorkerState::Exhausted,
         };
-        job.report_due |= job.unsent >= job.batch || job.state != WorkerState::Searching;
+        job.report_due |= unsent >= job.batch || job.state != WorkerState::Searching;
     }
 
     /// Publishes the outbox, then a report when one is due and everything closed so far has
@@ -509,10 +510,11 @@ impl<'map> Worker<'map> {
             self.counters.nodes_sent += self.outbox.len() as u64;
             self.outbox.clear();
         }
-        if job.unsent >= job.batch {
+        let expansions = self.search.expansions();
+        if expansions - job.flushed_at >= job.batch {
             job.batch = (job.batch * 2).min(job.batch_max);
         }
-        job.unsent = 0;
+        job.flushed_at = expansions;
         let gmin = if job.meet_rule == MeetRule::Optimal {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {

@@ -337,7 +337,11 @@ impl GroupPlanner {
             .copied()
             .collect();
         // The start was checked with the query: the move table checks the rest.
-        let cost = (self.local.graph().view().path_cost(&nodes))
+        let cost = self
+            .local
+            .graph()
+            .view()
+            .path_cost(&nodes)
             .map_err(|source| ProtocolError::InvalidPath { query, source })?;
         let cells = nodes.iter().map(|&n| self.local.grid().cell(n)).collect();
         Ok(Path { cells, cost })

@@ -244,6 +244,34 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     assert_eq!((half.0.whole, half.0.found), (0, 1), "{half:?}");
     assert_eq!(half.1, vec![s]);
 
+    // The other side says it has sent query 5's whole path: the worker drops query 5
+    // without searching it, so the first half path it sends after that is query 6's. Were
+    // the notice ignored, query 5's whole path would come first. (The pauses let the worker
+    // take the three messages in separate steps; should it take the two starts in one step
+    // under load, the second replaces the first and the check passes without proving
+    // anything, but it never fails a working worker: the notice is taken, early or in the
+    // step of the start, before any expansion.)
+    let answered = BatchHeader {
+        query: 5,
+        seq: 1,
+        fmin: f64::INFINITY,
+        best: 0.0,
+        best_node: s,
+        answered: 1,
+    };
+    to_worker.send_slice(answered, &[]).unwrap();
+    std::thread::sleep(Duration::from_millis(20));
+    send(start(5, s, g));
+    std::thread::sleep(Duration::from_millis(20));
+    send(start(6, s, g));
+    let first = wait_for!(halves, drain_all, |_: &[NodeId], header: &HalfHeader| {
+        (header.query >= 5).then_some(header.query)
+    });
+    assert_eq!(
+        first, 6,
+        "the worker searched a query the other side had answered"
+    );
+
     assert!(worker.try_wait().unwrap().is_none(), "the worker died");
     send(Command::shutdown());
     let status = worker.wait().unwrap();

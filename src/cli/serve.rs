@@ -10,11 +10,12 @@ use super::{SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
-use coordinator::{AnsweredBy, PlanError, PlanRequest};
+use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
+use search::Cell;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -83,7 +84,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         }
     };
     let mut planner = args.search.planner(grid)?;
-    let Settings { heuristic, engine } = args.search.settings()?;
+    let settings = args.search.settings()?;
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.
@@ -140,45 +141,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                 Line::NotText => Err(LineError::NotText),
                 Line::TooLong => Err(LineError::TooLong),
             };
-            let answer = match query {
-                Err(error) => Answer::Error {
-                    line: number,
-                    error: error.to_string(),
-                },
-                Ok((start, goal)) => {
-                    let request = PlanRequest {
-                        start,
-                        goal,
-                        heuristic,
-                        engine,
-                        explored: false,
-                    };
-                    match planner.plan(request) {
-                        Ok(outcome) => Answer::Planned {
-                            line: number,
-                            found: outcome.path.is_some(),
-                            cost: outcome.path.as_ref().map(|p| p.cost),
-                            cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
-                            engine: outcome.engine,
-                            answered_by: outcome.answered_by,
-                            expansions: outcome.expansions,
-                            time_ms: outcome.elapsed.as_secs_f64() * 1e3,
-                            path: args.paths.then(|| {
-                                outcome
-                                    .path
-                                    .iter()
-                                    .flat_map(|p| p.cells.iter().map(|c| [c.x, c.y]))
-                                    .collect()
-                            }),
-                        },
-                        Err(PlanError::Query(e)) => Answer::Error {
-                            line: number,
-                            error: e.to_string(),
-                        },
-                        Err(e) => return Err(e.into()),
-                    }
-                }
-            };
+            let answer = answer(&mut *planner, number, query, settings, &frame, args.paths)?;
             serde_json::to_writer(&mut stdout, &answer)?;
             stdout.write_all(b"\n")?;
             stdout.flush()?;
@@ -187,4 +150,53 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     }
     tracing::info!(answered, restarts = planner.restarts(), "input ended");
     Ok(Exit::Success)
+}
+
+/// The answer to input line `number`, whose query is `query`; an error only when the
+/// planner itself failed (a bad query is an answer).
+fn answer(
+    planner: &mut dyn Planner,
+    number: usize,
+    query: Result<(Cell, Cell), LineError>,
+    Settings { heuristic, engine }: Settings,
+    frame: &MapFrame,
+    paths: bool,
+) -> anyhow::Result<Answer> {
+    let refused = |error: &dyn std::fmt::Display| Answer::Error {
+        line: number,
+        error: error.to_string(),
+    };
+    let (start, goal) = match query {
+        Ok(ends) => ends,
+        Err(error) => return Ok(refused(&error)),
+    };
+    let request = PlanRequest {
+        start,
+        goal,
+        heuristic,
+        engine,
+        explored: false,
+    };
+    let outcome = match planner.plan(request) {
+        Ok(outcome) => outcome,
+        Err(PlanError::Query(error)) => return Ok(refused(&error)),
+        Err(error) => return Err(error.into()),
+    };
+    Ok(Answer::Planned {
+        line: number,
+        found: outcome.path.is_some(),
+        cost: outcome.path.as_ref().map(|p| p.cost),
+        cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
+        engine: outcome.engine,
+        answered_by: outcome.answered_by,
+        expansions: outcome.expansions,
+        time_ms: outcome.elapsed.as_secs_f64() * 1e3,
+        path: paths.then(|| {
+            outcome
+                .path
+                .iter()
+                .flat_map(|p| p.cells.iter().map(|c| [c.x, c.y]))
+                .collect()
+        }),
+    })
 }

@@ -50,11 +50,11 @@ pub enum Usage {
         set: f64,
     },
     #[error(
-        "--engine jps cannot run with --meet paper: the paper's rule stops at a cell both sides \
+        "--engine {0} cannot run with --meet paper: the paper's rule stops at a cell both sides \
          closed, and jump point search closes only jump points (leave --engine out, or use \
          --engine astar)"
     )]
-    JpsWithPaperRule,
+    JpsWithPaperRule(search::Engine),
 }
 
 /// The exit code for an error, by what went wrong.

@@ -88,8 +88,8 @@ fn plan_json_gives_a_valid_optimal_path() {
 }
 
 /// Jump point search runs by default where it applies, and the output says which engine ran:
-/// the same costs from both engines in both modes, A* where JPS does not apply, and an
-/// explicit `--engine jps` with the paper's rule refused as a usage error.
+/// the same costs from all engines in both modes, A* where JPS does not apply, and an
+/// explicit `--engine jps` or `jps+` with the paper's rule refused as a usage error.
 #[test]
 fn the_engine_that_ran_is_reported() {
     let dir = tempfile::tempdir().unwrap();
@@ -103,12 +103,18 @@ fn the_engine_that_ran_is_reported() {
         let astar = run(&["--engine", "astar"]);
         assert_eq!(astar["engine"], "astar");
         assert_eq!(jps["cost"], astar["cost"]);
+        let tables = run(&["--engine", "jps+"]);
+        assert_eq!(tables["engine"], "jps+");
+        assert_eq!(tables["cost"], jps["cost"]);
+        assert_eq!(tables["expansions"], jps["expansions"]);
         for fallback in [
             &["--connectivity", "4"][..],
             &["--heuristic", "zero"],
             &["--corner-cutting"],
         ] {
             assert_eq!(run(fallback)["engine"], "astar", "{fallback:?}");
+            let with_tables = [fallback, &["--engine", "jps+"]].concat();
+            assert_eq!(run(&with_tables)["engine"], "astar", "{fallback:?}");
         }
     }
     let paper = plan_on(map, "0,0", "3,0", &["--json", "--meet", "paper"]);
@@ -116,6 +122,9 @@ fn the_engine_that_ran_is_reported() {
     let refused = plan_on(map, "0,0", "3,0", &["--engine", "jps", "--meet", "paper"]);
     assert_eq!(code(&refused), 2, "{}", stderr(&refused));
     assert!(stderr(&refused).contains("--engine jps cannot run with --meet paper"));
+    let refused = plan_on(map, "0,0", "3,0", &["--engine", "jps+", "--meet", "paper"]);
+    assert_eq!(code(&refused), 2, "{}", stderr(&refused));
+    assert!(stderr(&refused).contains("--engine jps+ cannot run with --meet paper"));
 }
 
 /// The group's coordinator answers a query itself when its own search finishes within the
@@ -266,7 +275,8 @@ fn bench_checks_costs_and_reports_json() {
         );
     }
 
-    // --compare runs A* and jump point search in process beside the group, on the same rows.
+    // --compare runs A* and jump point search (scans and tables) in process beside the group,
+    // on the same rows; bench's default engine is jps+.
     let out = twinstar(&[
         "bench",
         "--scen",
@@ -289,7 +299,8 @@ fn bench_checks_costs_and_reports_json() {
         kinds,
         [
             (serde_json::json!("inproc"), serde_json::json!("jps")),
-            (serde_json::json!("group"), serde_json::json!("jps"))
+            (serde_json::json!("inproc"), serde_json::json!("jps+")),
+            (serde_json::json!("group"), serde_json::json!("jps+"))
         ]
     );
     for run in runs {

@@ -116,6 +116,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     let header = MapHeader {
         width: grid.width(),
         height: grid.height(),
+        engine: search::Engine::Astar.code(),
     };
     map.send_slice(header, &masks).unwrap();
 

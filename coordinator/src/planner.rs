@@ -167,15 +167,23 @@ pub enum Mode {
     Group(crate::group::GroupOptions),
 }
 
-/// The planner `mode` asks for, on `grid` (a group's workers are started and up).
+/// The planner `mode` asks for, on `grid` (a group's workers are started and up), prepared
+/// for queries with `engine` ([`InProcessPlanner::prepare`]).
 pub fn start_planner(
     grid: Grid,
     rules: MoveRules,
     mode: Mode,
+    engine: Engine,
 ) -> Result<Box<dyn Planner>, GroupError> {
     Ok(match mode {
-        Mode::InProcess => Box::new(InProcessPlanner::new(grid, rules)),
-        Mode::Group(options) => Box::new(crate::group::GroupPlanner::start(grid, rules, options)?),
+        Mode::InProcess => {
+            let mut planner = InProcessPlanner::new(grid, rules);
+            planner.prepare(engine);
+            Box::new(planner)
+        }
+        Mode::Group(options) => Box::new(crate::group::GroupPlanner::start(
+            grid, rules, options, engine,
+        )?),
     })
 }
 
@@ -198,6 +206,16 @@ impl InProcessPlanner {
             jps: Jps::new(),
             jump_maps: Default::default(),
         }
+    }
+
+    /// Builds what `engine` needs for every terrain of the map (the jump tables of `jps+`:
+    /// tens of milliseconds on a million cells), so that no query pays for it.
+    pub fn prepare(&mut self, engine: Engine) {
+        let engine = engine.resolve(self.rules(), Heuristic::Octile);
+        let grid = &self.grid;
+        let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
+        self.jump_maps
+            .prepare(engine, grid.width(), grid.height(), terrain);
     }
 
     /// The move table of the planner's grid.
@@ -224,14 +242,18 @@ impl InProcessPlanner {
                 heuristic,
                 limit,
             ),
-            Engine::Jps => {
+            Engine::Jps | Engine::JpsPlus => {
                 let grid = &self.grid;
                 let (code, width, height) =
                     (grid.terrain(start).code(), grid.width(), grid.height());
-                let map = self.jump_maps.get(code, width, height, |x, y| {
-                    grid.terrain(Cell::new(x, y)).code()
-                });
-                jps_within(&mut self.jps, map, start, goal, heuristic, limit)
+                let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
+                if engine == Engine::Jps {
+                    let map = self.jump_maps.get(code, width, height, terrain);
+                    jps_within(&mut self.jps, map, start, goal, heuristic, limit)
+                } else {
+                    let table = self.jump_maps.table(code, width, height, terrain);
+                    jps_within(&mut self.jps, table, start, goal, heuristic, limit)
+                }
             }
         };
         let Some(outcome) = outcome else {
@@ -241,7 +263,7 @@ impl InProcessPlanner {
             let view = self.graph.view();
             let closed = |node| match engine {
                 Engine::Astar => self.search.is_closed(node),
-                Engine::Jps => self.jps.is_closed(node),
+                Engine::Jps | Engine::JpsPlus => self.jps.is_closed(node),
             };
             let forward = (0..self.grid.height())
                 .flat_map(|y| (0..self.grid.width()).map(move |x| Cell::new(x, y)))

@@ -386,16 +386,14 @@ impl Outcome {
     /// reached.
     pub(crate) fn finished(
         status: Status,
-        stride: u32,
-        path_to_goal: impl FnOnce() -> (Vec<NodeId>, f64),
+        path_to_goal: impl FnOnce() -> (Vec<Cell>, f64),
         expansions: u64,
     ) -> Option<Self> {
         if status == Status::Searching {
             return None;
         }
         let path = (status == Status::Reached).then(|| {
-            let (nodes, cost) = path_to_goal();
-            let cells = nodes.into_iter().map(|n| padded_cell(stride, n)).collect();
+            let (cells, cost) = path_to_goal();
             Path { cells, cost }
         });
         Some(Self { path, expansions })
@@ -428,7 +426,11 @@ pub fn astar_within(
     let goal = graph.node(goal);
     let path_to_goal = || {
         let nodes = search.path_to(goal).expect("a reached goal has a path");
-        (nodes, search.g(goal).expect("a reached goal has a cost"))
+        let cells = nodes.into_iter().map(|n| padded_cell(graph.stride(), n));
+        (
+            cells.collect(),
+            search.g(goal).expect("a reached goal has a cost"),
+        )
     };
-    Outcome::finished(status, graph.stride(), path_to_goal, search.expansions())
+    Outcome::finished(status, path_to_goal, search.expansions())
 }

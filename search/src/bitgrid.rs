@@ -230,34 +230,6 @@ impl JumpMap {
     }
 }
 
-/// Jump point maps by terrain code, each built the first time it is asked for: moves connect
-/// cells of one terrain, so a query runs on the map of its start's terrain.
-#[derive(Debug, Default)]
-pub struct JumpMaps([Option<JumpMap>; 4]);
-
-impl JumpMaps {
-    /// The map of the cells of terrain `code` on a `width` x `height` map whose cells' codes
-    /// `terrain(x, y)` gives, built on first use.
-    ///
-    /// # Panics
-    /// If `code` is not a terrain code ([`Terrain::code`]).
-    pub fn get(
-        &mut self,
-        code: u8,
-        width: u32,
-        height: u32,
-        terrain: impl Fn(u32, u32) -> u8,
-    ) -> &JumpMap {
-        self.0[usize::from(code)]
-            .get_or_insert_with(|| JumpMap::from_fn(width, height, |x, y| terrain(x, y) == code))
-    }
-
-    /// The map of terrain `code`, if it has been built.
-    pub fn built(&self, code: u8) -> Option<&JumpMap> {
-        self.0.get(usize::from(code))?.as_ref()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

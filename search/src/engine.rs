@@ -7,21 +7,32 @@ use crate::moves::{Connectivity, MoveRules};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Engine {
-    /// Jump point search ([`crate::jps`]): the default, where it applies.
+    /// Jump point search ([`crate::jps`]) with word scans: the default, where it applies.
     #[default]
     Jps,
     /// A* on every cell ([`crate::astar`]): any move rule, any heuristic.
     Astar,
+    /// Jump point search with the jumps read from a table built once for the map
+    /// ([`crate::jump_table`]): the same search, for planners that answer many queries.
+    #[serde(rename = "jps+")]
+    JpsPlus,
 }
 
 impl Engine {
-    pub const ALL: [Engine; 2] = [Engine::Jps, Engine::Astar];
+    /// In the order of their codes.
+    pub const ALL: [Engine; 3] = [Engine::Jps, Engine::Astar, Engine::JpsPlus];
 
     pub fn name(self) -> &'static str {
         match self {
             Engine::Jps => "jps",
             Engine::Astar => "astar",
+            Engine::JpsPlus => "jps+",
         }
+    }
+
+    /// Whether this is jump point search, with scans or with a table.
+    pub fn is_jump_point_search(self) -> bool {
+        matches!(self, Engine::Jps | Engine::JpsPlus)
     }
 
     /// The code carried in messages.
@@ -43,9 +54,10 @@ impl Engine {
                 heuristic,
                 Heuristic::Octile | Heuristic::Euclidean | Heuristic::Chebyshev
             );
-        match self {
-            Engine::Jps if jps_applies => Engine::Jps,
-            _ => Engine::Astar,
+        if self.is_jump_point_search() && jps_applies {
+            self
+        } else {
+            Engine::Astar
         }
     }
 }
@@ -87,12 +99,20 @@ mod tests {
         };
         assert_eq!(Engine::Jps.resolve(four, Heuristic::Octile), Engine::Astar);
         assert_eq!(
+            Engine::JpsPlus.resolve(eight, Heuristic::Chebyshev),
+            Engine::JpsPlus
+        );
+        assert_eq!(
+            Engine::JpsPlus.resolve(four, Heuristic::Octile),
+            Engine::Astar
+        );
+        assert_eq!(
             Engine::Astar.resolve(eight, Heuristic::Octile),
             Engine::Astar
         );
         for engine in Engine::ALL {
             assert_eq!(Engine::from_code(engine.code()), Some(engine));
         }
-        assert_eq!(Engine::from_code(2), None);
+        assert_eq!(Engine::from_code(3), None);
     }
 }

@@ -28,6 +28,77 @@ use std::f64::consts::SQRT_2;
 /// Improvements below this are floating-point noise (as in the A* engine).
 const COST_EPS: f64 = 1e-9;
 
+/// Where jump point search gets its jumps from: the word scans of a [`JumpMap`], or the jump
+/// distances of a [`crate::JumpTable`] computed once for the map. Both give the same jumps.
+pub trait Jumps {
+    /// Whether a diagonal leg is always one step (the scans look at every cell of a ray);
+    /// otherwise the ray also looks where it crosses the target's row or column.
+    const EVERY_CELL: bool;
+
+    fn width(&self) -> u32;
+
+    fn height(&self) -> u32;
+
+    /// Whether `(x, y)` is free; coordinates one step outside the map are blocked.
+    fn is_free(&self, x: u32, y: u32) -> bool;
+
+    /// The straight scan from the free cell `(x, y)` along `(DX, DY)` (one of them 0): its
+    /// `at` is along the scanned axis.
+    fn straight<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Stop;
+
+    /// How far the diagonal ray from the free cell `(x, y)` along `(DX, DY)` goes before a
+    /// cell that needs a look.
+    fn diagonal<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Leg;
+}
+
+/// A stretch of a diagonal ray.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Leg {
+    /// Diagonal moves allowed from the leg's first cell, none of whose cells (but maybe the
+    /// last) has a straight scan that ends at a jump point.
+    pub steps: u32,
+    /// Whether the straight scans from the leg's last cell may end at jump points; when not,
+    /// the ray ends there.
+    pub look: bool,
+}
+
+impl Jumps for JumpMap {
+    const EVERY_CELL: bool = true;
+
+    fn width(&self) -> u32 {
+        JumpMap::width(self)
+    }
+
+    fn height(&self) -> u32 {
+        JumpMap::height(self)
+    }
+
+    #[inline(always)]
+    fn is_free(&self, x: u32, y: u32) -> bool {
+        JumpMap::is_free(self, x, y)
+    }
+
+    #[inline(always)]
+    fn straight<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Stop {
+        match (DX, DY) {
+            (1, 0) => self.east(x, y),
+            (-1, 0) => self.west(x, y),
+            (0, 1) => self.south(x, y),
+            _ => self.north(x, y),
+        }
+    }
+
+    /// One step, if the move is allowed: the scans look at every cell.
+    #[inline(always)]
+    fn diagonal<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Leg {
+        let open = self.diagonal_open::<DX, DY>(x, y);
+        Leg {
+            steps: u32::from(open),
+            look: open,
+        }
+    }
+}
+
 /// A step along each axis: -1, 0 or 1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Heading {
@@ -74,7 +145,7 @@ impl Jps {
     ///
     /// # Panics
     /// If `root` or `target` lies outside the map.
-    pub fn begin(&mut self, map: &JumpMap, spec: SearchSpec) {
+    pub fn begin(&mut self, map: &impl Jumps, spec: SearchSpec) {
         let (width, height) = (map.width(), map.height());
         assert!(spec.root.x < width && spec.root.y < height);
         assert!(spec.target.x < width && spec.target.y < height);
@@ -106,7 +177,7 @@ impl Jps {
     }
 
     /// Expands up to `budget` jump points and says where the search stands.
-    pub fn expand(&mut self, map: &JumpMap, budget: u64) -> Status {
+    pub fn expand(&mut self, map: &impl Jumps, budget: u64) -> Status {
         let query = self.query.expect("expand called before begin");
         if self.status != Some(Status::Searching) {
             return self.status();
@@ -194,24 +265,23 @@ impl Jps {
 
     /// Every cell from the root to the jump point `node`, if the query has reached it.
     pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
-        let jump_points = self.table.path_to(node)?;
-        let mut cells = vec![jump_points[0]];
-        for leg in jump_points.windows(2) {
-            self.push_line(leg[0], leg[1], &mut cells);
-        }
-        Some(cells)
+        let cells = self.cells_to(node)?;
+        Some(
+            cells
+                .into_iter()
+                .map(|c| padded_node(self.stride, c))
+                .collect(),
+        )
     }
 
-    /// Appends the cells after `from` up to `to` along their diagonal-first line.
-    fn push_line(&self, from: NodeId, to: NodeId, cells: &mut Vec<NodeId>) {
-        let (a, b) = (self.cell(from), self.cell(to));
-        let (mut x, mut y) = (i64::from(a.x), i64::from(a.y));
-        let (tx, ty) = (i64::from(b.x), i64::from(b.y));
-        while (x, y) != (tx, ty) {
-            x += (tx - x).signum();
-            y += (ty - y).signum();
-            cells.push(padded_node(self.stride, Cell::new(x as u32, y as u32)));
+    /// [`Jps::path_to`] as cells.
+    pub fn cells_to(&self, node: NodeId) -> Option<Vec<Cell>> {
+        let jump_points = self.table.path_to(node)?;
+        let mut cells = vec![self.cell(jump_points[0])];
+        for leg in jump_points.windows(2) {
+            push_line(self.cell(leg[0]), self.cell(leg[1]), &mut cells);
         }
+        Some(cells)
     }
 
     fn cell(&self, node: NodeId) -> Cell {
@@ -224,7 +294,7 @@ impl Jps {
         query.heuristic.estimate(dx, dy)
     }
 
-    fn expand_with<H: Estimate>(&mut self, map: &JumpMap, budget: u64) -> Status {
+    fn expand_with<H: Estimate>(&mut self, map: &impl Jumps, budget: u64) -> Status {
         let query = self.query.expect("query begun");
         let mut done = 0u64;
         while done < budget {
@@ -255,7 +325,7 @@ impl Jps {
             }
             done += 1;
             self.expansions += 1;
-            let mut scan = Scan::<H> {
+            let mut scan = Scan::<_, H> {
                 map,
                 search: self,
                 query,
@@ -288,13 +358,48 @@ impl Jps {
     }
 }
 
+/// Appends the cells after `from` up to `to` along their diagonal-first line.
+fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
+    let (mut x, mut y) = (from.x, from.y);
+    while (x, y) != (to.x, to.y) {
+        x = step_towards(x, to.x);
+        y = step_towards(y, to.y);
+        cells.push(Cell::new(x, y));
+    }
+}
+
+fn step_towards(from: u32, to: u32) -> u32 {
+    match from.cmp(&to) {
+        std::cmp::Ordering::Less => from + 1,
+        std::cmp::Ordering::Equal => from,
+        std::cmp::Ordering::Greater => from - 1,
+    }
+}
+
+/// Steps along `D` from `from` to `to`, if `to` lies ahead (`u32::MAX` if not).
+#[inline(always)]
+fn steps_to<const D: i32>(from: u32, to: u32) -> u32 {
+    match D {
+        1 if to > from => to - from,
+        -1 if to < from => from - to,
+        _ => u32::MAX,
+    }
+}
+
+/// The cell `steps` diagonal moves from `from` along `(DX, DY)`.
+#[inline(always)]
+fn from_steps<const DX: i32, const DY: i32>(from: Cell, steps: u32) -> Cell {
+    let step = |v: u32, d: i32| if d > 0 { v + steps } else { v - steps };
+    Cell::new(step(from.x, DX), step(from.y, DY))
+}
+
 fn axis_distances(a: Cell, b: Cell) -> (f64, f64) {
     (f64::from(a.x.abs_diff(b.x)), f64::from(a.y.abs_diff(b.y)))
 }
 
 /// The scans of one expansion.
-struct Scan<'a, 's, H> {
-    map: &'a JumpMap,
+struct Scan<'a, 's, J, H> {
+    map: &'a J,
     search: &'s mut Jps,
     query: Query,
     /// The jump point being expanded: the parent of everything found.
@@ -307,7 +412,7 @@ struct Scan<'a, 's, H> {
     _heuristic: std::marker::PhantomData<H>,
 }
 
-impl<H: Estimate> Scan<'_, '_, H> {
+impl<J: Jumps, H: Estimate> Scan<'_, '_, J, H> {
     /// Scans from the expanded node, reached from `from`, whose cost is `g`.
     fn successors(&mut self, from: NodeId, g: f64) {
         let here = self.search.cell(self.parent);
@@ -381,12 +486,7 @@ impl<H: Estimate> Scan<'_, '_, H> {
         }
         let Cell { x, y } = from;
         let target = self.query.target_cell;
-        let stop: Stop = match (DX, DY) {
-            (1, 0) => self.map.east(x, y),
-            (-1, 0) => self.map.west(x, y),
-            (0, 1) => self.map.south(x, y),
-            _ => self.map.north(x, y),
-        };
+        let stop = self.map.straight::<DX, DY>(x, y);
         let (along, across, target_along, target_across) = if DY == 0 {
             (x, y, target.x, target.y)
         } else {
@@ -411,27 +511,58 @@ impl<H: Estimate> Scan<'_, '_, H> {
         }
     }
 
-    /// A diagonal ray from `from` along `(DX, DY)`: at each cell, the two straight scans
-    /// along its components; stops where the next diagonal move is not allowed, or at the
-    /// target.
+    /// A diagonal ray from `from` along `(DX, DY)`: the two straight scans along its
+    /// components at every cell where they can find something (a leg's end, or the target's
+    /// row or column); stops where the next diagonal move is not allowed, or at the target.
     fn diagonal<const DX: i32, const DY: i32>(&mut self, from: Cell, g: f64) {
-        let (mut x, mut y) = (from.x, from.y);
-        let mut g = g;
-        let map = self.map;
+        let target = self.query.target_cell;
+        // The steps after which the ray is in the target's row and column.
+        let (row, column) = (
+            steps_to::<DY>(from.y, target.y),
+            steps_to::<DX>(from.x, target.x),
+        );
+        // In order, once each (the same step when the target is on the diagonal).
+        let looks = [
+            row.min(column),
+            if row == column {
+                u32::MAX
+            } else {
+                row.max(column)
+            },
+        ];
+        let mut done = 0;
         while !self.target_settled {
-            if !map.diagonal_open::<DX, DY>(x, y) {
+            let at = from_steps::<DX, DY>(from, done);
+            let leg = self.map.diagonal::<DX, DY>(at.x, at.y);
+            let end = done + leg.steps;
+            if !J::EVERY_CELL {
+                for step in looks {
+                    let inside = step < end || (step == end && !leg.look);
+                    if step > done && inside && self.look::<DX, DY>(from, step, g) {
+                        return;
+                    }
+                }
+            }
+            if !leg.look || self.look::<DX, DY>(from, end, g) {
                 return;
             }
-            (x, y) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
-            g += SQRT_2;
-            let here = Cell::new(x, y);
-            if here == self.query.target_cell {
-                self.offer(here, g);
-                return;
-            }
-            self.straight::<0, DY>(here, g);
-            self.straight::<DX, 0>(here, g);
+            done = end;
         }
+    }
+
+    /// The cell `step` diagonal moves from `from` on a ray: offers the target if it is there
+    /// (the ray ends: true), else runs the two straight scans.
+    #[inline(always)]
+    fn look<const DX: i32, const DY: i32>(&mut self, from: Cell, step: u32, g: f64) -> bool {
+        let here = from_steps::<DX, DY>(from, step);
+        let g = g + f64::from(step) * SQRT_2;
+        if here == self.query.target_cell {
+            self.offer(here, g);
+            return true;
+        }
+        self.straight::<0, DY>(here, g);
+        self.straight::<DX, 0>(here, g);
+        false
     }
 
     #[inline]
@@ -468,7 +599,7 @@ fn arrival(from: Cell, to: Cell) -> Heading {
 /// Jump point search from `start` to `goal` on `map`, reusing `search`.
 pub fn jps(
     search: &mut Jps,
-    map: &JumpMap,
+    map: &impl Jumps,
     start: Cell,
     goal: Cell,
     heuristic: Heuristic,
@@ -481,7 +612,7 @@ pub fn jps(
 /// finishing.
 pub fn jps_within(
     search: &mut Jps,
-    map: &JumpMap,
+    map: &impl Jumps,
     start: Cell,
     goal: Cell,
     heuristic: Heuristic,
@@ -489,11 +620,10 @@ pub fn jps_within(
 ) -> Option<Outcome> {
     search.begin(map, SearchSpec::one_way(start, goal, heuristic));
     let status = search.expand(map, limit);
-    let stride = map.width() + 2;
-    let goal = padded_node(stride, goal);
+    let goal = padded_node(map.width() + 2, goal);
     let path_to_goal = || {
-        let nodes = search.path_to(goal).expect("a reached goal has a path");
-        (nodes, search.g(goal).expect("a reached goal has a cost"))
+        let cells = search.cells_to(goal).expect("a reached goal has a path");
+        (cells, search.g(goal).expect("a reached goal has a cost"))
     };
-    Outcome::finished(status, stride, path_to_goal, search.expansions())
+    Outcome::finished(status, path_to_goal, search.expansions())
 }

@@ -7,7 +7,7 @@ use search::grid::Terrain;
 use search::moves::{COSTS, DELTAS, check_path, is_move_allowed};
 use search::random::random_grid;
 use search::{
-    Cell, Connectivity, Engine, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Search,
+    Cell, Connectivity, Engine, Graph, Grid, Heuristic, Jps, JumpMap, JumpTable, MoveRules, Search,
     SearchSpec, Status, astar, jps,
 };
 use std::cmp::Reverse;
@@ -297,17 +297,21 @@ proptest! {
 
     /// Jump point search returns the optimal cost of every query, as a path that obeys the
     /// move rule, with each heuristic it applies to; one search object serves both
-    /// directions of each query.
+    /// directions of each query. With the jump table it expands the same jump points.
     #[test]
     fn jump_point_search_finds_optimal_valid_paths((grid, start, goal) in jps_case()) {
         let rules = MoveRules::default();
         let map = JumpMap::of_terrain(&grid, grid.terrain(start));
-        let mut search = Jps::new();
+        let table = JumpTable::new(&map);
+        let (mut search, mut labelled) = (Jps::new(), Jps::new());
         for (from, to) in [(start, goal), (goal, start)] {
             let truth = reference_distances(&grid, rules, from).get(&to).copied();
             for h in [Heuristic::Octile, Heuristic::Euclidean, Heuristic::Chebyshev] {
                 prop_assert_eq!(Engine::Jps.resolve(rules, h), Engine::Jps);
                 let outcome = jps(&mut search, &map, from, to, h);
+                let with_table = jps(&mut labelled, &table, from, to, h);
+                prop_assert_eq!(with_table.expansions, outcome.expansions);
+                prop_assert_eq!(&with_table.path, &outcome.path);
                 match (&outcome.path, truth) {
                     (None, None) => prop_assert_eq!(search.status(), Status::Exhausted),
                     (Some(path), Some(cost)) => {

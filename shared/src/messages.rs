@@ -124,6 +124,9 @@ wire_enum! {
 pub struct MapHeader {
     pub width: u32,
     pub height: u32,
+    /// [`Engine::code`] of the engine the group was started for: the workers build its
+    /// jump point maps or tables for every terrain as the map arrives.
+    pub engine: u32,
 }
 
 /// From the coordinator to both workers of a pair.

@@ -1,6 +1,6 @@
 //! `twinstar bench`.
 
-use super::{RobotArgs, SearchArgs, UnknownArg, load_map};
+use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::InProcessPlanner;
@@ -115,27 +115,26 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     if args.smooth {
         return smooth_bench(&args, &file, grid, map.frame.resolution);
     }
-    let settings = args.search.settings()?;
+    let settings = args.search.settings(Queries::Many)?;
     let rules = args.search.rules();
-    // The baseline (A* in process), and jump point search in process where it applies,
-    // unless that is the chosen run.
+    // The baseline (A* in process), and jump point search in process (with scans and with
+    // the table) where it applies, unless one of them is the chosen run.
     let heuristic = settings.heuristic;
-    let jps_applies = Engine::Jps.resolve(rules, heuristic) == Engine::Jps;
-    let chosen_is_jps_in_process =
-        !args.search.in_group() && settings.engine.resolve(rules, heuristic) == Engine::Jps;
-    let engines: &[Engine] = match (args.compare, jps_applies && !chosen_is_jps_in_process) {
-        (false, _) => &[],
-        (true, false) => &[Engine::Astar],
-        (true, true) => &[Engine::Astar, Engine::Jps],
-    };
+    let chosen = settings.engine.resolve(rules, heuristic);
+    let engines: Vec<Engine> = [Engine::Astar, Engine::Jps, Engine::JpsPlus]
+        .into_iter()
+        .filter(|&engine| args.compare && engine.resolve(rules, heuristic) == engine)
+        .filter(|&engine| engine == Engine::Astar || args.search.in_group() || engine != chosen)
+        .collect();
     let mut in_process: Vec<(InProcessPlanner, Settings)> = engines
         .iter()
         .map(|&engine| {
-            let planner = InProcessPlanner::new(grid.clone(), rules);
+            let mut planner = InProcessPlanner::new(grid.clone(), rules);
+            planner.prepare(engine);
             (planner, Settings { heuristic, engine })
         })
         .collect();
-    let mut planner = args.search.planner(grid)?;
+    let mut planner = args.search.planner(grid, Queries::Many)?;
     let scenarios = bench::select(&file, args.limit);
     let bar = ProgressBar::new(scenarios.len() as u64).with_style(
         ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
@@ -305,16 +304,17 @@ fn smooth_bench(
     resolution: f64,
 ) -> anyhow::Result<Exit> {
     let robot = args.robot.robot(resolution)?;
-    let mut planner = args
-        .search
-        .planner(tracker::clearance::inflate_for(&grid, &robot))?;
+    let mut planner = args.search.planner(
+        tracker::clearance::inflate_for(&grid, &robot),
+        Queries::Many,
+    )?;
     let scenarios = bench::select(file, args.limit);
     let report = bench::smooth::run(
         &mut *planner,
         &grid,
         args.scen.clone(),
         &scenarios,
-        args.search.settings()?,
+        args.search.settings(Queries::Many)?,
         &robot,
         args.track,
     )?;

@@ -148,8 +148,9 @@ impl SearchArgs {
         }
     }
 
-    /// The planner these options ask for, on `grid`.
-    fn planner(&self, grid: Grid) -> anyhow::Result<Box<dyn Planner>> {
+    /// The planner these options ask for, on `grid`, ready for the engine `queries` default
+    /// to.
+    fn planner(&self, grid: Grid, queries: Queries) -> anyhow::Result<Box<dyn Planner>> {
         if self.mode == Mode::Group && coordinator::group::interrupted() {
             return Err(coordinator::group::GroupError::Interrupted.into());
         }
@@ -170,16 +171,24 @@ impl SearchArgs {
                     .context("cannot find the twinstar executable to start workers from")?,
             }),
         };
-        Ok(coordinator::start_planner(grid, self.rules(), mode)?)
+        let engine = self.engine(queries)?;
+        Ok(coordinator::start_planner(
+            grid,
+            self.rules(),
+            mode,
+            engine,
+        )?)
     }
 
     /// The engine asked for (an explicit `jps` with the paper's rule is refused).
-    fn engine(&self) -> Result<Engine, Usage> {
+    fn engine(&self, queries: Queries) -> Result<Engine, Usage> {
         match (self.engine, self.meet) {
-            (Some(EngineArg::Jps), MeetArg::Paper) if self.mode == Mode::Group => {
-                Err(Usage::JpsWithPaperRule)
+            (Some(engine @ (EngineArg::Jps | EngineArg::JpsPlus)), MeetArg::Paper)
+                if self.mode == Mode::Group =>
+            {
+                Err(Usage::JpsWithPaperRule(engine.into()))
             }
-            (engine, _) => Ok(engine.map_or(Engine::Jps, Engine::from)),
+            (engine, _) => Ok(engine.map_or(queries.default_engine(), Engine::from)),
         }
     }
 
@@ -188,10 +197,10 @@ impl SearchArgs {
     }
 
     /// How every query is asked.
-    fn settings(&self) -> Result<Settings, Usage> {
+    fn settings(&self, queries: Queries) -> Result<Settings, Usage> {
         Ok(Settings {
             heuristic: self.heuristic(),
-            engine: self.engine()?,
+            engine: self.engine(queries)?,
         })
     }
 
@@ -215,10 +224,31 @@ enum HeuristicArg {
     Zero,
 }
 
+/// How many queries a command asks of one map, which sets the default engine.
+#[derive(Debug, Clone, Copy)]
+enum Queries {
+    /// `plan`, `demo`: jump point search with scans, nothing to build first.
+    One,
+    /// `bench`, `serve`: jump point search with the jump tables, built once when the planner
+    /// starts (tens of milliseconds on a million cells) and then 1.2-1.6 times faster.
+    Many,
+}
+
+impl Queries {
+    fn default_engine(self) -> Engine {
+        match self {
+            Queries::One => Engine::Jps,
+            Queries::Many => Engine::JpsPlus,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum EngineArg {
     Jps,
     Astar,
+    #[value(name = "jps+")]
+    JpsPlus,
 }
 
 impl From<EngineArg> for Engine {
@@ -226,6 +256,7 @@ impl From<EngineArg> for Engine {
         match engine {
             EngineArg::Jps => Engine::Jps,
             EngineArg::Astar => Engine::Astar,
+            EngineArg::JpsPlus => Engine::JpsPlus,
         }
     }
 }

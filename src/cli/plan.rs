@@ -1,6 +1,8 @@
 //! `twinstar plan`.
 
-use super::{PictureArgs, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point};
+use super::{
+    PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point,
+};
 use crate::exit::Exit;
 use crate::picture::Scene;
 use anyhow::Context;
@@ -208,7 +210,7 @@ fn execute(
         json,
     } = job;
     let LoadedMap { grid, frame } = map;
-    let Settings { heuristic, engine } = search.settings()?;
+    let Settings { heuristic, engine } = search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it.
     grid.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
@@ -227,7 +229,7 @@ fn execute(
     } else {
         grid
     };
-    let mut planner = search.planner(grid)?;
+    let mut planner = search.planner(grid, Queries::One)?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
@@ -405,8 +407,11 @@ fn print_text(
         ),
         None => println!("expanded    {} nodes", outcome.expansions),
     }
-    if outcome.engine == Engine::Jps {
-        println!("engine      jps (the nodes expanded are jump points)");
+    if outcome.engine.is_jump_point_search() {
+        println!(
+            "engine      {} (the nodes expanded are jump points)",
+            outcome.engine
+        );
     }
     let by = match outcome.answered_by {
         AnsweredBy::Coordinator => ", answered by the coordinator",

@@ -6,7 +6,7 @@
 //! error line naming it, and the planner goes on; a worker that crashes is replaced and the
 //! query run again.
 
-use super::{SearchArgs, UnknownArg, load_map};
+use super::{Queries, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
@@ -83,8 +83,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             (grid, frame)
         }
     };
-    let mut planner = args.search.planner(grid)?;
-    let settings = args.search.settings()?;
+    let mut planner = args.search.planner(grid, Queries::Many)?;
+    let settings = args.search.settings(Queries::Many)?;
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.

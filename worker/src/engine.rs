@@ -13,6 +13,14 @@ pub struct SharedMap<'map> {
     pub terrain: &'map [u8],
 }
 
+impl SharedMap<'_> {
+    /// The terrain code of the cell `(x, y)`.
+    fn terrain_code(&self, x: u32, y: u32) -> u8 {
+        let stride = self.graph.width() as usize + 2;
+        self.terrain[(y as usize + 1) * stride + x as usize + 1]
+    }
+}
+
 /// Both engines, one of them running the current query.
 #[derive(Debug, Default)]
 pub struct Searcher {
@@ -25,34 +33,46 @@ pub struct Searcher {
 }
 
 impl Searcher {
+    /// Builds what `engine` needs for every terrain of the map, before any query asks.
+    pub fn prepare(&mut self, map: SharedMap<'_>, engine: Engine) {
+        let (width, height) = (map.graph.width(), map.graph.height());
+        self.jump_maps
+            .prepare(engine, width, height, |x, y| map.terrain_code(x, y));
+    }
+
     /// Starts a query with `engine` (one that applies: the coordinator resolved it).
     pub fn begin(&mut self, map: SharedMap<'_>, engine: Engine, spec: SearchSpec) {
         self.running = engine;
         match engine {
             Engine::Astar => self.astar.begin(map.graph, spec),
-            Engine::Jps => {
+            Engine::Jps | Engine::JpsPlus => {
                 let root = map.graph.node(spec.root) as usize;
                 // The worker refused a job whose root has no passable terrain code.
                 self.terrain = map.terrain[root];
                 let (width, height) = (map.graph.width(), map.graph.height());
-                let stride = width as usize + 2;
-                let jump_map = self.jump_maps.get(self.terrain, width, height, |x, y| {
-                    map.terrain[(y as usize + 1) * stride + x as usize + 1]
-                });
-                self.jps.begin(jump_map, spec);
+                let terrain = |x, y| map.terrain_code(x, y);
+                if engine == Engine::Jps {
+                    let jump_map = self.jump_maps.get(self.terrain, width, height, terrain);
+                    self.jps.begin(jump_map, spec);
+                } else {
+                    let table = self.jump_maps.table(self.terrain, width, height, terrain);
+                    self.jps.begin(table, spec);
+                }
             }
         }
     }
 
     pub fn expand(&mut self, map: SharedMap<'_>, budget: u64) -> Status {
+        const BUILT: &str = "built when the query began";
         match self.running {
             Engine::Astar => self.astar.expand(map.graph, budget),
             Engine::Jps => {
-                let jump_map = self
-                    .jump_maps
-                    .built(self.terrain)
-                    .expect("built when the query began");
+                let jump_map = self.jump_maps.built(self.terrain).expect(BUILT);
                 self.jps.expand(jump_map, budget)
+            }
+            Engine::JpsPlus => {
+                let table = self.jump_maps.built_table(self.terrain).expect(BUILT);
+                self.jps.expand(table, budget)
             }
         }
     }
@@ -64,7 +84,7 @@ impl Searcher {
     pub fn gmin(&mut self) -> Option<f64> {
         match self.running {
             Engine::Astar => self.astar.gmin(),
-            Engine::Jps => Some(0.0),
+            Engine::Jps | Engine::JpsPlus => Some(0.0),
         }
     }
 }
@@ -74,7 +94,7 @@ macro_rules! running {
     ($self:ident.$call:ident($($arg:expr),*)) => {
         match $self.running {
             Engine::Astar => $self.astar.$call($($arg),*),
-            Engine::Jps => $self.jps.$call($($arg),*),
+            Engine::Jps | Engine::JpsPlus => $self.jps.$call($($arg),*),
         }
     };
 }

@@ -20,7 +20,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use ports::Ports;
 use query::{Step, Worker};
 use search::grid::check_size;
-use search::{GraphView, GridError, NodeId};
+use search::{Engine, GraphView, GridError, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::{GroupId, Ipc, IpcError, MapHeader, Side, drain, ipc_err};
 use std::time::Duration;
@@ -62,6 +62,8 @@ pub enum WorkerError {
     },
     #[error("the shared map is malformed")]
     MapSize(#[from] GridError),
+    #[error("the shared map names engine code {0}, which is none")]
+    MapEngine(u32),
 }
 
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
@@ -124,8 +126,11 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
             return Ok(());
         }
     };
-    let shared = map_view(*map.user_header(), map.payload())?;
+    let header = *map.user_header();
+    let shared = map_view(header, map.payload())?;
+    let engine = Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
     let mut worker = Worker::new::<D>(args.pair, shared);
+    worker.prepare(engine);
     loop {
         if SignalHandler::termination_requested() {
             return Ok(());

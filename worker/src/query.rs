@@ -105,6 +105,11 @@ impl<'map> Worker<'map> {
         }
     }
 
+    /// Builds what queries with `engine` need, before the first one arrives.
+    pub fn prepare(&mut self, engine: Engine) {
+        self.search.prepare(self.map, engine);
+    }
+
     pub fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
         let started = Instant::now();
         if self.take_commands(ports)? {

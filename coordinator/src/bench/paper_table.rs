@@ -90,7 +90,12 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                     inline: 0,
                     executable: experiment.executable.clone(),
                 };
-                Ok(Box::new(GroupPlanner::start(grid.clone(), rules, options)?))
+                let engine = match meet {
+                    MeetRule::Optimal => experiment.engine,
+                    MeetRule::Paper => Engine::Astar,
+                };
+                let group = GroupPlanner::start(grid.clone(), rules, options, engine)?;
+                Ok(Box::new(group))
             };
             let mut planners: [Box<dyn Planner>; 3] = [
                 Box::new(InProcessPlanner::new(grid.clone(), rules)),

@@ -26,7 +26,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
 use ports::Ports;
 use query::{Active, Pending};
-use search::{Cell, Grid, MoveRules};
+use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::robot::Robot;
 use shared::*;
 use std::collections::VecDeque;
@@ -116,7 +116,14 @@ pub struct GroupPlanner {
 
 impl GroupPlanner {
     /// Starts the workers and shares the map with them.
-    pub fn start(grid: Grid, rules: MoveRules, options: GroupOptions) -> Result<Self, GroupError> {
+    /// Starts the group on `grid`: the coordinator and the workers prepare for queries
+    /// with `engine` ([`InProcessPlanner::prepare`]).
+    pub fn start(
+        grid: Grid,
+        rules: MoveRules,
+        options: GroupOptions,
+        engine: Engine,
+    ) -> Result<Self, GroupError> {
         // Take over SIGINT/SIGTERM so that Ctrl-C ends the group cleanly.
         let _ = SignalHandler::termination_requested();
         let removed = stale::remove_dead_groups();
@@ -152,11 +159,15 @@ impl GroupPlanner {
             supervised: Instant::now(),
         };
         planner.await_workers()?;
+        let engine = engine.resolve(rules, Heuristic::Octile);
         let header = MapHeader {
             width: planner.local.grid().width(),
             height: planner.local.grid().height(),
+            engine: engine.code(),
         };
         planner.ports.map.send_slice(header, &map)?;
+        // While the workers build theirs.
+        planner.local.prepare(engine);
         Ok(planner)
     }
 

@@ -145,6 +145,8 @@ impl GroupPlanner {
         let header = MapHeader {
             width: obstacles.width(),
             height: obstacles.height(),
+            // The tracker prepares no search.
+            engine: search::Engine::Astar.code(),
         };
         terrain.publish_slice(header, &obstacles.terrain_codes())?;
         Ok(Tracker {

@@ -1,0 +1,246 @@
+//! Jump distances computed once per map (the "+" of Harabor and Grastien's JPS+, ICAPS 2014):
+//! for every free cell and each of the eight directions, how far the scan of jump point search
+//! goes from it and whether it ends at a jump point. A straight jump is then one load instead
+//! of a scan, and a diagonal ray skips every cell whose two straight scans find nothing.
+//!
+//! The labels are those of the scans of [`crate::bitgrid`] on the same cells: the searches
+//! expand the same jump points with the same costs. Building them costs a few passes over the
+//! map (tens of milliseconds for a million cells) and 16 bytes a cell, so they pay off for a
+//! planner that answers many queries on one map.
+
+use crate::bitgrid::{BitGrid, JumpMap, Stop};
+use crate::jps::{Jumps, Leg};
+
+/// The high bit of a label: the scan ends at a jump point (a diagonal ray: at a cell whose
+/// straight scans along its components find one). The other 15 bits count the steps, which
+/// fit: a map side is at most [`crate::grid::MAX_SIDE`] cells.
+const LOOK: u16 = 1 << 15;
+
+/// The jump distances of one jump point map, with its cells.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JumpTable {
+    rows: BitGrid,
+    /// Eight labels a cell (the order of [`direction`]), row by row: the labels a diagonal
+    /// ray reads at a cell share a cache line.
+    labels: Vec<[u16; 8]>,
+}
+
+/// Where the labels of direction `(dx, dy)` sit in a cell's eight.
+const fn direction(dx: i32, dy: i32) -> usize {
+    match (dx, dy) {
+        (1, 0) => 0,
+        (-1, 0) => 1,
+        (0, 1) => 2,
+        (0, -1) => 3,
+        (1, 1) => 4,
+        (1, -1) => 5,
+        (-1, 1) => 6,
+        _ => 7,
+    }
+}
+
+impl JumpTable {
+    /// The labels of `map`'s cells.
+    pub fn new(map: &JumpMap) -> Self {
+        let (width, height) = (map.width(), map.height());
+        let mut table = Self {
+            rows: BitGrid::from_fn(width, height, |x, y| map.is_free(x, y)),
+            labels: vec![[0; 8]; width as usize * height as usize],
+        };
+        table.fill_straight::<1, 0>();
+        table.fill_straight::<-1, 0>();
+        table.fill_straight::<0, 1>();
+        table.fill_straight::<0, -1>();
+        table.fill_diagonal::<1, 1>();
+        table.fill_diagonal::<1, -1>();
+        table.fill_diagonal::<-1, 1>();
+        table.fill_diagonal::<-1, -1>();
+        table
+    }
+
+    #[inline(always)]
+    fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.rows.width() as usize + x as usize
+    }
+
+    #[inline(always)]
+    fn label<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> u16 {
+        self.labels[self.index(x, y)][direction(DX, DY)]
+    }
+
+    fn free(&self, x: u32, y: u32, dx: i32, dy: i32) -> bool {
+        self.rows
+            .is_free(x.wrapping_add_signed(dx), y.wrapping_add_signed(dy))
+    }
+
+    /// Visits every free cell after the cell one step along `(DX, DY)` from it, so that a
+    /// label can be built from its neighbour's.
+    fn fill<const DX: i32, const DY: i32>(&mut self, label: impl Fn(&Self, u32, u32) -> u16) {
+        let (width, height) = (self.rows.width(), self.rows.height());
+        for row in 0..height {
+            let y = if DY > 0 { height - 1 - row } else { row };
+            for column in 0..width {
+                let x = if DX > 0 { width - 1 - column } else { column };
+                if self.rows.is_free(x, y) {
+                    let value = label(self, x, y);
+                    let i = self.index(x, y);
+                    self.labels[i][direction(DX, DY)] = value;
+                }
+            }
+        }
+    }
+
+    /// The rule of [`crate::bitgrid`]'s scans, a cell at a time: the scan stops before a
+    /// blocked cell, or at a cell beside which a free cell follows a blocked one.
+    fn fill_straight<const DX: i32, const DY: i32>(&mut self) {
+        self.fill::<DX, DY>(|table, x, y| {
+            if !table.free(x, y, DX, DY) {
+                return 0;
+            }
+            let forced = [-1, 1].into_iter().any(|side| {
+                let (sx, sy) = if DY == 0 { (0, side) } else { (side, 0) };
+                table.free(x, y, DX + sx, DY + sy) && !table.free(x, y, sx, sy)
+            });
+            if forced {
+                LOOK | 1
+            } else {
+                let (nx, ny) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
+                table.label::<DX, DY>(nx, ny) + 1
+            }
+        });
+    }
+
+    /// The ray goes while the diagonal move is allowed and ends at the first cell whose
+    /// straight scans along `DX` or `DY` end at a jump point.
+    fn fill_diagonal<const DX: i32, const DY: i32>(&mut self) {
+        self.fill::<DX, DY>(|table, x, y| {
+            let open =
+                table.free(x, y, DX, 0) && table.free(x, y, 0, DY) && table.free(x, y, DX, DY);
+            if !open {
+                return 0;
+            }
+            let (nx, ny) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
+            let looks = |label: u16| label & LOOK != 0;
+            if looks(table.label::<DX, 0>(nx, ny)) || looks(table.label::<0, DY>(nx, ny)) {
+                LOOK | 1
+            } else {
+                table.label::<DX, DY>(nx, ny) + 1
+            }
+        });
+    }
+}
+
+impl Jumps for JumpTable {
+    const EVERY_CELL: bool = false;
+
+    fn width(&self) -> u32 {
+        self.rows.width()
+    }
+
+    fn height(&self) -> u32 {
+        self.rows.height()
+    }
+
+    #[inline(always)]
+    fn is_free(&self, x: u32, y: u32) -> bool {
+        self.rows.is_free(x, y)
+    }
+
+    #[inline(always)]
+    fn straight<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Stop {
+        let label = self.label::<DX, DY>(x, y);
+        let steps = u32::from(label & !LOOK);
+        let along = if DY == 0 { x } else { y };
+        Stop {
+            at: if DX + DY > 0 {
+                along + steps
+            } else {
+                along - steps
+            },
+            jump_point: label & LOOK != 0,
+        }
+    }
+
+    #[inline(always)]
+    fn diagonal<const DX: i32, const DY: i32>(&self, x: u32, y: u32) -> Leg {
+        let label = self.label::<DX, DY>(x, y);
+        Leg {
+            steps: u32::from(label & !LOOK),
+            look: label & LOOK != 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Every label is what the word scans and the diagonal moves of the bit grid give.
+        #[test]
+        fn labels_match_the_scans(
+            width in 1u32..90,
+            height in 1u32..40,
+            bits in prop::collection::vec(prop::bool::weighted(0.75), 1..500),
+        ) {
+            let map = JumpMap::from_fn(width, height, |x, y| {
+                bits[(y * width + x) as usize % bits.len()]
+            });
+            let table = JumpTable::new(&map);
+            for y in 0..height {
+                for x in 0..width {
+                    if !map.is_free(x, y) {
+                        continue;
+                    }
+                    prop_assert_eq!(Jumps::straight::<1, 0>(&table, x, y), map.east(x, y));
+                    prop_assert_eq!(Jumps::straight::<-1, 0>(&table, x, y), map.west(x, y));
+                    prop_assert_eq!(Jumps::straight::<0, 1>(&table, x, y), map.south(x, y));
+                    prop_assert_eq!(Jumps::straight::<0, -1>(&table, x, y), map.north(x, y));
+                    prop_assert_eq!(table.diagonal::<1, 1>(x, y), ray::<1, 1>(&map, x, y));
+                    prop_assert_eq!(table.diagonal::<1, -1>(x, y), ray::<1, -1>(&map, x, y));
+                    prop_assert_eq!(table.diagonal::<-1, 1>(x, y), ray::<-1, 1>(&map, x, y));
+                    prop_assert_eq!(table.diagonal::<-1, -1>(x, y), ray::<-1, -1>(&map, x, y));
+                }
+            }
+        }
+    }
+
+    /// A diagonal ray a step at a time, with the bit grid's scans.
+    fn ray<const DX: i32, const DY: i32>(map: &JumpMap, x: u32, y: u32) -> Leg {
+        let (mut x, mut y, mut steps) = (x, y, 0);
+        loop {
+            if !map.diagonal_open::<DX, DY>(x, y) {
+                return Leg { steps, look: false };
+            }
+            (x, y) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
+            steps += 1;
+            let horizontal = if DX > 0 {
+                map.east(x, y)
+            } else {
+                map.west(x, y)
+            };
+            let vertical = if DY > 0 {
+                map.south(x, y)
+            } else {
+                map.north(x, y)
+            };
+            if horizontal.jump_point || vertical.jump_point {
+                return Leg { steps, look: true };
+            }
+        }
+    }
+
+    #[test]
+    fn a_long_open_row_fits_its_label() {
+        let map = JumpMap::from_fn(3000, 1, |_, _| true);
+        let table = JumpTable::new(&map);
+        assert_eq!(
+            Jumps::straight::<1, 0>(&table, 0, 0),
+            Stop {
+                at: 2999,
+                jump_point: false
+            }
+        );
+    }
+}

@@ -274,12 +274,18 @@ impl Jps {
         )
     }
 
-    /// [`Jps::path_to`] as cells.
+    /// [`Jps::path_to`] as cells, in one allocation.
     pub fn cells_to(&self, node: NodeId) -> Option<Vec<Cell>> {
         let jump_points = self.table.path_to(node)?;
-        let mut cells = vec![self.cell(jump_points[0])];
-        for leg in jump_points.windows(2) {
-            push_line(self.cell(leg[0]), self.cell(leg[1]), &mut cells);
+        let corners: Vec<Cell> = jump_points.iter().map(|&n| self.cell(n)).collect();
+        let moves: usize = corners
+            .windows(2)
+            .map(|leg| leg[0].x.abs_diff(leg[1].x).max(leg[0].y.abs_diff(leg[1].y)) as usize)
+            .sum();
+        let mut cells = Vec::with_capacity(moves + 1);
+        cells.push(corners[0]);
+        for leg in corners.windows(2) {
+            push_line(leg[0], leg[1], &mut cells);
         }
         Some(cells)
     }
@@ -358,21 +364,21 @@ impl Jps {
     }
 }
 
-/// Appends the cells after `from` up to `to` along their diagonal-first line.
+/// Appends the cells after `from` up to `to` along their diagonal-first line: the diagonal
+/// moves, then the straight ones.
 fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
-    let (mut x, mut y) = (from.x, from.y);
-    while (x, y) != (to.x, to.y) {
-        x = step_towards(x, to.x);
-        y = step_towards(y, to.y);
-        cells.push(Cell::new(x, y));
-    }
-}
-
-fn step_towards(from: u32, to: u32) -> u32 {
-    match from.cmp(&to) {
-        std::cmp::Ordering::Less => from + 1,
-        std::cmp::Ordering::Equal => from,
-        std::cmp::Ordering::Greater => from - 1,
+    let step = |a: u32, b: u32| if b >= a { 1i64 } else { -1 };
+    let (sx, sy) = (step(from.x, to.x), step(from.y, to.y));
+    let (dx, dy) = (from.x.abs_diff(to.x), from.y.abs_diff(to.y));
+    let diagonal = dx.min(dy);
+    let at = |x: i64, y: i64| Cell::new(x as u32, y as u32);
+    let (x0, y0) = (i64::from(from.x), i64::from(from.y));
+    cells.extend((1..=i64::from(diagonal)).map(|i| at(x0 + i * sx, y0 + i * sy)));
+    let (x1, y1) = (x0 + i64::from(diagonal) * sx, y0 + i64::from(diagonal) * sy);
+    if dx > dy {
+        cells.extend((1..=i64::from(dx - diagonal)).map(|i| at(x1 + i * sx, y1)));
+    } else {
+        cells.extend((1..=i64::from(dy - diagonal)).map(|i| at(x1, y1 + i * sy)));
     }
 }
 

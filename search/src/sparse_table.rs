@@ -78,20 +78,33 @@ impl SparseTable {
     /// Records `node` as open with `g`, reached from `parent`.
     #[inline]
     pub fn open(&mut self, node: NodeId, g: f64, parent: NodeId) {
-        let mut i = self.find(node);
-        if !self.live(&self.slots[i]) {
-            if 2 * (self.len + 1) > self.slots.len() {
-                self.grow();
-                i = self.find(node);
-            }
-            self.len += 1;
+        let i = self.find(node);
+        if self.live(&self.slots[i]) {
+            self.slots[i] = self.entry(node, g, parent);
+        } else {
+            self.insert(i, node, g, parent);
         }
-        self.slots[i] = Slot {
+    }
+
+    #[inline(always)]
+    fn entry(&self, node: NodeId, g: f64, parent: NodeId) -> Slot {
+        Slot {
             node,
             stamp: self.generation << 1,
             g,
             parent,
-        };
+        }
+    }
+
+    /// Adds `node` in the empty slot `i` that [`Self::find`] gave for it.
+    #[inline]
+    fn insert(&mut self, mut i: usize, node: NodeId, g: f64, parent: NodeId) {
+        if 2 * (self.len + 1) > self.slots.len() {
+            self.grow();
+            i = self.find(node);
+        }
+        self.len += 1;
+        self.slots[i] = self.entry(node, g, parent);
     }
 
     /// Records `g` through `parent` for `node` unless its `g` is already at most `g + eps`,
@@ -111,15 +124,10 @@ impl SparseTable {
             if g >= slot.g - eps {
                 return None;
             }
-            self.slots[i] = Slot {
-                stamp: self.generation << 1,
-                g,
-                parent,
-                node,
-            };
+            self.slots[i] = self.entry(node, g, parent);
             Some((slot.g, slot.stamp & 1 == 0))
         } else {
-            self.open(node, g, parent);
+            self.insert(i, node, g, parent);
             None
         };
         Some(old)

@@ -221,16 +221,22 @@ impl GroupPlanner {
                     Some(job) => job,
                     None if next < requests.len() => {
                         next += 1;
-                        let request = requests[next - 1];
+                        let (index, request) = (next - 1, requests[next - 1]);
+                        let asked = Instant::now();
                         if let Err(e) = self.local.grid().check_query(request.start, request.goal) {
-                            done(next - 1, Err(e.into()));
+                            done(index, Err(e.into()));
                             continue;
                         }
                         if let Some(answer) = self.answer_inline(request) {
-                            done(next - 1, answer);
+                            done(index, answer);
                             continue;
                         }
-                        (next - 1, request, 0)
+                        Pending {
+                            index,
+                            request,
+                            attempts: 0,
+                            asked,
+                        }
                     }
                     None => break,
                 };

@@ -3,6 +3,7 @@
 
 use super::GroupPlanner;
 use super::error::{GroupError, PairFault};
+use super::query::Pending;
 use shared::Side;
 use std::time::{Duration, Instant};
 
@@ -94,8 +95,12 @@ impl GroupPlanner {
                     last: fault,
                 });
             }
-            self.retry
-                .push_back((active.index, active.request, active.attempts + 1));
+            self.retry.push_back(Pending {
+                index: active.index,
+                request: active.request,
+                attempts: active.attempts + 1,
+                asked: active.asked,
+            });
         }
         // A pair that keeps dying before it is ready (a broken executable, say) is not
         // started for ever.

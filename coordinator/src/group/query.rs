@@ -31,7 +31,8 @@ pub struct Active {
     engine: Engine,
     /// Earlier runs of this request that a replaced pair cut short.
     pub attempts: u32,
-    started: Instant,
+    /// [`Pending::asked`].
+    pub asked: Instant,
     /// When the pair last showed progress: the dispatch, then each report of the query.
     heard: Instant,
     frontiers: Frontiers,
@@ -54,8 +55,18 @@ struct Stop {
 /// at most `--batch` expansions, and answers a stop at once: far within this.
 const QUIET_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// A job waiting for a pair: the request's index, the request, and its runs so far.
-pub type Pending = (usize, PlanRequest, u32);
+/// A job waiting for a pair.
+#[derive(Debug, Clone, Copy)]
+pub struct Pending {
+    /// The request's index in the caller's list.
+    pub index: usize,
+    pub request: PlanRequest,
+    /// Earlier runs that a replaced pair cut short.
+    pub attempts: u32,
+    /// When the coordinator took the query up: its time counts from here, the coordinator's
+    /// own try and a first run a crash cut short included.
+    pub asked: Instant,
+}
 
 impl GroupPlanner {
     /// The engine that answers `request`: the one asked for where it applies, and A* for the
@@ -73,7 +84,12 @@ impl GroupPlanner {
     pub(super) fn dispatch(
         &mut self,
         pair: usize,
-        (index, request, attempts): Pending,
+        Pending {
+            index,
+            request,
+            attempts,
+            asked,
+        }: Pending,
     ) -> Result<(), GroupError> {
         self.next_query += 1;
         let query = self.next_query;
@@ -101,7 +117,7 @@ impl GroupPlanner {
             request,
             engine,
             attempts,
-            started: Instant::now(),
+            asked,
             heard: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
             stop: None,
@@ -303,7 +319,7 @@ impl GroupPlanner {
             path,
             engine: active.engine,
             expansions: fwd.header.expansions + bwd.header.expansions,
-            elapsed: active.started.elapsed(),
+            elapsed: active.asked.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.local.rules()),
             answered_by: AnsweredBy::Pair,

@@ -8,7 +8,7 @@
 //! map (tens of milliseconds for a million cells) and 16 bytes a cell, so they pay off for a
 //! planner that answers many queries on one map.
 
-use crate::bitgrid::{BitGrid, JumpMap, Stop};
+use crate::bitgrid::{JumpMap, Stop};
 use crate::jps::{Jumps, Leg};
 
 /// The high bit of a label: the scan ends at a jump point (a diagonal ray: at a cell whose
@@ -16,12 +16,18 @@ use crate::jps::{Jumps, Leg};
 /// fit: a map side is at most [`crate::grid::MAX_SIDE`] cells.
 const LOOK: u16 = 1 << 15;
 
-/// The jump distances of one jump point map, with its cells.
+/// The jump distances of one jump point map, with its cells. Both are laid out over the map
+/// with a blocked border, so that a cell's neighbours are fixed offsets away.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct JumpTable {
-    rows: BitGrid,
-    /// Eight labels a cell (the order of [`direction`]), row by row: the labels a diagonal
-    /// ray reads at a cell share a cache line.
+    width: u32,
+    height: u32,
+    /// Cells a padded row.
+    stride: usize,
+    /// 1 for a free cell.
+    free: Vec<u8>,
+    /// Eight labels a cell (the order of [`direction`]): the labels a diagonal ray reads at
+    /// a cell share a cache line.
     labels: Vec<[u16; 8]>,
 }
 
@@ -43,9 +49,21 @@ impl JumpTable {
     /// The labels of `map`'s cells.
     pub fn new(map: &JumpMap) -> Self {
         let (width, height) = (map.width(), map.height());
+        let stride = width as usize + 2;
+        let cells = stride * (height as usize + 2);
+        let mut free = vec![0u8; cells];
+        for y in 0..height {
+            let row = (y as usize + 1) * stride + 1;
+            for x in 0..width {
+                free[row + x as usize] = u8::from(map.is_free(x, y));
+            }
+        }
         let mut table = Self {
-            rows: BitGrid::from_fn(width, height, |x, y| map.is_free(x, y)),
-            labels: vec![[0; 8]; width as usize * height as usize],
+            width,
+            height,
+            stride,
+            free,
+            labels: vec![[0; 8]; cells],
         };
         table.fill_straight::<1, 0>();
         table.fill_straight::<-1, 0>();
@@ -58,9 +76,17 @@ impl JumpTable {
         table
     }
 
+    /// The padded index of the map cell `(x, y)`; one step outside the map lands on the
+    /// border (a coordinate of -1 wraps to `u32::MAX`, and + 1 to 0).
     #[inline(always)]
     fn index(&self, x: u32, y: u32) -> usize {
-        y as usize * self.rows.width() as usize + x as usize
+        y.wrapping_add(1) as usize * self.stride + x.wrapping_add(1) as usize
+    }
+
+    /// The offset of the neighbour one step along `(dx, dy)`.
+    #[inline(always)]
+    fn offset(&self, dx: i32, dy: i32) -> isize {
+        dy as isize * self.stride as isize + dx as isize
     }
 
     #[inline(always)]
@@ -68,44 +94,49 @@ impl JumpTable {
         self.labels[self.index(x, y)][direction(DX, DY)]
     }
 
-    fn free(&self, x: u32, y: u32, dx: i32, dy: i32) -> bool {
-        self.rows
-            .is_free(x.wrapping_add_signed(dx), y.wrapping_add_signed(dy))
-    }
-
     /// Visits every free cell after the cell one step along `(DX, DY)` from it, so that a
-    /// label can be built from its neighbour's.
-    fn fill<const DX: i32, const DY: i32>(&mut self, label: impl Fn(&Self, u32, u32) -> u16) {
-        let (width, height) = (self.rows.width(), self.rows.height());
+    /// label can be built from its neighbour's, and sets the label `label` gives for the
+    /// cell's padded index.
+    fn fill<const DX: i32, const DY: i32>(&mut self, label: impl Fn(&Self, usize) -> u16) {
+        let (width, height) = (self.width, self.height);
         for row in 0..height {
             let y = if DY > 0 { height - 1 - row } else { row };
             for column in 0..width {
                 let x = if DX > 0 { width - 1 - column } else { column };
-                if self.rows.is_free(x, y) {
-                    let value = label(self, x, y);
-                    let i = self.index(x, y);
+                let i = self.index(x, y);
+                if self.free[i] != 0 {
+                    let value = label(self, i);
                     self.labels[i][direction(DX, DY)] = value;
                 }
             }
         }
     }
 
+    #[inline(always)]
+    fn free_at(&self, i: usize, offset: isize) -> bool {
+        self.free[i.wrapping_add_signed(offset)] != 0
+    }
+
     /// The rule of [`crate::bitgrid`]'s scans, a cell at a time: the scan stops before a
     /// blocked cell, or at a cell beside which a free cell follows a blocked one.
     fn fill_straight<const DX: i32, const DY: i32>(&mut self) {
-        self.fill::<DX, DY>(|table, x, y| {
-            if !table.free(x, y, DX, DY) {
+        let ahead = self.offset(DX, DY);
+        let sides = if DY == 0 {
+            [self.offset(0, -1), self.offset(0, 1)]
+        } else {
+            [self.offset(-1, 0), self.offset(1, 0)]
+        };
+        self.fill::<DX, DY>(|table, i| {
+            if !table.free_at(i, ahead) {
                 return 0;
             }
-            let forced = [-1, 1].into_iter().any(|side| {
-                let (sx, sy) = if DY == 0 { (0, side) } else { (side, 0) };
-                table.free(x, y, DX + sx, DY + sy) && !table.free(x, y, sx, sy)
-            });
+            let forced = sides
+                .iter()
+                .any(|&side| table.free_at(i, ahead + side) && !table.free_at(i, side));
             if forced {
                 LOOK | 1
             } else {
-                let (nx, ny) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
-                table.label::<DX, DY>(nx, ny) + 1
+                table.labels[i.wrapping_add_signed(ahead)][direction(DX, DY)] + 1
             }
         });
     }
@@ -113,18 +144,19 @@ impl JumpTable {
     /// The ray goes while the diagonal move is allowed and ends at the first cell whose
     /// straight scans along `DX` or `DY` end at a jump point.
     fn fill_diagonal<const DX: i32, const DY: i32>(&mut self) {
-        self.fill::<DX, DY>(|table, x, y| {
+        let (along_x, along_y, ahead) =
+            (self.offset(DX, 0), self.offset(0, DY), self.offset(DX, DY));
+        self.fill::<DX, DY>(|table, i| {
             let open =
-                table.free(x, y, DX, 0) && table.free(x, y, 0, DY) && table.free(x, y, DX, DY);
+                table.free_at(i, along_x) && table.free_at(i, along_y) && table.free_at(i, ahead);
             if !open {
                 return 0;
             }
-            let (nx, ny) = (x.wrapping_add_signed(DX), y.wrapping_add_signed(DY));
-            let looks = |label: u16| label & LOOK != 0;
-            if looks(table.label::<DX, 0>(nx, ny)) || looks(table.label::<0, DY>(nx, ny)) {
+            let next = &table.labels[i.wrapping_add_signed(ahead)];
+            if (next[direction(DX, 0)] | next[direction(0, DY)]) & LOOK != 0 {
                 LOOK | 1
             } else {
-                table.label::<DX, DY>(nx, ny) + 1
+                next[direction(DX, DY)] + 1
             }
         });
     }
@@ -134,16 +166,18 @@ impl Jumps for JumpTable {
     const EVERY_CELL: bool = false;
 
     fn width(&self) -> u32 {
-        self.rows.width()
+        self.width
     }
 
     fn height(&self) -> u32 {
-        self.rows.height()
+        self.height
     }
 
     #[inline(always)]
     fn is_free(&self, x: u32, y: u32) -> bool {
-        self.rows.is_free(x, y)
+        self.free
+            .get(self.index(x, y))
+            .is_some_and(|&cell| cell != 0)
     }
 
     #[inline(always)]

@@ -5,7 +5,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use search::grid::Terrain;
 use search::random::random_grid;
-use search::{Cell, Graph, Grid, Heuristic, Jps, JumpMap, MoveRules, Search, astar, jps};
+use search::{
+    Cell, Graph, Grid, Heuristic, Jps, JumpMap, JumpTable, MoveRules, Search, astar, jps,
+};
 use std::hint::black_box;
 
 /// A 512 x 512 map of 64-cell rooms joined by doors: long straight runs, few jump points.
@@ -45,6 +47,18 @@ fn bench_engines(c: &mut Criterion) {
         let mut search = Jps::new();
         group.bench_function(format!("{name}/jps/octile"), |b| {
             b.iter(|| jps(&mut search, &map, black_box(start), goal, Heuristic::Octile))
+        });
+        let table = JumpTable::new(&map);
+        group.bench_function(format!("{name}/jps+/octile"), |b| {
+            b.iter(|| {
+                jps(
+                    &mut search,
+                    &table,
+                    black_box(start),
+                    goal,
+                    Heuristic::Octile,
+                )
+            })
         });
     }
     group.finish();

@@ -2,8 +2,8 @@
 
 use crate::group::GroupError;
 use search::{
-    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
-    astar_within, jps_within,
+    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, Jumps, MoveRules, Path, QueryError,
+    Search, astar_resume, astar_within, jps_resume, jps_within,
 };
 use shared::HalfHeader;
 use shared::robot::Robot;
@@ -229,12 +229,31 @@ impl InProcessPlanner {
         request: PlanRequest,
         limit: u64,
     ) -> Result<Option<PlanOutcome>, PlanError> {
+        self.search_within(request, limit, true)
+    }
+
+    /// Goes on with the search for `request` that [`Self::plan_within`] gave up on (no other
+    /// query since), for at most `limit` more expansions.
+    pub fn resume_within(
+        &mut self,
+        request: PlanRequest,
+        limit: u64,
+    ) -> Result<Option<PlanOutcome>, PlanError> {
+        self.search_within(request, limit, false)
+    }
+
+    fn search_within(
+        &mut self,
+        request: PlanRequest,
+        limit: u64,
+        fresh: bool,
+    ) -> Result<Option<PlanOutcome>, PlanError> {
         let started = Instant::now();
         self.grid.check_query(request.start, request.goal)?;
         let engine = request.engine.resolve(self.rules(), request.heuristic);
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
         let outcome = match engine {
-            Engine::Astar => astar_within(
+            Engine::Astar if fresh => astar_within(
                 &mut self.search,
                 self.graph.view(),
                 start,
@@ -242,6 +261,7 @@ impl InProcessPlanner {
                 heuristic,
                 limit,
             ),
+            Engine::Astar => astar_resume(&mut self.search, self.graph.view(), goal, limit),
             Engine::Jps | Engine::JpsPlus => {
                 let grid = &self.grid;
                 let (code, width, height) =
@@ -249,10 +269,10 @@ impl InProcessPlanner {
                 let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
                 if engine == Engine::Jps {
                     let map = self.jump_maps.get(code, width, height, terrain);
-                    jps_within(&mut self.jps, map, start, goal, heuristic, limit)
+                    jump_point_search(&mut self.jps, map, fresh, request, limit)
                 } else {
                     let table = self.jump_maps.table(code, width, height, terrain);
-                    jps_within(&mut self.jps, table, start, goal, heuristic, limit)
+                    jump_point_search(&mut self.jps, table, fresh, request, limit)
                 }
             }
         };
@@ -284,6 +304,22 @@ impl InProcessPlanner {
             group: None,
             explored,
         }))
+    }
+}
+
+/// A jump point search for `request` on `map`: a new one, or the one given up on before.
+fn jump_point_search(
+    search: &mut Jps,
+    map: &impl Jumps,
+    fresh: bool,
+    request: PlanRequest,
+    limit: u64,
+) -> Option<search::Outcome> {
+    if fresh {
+        let (start, goal) = (request.start, request.goal);
+        jps_within(search, map, start, goal, request.heuristic, limit)
+    } else {
+        jps_resume(search, map, request.goal, limit)
     }
 }
 

@@ -422,6 +422,17 @@ pub fn astar_within(
     limit: u64,
 ) -> Option<Outcome> {
     search.begin(graph, SearchSpec::one_way(start, goal, heuristic));
+    astar_resume(search, graph, goal, limit)
+}
+
+/// Goes on with the query to `goal` that [`astar_within`] gave up on, for at most `limit`
+/// more expansions.
+pub fn astar_resume(
+    search: &mut Search,
+    graph: GraphView<'_>,
+    goal: Cell,
+    limit: u64,
+) -> Option<Outcome> {
     let status = search.expand(graph, limit);
     let goal = graph.node(goal);
     let path_to_goal = || {

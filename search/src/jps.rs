@@ -625,6 +625,12 @@ pub fn jps_within(
     limit: u64,
 ) -> Option<Outcome> {
     search.begin(map, SearchSpec::one_way(start, goal, heuristic));
+    jps_resume(search, map, goal, limit)
+}
+
+/// Goes on with the query to `goal` that [`jps_within`] gave up on, for at most `limit` more
+/// jump points; `map` is the one it ran on.
+pub fn jps_resume(search: &mut Jps, map: &impl Jumps, goal: Cell, limit: u64) -> Option<Outcome> {
     let status = search.expand(map, limit);
     let goal = padded_node(map.width() + 2, goal);
     let path_to_goal = || {

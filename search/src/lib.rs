@@ -31,13 +31,15 @@ pub mod random;
 pub mod range;
 mod sparse_table;
 
-pub use astar::{Outcome, Path, Pruning, Search, SearchSpec, Status, astar, astar_within};
+pub use astar::{
+    Outcome, Path, Pruning, Search, SearchSpec, Status, astar, astar_resume, astar_within,
+};
 pub use bitgrid::JumpMap;
 pub use engine::Engine;
 pub use error::{GridError, QueryError};
 pub use grid::{Cell, Grid, NO_NODE, NodeId};
 pub use heuristic::Heuristic;
-pub use jps::{Jps, Jumps, jps, jps_within};
+pub use jps::{Jps, Jumps, jps, jps_resume, jps_within};
 pub use jump_maps::JumpMaps;
 pub use jump_table::JumpTable;
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};

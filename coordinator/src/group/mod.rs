@@ -13,6 +13,7 @@ mod error;
 mod pairs;
 mod ports;
 mod query;
+mod router;
 mod stale;
 pub mod stopping;
 mod tracker_link;
@@ -26,6 +27,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
 use ports::Ports;
 use query::{Active, Pending};
+use router::{Route, Router};
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::robot::Robot;
 use shared::*;
@@ -98,6 +100,8 @@ pub struct GroupPlanner {
     retry: VecDeque<Pending>,
     /// Pairs replaced over the planner's life.
     restarts: u64,
+    /// Who finishes the queries the inline try did not.
+    router: Router,
     next_query: u64,
     /// Set after a group error: every later query fails with it.
     broken: Option<GroupError>,
@@ -149,6 +153,7 @@ impl GroupPlanner {
             starting: vec![Some(Starting::new(0)); pairs],
             retry: VecDeque::new(),
             restarts: 0,
+            router: Router::default(),
             next_query: 0,
             broken: None,
             tracker: None,
@@ -227,15 +232,23 @@ impl GroupPlanner {
                             done(index, Err(e.into()));
                             continue;
                         }
-                        if let Some(answer) = self.answer_inline(request) {
-                            done(index, answer);
-                            continue;
+                        let inline = self.inline_applies(&request);
+                        if inline {
+                            if let Some(answer) = self.answer_inline(request) {
+                                done(index, answer);
+                                continue;
+                            }
+                            if self.router.choose() == Route::Coordinator {
+                                done(index, self.answer_here(request, asked));
+                                continue;
+                            }
                         }
                         Pending {
                             index,
                             request,
                             attempts: 0,
                             asked,
+                            routed: inline,
                         }
                     }
                     None => break,
@@ -255,7 +268,14 @@ impl GroupPlanner {
                     continue;
                 };
                 match self.finish(&active) {
-                    Ok(outcome) => done(active.index, Ok(outcome)),
+                    Ok(outcome) => {
+                        if active.routed {
+                            let request = active.request;
+                            let distance = router::distance(request.start, request.goal);
+                            self.router.record(Route::Pair, outcome.elapsed, distance);
+                        }
+                        done(active.index, Ok(outcome))
+                    }
                     Err(violation) => {
                         self.pairs[pair] = Some(active);
                         self.replace_pair(pair, violation.into())?;
@@ -281,15 +301,15 @@ impl GroupPlanner {
         })
     }
 
+    /// Whether the coordinator tries `request` itself first: not for the paper's rule (its
+    /// answers are the rule's own) nor for a request that wants both sides' closed cells.
+    fn inline_applies(&self, request: &PlanRequest) -> bool {
+        self.options.inline > 0 && self.options.meet == MeetRule::Optimal && !request.explored
+    }
+
     /// The answer to `request` when the coordinator's own search finds it within the inline
-    /// budget. Not for the paper's rule (its answers are the rule's own) nor for a request
-    /// that wants both sides' closed cells.
+    /// budget.
     fn answer_inline(&mut self, request: PlanRequest) -> Option<Result<PlanOutcome, PlanError>> {
-        let applies =
-            self.options.inline > 0 && self.options.meet == MeetRule::Optimal && !request.explored;
-        if !applies {
-            return None;
-        }
         let answer = self
             .local
             .plan_within(request, self.options.inline)
@@ -300,7 +320,28 @@ impl GroupPlanner {
         }))
     }
 
-    /// A pair that is up and has no query.
+    /// The coordinator's own answer to a query the router kept: its search goes on from
+    /// where the inline try stopped; its time counts from `asked` and goes into the router's
+    /// measure.
+    fn answer_here(
+        &mut self,
+        request: PlanRequest,
+        asked: Instant,
+    ) -> Result<PlanOutcome, PlanError> {
+        let outcome = self
+            .local
+            .resume_within(request, u64::MAX)?
+            .expect("a search without a limit finishes");
+        let elapsed = asked.elapsed();
+        let distance = router::distance(request.start, request.goal);
+        self.router.record(Route::Coordinator, elapsed, distance);
+        Ok(PlanOutcome {
+            answered_by: AnsweredBy::Coordinator,
+            elapsed,
+            ..outcome
+        })
+    }
+
     fn free_pair(&self) -> Option<usize> {
         (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
     }

@@ -100,6 +100,7 @@ impl GroupPlanner {
                 request: active.request,
                 attempts: active.attempts + 1,
                 asked: active.asked,
+                routed: active.routed,
             });
         }
         // A pair that keeps dying before it is ready (a broken executable, say) is not

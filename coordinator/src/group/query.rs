@@ -33,6 +33,8 @@ pub struct Active {
     pub attempts: u32,
     /// [`Pending::asked`].
     pub asked: Instant,
+    /// [`Pending::routed`].
+    pub routed: bool,
     /// When the pair last showed progress: the dispatch, then each report of the query.
     heard: Instant,
     frontiers: Frontiers,
@@ -66,6 +68,9 @@ pub struct Pending {
     /// When the coordinator took the query up: its time counts from here, the coordinator's
     /// own try and a first run a crash cut short included.
     pub asked: Instant,
+    /// The router sent it to a pair (it did not finish within the inline budget): its time
+    /// goes into the router's measure of the pairs.
+    pub routed: bool,
 }
 
 impl GroupPlanner {
@@ -89,6 +94,7 @@ impl GroupPlanner {
             request,
             attempts,
             asked,
+            routed,
         }: Pending,
     ) -> Result<(), GroupError> {
         self.next_query += 1;
@@ -118,6 +124,7 @@ impl GroupPlanner {
             engine,
             attempts,
             asked,
+            routed,
             heard: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
             stop: None,

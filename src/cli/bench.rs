@@ -279,7 +279,7 @@ fn print_text(report: &BenchReport) {
     );
     if let Some(g) = &report.group {
         println!(
-            "answered    {} by the coordinator itself (within --inline), {} by a pair",
+            "answered    {} by the coordinator itself (within --inline, or kept by the router), {} by a pair",
             g.answered_by_coordinator,
             report.scenarios as u64 - g.answered_by_coordinator
         );

@@ -341,3 +341,44 @@ impl Planner for InProcessPlanner {
         Ok(outcome.expect("a search without a limit finishes"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use search::random::random_grid;
+
+    /// A search given up on and then resumed goes on where it stopped and gives the answer of
+    /// one that ran through, with every engine.
+    #[test]
+    fn a_resumed_search_gives_the_whole_search_answer() {
+        let mut grid = random_grid(80, 60, 0.3, 5).unwrap();
+        let (start, goal) = (Cell::new(0, 0), Cell::new(79, 59));
+        grid.set_passable(start, true);
+        grid.set_passable(goal, true);
+        let mut planner = InProcessPlanner::new(grid, MoveRules::default());
+        for engine in Engine::ALL {
+            planner.prepare(engine);
+            let request = PlanRequest {
+                start,
+                goal,
+                heuristic: Heuristic::Octile,
+                engine,
+                explored: false,
+            };
+            let whole = planner.plan_within(request, u64::MAX).unwrap().unwrap();
+            assert!(whole.expansions > 3, "{engine}: {}", whole.expansions);
+            // 3 expansions, then the rest but the goal's pop, then that pop: only a search that
+            // goes on where it stopped finishes on the last one.
+            assert_eq!(planner.plan_within(request, 3).unwrap(), None, "{engine}");
+            let rest = whole.expansions - 3;
+            assert_eq!(
+                planner.resume_within(request, rest).unwrap(),
+                None,
+                "{engine}"
+            );
+            let resumed = planner.resume_within(request, 1).unwrap().unwrap();
+            assert_eq!(resumed.path, whole.path, "{engine}");
+            assert_eq!(resumed.expansions, whole.expansions, "{engine}");
+        }
+    }
+}

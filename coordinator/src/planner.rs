@@ -2,8 +2,8 @@
 
 use crate::group::GroupError;
 use search::{
-    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, Jumps, MoveRules, Path, QueryError,
-    Search, astar_resume, astar_within, jps_resume, jps_within,
+    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
+    astar_resume, astar_within,
 };
 use shared::HalfHeader;
 use shared::robot::Robot;
@@ -176,11 +176,7 @@ pub fn start_planner(
     engine: Engine,
 ) -> Result<Box<dyn Planner>, GroupError> {
     Ok(match mode {
-        Mode::InProcess => {
-            let mut planner = InProcessPlanner::new(grid, rules);
-            planner.prepare(engine);
-            Box::new(planner)
-        }
+        Mode::InProcess => Box::new(InProcessPlanner::prepared(grid, rules, engine)),
         Mode::Group(options) => Box::new(crate::group::GroupPlanner::start(
             grid, rules, options, engine,
         )?),
@@ -206,6 +202,13 @@ impl InProcessPlanner {
             jps: Jps::new(),
             jump_maps: Default::default(),
         }
+    }
+
+    /// A planner that has built what `engine` needs ([`Self::prepare`]).
+    pub fn prepared(grid: Grid, rules: MoveRules, engine: Engine) -> Self {
+        let mut planner = Self::new(grid, rules);
+        planner.prepare(engine);
+        planner
     }
 
     /// Builds what `engine` needs for every terrain of the map (the jump tables of `jps+`:
@@ -267,12 +270,11 @@ impl InProcessPlanner {
                 let (code, width, height) =
                     (grid.terrain(start).code(), grid.width(), grid.height());
                 let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
-                if engine == Engine::Jps {
-                    let map = self.jump_maps.get(code, width, height, terrain);
-                    jump_point_search(&mut self.jps, map, fresh, request, limit)
+                let jumps = self.jump_maps.source(engine, code, width, height, terrain);
+                if fresh {
+                    jumps.search_within(&mut self.jps, start, goal, heuristic, limit)
                 } else {
-                    let table = self.jump_maps.table(code, width, height, terrain);
-                    jump_point_search(&mut self.jps, table, fresh, request, limit)
+                    jumps.resume(&mut self.jps, goal, limit)
                 }
             }
         };
@@ -304,22 +306,6 @@ impl InProcessPlanner {
             group: None,
             explored,
         }))
-    }
-}
-
-/// A jump point search for `request` on `map`: a new one, or the one given up on before.
-fn jump_point_search(
-    search: &mut Jps,
-    map: &impl Jumps,
-    fresh: bool,
-    request: PlanRequest,
-    limit: u64,
-) -> Option<search::Outcome> {
-    if fresh {
-        let (start, goal) = (request.start, request.goal);
-        jps_within(search, map, start, goal, request.heuristic, limit)
-    } else {
-        jps_resume(search, map, request.goal, limit)
     }
 }
 

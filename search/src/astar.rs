@@ -381,9 +381,8 @@ impl SearchSpec {
 }
 
 impl Outcome {
-    /// The outcome of a one-way query on a padded grid with rows of `stride`, `None` while
-    /// it is still searching; `path_to_goal` gives the goal's nodes and cost when it was
-    /// reached.
+    /// The outcome of a one-way query, `None` while it is still searching; `path_to_goal`
+    /// gives the goal's cells and cost when it was reached.
     pub(crate) fn finished(
         status: Status,
         path_to_goal: impl FnOnce() -> (Vec<Cell>, f64),

@@ -75,41 +75,35 @@ mod tests {
     #[test]
     fn jps_falls_back_to_astar_where_it_does_not_apply() {
         let eight = MoveRules::default();
-        assert_eq!(Engine::Jps.resolve(eight, Heuristic::Octile), Engine::Jps);
-        assert_eq!(
-            Engine::Jps.resolve(eight, Heuristic::Euclidean),
-            Engine::Jps
-        );
-        assert_eq!(
-            Engine::Jps.resolve(eight, Heuristic::Manhattan),
-            Engine::Astar
-        );
-        assert_eq!(Engine::Jps.resolve(eight, Heuristic::Zero), Engine::Astar);
         let cutting = MoveRules {
             corner_cutting: true,
             ..eight
         };
-        assert_eq!(
-            Engine::Jps.resolve(cutting, Heuristic::Octile),
-            Engine::Astar
-        );
         let four = MoveRules {
             connectivity: Connectivity::Four,
             ..eight
         };
-        assert_eq!(Engine::Jps.resolve(four, Heuristic::Octile), Engine::Astar);
-        assert_eq!(
-            Engine::JpsPlus.resolve(eight, Heuristic::Chebyshev),
-            Engine::JpsPlus
-        );
-        assert_eq!(
-            Engine::JpsPlus.resolve(four, Heuristic::Octile),
-            Engine::Astar
-        );
-        assert_eq!(
-            Engine::Astar.resolve(eight, Heuristic::Octile),
-            Engine::Astar
-        );
+        // Rules, heuristic, and whether jump point search applies.
+        let cases = [
+            (eight, Heuristic::Octile, true),
+            (eight, Heuristic::Euclidean, true),
+            (eight, Heuristic::Chebyshev, true),
+            (eight, Heuristic::Manhattan, false),
+            (eight, Heuristic::Zero, false),
+            (cutting, Heuristic::Octile, false),
+            (four, Heuristic::Octile, false),
+        ];
+        for (rules, heuristic, applies) in cases {
+            for engine in [Engine::Jps, Engine::JpsPlus] {
+                let expected = if applies { engine } else { Engine::Astar };
+                assert_eq!(
+                    engine.resolve(rules, heuristic),
+                    expected,
+                    "{rules:?} {heuristic}"
+                );
+            }
+            assert_eq!(Engine::Astar.resolve(rules, heuristic), Engine::Astar);
+        }
         for engine in Engine::ALL {
             assert_eq!(Engine::from_code(engine.code()), Some(engine));
         }

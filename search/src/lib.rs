@@ -40,6 +40,6 @@ pub use error::{GridError, QueryError};
 pub use grid::{Cell, Grid, NO_NODE, NodeId};
 pub use heuristic::Heuristic;
 pub use jps::{Jps, Jumps, jps, jps_resume, jps_within};
-pub use jump_maps::JumpMaps;
+pub use jump_maps::{JumpMaps, JumpSource};
 pub use jump_table::JumpTable;
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};

@@ -200,6 +200,9 @@ impl<'a> GraphView<'a> {
     /// every node after a passable first one is passable; the first one (a query's start,
     /// checked with the query) is the caller's to check.
     pub fn path_cost(&self, nodes: &[NodeId]) -> Result<f64, InvalidPath> {
+        if nodes.is_empty() {
+            return Err(InvalidPath::Empty);
+        }
         let mut cost = 0.0;
         for (index, w) in nodes.windows(2).enumerate() {
             let step = w[1] as i64 - w[0] as i64;
@@ -213,9 +216,6 @@ impl<'a> GraphView<'a> {
                 });
             };
             cost += COSTS[d];
-        }
-        if nodes.is_empty() {
-            return Err(InvalidPath::Empty);
         }
         Ok(cost)
     }

@@ -129,8 +129,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     let mut in_process: Vec<(InProcessPlanner, Settings)> = engines
         .iter()
         .map(|&engine| {
-            let mut planner = InProcessPlanner::new(grid.clone(), rules);
-            planner.prepare(engine);
+            let planner = InProcessPlanner::prepared(grid.clone(), rules, engine);
             (planner, Settings { heuristic, engine })
         })
         .collect();

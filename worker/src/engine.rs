@@ -2,7 +2,7 @@
 //! uses. Node ids are the padded grid's in both, so batches, the mirror and half paths do
 //! not depend on the engine.
 
-use search::{Engine, GraphView, Jps, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status};
+use search::{Cell, Engine, GraphView, Jps, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status};
 
 /// The shared map as a worker sees it: the move table, and the terrain of every node (for
 /// the jump point maps).
@@ -16,8 +16,7 @@ pub struct SharedMap<'map> {
 impl SharedMap<'_> {
     /// The terrain code of the cell `(x, y)`.
     fn terrain_code(&self, x: u32, y: u32) -> u8 {
-        let stride = self.graph.width() as usize + 2;
-        self.terrain[(y as usize + 1) * stride + x as usize + 1]
+        self.terrain[self.graph.node(Cell::new(x, y)) as usize]
     }
 }
 
@@ -51,29 +50,21 @@ impl Searcher {
                 self.terrain = map.terrain[root];
                 let (width, height) = (map.graph.width(), map.graph.height());
                 let terrain = |x, y| map.terrain_code(x, y);
-                if engine == Engine::Jps {
-                    let jump_map = self.jump_maps.get(self.terrain, width, height, terrain);
-                    self.jps.begin(jump_map, spec);
-                } else {
-                    let table = self.jump_maps.table(self.terrain, width, height, terrain);
-                    self.jps.begin(table, spec);
-                }
+                self.jump_maps
+                    .source(engine, self.terrain, width, height, terrain)
+                    .begin(&mut self.jps, spec);
             }
         }
     }
 
     pub fn expand(&mut self, map: SharedMap<'_>, budget: u64) -> Status {
-        const BUILT: &str = "built when the query began";
         match self.running {
             Engine::Astar => self.astar.expand(map.graph, budget),
-            Engine::Jps => {
-                let jump_map = self.jump_maps.built(self.terrain).expect(BUILT);
-                self.jps.expand(jump_map, budget)
-            }
-            Engine::JpsPlus => {
-                let table = self.jump_maps.built_table(self.terrain).expect(BUILT);
-                self.jps.expand(table, budget)
-            }
+            engine => self
+                .jump_maps
+                .built(engine, self.terrain)
+                .expect("built when the query began")
+                .expand(&mut self.jps, budget),
         }
     }
 

@@ -232,23 +232,17 @@ impl GroupPlanner {
                             done(index, Err(e.into()));
                             continue;
                         }
-                        let inline = self.inline_applies(&request);
-                        if inline {
-                            if let Some(answer) = self.answer_inline(request) {
-                                done(index, answer);
-                                continue;
-                            }
-                            if self.router.choose() == Route::Coordinator {
-                                done(index, self.answer_here(request, asked));
-                                continue;
-                            }
+                        let routed = self.inline_applies(&request);
+                        if routed && let Some(answer) = self.answer_itself(request, asked) {
+                            done(index, answer);
+                            continue;
                         }
                         Pending {
                             index,
                             request,
                             attempts: 0,
                             asked,
-                            routed: inline,
+                            routed,
                         }
                     }
                     None => break,
@@ -307,39 +301,31 @@ impl GroupPlanner {
         self.options.inline > 0 && self.options.meet == MeetRule::Optimal && !request.explored
     }
 
-    /// The answer to `request` when the coordinator's own search finds it within the inline
-    /// budget.
-    fn answer_inline(&mut self, request: PlanRequest) -> Option<Result<PlanOutcome, PlanError>> {
-        let answer = self
-            .local
-            .plan_within(request, self.options.inline)
-            .transpose()?;
+    /// The coordinator's own answer to `request`, taken up at `asked`: when its search
+    /// finds it within the inline budget, or when the router keeps the query here (the
+    /// search then goes on where the try stopped, and its time, counted from `asked`, goes
+    /// into the router's measure). `None`: the query goes to a pair.
+    fn answer_itself(
+        &mut self,
+        request: PlanRequest,
+        asked: Instant,
+    ) -> Option<Result<PlanOutcome, PlanError>> {
+        let answer = match self.local.plan_within(request, self.options.inline) {
+            Ok(None) if self.router.choose() == Route::Pair => return None,
+            Ok(None) => self.local.resume_within(request, u64::MAX).map(|outcome| {
+                let outcome = outcome.expect("a search without a limit finishes");
+                let elapsed = asked.elapsed();
+                let distance = router::distance(request.start, request.goal);
+                self.router.record(Route::Coordinator, elapsed, distance);
+                PlanOutcome { elapsed, ..outcome }
+            }),
+            Ok(Some(outcome)) => Ok(outcome),
+            Err(e) => Err(e),
+        };
         Some(answer.map(|outcome| PlanOutcome {
             answered_by: AnsweredBy::Coordinator,
             ..outcome
         }))
-    }
-
-    /// The coordinator's own answer to a query the router kept: its search goes on from
-    /// where the inline try stopped; its time counts from `asked` and goes into the router's
-    /// measure.
-    fn answer_here(
-        &mut self,
-        request: PlanRequest,
-        asked: Instant,
-    ) -> Result<PlanOutcome, PlanError> {
-        let outcome = self
-            .local
-            .resume_within(request, u64::MAX)?
-            .expect("a search without a limit finishes");
-        let elapsed = asked.elapsed();
-        let distance = router::distance(request.start, request.goal);
-        self.router.record(Route::Coordinator, elapsed, distance);
-        Ok(PlanOutcome {
-            answered_by: AnsweredBy::Coordinator,
-            elapsed,
-            ..outcome
-        })
     }
 
     fn free_pair(&self) -> Option<usize> {

@@ -10,7 +10,7 @@
 //! rarely (after [`EXPLORE`] queries times the ratio of the averages), so that trying it
 //! costs a few per cent at most.
 
-use search::Cell;
+use search::{Cell, Heuristic};
 use std::time::Duration;
 
 /// Long queries between two tries of the slower route, per unit of the ratio of the two
@@ -97,11 +97,8 @@ impl Router {
 
 /// The octile distance from `start` to `goal`: what the router divides a query's time by.
 pub fn distance(start: Cell, goal: Cell) -> f64 {
-    let (dx, dy) = (
-        f64::from(start.x.abs_diff(goal.x)),
-        f64::from(start.y.abs_diff(goal.y)),
-    );
-    dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
+    let (dx, dy) = (start.x.abs_diff(goal.x), start.y.abs_diff(goal.y));
+    Heuristic::Octile.estimate(f64::from(dx), f64::from(dy))
 }
 
 #[cfg(test)]

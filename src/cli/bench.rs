@@ -277,8 +277,13 @@ fn print_text(report: &BenchReport) {
         report.expansions_per_s / 1e6
     );
     if let Some(g) = &report.group {
+        let astar = if report.engine.is_jump_point_search() {
+            format!(" ({} of them with A*)", g.answered_by_astar_pairs)
+        } else {
+            String::new()
+        };
         println!(
-            "answered    {} by the coordinator itself (within --inline, or kept by the router), {} by a pair",
+            "answered    {} by the coordinator itself (within --inline, or kept by the router), {} by a pair{astar}",
             g.answered_by_coordinator,
             report.scenarios as u64 - g.answered_by_coordinator
         );

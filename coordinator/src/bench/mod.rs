@@ -81,6 +81,9 @@ pub struct GroupSummary {
     /// Queries the coordinator answered itself (within its inline budget); the counts
     /// below are over the others, which a pair answered.
     pub answered_by_coordinator: u64,
+    /// Of the queries a pair answered, those it answered with A* (with jump point search
+    /// asked for: those the router found faster with A* on both sides).
+    pub answered_by_astar_pairs: u64,
     pub expansions_fwd: u64,
     pub expansions_bwd: u64,
     pub messages_per_query: f64,
@@ -274,7 +277,7 @@ impl Tally {
             self.times_ms.push(outcome.elapsed.as_secs_f64() * 1e3);
             self.expansions += outcome.expansions;
             match (&outcome.group, outcome.answered_by) {
-                (Some(stats), _) => self.group.add(stats),
+                (Some(stats), _) => self.group.add(stats, outcome.engine),
                 (None, AnsweredBy::Coordinator) => self.group.inline += 1,
                 (None, _) => {}
             }
@@ -372,11 +375,14 @@ struct GroupTotals {
     sum: GroupStats,
     /// Queries the coordinator answered.
     inline: u64,
+    /// Queries a pair answered with A* (counted in `queries`).
+    astar: u64,
 }
 
 impl GroupTotals {
-    fn add(&mut self, stats: &GroupStats) {
+    fn add(&mut self, stats: &GroupStats, engine: Engine) {
         self.queries += 1;
+        self.astar += u64::from(engine == Engine::Astar);
         let sum = &mut self.sum;
         sum.expansions_fwd += stats.expansions_fwd;
         sum.expansions_bwd += stats.expansions_bwd;
@@ -395,6 +401,7 @@ impl GroupTotals {
             let busy = (s.messaging_ns + s.search_ns) as f64;
             GroupSummary {
                 answered_by_coordinator: self.inline,
+                answered_by_astar_pairs: self.astar,
                 expansions_fwd: s.expansions_fwd,
                 expansions_bwd: s.expansions_bwd,
                 messages_per_query: s.messages as f64 / q,

@@ -232,10 +232,15 @@ impl GroupPlanner {
                             done(index, Err(e.into()));
                             continue;
                         }
-                        let routed = self.inline_applies(&request);
-                        if routed && let Some(answer) = self.answer_itself(request, asked) {
-                            done(index, answer);
-                            continue;
+                        let mut routed = None;
+                        if self.inline_applies(&request) {
+                            match self.answer_itself(request, asked) {
+                                OwnTry::Answered(answer) => {
+                                    done(index, answer);
+                                    continue;
+                                }
+                                OwnTry::ToPair(engine) => routed = Some(engine),
+                            }
                         }
                         Pending {
                             index,
@@ -263,10 +268,13 @@ impl GroupPlanner {
                 };
                 match self.finish(&active) {
                     Ok(outcome) => {
-                        if active.routed {
+                        if let Some(engine) = active.routed {
                             let request = active.request;
                             let distance = router::distance(request.start, request.goal);
-                            self.router.record(Route::Pair, outcome.elapsed, distance);
+                            let route = Route::Pair(engine);
+                            let query_engine = self.engine_for(&request);
+                            self.router
+                                .record(query_engine, distance, route, outcome.elapsed);
                         }
                         done(active.index, Ok(outcome))
                     }
@@ -304,25 +312,27 @@ impl GroupPlanner {
     /// The coordinator's own answer to `request`, taken up at `asked`: when its search
     /// finds it within the inline budget, or when the router keeps the query here (the
     /// search then goes on where the try stopped, and its time, counted from `asked`, goes
-    /// into the router's measure). `None`: the query goes to a pair.
-    fn answer_itself(
-        &mut self,
-        request: PlanRequest,
-        asked: Instant,
-    ) -> Option<Result<PlanOutcome, PlanError>> {
+    /// into the router's measure).
+    fn answer_itself(&mut self, request: PlanRequest, asked: Instant) -> OwnTry {
         let answer = match self.local.plan_within(request, self.options.inline) {
-            Ok(None) if self.router.choose() == Route::Pair => return None,
-            Ok(None) => self.local.resume_within(request, u64::MAX).map(|outcome| {
-                let outcome = outcome.expect("a search without a limit finishes");
-                let elapsed = asked.elapsed();
+            Ok(None) => {
+                let engine = self.engine_for(&request);
                 let distance = router::distance(request.start, request.goal);
-                self.router.record(Route::Coordinator, elapsed, distance);
-                PlanOutcome { elapsed, ..outcome }
-            }),
+                if let Route::Pair(pair_engine) = self.router.choose(engine, distance) {
+                    return OwnTry::ToPair(pair_engine);
+                }
+                self.local.resume_within(request, u64::MAX).map(|outcome| {
+                    let outcome = outcome.expect("a search without a limit finishes");
+                    let elapsed = asked.elapsed();
+                    self.router
+                        .record(engine, distance, Route::Coordinator, elapsed);
+                    PlanOutcome { elapsed, ..outcome }
+                })
+            }
             Ok(Some(outcome)) => Ok(outcome),
             Err(e) => Err(e),
         };
-        Some(answer.map(|outcome| PlanOutcome {
+        OwnTry::Answered(answer.map(|outcome| PlanOutcome {
             answered_by: AnsweredBy::Coordinator,
             ..outcome
         }))
@@ -331,6 +341,14 @@ impl GroupPlanner {
     fn free_pair(&self) -> Option<usize> {
         (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
     }
+}
+
+/// What came of the coordinator's own try at a query.
+enum OwnTry {
+    /// It answered (or refused) the query.
+    Answered(Result<PlanOutcome, PlanError>),
+    /// The router sends the query to a pair with this engine.
+    ToPair(Engine),
 }
 
 impl Planner for GroupPlanner {

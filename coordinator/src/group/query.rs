@@ -34,7 +34,7 @@ pub struct Active {
     /// [`Pending::asked`].
     pub asked: Instant,
     /// [`Pending::routed`].
-    pub routed: bool,
+    pub routed: Option<Engine>,
     /// When the pair last showed progress: the dispatch, then each report of the query.
     heard: Instant,
     frontiers: Frontiers,
@@ -68,15 +68,16 @@ pub struct Pending {
     /// When the coordinator took the query up: its time counts from here, the coordinator's
     /// own try and a first run a crash cut short included.
     pub asked: Instant,
-    /// The router sent it to a pair (it did not finish within the inline budget): its time
-    /// goes into the router's measure of the pairs.
-    pub routed: bool,
+    /// The router sent it to a pair with this engine (it did not finish within the inline
+    /// budget): its time goes into the router's measure of that route.
+    pub routed: Option<Engine>,
 }
 
 impl GroupPlanner {
     /// The engine that answers `request`: the one asked for where it applies, and A* for the
-    /// paper's rule, which is defined on the cells both sides closed.
-    fn engine_for(&self, request: &PlanRequest) -> Engine {
+    /// paper's rule, which is defined on the cells both sides closed. The router may send
+    /// the query to a pair with A* instead ([`Pending::routed`]).
+    pub(super) fn engine_for(&self, request: &PlanRequest) -> Engine {
         match self.options.meet {
             MeetRule::Paper => Engine::Astar,
             MeetRule::Optimal => request
@@ -100,7 +101,7 @@ impl GroupPlanner {
         self.next_query += 1;
         let query = self.next_query;
         tracing::debug!(query, pair, ?request, "dispatch");
-        let engine = self.engine_for(&request);
+        let engine = routed.unwrap_or_else(|| self.engine_for(&request));
         let job = Job {
             start: self.local.grid().node(request.start),
             goal: self.local.grid().node(request.goal),

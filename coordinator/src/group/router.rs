@@ -1,97 +1,214 @@
-//! Who finishes a query that the coordinator's inline try did not: a pair, or the
-//! coordinator's own search.
+//! Who finishes a query that the coordinator's inline try did not, and how: a pair with the
+//! query's engine, a pair with A*, or the coordinator's own search.
 //!
 //! A pair's answer pays wake-ups in three processes, and on two cores the pair's race of two
-//! searches does not always beat one search (a map where both directions cost the same, say).
-//! Which wins depends on the map and the machine, so the router measures: it keeps, for each
-//! route, a moving average of the time a query took per cell of its start-goal distance, and
-//! sends each long query the cheaper way and now and then the other way, so that both
-//! averages stay current as the queries change: the slower that way measures, the more
-//! rarely (after [`EXPLORE`] queries times the ratio of the averages), so that trying it
-//! costs a few per cent at most.
+//! jump point searches does not always beat one search (a map where both directions cost the
+//! same, say), while two A* searches that meet in the middle and prune each other (NBA*) can
+//! beat jump point search where jumps are short (a maze of one-cell corridors). Which wins
+//! depends on the map, the machine and the length of the query (the pair's fixed cost
+//! weighs on short ones), so the router measures.
+//!
+//! Queries are grouped by their start-goal distance into classes a power of two wide. In
+//! each class the router keeps, per route, a moving average of the logarithm of the time per
+//! cell of distance (one slow run, a worker's first query that fills its tables or a
+//! preempted one, moves it by at most a factor of [`STEP_AT_MOST`]), sends each long query
+//! the cheapest way and now and then another way, so that every average stays current as
+//! the queries change. A route `ratio` times slower than the best is tried after [`EXPLORE`]
+//! x ratio² long queries of its class, so trying it costs at most 1/(4 x EXPLORE) of the
+//! time (the worst case is ratio 2). The first class takes turns until every route has
+//! [`WARM_UP`] measurements and starts from their median; a new class starts from the
+//! averages of the nearest measured one, which count as one measurement.
 
-use search::{Cell, Heuristic};
+use search::{Cell, Engine, Heuristic};
 use std::time::Duration;
 
-/// Long queries between two tries of the slower route, per unit of the ratio of the two
-/// routes' averages.
+/// Long queries between two tries of a slower route, per unit of the square of the ratio of
+/// its average to the best one's.
 const EXPLORE: f64 = 16.0;
-/// Whatever the ratio, the slower route is tried again after this many long queries.
+/// Whatever the ratio, a slower route is tried again after this many long queries.
 const EXPLORE_AT_MOST: f64 = 1024.0;
-/// The weight of a new measurement in a route's average.
+/// The weight of a new measurement in a route's average, once it has 8 (before, the
+/// average is the mean of the measurements so far).
 const WEIGHT: f64 = 1.0 / 8.0;
-/// Measurements each route needs before the averages decide.
-const WARM_UP: u32 = 4;
+/// The most one measurement moves an average, as a factor.
+const STEP_AT_MOST: f64 = 4.0;
+/// Measurements of every route before the first class's averages decide, from their
+/// median.
+const WARM_UP: u32 = 3;
+/// Distance classes: 1 cell, up to 2, up to 4, ..., and the rest.
+const CLASSES: usize = 14;
 
-/// The two ways to finish a long query.
+/// A way to finish a long query.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Route {
-    Pair,
+    /// A pair, both sides searching with this engine.
+    Pair(Engine),
+    /// The coordinator's search goes on where its inline try stopped.
     Coordinator,
 }
 
-#[derive(Debug, Default)]
-pub struct Router {
-    /// Per route (pair, coordinator): seconds per cell of distance, and measurements taken.
-    average: [f64; 2],
-    samples: [u32; 2],
-    /// Long queries routed the faster way since the slower one was last tried.
+/// One route's measure in one class.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    route: Route,
+    /// The moving average of ln(seconds per cell of distance).
+    log_rate: f64,
+    /// The first measurements, whose median starts the average.
+    first: [f64; WARM_UP as usize],
+    /// Measurements in the average.
+    samples: u32,
+    /// Long queries of the class routed elsewhere since this route was last tried.
     since_tried: u32,
 }
 
-impl Route {
-    fn index(self) -> usize {
-        match self {
-            Route::Pair => 0,
-            Route::Coordinator => 1,
+/// The routes of the queries of one engine (the one they resolve to) and distance class.
+#[derive(Debug, Clone)]
+struct Routes {
+    engine: Engine,
+    class: usize,
+    /// Measurements every route needs before the averages decide.
+    warm_up: u32,
+    slots: Vec<Slot>,
+}
+
+/// The measures of every route, kept apart for each engine that queries resolve to and
+/// each distance class.
+#[derive(Debug, Default)]
+pub struct Router {
+    routes: Vec<Routes>,
+}
+
+impl Routes {
+    /// A pair with the query's engine, the coordinator, and for jump point search a pair
+    /// with A*; nothing measured yet.
+    fn new(engine: Engine, class: usize) -> Self {
+        let mut routes = vec![Route::Pair(engine), Route::Coordinator];
+        if engine.is_jump_point_search() {
+            routes.push(Route::Pair(Engine::Astar));
+        }
+        let slot = |route| Slot {
+            route,
+            log_rate: 0.0,
+            first: [0.0; WARM_UP as usize],
+            samples: 0,
+            since_tried: 0,
+        };
+        Self {
+            engine,
+            class,
+            warm_up: WARM_UP,
+            slots: routes.into_iter().map(slot).collect(),
         }
     }
 
-    fn other(self) -> Route {
-        match self {
-            Route::Pair => Route::Coordinator,
-            Route::Coordinator => Route::Pair,
+    /// A new class that starts from this one's averages, each as one measurement.
+    fn seed(&self, class: usize) -> Self {
+        let mut seeded = self.clone();
+        seeded.class = class;
+        seeded.warm_up = 1;
+        for slot in &mut seeded.slots {
+            slot.samples = 1;
+            slot.since_tried = 0;
         }
+        seeded
+    }
+
+    fn choose(&mut self) -> Route {
+        let fewest = self.slots.iter().min_by_key(|s| s.samples).expect("routes");
+        if fewest.samples < self.warm_up {
+            return fewest.route;
+        }
+        let best = self
+            .slots
+            .iter()
+            .map(|s| s.log_rate)
+            .fold(f64::INFINITY, f64::min);
+        let mut chosen = None;
+        for slot in &mut self.slots {
+            if slot.log_rate == best {
+                continue;
+            }
+            let ratio = (slot.log_rate - best).exp();
+            let wait = (EXPLORE * ratio * ratio).min(EXPLORE_AT_MOST);
+            if chosen.is_none() && f64::from(slot.since_tried) >= wait {
+                slot.since_tried = 0;
+                chosen = Some(slot.route);
+            } else {
+                slot.since_tried = slot.since_tried.saturating_add(1);
+            }
+        }
+        chosen.unwrap_or_else(|| {
+            let fastest = self.slots.iter().find(|s| s.log_rate == best);
+            fastest.expect("a route has the best average").route
+        })
+    }
+
+    fn record(&mut self, route: Route, rate: f64) {
+        let warm_up = self.warm_up;
+        let Some(slot) = self.slots.iter_mut().find(|s| s.route == route) else {
+            return;
+        };
+        let log_rate = rate.max(f64::MIN_POSITIVE).ln();
+        slot.samples = slot.samples.saturating_add(1);
+        if slot.samples <= warm_up {
+            let first = &mut slot.first[..warm_up as usize];
+            first[slot.samples as usize - 1] = log_rate;
+            if slot.samples == warm_up {
+                first.sort_by(f64::total_cmp);
+                slot.log_rate = first[first.len() / 2];
+            }
+        } else {
+            let weight = (1.0 / f64::from(slot.samples)).max(WEIGHT);
+            let step = STEP_AT_MOST.ln();
+            slot.log_rate += weight * (log_rate - slot.log_rate).clamp(-step, step);
+        }
+        tracing::trace!(
+            ?route,
+            rate,
+            average = slot.log_rate.exp(),
+            "route measured"
+        );
     }
 }
 
 impl Router {
-    /// The route for the next long query.
-    pub fn choose(&mut self) -> Route {
-        // Until both routes are measured, take turns.
-        if self.samples.iter().any(|&n| n < WARM_UP) {
-            return if self.samples[0] <= self.samples[1] {
-                Route::Pair
-            } else {
-                Route::Coordinator
-            };
-        }
-        let (faster, ratio) = if self.average[0] <= self.average[1] {
-            (Route::Pair, self.average[1] / self.average[0])
-        } else {
-            (Route::Coordinator, self.average[0] / self.average[1])
+    fn routes(&mut self, engine: Engine, distance: f64) -> &mut Routes {
+        let class = (distance.max(1.0).log2() as usize).min(CLASSES - 1);
+        let at = match self
+            .routes
+            .iter()
+            .position(|r| r.engine == engine && r.class == class)
+        {
+            Some(at) => at,
+            None => {
+                let nearest = self
+                    .routes
+                    .iter()
+                    .filter(|r| {
+                        r.engine == engine && r.slots.iter().all(|s| s.samples >= r.warm_up)
+                    })
+                    .min_by_key(|r| r.class.abs_diff(class));
+                let routes = match nearest {
+                    Some(nearest) => nearest.seed(class),
+                    None => Routes::new(engine, class),
+                };
+                self.routes.push(routes);
+                self.routes.len() - 1
+            }
         };
-        let wait = (EXPLORE * ratio).min(EXPLORE_AT_MOST);
-        if f64::from(self.since_tried) >= wait {
-            self.since_tried = 0;
-            faster.other()
-        } else {
-            self.since_tried += 1;
-            faster
-        }
+        &mut self.routes[at]
     }
 
-    /// Takes in a long query's time over `route`, for a start-goal distance of `distance`
-    /// cells.
-    pub fn record(&mut self, route: Route, elapsed: Duration, distance: f64) {
+    /// The route for a long query whose engine is `engine`, over a start-goal distance of
+    /// `distance` cells ([`distance`]).
+    pub fn choose(&mut self, engine: Engine, distance: f64) -> Route {
+        self.routes(engine, distance).choose()
+    }
+
+    /// Takes in the time a long query of `engine` over `distance` cells took over `route`.
+    pub fn record(&mut self, engine: Engine, distance: f64, route: Route, elapsed: Duration) {
         let rate = elapsed.as_secs_f64() / distance.max(1.0);
-        let i = route.index();
-        self.average[i] = if self.samples[i] == 0 {
-            rate
-        } else {
-            self.average[i] + WEIGHT * (rate - self.average[i])
-        };
-        self.samples[i] = self.samples[i].saturating_add(1);
+        self.routes(engine, distance).record(route, rate);
     }
 }
 
@@ -105,26 +222,66 @@ pub fn distance(start: Cell, goal: Cell) -> f64 {
 mod tests {
     use super::*;
 
+    const JPS: Route = Route::Pair(Engine::JpsPlus);
+    const ASTAR: Route = Route::Pair(Engine::Astar);
+    const FAR: f64 = 100.0;
+
+    fn count(routes: &[Route], route: Route) -> usize {
+        routes.iter().filter(|&&r| r == route).count()
+    }
+
+    fn record(router: &mut Router, route: Route, us: u64) {
+        router.record(Engine::JpsPlus, FAR, route, Duration::from_micros(us));
+    }
+
     #[test]
-    fn takes_turns_then_the_faster_route_and_sometimes_the_other() {
+    fn takes_turns_then_the_fastest_route_and_sometimes_the_others() {
         let mut router = Router::default();
-        let ms = Duration::from_millis;
-        for _ in 0..WARM_UP {
-            assert_eq!(router.choose(), Route::Pair);
-            router.record(Route::Pair, ms(4), 10.0);
-            assert_eq!(router.choose(), Route::Coordinator);
-            router.record(Route::Coordinator, ms(1), 10.0);
+        let choose = |router: &mut Router| router.choose(Engine::JpsPlus, FAR);
+        for turn in 0..WARM_UP {
+            assert_eq!(choose(&mut router), JPS);
+            record(&mut router, JPS, 4000);
+            assert_eq!(choose(&mut router), Route::Coordinator);
+            record(&mut router, Route::Coordinator, 1000);
+            assert_eq!(choose(&mut router), ASTAR);
+            // A slow first run is outvoted by the median.
+            record(&mut router, ASTAR, if turn == 0 { 100_000 } else { 2000 });
         }
-        // The pair measures 4 times slower: it is tried once every 4 * EXPLORE queries.
-        let routes: Vec<Route> = (0..8 * EXPLORE as usize + 2)
-            .map(|_| router.choose())
-            .collect();
-        let pairs = routes.iter().filter(|&&r| r == Route::Pair).count();
-        assert_eq!(pairs, 2, "{routes:?}");
-        // The pair turns faster: after a few measurements it takes over.
-        for _ in 0..20 {
-            router.record(Route::Pair, ms(1), 100.0);
+        // The jps pair measures 4 times slower than the coordinator: tried after every
+        // 16 * EXPLORE other queries; the A* pair, twice as slow, after every 4 * EXPLORE.
+        let n = 16 * EXPLORE as usize + 4;
+        let routes: Vec<Route> = (0..n).map(|_| choose(&mut router)).collect();
+        assert_eq!(count(&routes, JPS), 1, "{routes:?}");
+        assert_eq!(count(&routes, ASTAR), 4, "{routes:?}");
+        // One slow run moves an average by a factor of 4 at most.
+        record(&mut router, Route::Coordinator, 1_000_000);
+        assert_eq!(choose(&mut router), Route::Coordinator);
+        // The A* pair turns faster: after a few measurements it takes over.
+        for _ in 0..4 {
+            record(&mut router, ASTAR, 200);
         }
-        assert_eq!(router.choose(), Route::Pair);
+        assert_eq!(choose(&mut router), ASTAR);
+        // Short queries are measured apart, starting from what the longer ones measured.
+        assert_eq!(router.choose(Engine::JpsPlus, 3.0), ASTAR);
+        for _ in 0..8 {
+            router.record(Engine::JpsPlus, 3.0, JPS, Duration::from_micros(1));
+        }
+        assert_eq!(router.choose(Engine::JpsPlus, 3.0), JPS);
+        assert_eq!(choose(&mut router), ASTAR);
+    }
+
+    #[test]
+    fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
+        let mut router = Router::default();
+        let mut seen = Vec::new();
+        for _ in 0..2 * WARM_UP as usize {
+            let route = router.choose(Engine::Astar, FAR);
+            seen.push(route);
+            router.record(Engine::Astar, FAR, route, Duration::from_millis(1));
+        }
+        assert_eq!(count(&seen, ASTAR), WARM_UP as usize, "{seen:?}");
+        assert_eq!(count(&seen, Route::Coordinator), WARM_UP as usize);
+        // A jump point query starts its own warm-up.
+        assert_eq!(router.choose(Engine::JpsPlus, FAR), JPS);
     }
 }

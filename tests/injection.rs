@@ -133,6 +133,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             batch: 16,
             prune: false,
             explored: false,
+            time_limit: None,
         };
         Command::start(query, job)
     };
@@ -272,6 +273,23 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         first, 6,
         "the worker searched a query the other side had answered"
     );
+
+    // A job with a time limit that runs out: the worker stops and says so (its first step
+    // of at most 16 expansions cannot reach the goal, and by its second the microsecond is
+    // over), then answers the stop with an empty half.
+    send(Command::start(
+        7,
+        Job {
+            time_limit: Some(Duration::from_micros(1)),
+            ..start(7, s, g).job().unwrap()
+        },
+    ));
+    wait_for!(reports, drain_all, report_state(WorkerState::OutOfTime, 7));
+    send(Command::stop(7, NO_NODE));
+    let half = wait_for!(halves, drain_all, |_: &[NodeId], header: &HalfHeader| {
+        (header.query == 7).then_some(*header)
+    });
+    assert_eq!((half.whole, half.found), (0, 0), "{half:?}");
 
     assert!(worker.try_wait().unwrap().is_none(), "the worker died");
     send(Command::shutdown());

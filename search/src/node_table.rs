@@ -1,11 +1,14 @@
 //! Per-node search state for every node of a map, reused across queries.
 //!
 //! A generation stamp marks which entries belong to the current query, so that starting a
-//! query costs nothing however large the map is.
+//! query costs nothing however large the map is. The table is allocated zeroed (a zero
+//! stamp is no query's), so the operating system maps its pages as a search first touches
+//! them: a planner's first query pays for the part of the map it searches, not for the
+//! whole table.
 
 use crate::grid::NodeId;
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
 pub(crate) struct NodeState {
     pub g: f64,
     pub parent: NodeId,
@@ -23,7 +26,7 @@ impl NodeTable {
     /// Forgets the previous query; sizes the table for `node_count` nodes.
     pub fn begin(&mut self, node_count: usize) {
         if self.nodes.len() != node_count {
-            self.nodes = vec![NodeState::default(); node_count];
+            self.nodes = bytemuck::zeroed_vec(node_count);
             self.generation = 0;
         }
         self.generation += 1;

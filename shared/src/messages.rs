@@ -9,6 +9,7 @@ use crate::robot::Robot;
 use iceoryx2::prelude::ZeroCopySend;
 pub use search::NO_NODE;
 use search::{Engine, Heuristic, NodeId};
+use std::time::Duration;
 
 /// An enum that travels as a `u32` code: `code`, `from_code` (which refuses unknown codes)
 /// and `name` (for logs, flags and service names).
@@ -112,6 +113,8 @@ wire_enum! {
         Ready = 3, "ready";
         /// The worker refused the job (a malformed command).
         Rejected = 4, "rejected";
+        /// The side stopped searching at the query's time limit ([`Job::time_limit`]).
+        OutOfTime = 5, "out of time";
     }
 }
 
@@ -153,6 +156,8 @@ pub struct Command {
     pub explored: u32,
     /// [`Engine::code`]: the engine the coordinator resolved for the query.
     pub engine: u32,
+    /// [`Job::time_limit`] in microseconds; 0 for none.
+    pub time_limit_us: u64,
 }
 
 /// One closed node as streamed to the other side.
@@ -292,6 +297,9 @@ impl Command {
             prune: u32::from(job.prune),
             explored: u32::from(job.explored),
             engine: job.engine.code(),
+            time_limit_us: job.time_limit.map_or(0, |limit| {
+                u64::try_from(limit.as_micros()).unwrap_or(u64::MAX).max(1)
+            }),
         }
     }
 
@@ -333,6 +341,7 @@ impl Command {
             batch: self.batch,
             prune: self.prune == 1,
             explored: self.explored == 1,
+            time_limit: (self.time_limit_us > 0).then(|| Duration::from_micros(self.time_limit_us)),
         })
     }
 }
@@ -352,6 +361,10 @@ pub struct Job {
     pub prune: bool,
     /// Send every node this side closes with the half path (for pictures).
     pub explored: bool,
+    /// How long a side may search, from when it starts the job: then it stops and reports
+    /// [`WorkerState::OutOfTime`]. The coordinator sets it on a try of a route that may be
+    /// slow (`group::router`), so that the try gives the cores back on time.
+    pub time_limit: Option<Duration>,
 }
 
 impl Report {

@@ -55,6 +55,8 @@ struct Running {
     explored: Option<Vec<NodeId>>,
     /// The whole path went out when the target was reached: the stop needs no answer.
     answered: bool,
+    /// When the side stops at the job's time limit.
+    give_up_at: Option<Instant>,
 }
 
 #[derive(Default)]
@@ -219,6 +221,7 @@ impl<'map> Worker<'map> {
             peer_fmin: 0.0,
             explored: job.explored.then(Vec::new),
             answered: false,
+            give_up_at: job.time_limit.map(|limit| Instant::now() + limit),
         });
         let early = std::mem::take(&mut self.early);
         for (header, nodes) in early {
@@ -405,6 +408,12 @@ impl<'map> Worker<'map> {
             return;
         };
         if job.state != WorkerState::Searching {
+            return;
+        }
+        if job.give_up_at.is_some_and(|at| Instant::now() >= at) {
+            tracing::trace!(query = job.query, "out of time");
+            job.state = WorkerState::OutOfTime;
+            job.report_due = true;
             return;
         }
         if job.prune && job.best.exists() {

@@ -64,6 +64,8 @@ pub enum ProtocolError {
     },
     #[error("query {query}: worker {} rejected the query", side.name())]
     Rejected { query: u64, side: Side },
+    #[error("query {query}: worker {} ran out of a time limit the query did not set", side.name())]
+    OutOfTime { query: u64, side: Side },
     #[error(
         "query {query}: worker {} sent a report older than its last (sent {sent}, seen {seen} after {last_sent}, {last_seen})",
         side.name()

@@ -26,8 +26,8 @@ use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
 use ports::Ports;
-use query::{Active, Pending};
-use router::{Route, Router};
+use query::{Active, Pending, Routed};
+use router::{Route, Router, Took};
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::robot::Robot;
 use shared::*;
@@ -188,13 +188,18 @@ impl GroupPlanner {
         &self.options
     }
 
-    /// Sleeps until a worker has news or the supervision period ends, then checks on the
-    /// workers and on Ctrl-C.
+    /// Sleeps until a worker has news, a try is to be given up on or the supervision period
+    /// ends, then checks on the workers and on Ctrl-C.
     fn sleep(&mut self) -> Result<(), GroupError> {
         // News found by polling leaves its wake-up pending: the next wait takes it at once.
         let busy = self.ports.spin_for_news(NEWS_SPIN)?;
         if !busy {
-            match self.ports.wake.timed_wait(|_| {}, SUPERVISION_PERIOD) {
+            let give_up = self.next_give_up();
+            let wait = give_up.map_or(SUPERVISION_PERIOD, |at| {
+                at.saturating_duration_since(Instant::now())
+                    .min(SUPERVISION_PERIOD)
+            });
+            match self.ports.wake.timed_wait(|_| {}, wait) {
                 // A signal cut the wait short: a termination request is seen just below.
                 Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
                 Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
@@ -239,7 +244,7 @@ impl GroupPlanner {
                                     done(index, answer);
                                     continue;
                                 }
-                                OwnTry::ToPair(engine) => routed = Some(engine),
+                                OwnTry::ToPair(route) => routed = Some(route),
                             }
                         }
                         Pending {
@@ -266,15 +271,15 @@ impl GroupPlanner {
                 let Some(active) = self.pairs[pair].take() else {
                     continue;
                 };
+                if active.abandoned {
+                    continue; // answered by the coordinator
+                }
                 match self.finish(&active) {
                     Ok(outcome) => {
-                        if let Some(engine) = active.routed {
-                            let request = active.request;
-                            let distance = router::distance(request.start, request.goal);
-                            let route = Route::Pair(engine);
-                            let query_engine = self.engine_for(&request);
-                            self.router
-                                .record(query_engine, distance, route, outcome.elapsed);
+                        if let Some(routed) = active.routed {
+                            let route = Route::Pair(routed.engine);
+                            let took = routed.took(active.asked, outcome.elapsed);
+                            self.record_route(&active.request, route, took);
                         }
                         done(active.index, Ok(outcome))
                     }
@@ -284,6 +289,7 @@ impl GroupPlanner {
                     }
                 }
             }
+            self.give_up_late_tries(done)?;
             self.replace_silent_pairs()?;
         }
     }
@@ -318,14 +324,17 @@ impl GroupPlanner {
             Ok(None) => {
                 let engine = self.engine_for(&request);
                 let distance = router::distance(request.start, request.goal);
-                if let Route::Pair(pair_engine) = self.router.choose(engine, distance) {
-                    return OwnTry::ToPair(pair_engine);
+                let choice = self.router.choose(engine, distance);
+                if let Route::Pair(engine) = choice.route {
+                    return OwnTry::ToPair(Routed {
+                        engine,
+                        give_up_at: choice.give_up_after.map(|after| asked + after),
+                    });
                 }
                 self.local.resume_within(request, u64::MAX).map(|outcome| {
                     let outcome = outcome.expect("a search without a limit finishes");
                     let elapsed = asked.elapsed();
-                    self.router
-                        .record(engine, distance, Route::Coordinator, elapsed);
+                    self.record_route(&request, Route::Coordinator, Took::Answered(elapsed));
                     PlanOutcome { elapsed, ..outcome }
                 })
             }
@@ -347,8 +356,8 @@ impl GroupPlanner {
 enum OwnTry {
     /// It answered (or refused) the query.
     Answered(Result<PlanOutcome, PlanError>),
-    /// The router sends the query to a pair with this engine.
-    ToPair(Engine),
+    /// The router sends the query to a pair.
+    ToPair(Routed),
 }
 
 impl Planner for GroupPlanner {

@@ -87,7 +87,8 @@ impl GroupPlanner {
     /// the pair's query goes back to be run again under a new query id. A query that keeps
     /// failing its workers, or a pair that keeps dying before it is ready, fails the group.
     pub(super) fn replace_pair(&mut self, pair: usize, fault: PairFault) -> Result<(), GroupError> {
-        if let Some(active) = self.pairs[pair].take() {
+        // A query the coordinator gave up on and answered is not run again.
+        if let Some(active) = self.pairs[pair].take().filter(|a| !a.abandoned) {
             if active.attempts + 1 >= MAX_FAILURES {
                 return Err(GroupError::QueryKeepsFailing {
                     query: active.query,

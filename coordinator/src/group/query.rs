@@ -5,8 +5,11 @@
 
 use super::GroupPlanner;
 use super::error::{GroupError, ProtocolError};
+use super::router::{self, Route, Took};
 use super::stopping::{Decision, Frontiers};
-use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
+use crate::planner::{
+    AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner,
+};
 use search::meeting::Connection;
 use search::{Cell, Engine, NodeId, Path};
 use shared::*;
@@ -34,7 +37,10 @@ pub struct Active {
     /// [`Pending::asked`].
     pub asked: Instant,
     /// [`Pending::routed`].
-    pub routed: Option<Engine>,
+    pub routed: Option<Routed>,
+    /// The coordinator gave up on the pair ([`Routed::give_up_at`]) and answered the query
+    /// itself: the pair's halves, once in, only free the pair.
+    pub abandoned: bool,
     /// When the pair last showed progress: the dispatch, then each report of the query.
     heard: Instant,
     frontiers: Frontiers,
@@ -68,9 +74,34 @@ pub struct Pending {
     /// When the coordinator took the query up: its time counts from here, the coordinator's
     /// own try and a first run a crash cut short included.
     pub asked: Instant,
-    /// The router sent it to a pair with this engine (it did not finish within the inline
-    /// budget): its time goes into the router's measure of that route.
-    pub routed: Option<Engine>,
+    /// The router sent it to a pair (it did not finish within the inline budget): its time
+    /// goes into the router's measure of that route.
+    pub routed: Option<Routed>,
+}
+
+/// How the router sent a query to a pair.
+#[derive(Debug, Clone, Copy)]
+pub struct Routed {
+    /// The engine both sides search with.
+    pub engine: Engine,
+    /// For a try of a route that may not be the best: when the coordinator stops waiting
+    /// for the pair and answers the query itself.
+    pub give_up_at: Option<Instant>,
+}
+
+impl Routed {
+    /// What the query, taken up at `asked`, took over the pair: an answer that came after
+    /// the time it was given (the coordinator did not get a core in time to give up) is
+    /// measured as one given up on.
+    pub fn took(&self, asked: Instant, spent: Duration) -> Took {
+        match self
+            .give_up_at
+            .map(|at| at.saturating_duration_since(asked))
+        {
+            Some(after) if spent > after => Took::GaveUp { after, spent },
+            _ => Took::Answered(spent),
+        }
+    }
 }
 
 impl GroupPlanner {
@@ -101,7 +132,7 @@ impl GroupPlanner {
         self.next_query += 1;
         let query = self.next_query;
         tracing::debug!(query, pair, ?request, "dispatch");
-        let engine = routed.unwrap_or_else(|| self.engine_for(&request));
+        let engine = routed.map_or_else(|| self.engine_for(&request), |r| r.engine);
         let job = Job {
             start: self.local.grid().node(request.start),
             goal: self.local.grid().node(request.goal),
@@ -111,6 +142,9 @@ impl GroupPlanner {
             batch: self.options.batch.max(1),
             prune: self.options.prune,
             explored: request.explored,
+            time_limit: routed
+                .and_then(|r| r.give_up_at)
+                .map(|at| at.saturating_duration_since(Instant::now())),
         };
         self.ports.command(pair, Command::start(query, job))?;
         let distance = {
@@ -126,6 +160,7 @@ impl GroupPlanner {
             attempts,
             asked,
             routed,
+            abandoned: false,
             heard: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
             stop: None,
@@ -181,6 +216,22 @@ impl GroupPlanner {
                     side,
                 }));
             }
+            Ok(WorkerState::OutOfTime) => {
+                // Given up on in this round ([`GroupPlanner::give_up_late_tries`]).
+                return Ok(match &mut active.routed {
+                    Some(Routed {
+                        give_up_at: Some(at),
+                        ..
+                    }) => {
+                        *at = Instant::now();
+                        None
+                    }
+                    _ => Some(ProtocolError::OutOfTime {
+                        query: report.query,
+                        side,
+                    }),
+                });
+            }
             Ok(state) => state,
             Err(code) => {
                 return Ok(Some(ProtocolError::Code {
@@ -207,6 +258,63 @@ impl GroupPlanner {
             }
             Err(violation) => Ok(Some(violation)),
         }
+    }
+
+    /// When the coordinator must next give up on a pair's try ([`Routed::give_up_at`]).
+    pub(super) fn next_give_up(&self) -> Option<Instant> {
+        (self.pairs.iter().flatten())
+            .filter(|active| active.stop.is_none())
+            .filter_map(|active| active.routed.and_then(|r| r.give_up_at))
+            .min()
+    }
+
+    /// Answers itself every query whose try over a pair has run past its time, and stops
+    /// that pair (it takes a query again once its halves are in). The whole time of the
+    /// query, the wait included, goes into the router's exploration budget.
+    pub(super) fn give_up_late_tries(
+        &mut self,
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), GroupError> {
+        let now = Instant::now();
+        for pair in 0..self.pairs.len() {
+            let Some(active) = &mut self.pairs[pair] else {
+                continue;
+            };
+            let Some(routed) = active.routed else {
+                continue;
+            };
+            if active.stop.is_some() || routed.give_up_at.is_none_or(|at| now < at) {
+                continue;
+            }
+            let late = routed.give_up_at.map(|at| now - at);
+            tracing::debug!(query = active.query, pair, ?late, "gave up on a try");
+            active.stop = Some(Stop {
+                meet: Connection::NONE,
+                at: now,
+            });
+            active.abandoned = true;
+            let (index, request, asked) = (active.index, active.request, active.asked);
+            self.ports
+                .command(pair, Command::stop(active.query, NO_NODE))?;
+            let answer = self.local.plan(request).map(|outcome| PlanOutcome {
+                elapsed: asked.elapsed(),
+                answered_by: AnsweredBy::Coordinator,
+                ..outcome
+            });
+            if let Ok(outcome) = &answer {
+                let took = routed.took(asked, outcome.elapsed);
+                self.record_route(&request, Route::Pair(routed.engine), took);
+            }
+            done(index, answer);
+        }
+        Ok(())
+    }
+
+    /// Takes what a long query took over `route` into the router's measure.
+    pub(super) fn record_route(&mut self, request: &PlanRequest, route: Route, took: Took) {
+        let distance = router::distance(request.start, request.goal);
+        let engine = self.engine_for(request);
+        self.router.record(engine, distance, route, took);
     }
 
     /// Collects half paths; returns the pairs whose query has both.

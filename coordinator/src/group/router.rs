@@ -10,31 +10,39 @@
 //!
 //! Queries are grouped by their start-goal distance into classes a power of two wide. In
 //! each class the router keeps, per route, a moving average of the logarithm of the time per
-//! cell of distance (one slow run, a worker's first query that fills its tables or a
-//! preempted one, moves it by at most a factor of [`STEP_AT_MOST`]), sends each long query
-//! the cheapest way and now and then another way, so that every average stays current as
-//! the queries change. A route `ratio` times slower than the best is tried after [`EXPLORE`]
-//! x ratio² long queries of its class, so trying it costs at most 1/(4 x EXPLORE) of the
-//! time (the worst case is ratio 2). The first class takes turns until every route has
-//! [`WARM_UP`] measurements and starts from their median; a new class starts from the
-//! averages of the nearest measured one, which count as one measurement.
+//! cell of distance, and sends each long query the cheapest way. To keep the other averages
+//! current as the queries change, it tries another route when the class's exploration
+//! budget covers what that try is expected to cost beyond the best route: every query over
+//! the best route adds
+//! [`EXPLORE_SHARE`] of its expected time to the budget, every try takes off what it really
+//! cost beyond that. So
+//! trying costs about that share of the time however wrong an estimate is (a route seeded
+//! far too cheap pays for its first try with the budget of many queries), and a route that
+//! measures close to the best is tried often, one far slower rarely.
+//!
+//! The coordinator waits for a try of a pair only [`GIVE_UP_AFTER`] times what the best
+//! route is expected to take; then it answers the query itself, the route is measured as
+//! taking that long and the budget pays the whole time. So a try costs at most a few times
+//! the best route's time, however slow the route (A* on an open street map, hundreds of
+//! times slower), and every route is tried now and then.
+//!
+//! Until every route of an engine has been measured once, all its queries go to its first
+//! class, and the routes take turns, the coordinator first (its time limits the others'
+//! first tries). A new class then starts from the averages of the nearest measured one,
+//! each replaced by the class's first measurement of the route. On the log scale one slow run moves an average
+//! little once it has a few: ten times the usual time raises it by a third.
 
 use search::{Cell, Engine, Heuristic};
 use std::time::Duration;
 
-/// Long queries between two tries of a slower route, per unit of the square of the ratio of
-/// its average to the best one's.
-const EXPLORE: f64 = 16.0;
-/// Whatever the ratio, a slower route is tried again after this many long queries.
-const EXPLORE_AT_MOST: f64 = 1024.0;
+/// The share of the time of the queries over the best route that trying the others may
+/// cost.
+const EXPLORE_SHARE: f64 = 1.0 / 32.0;
 /// The weight of a new measurement in a route's average, once it has 8 (before, the
 /// average is the mean of the measurements so far).
 const WEIGHT: f64 = 1.0 / 8.0;
-/// The most one measurement moves an average, as a factor.
-const STEP_AT_MOST: f64 = 4.0;
-/// Measurements of every route before the first class's averages decide, from their
-/// median.
-const WARM_UP: u32 = 3;
+/// How many times the best route's expected time a try of another route may take.
+const GIVE_UP_AFTER: f64 = 3.0;
 /// Distance classes: 1 cell, up to 2, up to 4, ..., and the rest.
 const CLASSES: usize = 14;
 
@@ -47,18 +55,62 @@ pub enum Route {
     Coordinator,
 }
 
+/// The router's answer for one query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Choice {
+    pub route: Route,
+    /// For a try of a pair that may not be the best route: how long the coordinator waits
+    /// for it before it answers the query itself ([`GIVE_UP_AFTER`] times what the best
+    /// route is expected to take), so that a try costs little however slow the route is.
+    pub give_up_after: Option<Duration>,
+}
+
+impl Choice {
+    fn best(route: Route) -> Self {
+        Self {
+            route,
+            give_up_after: None,
+        }
+    }
+
+    /// A try of `route` where the best route is expected to take `expected` seconds.
+    fn tried(route: Route, expected: f64) -> Self {
+        let give_up_after = match route {
+            Route::Pair(_) => Some(Duration::from_secs_f64(GIVE_UP_AFTER * expected)),
+            Route::Coordinator => None,
+        };
+        Self {
+            route,
+            give_up_after,
+        }
+    }
+}
+
+/// What a query took over a route.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Took {
+    Answered(Duration),
+    /// The coordinator gave up on a try after `after` and answered the query itself: the
+    /// route's measure takes `after` (the route takes at least that), the exploration
+    /// budget the time `spent` on the query in all.
+    GaveUp {
+        after: Duration,
+        spent: Duration,
+    },
+}
+
 /// One route's measure in one class.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
     route: Route,
     /// The moving average of ln(seconds per cell of distance).
     log_rate: f64,
-    /// The first measurements, whose median starts the average.
-    first: [f64; WARM_UP as usize],
-    /// Measurements in the average.
+    /// Whether `log_rate` holds an estimate: measured, or taken from another class.
+    known: bool,
+    /// Measurements of this class in the average (the first replaces a seed).
     samples: u32,
-    /// Long queries of the class routed elsewhere since this route was last tried.
-    since_tried: u32,
+    /// The class's query count when the route was last chosen.
+    chosen_at: u64,
 }
 
 /// The routes of the queries of one engine (the one they resolve to) and distance class.
@@ -66,9 +118,11 @@ struct Slot {
 struct Routes {
     engine: Engine,
     class: usize,
-    /// Measurements every route needs before the averages decide.
-    warm_up: u32,
     slots: Vec<Slot>,
+    /// Seconds that tries of routes other than the best may still cost.
+    budget: f64,
+    /// Long queries of the class routed so far.
+    queries: u64,
 }
 
 /// The measures of every route, kept apart for each engine that queries resolve to and
@@ -79,114 +133,146 @@ pub struct Router {
 }
 
 impl Routes {
-    /// A pair with the query's engine, the coordinator, and for jump point search a pair
+    /// The coordinator, a pair with the query's engine, and for jump point search a pair
     /// with A*; nothing measured yet.
     fn new(engine: Engine, class: usize) -> Self {
-        let mut routes = vec![Route::Pair(engine), Route::Coordinator];
+        // The coordinator first: its measure sets how long the others' first tries may take.
+        let mut routes = vec![Route::Coordinator, Route::Pair(engine)];
         if engine.is_jump_point_search() {
             routes.push(Route::Pair(Engine::Astar));
         }
         let slot = |route| Slot {
             route,
             log_rate: 0.0,
-            first: [0.0; WARM_UP as usize],
+            known: false,
             samples: 0,
-            since_tried: 0,
+            chosen_at: 0,
         };
         Self {
             engine,
             class,
-            warm_up: WARM_UP,
             slots: routes.into_iter().map(slot).collect(),
+            budget: 0.0,
+            queries: 0,
         }
     }
 
-    /// A new class that starts from this one's averages, each as one measurement.
+    /// A new class that starts from this one's averages, until it measures its own.
     fn seed(&self, class: usize) -> Self {
         let mut seeded = self.clone();
         seeded.class = class;
-        seeded.warm_up = 1;
+        seeded.budget = 0.0;
+        seeded.queries = 0;
         for slot in &mut seeded.slots {
-            slot.samples = 1;
-            slot.since_tried = 0;
+            slot.samples = 0;
+            slot.chosen_at = 0;
         }
         seeded
     }
 
-    fn choose(&mut self) -> Route {
-        let fewest = self.slots.iter().min_by_key(|s| s.samples).expect("routes");
-        if fewest.samples < self.warm_up {
-            return fewest.route;
-        }
+    fn warmed_up(&self) -> bool {
+        self.slots.iter().all(|s| s.known)
+    }
+
+    /// The route with the lowest average.
+    fn best(&self) -> Route {
         let best = self
             .slots
             .iter()
-            .map(|s| s.log_rate)
-            .fold(f64::INFINITY, f64::min);
-        let mut chosen = None;
-        for slot in &mut self.slots {
-            if slot.log_rate == best {
-                continue;
-            }
-            let ratio = (slot.log_rate - best).exp();
-            let wait = (EXPLORE * ratio * ratio).min(EXPLORE_AT_MOST);
-            if chosen.is_none() && f64::from(slot.since_tried) >= wait {
-                slot.since_tried = 0;
-                chosen = Some(slot.route);
-            } else {
-                slot.since_tried = slot.since_tried.saturating_add(1);
-            }
-        }
-        chosen.unwrap_or_else(|| {
-            let fastest = self.slots.iter().find(|s| s.log_rate == best);
-            fastest.expect("a route has the best average").route
-        })
+            .min_by(|a, b| a.log_rate.total_cmp(&b.log_rate));
+        best.expect("routes").route
     }
 
-    fn record(&mut self, route: Route, rate: f64) {
-        let warm_up = self.warm_up;
+    /// A route's average, in seconds per cell.
+    fn rate(&self, route: Route) -> f64 {
+        let slot = self.slots.iter().find(|s| s.route == route);
+        slot.expect("a route of the class").log_rate.exp()
+    }
+
+    fn choose(&mut self, distance: f64) -> Choice {
+        self.queries += 1;
+        let cells = distance.max(1.0);
+        let choice = if self.warmed_up() {
+            let best = self.best();
+            // Of the other routes, the one longest untried for what it costs beyond the best,
+            // if the budget covers that: the budget is shared out evenly, and a route close
+            // to the best is tried more often than a far slower one. A try costs at most
+            // the time it is given and the coordinator's own answer.
+            let best_rate = self.rate(best);
+            let most = (GIVE_UP_AFTER + 1.0) * best_rate;
+            let excess = |s: &Slot| (s.log_rate.exp().min(most) - best_rate) * cells;
+            let staleness = |s: &Slot| (self.queries - s.chosen_at) as f64 / excess(s);
+            let other = (self.slots.iter())
+                .filter(|s| s.route != best)
+                .max_by(|a, b| staleness(a).total_cmp(&staleness(b)))
+                .filter(|s| self.budget >= excess(s));
+            match other {
+                Some(slot) => Choice::tried(slot.route, best_rate * cells),
+                None => Choice::best(best),
+            }
+        } else {
+            let slot = self
+                .slots
+                .iter()
+                .find(|s| !s.known)
+                .expect("a route to measure");
+            // The coordinator is measured first; the others' first tries are limited by it.
+            let coordinator = &self.slots[0];
+            match coordinator.known {
+                false => Choice::best(slot.route),
+                true => Choice::tried(slot.route, coordinator.log_rate.exp() * cells),
+            }
+        };
+        let queries = self.queries;
+        let slot = self.slots.iter_mut().find(|s| s.route == choice.route);
+        slot.expect("a route of the class").chosen_at = queries;
+        choice
+    }
+
+    fn record(&mut self, route: Route, took: Took, distance: f64) {
+        let (sample, spent) = match took {
+            Took::Answered(time) => (time, time),
+            Took::GaveUp { after, spent } => (after, spent),
+        };
+        let (sample, spent) = (sample.as_secs_f64(), spent.as_secs_f64());
+        if self.warmed_up() {
+            let best = self.best();
+            let expected = self.rate(best) * distance.max(1.0);
+            if route == best {
+                // What the query is expected to cost, not what it took: a slow run must not
+                // pay for many tries.
+                self.budget += EXPLORE_SHARE * expected;
+            } else {
+                // What the try cost beyond the best route.
+                self.budget -= spent - expected;
+            }
+        }
         let Some(slot) = self.slots.iter_mut().find(|s| s.route == route) else {
             return;
         };
-        let log_rate = rate.max(f64::MIN_POSITIVE).ln();
+        let log_rate = (sample / distance.max(1.0)).max(f64::MIN_POSITIVE).ln();
         slot.samples = slot.samples.saturating_add(1);
-        if slot.samples <= warm_up {
-            let first = &mut slot.first[..warm_up as usize];
-            first[slot.samples as usize - 1] = log_rate;
-            if slot.samples == warm_up {
-                first.sort_by(f64::total_cmp);
-                slot.log_rate = first[first.len() / 2];
-            }
-        } else {
-            let weight = (1.0 / f64::from(slot.samples)).max(WEIGHT);
-            let step = STEP_AT_MOST.ln();
-            slot.log_rate += weight * (log_rate - slot.log_rate).clamp(-step, step);
-        }
-        tracing::trace!(
-            ?route,
-            rate,
-            average = slot.log_rate.exp(),
-            "route measured"
-        );
+        let weight = (1.0 / f64::from(slot.samples)).max(WEIGHT);
+        slot.log_rate += weight * (log_rate - slot.log_rate);
+        slot.known = true;
+        tracing::trace!(?route, sample, spent, distance, "route measured");
     }
 }
 
 impl Router {
+    /// The class of a query of `engine` over `distance` cells; until the engine's first
+    /// class has measured every route, every query of the engine goes to that one.
     fn routes(&mut self, engine: Engine, distance: f64) -> &mut Routes {
         let class = (distance.max(1.0).log2() as usize).min(CLASSES - 1);
-        let at = match self
+        let found = self
             .routes
             .iter()
-            .position(|r| r.engine == engine && r.class == class)
-        {
+            .position(|r| r.engine == engine && (r.class == class || !r.warmed_up()));
+        let at = match found {
             Some(at) => at,
             None => {
-                let nearest = self
-                    .routes
-                    .iter()
-                    .filter(|r| {
-                        r.engine == engine && r.slots.iter().all(|s| s.samples >= r.warm_up)
-                    })
+                let nearest = (self.routes.iter())
+                    .filter(|r| r.engine == engine && r.warmed_up())
                     .min_by_key(|r| r.class.abs_diff(class));
                 let routes = match nearest {
                     Some(nearest) => nearest.seed(class),
@@ -201,14 +287,13 @@ impl Router {
 
     /// The route for a long query whose engine is `engine`, over a start-goal distance of
     /// `distance` cells ([`distance`]).
-    pub fn choose(&mut self, engine: Engine, distance: f64) -> Route {
-        self.routes(engine, distance).choose()
+    pub fn choose(&mut self, engine: Engine, distance: f64) -> Choice {
+        self.routes(engine, distance).choose(distance)
     }
 
-    /// Takes in the time a long query of `engine` over `distance` cells took over `route`.
-    pub fn record(&mut self, engine: Engine, distance: f64, route: Route, elapsed: Duration) {
-        let rate = elapsed.as_secs_f64() / distance.max(1.0);
-        self.routes(engine, distance).record(route, rate);
+    /// Takes in what a long query of `engine` over `distance` cells took over `route`.
+    pub fn record(&mut self, engine: Engine, distance: f64, route: Route, took: Took) {
+        self.routes(engine, distance).record(route, took, distance);
     }
 }
 
@@ -230,58 +315,150 @@ mod tests {
         routes.iter().filter(|&&r| r == route).count()
     }
 
-    fn record(router: &mut Router, route: Route, us: u64) {
-        router.record(Engine::JpsPlus, FAR, route, Duration::from_micros(us));
+    /// Routes `n` queries of `FAR` cells, each taking the time `cost` gives its route.
+    fn run(router: &mut Router, n: usize, mut cost: impl FnMut(Route) -> u64) -> Vec<Route> {
+        (0..n)
+            .map(|_| {
+                let route = router.choose(Engine::JpsPlus, FAR).route;
+                let elapsed = Duration::from_micros(cost(route));
+                router.record(Engine::JpsPlus, FAR, route, Took::Answered(elapsed));
+                route
+            })
+            .collect()
     }
 
     #[test]
-    fn takes_turns_then_the_fastest_route_and_sometimes_the_others() {
+    fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
         let mut router = Router::default();
-        let choose = |router: &mut Router| router.choose(Engine::JpsPlus, FAR);
-        for turn in 0..WARM_UP {
-            assert_eq!(choose(&mut router), JPS);
-            record(&mut router, JPS, 4000);
-            assert_eq!(choose(&mut router), Route::Coordinator);
-            record(&mut router, Route::Coordinator, 1000);
-            assert_eq!(choose(&mut router), ASTAR);
-            // A slow first run is outvoted by the median.
-            record(&mut router, ASTAR, if turn == 0 { 100_000 } else { 2000 });
-        }
-        // The jps pair measures 4 times slower than the coordinator: tried after every
-        // 16 * EXPLORE other queries; the A* pair, twice as slow, after every 4 * EXPLORE.
-        let n = 16 * EXPLORE as usize + 4;
-        let routes: Vec<Route> = (0..n).map(|_| choose(&mut router)).collect();
-        assert_eq!(count(&routes, JPS), 1, "{routes:?}");
-        assert_eq!(count(&routes, ASTAR), 4, "{routes:?}");
-        // One slow run moves an average by a factor of 4 at most.
-        record(&mut router, Route::Coordinator, 1_000_000);
-        assert_eq!(choose(&mut router), Route::Coordinator);
-        // The A* pair turns faster: after a few measurements it takes over.
-        for _ in 0..4 {
-            record(&mut router, ASTAR, 200);
-        }
-        assert_eq!(choose(&mut router), ASTAR);
+        let warm_up = run(&mut router, 3, |route| match route {
+            JPS => 4000,
+            Route::Coordinator => 1000,
+            _ => 2000,
+        });
+        assert_eq!(warm_up, [Route::Coordinator, JPS, ASTAR]);
+        // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
+        // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
+        // every 192.
+        let costs = |route| match route {
+            JPS => 4000,
+            Route::Coordinator => 1000,
+            _ => 2000,
+        };
+        let routes = run(&mut router, 1000, costs);
+        let (jps, astar) = (count(&routes, JPS), count(&routes, ASTAR));
+        assert!((3..=8).contains(&jps), "{jps} {routes:?}");
+        assert!((11..=20).contains(&astar), "{astar} {routes:?}");
+        // One run ten times slower than usual: the coordinator stays the best.
+        router.record(
+            Engine::JpsPlus,
+            FAR,
+            Route::Coordinator,
+            Took::Answered(Duration::from_millis(10)),
+        );
+        let class = router.routes(Engine::JpsPlus, FAR);
+        assert_eq!(class.best(), Route::Coordinator);
+        // The A* pair turns faster: once tried, it takes over.
+        let routes = run(&mut router, 200, |route| match route {
+            ASTAR => 200,
+            other => costs(other),
+        });
+        assert_eq!(routes.last(), Some(&ASTAR), "{routes:?}");
         // Short queries are measured apart, starting from what the longer ones measured.
-        assert_eq!(router.choose(Engine::JpsPlus, 3.0), ASTAR);
-        for _ in 0..8 {
-            router.record(Engine::JpsPlus, 3.0, JPS, Duration::from_micros(1));
+        assert_eq!(router.choose(Engine::JpsPlus, 3.0).route, ASTAR);
+    }
+
+    #[test]
+    fn a_try_of_a_pair_is_given_up_on_after_three_times_the_best_expected_time() {
+        let mut router = Router::default();
+        let costs = |route| match route {
+            Route::Coordinator => 1000,
+            _ => 1_000_000,
+        };
+        // Warming up: the coordinator first, then the pairs, limited by its time so far.
+        let first = router.choose(Engine::JpsPlus, FAR);
+        assert_eq!(first, Choice::best(Route::Coordinator));
+        router.record(
+            Engine::JpsPlus,
+            FAR,
+            first.route,
+            Took::Answered(Duration::from_micros(1000)),
+        );
+        let second = router.choose(Engine::JpsPlus, FAR);
+        assert_eq!(second.route, JPS);
+        let limit = second.give_up_after.expect("a try").as_secs_f64();
+        assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
+        router.record(
+            Engine::JpsPlus,
+            FAR,
+            JPS,
+            Took::Answered(Duration::from_micros(4000)),
+        );
+        run(&mut router, 100, costs);
+        for _ in 0..1000 {
+            let choice = router.choose(Engine::JpsPlus, FAR);
+            match choice.route {
+                Route::Coordinator => assert_eq!(choice.give_up_after, None),
+                _ => {
+                    let limit = choice.give_up_after.expect("a try").as_secs_f64();
+                    assert!((limit - 3e-3).abs() < 1e-4, "{limit}");
+                }
+            }
+            // The tries are given up on: 3 ms, and 1 ms for the coordinator's answer.
+            let took = match choice.give_up_after {
+                Some(after) => Took::GaveUp {
+                    after,
+                    spent: after + Duration::from_millis(1),
+                },
+                None => Took::Answered(Duration::from_millis(1)),
+            };
+            router.record(Engine::JpsPlus, FAR, choice.route, took);
         }
-        assert_eq!(router.choose(Engine::JpsPlus, 3.0), JPS);
-        assert_eq!(choose(&mut router), ASTAR);
+    }
+
+    #[test]
+    fn a_route_seeded_too_cheap_pays_for_its_try_with_the_budget() {
+        let mut router = Router::default();
+        // Short queries: every route costs the same.
+        for _ in 0..3 {
+            let route = router.choose(Engine::JpsPlus, 3.0).route;
+            router.record(
+                Engine::JpsPlus,
+                3.0,
+                route,
+                Took::Answered(Duration::from_micros(10)),
+            );
+        }
+        // Long ones: the A* pair costs 100 times the others, which the seed does not know.
+        let routes = run(&mut router, 2000, |route| {
+            if route == ASTAR { 100_000 } else { 1000 }
+        });
+        let astar = count(&routes, ASTAR);
+        let total: u64 = routes
+            .iter()
+            .map(|&r| if r == ASTAR { 100_000 } else { 1000 })
+            .sum();
+        let tries = astar as u64 * 100_000;
+        assert!(astar >= 1, "{routes:?}");
+        assert!(tries * 10 < total, "tries {tries} us of {total} us");
     }
 
     #[test]
     fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
         let mut router = Router::default();
         let mut seen = Vec::new();
-        for _ in 0..2 * WARM_UP as usize {
-            let route = router.choose(Engine::Astar, FAR);
+        for _ in 0..4 {
+            let route = router.choose(Engine::Astar, FAR).route;
             seen.push(route);
-            router.record(Engine::Astar, FAR, route, Duration::from_millis(1));
+            router.record(
+                Engine::Astar,
+                FAR,
+                route,
+                Took::Answered(Duration::from_millis(1)),
+            );
         }
-        assert_eq!(count(&seen, ASTAR), WARM_UP as usize, "{seen:?}");
-        assert_eq!(count(&seen, Route::Coordinator), WARM_UP as usize);
-        // A jump point query starts its own warm-up.
-        assert_eq!(router.choose(Engine::JpsPlus, FAR), JPS);
+        assert_eq!(seen[..2], [Route::Coordinator, ASTAR], "{seen:?}");
+        // A jump point query starts its own warm-up, with the coordinator.
+        let choice = router.choose(Engine::JpsPlus, FAR);
+        assert_eq!(choice, Choice::best(Route::Coordinator));
     }
 }

@@ -128,8 +128,9 @@ proptest! {
     #![proptest_config(Config { cases: 6, ..Config::default() })]
 
     /// Jump point search, in process and in the group (one pair and two, tiny batches and
-    /// large), answers every query of a random map in both directions with the cost of an
-    /// independent Dijkstra, on maps with water (a query runs on its start's terrain).
+    /// large, every query to a pair or routed), answers every query of a random map in both
+    /// directions with the cost of an independent Dijkstra, on maps with water (a query runs
+    /// on its start's terrain).
     #[test]
     fn jump_point_search_matches_dijkstra_in_both_modes(
         width in 20u32..90,
@@ -166,11 +167,14 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         let map = write(dir.path(), "random.map", &format_map(&grid));
         let scen = write(dir.path(), "random.map.scen", &scen_rows("maps/x/random.map", (width, height), &rows));
-        for mode in ["inproc", "group"] {
+        // The group with `--inline 0` (every query to a pair with jump point search) and with
+        // its default budget (the router: the coordinator, jump point pairs, A* pairs, and
+        // tries given up on).
+        for (mode, inline) in [("inproc", "0"), ("group", "0"), ("group", "64")] {
             let (pairs, batch) = (pairs.to_string(), batch.to_string());
             let out = twinstar(&[
                 "bench", "--scen", scen.to_str().unwrap(), "--map", map.to_str().unwrap(),
-                "--mode", mode, "--engine", "jps", "--inline", "0", "--pairs", &pairs, "--batch", &batch, "--json",
+                "--mode", mode, "--engine", "jps", "--inline", inline, "--pairs", &pairs, "--batch", &batch, "--json",
             ]);
             prop_assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
             let v = json(&out);

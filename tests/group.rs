@@ -168,8 +168,8 @@ proptest! {
         let map = write(dir.path(), "random.map", &format_map(&grid));
         let scen = write(dir.path(), "random.map.scen", &scen_rows("maps/x/random.map", (width, height), &rows));
         // The group with `--inline 0` (every query to a pair with jump point search) and with
-        // its default budget (the router: the coordinator, jump point pairs, A* pairs, and
-        // tries given up on).
+        // its default budget (a query the coordinator does not finish within it goes where
+        // the router says: the coordinator, a jump point pair or an A* pair).
         for (mode, inline) in [("inproc", "0"), ("group", "0"), ("group", "64")] {
             let (pairs, batch) = (pairs.to_string(), batch.to_string());
             let out = twinstar(&[

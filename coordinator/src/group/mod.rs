@@ -237,16 +237,17 @@ impl GroupPlanner {
                             done(index, Err(e.into()));
                             continue;
                         }
-                        let mut routed = None;
-                        if self.inline_applies(&request) {
+                        let routed = if self.inline_applies(&request) {
                             match self.answer_itself(request, asked) {
                                 OwnTry::Answered(answer) => {
                                     done(index, answer);
                                     continue;
                                 }
-                                OwnTry::ToPair(route) => routed = Some(route),
+                                OwnTry::ToPair(routed) => Some(routed),
                             }
-                        }
+                        } else {
+                            None
+                        };
                         Pending {
                             index,
                             request,
@@ -277,9 +278,8 @@ impl GroupPlanner {
                 match self.finish(&active) {
                     Ok(outcome) => {
                         if let Some(routed) = active.routed {
-                            let route = Route::Pair(routed.engine);
-                            let took = routed.took(active.asked, outcome.elapsed);
-                            self.record_route(&active.request, route, took);
+                            let (request, asked) = (&active.request, active.asked);
+                            self.record_pair(request, routed, asked, outcome.elapsed);
                         }
                         done(active.index, Ok(outcome))
                     }

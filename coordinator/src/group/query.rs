@@ -38,6 +38,8 @@ pub struct Active {
     pub asked: Instant,
     /// [`Pending::routed`].
     pub routed: Option<Routed>,
+    /// A worker reported that the try's time ran out: the coordinator gives up on it now.
+    out_of_time: bool,
     /// The coordinator gave up on the pair ([`Routed::give_up_at`]) and answered the query
     /// itself: the pair's halves, once in, only free the pair.
     pub abandoned: bool,
@@ -160,6 +162,7 @@ impl GroupPlanner {
             attempts,
             asked,
             routed,
+            out_of_time: false,
             abandoned: false,
             heard: Instant::now(),
             frontiers: Frontiers::new(self.options.meet, distance),
@@ -218,19 +221,14 @@ impl GroupPlanner {
             }
             Ok(WorkerState::OutOfTime) => {
                 // Given up on in this round ([`GroupPlanner::give_up_late_tries`]).
-                return Ok(match &mut active.routed {
-                    Some(Routed {
-                        give_up_at: Some(at),
-                        ..
-                    }) => {
-                        *at = Instant::now();
-                        None
-                    }
-                    _ => Some(ProtocolError::OutOfTime {
-                        query: report.query,
-                        side,
-                    }),
-                });
+                if active.routed.is_some_and(|r| r.give_up_at.is_some()) {
+                    active.out_of_time = true;
+                    return Ok(None);
+                }
+                return Ok(Some(ProtocolError::OutOfTime {
+                    query: report.query,
+                    side,
+                }));
             }
             Ok(state) => state,
             Err(code) => {
@@ -268,9 +266,10 @@ impl GroupPlanner {
             .min()
     }
 
-    /// Answers itself every query whose try over a pair has run past its time, and stops
-    /// that pair (it takes a query again once its halves are in). The whole time of the
-    /// query, the wait included, goes into the router's exploration budget.
+    /// Answers itself every query whose try over a pair has run past its time (or whose
+    /// worker said so), and stops that pair (it takes a query again once its halves are in).
+    /// The whole time of the query, the wait included, goes into the router's exploration
+    /// budget.
     pub(super) fn give_up_late_tries(
         &mut self,
         done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
@@ -283,7 +282,8 @@ impl GroupPlanner {
             let Some(routed) = active.routed else {
                 continue;
             };
-            if active.stop.is_some() || routed.give_up_at.is_none_or(|at| now < at) {
+            let due = active.out_of_time || routed.give_up_at.is_some_and(|at| now >= at);
+            if active.stop.is_some() || !due {
                 continue;
             }
             let late = routed.give_up_at.map(|at| now - at);
@@ -302,8 +302,7 @@ impl GroupPlanner {
                 ..outcome
             });
             if let Ok(outcome) = &answer {
-                let took = routed.took(asked, outcome.elapsed);
-                self.record_route(&request, Route::Pair(routed.engine), took);
+                self.record_pair(&request, routed, asked, outcome.elapsed);
             }
             done(index, answer);
         }
@@ -315,6 +314,22 @@ impl GroupPlanner {
         let distance = router::distance(request.start, request.goal);
         let engine = self.engine_for(request);
         self.router.record(engine, distance, route, took);
+    }
+
+    /// Takes the time `spent` on a query the router sent to a pair, taken up at `asked`
+    /// (answered by the pair, or by the coordinator after giving up), into its measure.
+    pub(super) fn record_pair(
+        &mut self,
+        request: &PlanRequest,
+        routed: Routed,
+        asked: Instant,
+        spent: Duration,
+    ) {
+        self.record_route(
+            request,
+            Route::Pair(routed.engine),
+            routed.took(asked, spent),
+        );
     }
 
     /// Collects half paths; returns the pairs whose query has both.

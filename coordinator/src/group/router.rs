@@ -235,6 +235,10 @@ impl Routes {
             Took::GaveUp { after, spent } => (after, spent),
         };
         let (sample, spent) = (sample.as_secs_f64(), spent.as_secs_f64());
+        let Some(at) = self.slots.iter().position(|s| s.route == route) else {
+            debug_assert!(false, "{route:?} is not a route of the class");
+            return;
+        };
         if self.warmed_up() {
             let best = self.best();
             let expected = self.rate(best) * distance.max(1.0);
@@ -247,9 +251,7 @@ impl Routes {
                 self.budget -= spent - expected;
             }
         }
-        let Some(slot) = self.slots.iter_mut().find(|s| s.route == route) else {
-            return;
-        };
+        let slot = &mut self.slots[at];
         let log_rate = (sample / distance.max(1.0)).max(f64::MIN_POSITIVE).ln();
         slot.samples = slot.samples.saturating_add(1);
         let weight = (1.0 / f64::from(slot.samples)).max(WEIGHT);

@@ -3,9 +3,11 @@
 use coordinator::PlanError;
 use coordinator::bench::BenchError;
 use coordinator::group::GroupError;
+use coordinator::service::ServeError;
 use maps::LoadError;
 use search::{GridError, QueryError};
 use std::process::ExitCode;
+use twinstar_client::ClientError;
 
 /// The exit codes of `twinstar` (documented in the README).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,6 +29,9 @@ pub enum Exit {
     Mismatch = 6,
     /// The process group failed: a worker could not start or died, or broke the protocol.
     GroupFailure = 7,
+    /// `twinstar client`: no server of that name, it died during the call, or it did not
+    /// answer in time.
+    NoServer = 8,
     /// Stopped by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
     Interrupted = 130,
 }
@@ -55,6 +60,8 @@ pub enum Usage {
          --engine astar)"
     )]
     JpsWithPaperRule(search::Engine),
+    #[error("--start and --goal are cells (whole numbers from 0) unless --metres is given")]
+    NotCells,
 }
 
 /// The exit code for an error, by what went wrong.
@@ -69,8 +76,16 @@ pub fn classify(error: &anyhow::Error) -> Exit {
         if cause.is::<QueryError>() {
             return Exit::BadQuery;
         }
-        let group = match cause.downcast_ref::<PlanError>() {
+        // A server's planning error is transparent: it is not among the causes itself.
+        let plan = cause.downcast_ref::<PlanError>().or_else(|| {
+            match cause.downcast_ref::<ServeError>() {
+                Some(ServeError::Plan(e)) => Some(e),
+                _ => None,
+            }
+        });
+        let group = match plan {
             Some(PlanError::Query(_)) => return Exit::BadQuery,
+            Some(PlanError::MapChange(_)) => return Exit::BadInput,
             Some(PlanError::Group(group)) => Some(group),
             None => cause.downcast_ref::<GroupError>(),
         };
@@ -82,6 +97,16 @@ pub fn classify(error: &anyhow::Error) -> Exit {
         }
         if let Some(BenchError::MapSize { .. }) = cause.downcast_ref::<BenchError>() {
             return Exit::BadInput;
+        }
+        if let Some(error) = cause.downcast_ref::<ClientError>() {
+            return match error {
+                ClientError::NoServer { .. }
+                | ClientError::ServerDied { .. }
+                | ClientError::Timeout { .. } => Exit::NoServer,
+                ClientError::Refused(_) => Exit::BadQuery,
+                ClientError::PatchRefused { .. } | ClientError::PatchSize { .. } => Exit::BadInput,
+                _ => Exit::Failure,
+            };
         }
     }
     Exit::Failure

@@ -117,6 +117,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         width: grid.width(),
         height: grid.height(),
         engine: search::Engine::Astar.code(),
+        version: 0,
     };
     map.send_slice(header, &masks).unwrap();
 
@@ -134,6 +135,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             prune: false,
             explored: false,
             time_limit: None,
+            map_version: 0,
         };
         Command::start(query, job)
     };

@@ -5,8 +5,10 @@
 //! [`Planner`] trait.
 
 pub mod bench;
+pub mod feed;
 pub mod group;
 mod planner;
+pub mod service;
 
 pub use planner::{
     AnsweredBy, Explored, GroupStats, InProcessPlanner, Mode, PlanError, PlanOutcome, PlanRequest,

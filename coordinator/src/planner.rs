@@ -1,12 +1,14 @@
 //! Answering one query at a time.
 
+use crate::feed::{Feed, ListFeed, Next};
 use crate::group::GroupError;
+use iceoryx2::port::listener::ListenerWaitError;
 use search::{
     Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
     astar_resume, astar_within,
 };
-use shared::HalfHeader;
 use shared::robot::Robot;
+use shared::{HalfHeader, ipc_err};
 use std::time::{Duration, Instant};
 use tracker::pipeline::Outcome;
 
@@ -108,6 +110,8 @@ pub enum PlanError {
     Query(#[from] QueryError),
     #[error("process group failed")]
     Group(#[from] GroupError),
+    #[error(transparent)]
+    MapChange(#[from] MapChange),
 }
 
 /// Something that answers planning queries on one map.
@@ -116,6 +120,11 @@ pub trait Planner {
     fn rules(&self) -> MoveRules;
     fn mode(&self) -> &'static str;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
+
+    /// Forward/backward pairs the planner runs (0 for one process).
+    fn pairs(&self) -> usize {
+        0
+    }
 
     /// Pairs of workers replaced after a crash (their queries were run again).
     fn restarts(&self) -> u64 {
@@ -140,6 +149,10 @@ pub trait Planner {
         Ok(tracker::pipeline::run(obstacles, path, robot, track))
     }
 
+    /// Plans on `grid`, of the same size as the map it replaces, from now on, prepared for
+    /// queries with `engine`. Called between queries (none is in flight).
+    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError>;
+
     /// Answers many queries, calling `done` with each request's index as its answer is
     /// ready (not necessarily in order: a planner may work on several at once). Errors of
     /// one query go to `done`; an error that stops the planner itself is returned.
@@ -148,15 +161,44 @@ pub trait Planner {
         requests: &[PlanRequest],
         done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
     ) -> Result<(), PlanError> {
-        for (index, request) in requests.iter().enumerate() {
-            match self.plan(*request) {
-                Err(PlanError::Group(e)) => return Err(PlanError::Group(e)),
-                outcome => done(index, outcome),
+        self.serve(&mut ListFeed::new(requests, done))
+    }
+
+    /// Answers the requests of `feed` as they come, until it pauses and nothing is left in
+    /// flight. One at a time by default, sleeping on the feed's listener when it is empty
+    /// and looking after the planner ([`Planner::tend`]) at least every [`IDLE_CHECK`].
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
+        loop {
+            match feed.next() {
+                Next::Request(ticket, request) => match self.plan(request) {
+                    Err(PlanError::Group(e)) => return Err(PlanError::Group(e)),
+                    outcome => feed.answer(ticket, outcome),
+                },
+                Next::Pause => return Ok(()),
+                Next::Empty => {
+                    if crate::group::interrupted() {
+                        return Err(GroupError::Interrupted.into());
+                    }
+                    if let Some(listener) = feed.listener() {
+                        match listener.timed_wait(|_| {}, IDLE_CHECK) {
+                            // A signal cut the wait short: seen at the next turn.
+                            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                            Err(e) => {
+                                return Err(
+                                    GroupError::from(ipc_err("wait for requests")(e)).into()
+                                );
+                            }
+                        }
+                    }
+                    self.tend()?;
+                }
             }
         }
-        Ok(())
     }
 }
+
+/// How long a planner waiting for requests goes at most without looking after itself.
+pub const IDLE_CHECK: Duration = Duration::from_millis(100);
 
 /// Where queries are answered.
 #[derive(Debug, Clone)]
@@ -326,6 +368,32 @@ impl Planner for InProcessPlanner {
         let outcome = self.plan_within(request, u64::MAX)?;
         Ok(outcome.expect("a search without a limit finishes"))
     }
+
+    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError> {
+        check_same_size(&self.grid, &grid)?;
+        *self = Self::prepared(grid, self.rules(), engine);
+        Ok(())
+    }
+}
+
+/// A new map must have the size of the one it replaces: queries and clients hold cells.
+pub(crate) fn check_same_size(old: &Grid, new: &Grid) -> Result<(), MapChange> {
+    if (old.width(), old.height()) == (new.width(), new.height()) {
+        Ok(())
+    } else {
+        Err(MapChange {
+            old: (old.width(), old.height()),
+            new: (new.width(), new.height()),
+        })
+    }
+}
+
+/// A map replaced by one of another size.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("a {}x{} map cannot replace the {}x{} one", new.0, new.1, old.0, old.1)]
+pub struct MapChange {
+    old: (u32, u32),
+    new: (u32, u32),
 }
 
 #[cfg(test)]

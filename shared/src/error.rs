@@ -14,14 +14,8 @@ pub enum IpcError {
         source: Arc<dyn Error + Send + Sync>,
     },
     /// iceoryx2's folder is not this user's alone.
-    #[error(
-        "iceoryx2's folder {} is unsafe: {problem}; remove it (`rm -r {}`) and start again, \
-         twinstar then creates it for this user alone", folder.display(), folder.display()
-    )]
-    UnsafeFolder {
-        folder: std::path::PathBuf,
-        problem: String,
-    },
+    #[error(transparent)]
+    Folder(#[from] Arc<twinstar_api::folder::FolderError>),
     /// A message that must arrive reached no receiver: its buffer is full or it is gone.
     #[error("{context}: no receiver took it (its buffer is full or it is gone)")]
     Undelivered { context: &'static str },

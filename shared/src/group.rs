@@ -5,6 +5,8 @@
 use crate::error::{IpcError, ipc_err};
 use crate::services::{Ipc, IpcNode};
 use iceoryx2::prelude::*;
+pub use twinstar_api::folder::root_dir;
+use twinstar_api::folder::{ensure_private_dir, make_private};
 
 /// A process group's identity: lowercase letters and digits, short enough for file names.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -86,7 +88,7 @@ impl GroupId {
 
     /// A node of this group (one per process), in a root folder checked to be private.
     pub fn node(&self, name: &str) -> Result<IpcNode, IpcError> {
-        ensure_private_dir(&root_dir())?;
+        ensure_private_dir(&root_dir()).map_err(|e| IpcError::Folder(std::sync::Arc::new(e)))?;
         let config = self.config()?;
         let name = NodeName::new(name).map_err(ipc_err("node name"))?;
         NodeBuilder::new()
@@ -101,54 +103,6 @@ impl GroupId {
 impl std::fmt::Display for GroupId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.0)
-    }
-}
-
-/// iceoryx2's folder for node and service files, one per user (`/tmp/iceoryx2-<uid>/`): the
-/// shared default would belong to whichever user ran first and lock every other user out.
-/// Every file in it and every shared-memory segment is created readable and writable by its
-/// owner only.
-pub fn root_dir() -> std::path::PathBuf {
-    std::path::PathBuf::from(format!("/tmp/iceoryx2-{}/", euid()))
-}
-
-/// The user this process acts as.
-fn euid() -> u32 {
-    // SAFETY: geteuid has no preconditions and cannot fail.
-    unsafe { libc::geteuid() }
-}
-
-/// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, and
-/// refuses one that another user owns or that others may write to (whoever can write there
-/// can replace the group's sockets and service files).
-pub fn ensure_private_dir(dir: &std::path::Path) -> Result<(), IpcError> {
-    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
-    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
-        Ok(()) => return Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-        Err(e) => return Err(ipc_err(format!("create {}", dir.display()))(e)),
-    }
-    let meta =
-        std::fs::symlink_metadata(dir).map_err(ipc_err(format!("look at {}", dir.display())))?;
-    let uid = euid();
-    let problem = if !meta.is_dir() {
-        Some("it is not a folder".to_string())
-    } else if meta.uid() != uid {
-        Some(format!("it belongs to user {}, not to {uid}", meta.uid()))
-    } else if meta.mode() & 0o022 != 0 {
-        Some(format!(
-            "others may write to it (mode {:o})",
-            meta.mode() & 0o777
-        ))
-    } else {
-        None
-    };
-    match problem {
-        None => Ok(()),
-        Some(problem) => Err(IpcError::UnsafeFolder {
-            folder: dir.to_path_buf(),
-            problem,
-        }),
     }
 }
 
@@ -204,29 +158,7 @@ impl GroupFiles {
     /// which it makes world-writable; the coordinator calls this right after its node
     /// exists, before any worker starts.
     pub fn make_private(&self) -> Result<(), IpcError> {
-        self.strip_permissions()
-            .map_err(ipc_err("make the group's files private"))
-    }
-
-    fn strip_permissions(&self) -> std::io::Result<()> {
-        use std::os::unix::fs::PermissionsExt;
-        for entry in std::fs::read_dir("/dev/shm")?.flatten() {
-            if !entry
-                .file_name()
-                .to_string_lossy()
-                .starts_with(&self.prefix)
-            {
-                continue;
-            }
-            let mode = entry.metadata()?.permissions().mode();
-            if mode & 0o077 != 0 {
-                std::fs::set_permissions(
-                    entry.path(),
-                    std::fs::Permissions::from_mode(mode & 0o700),
-                )?;
-            }
-        }
-        Ok(())
+        make_private(&self.prefix).map_err(ipc_err("make the group's files private"))
     }
 }
 
@@ -251,32 +183,6 @@ impl Drop for GroupFiles {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_root_folder_others_can_write_to_is_refused() {
-        use std::os::unix::fs::PermissionsExt;
-        let dir = std::env::temp_dir().join(format!("twinstar-root-test-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        ensure_private_dir(&dir).unwrap();
-        let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
-        assert_eq!(mode & 0o777, 0o700);
-        ensure_private_dir(&dir).unwrap();
-        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
-        let error = ensure_private_dir(&dir).unwrap_err().to_string();
-        assert!(
-            error.contains("others may write") && error.contains("remove it"),
-            "{error}"
-        );
-        // SAFETY: chown takes a path we own and plain ids; as root this makes the folder
-        // another user's (elsewhere the call fails and the check is skipped).
-        let path = std::ffi::CString::new(dir.to_string_lossy().as_bytes()).unwrap();
-        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
-        if unsafe { libc::chown(path.as_ptr(), 65534, 65534) } == 0 {
-            let error = ensure_private_dir(&dir).unwrap_err().to_string();
-            assert!(error.contains("belongs to user 65534"), "{error}");
-        }
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 
     #[test]
     fn group_files_name_their_coordinator() {

@@ -130,6 +130,9 @@ pub struct MapHeader {
     /// [`Engine::code`] of the engine the group was started for: the workers build its
     /// jump point maps or tables for every terrain as the map arrives.
     pub engine: u32,
+    /// Counts the maps the group has had, from 0: a start command names the version its
+    /// query is for, and a worker on an older one takes the newer map first.
+    pub version: u64,
 }
 
 /// From the coordinator to both workers of a pair.
@@ -158,6 +161,8 @@ pub struct Command {
     pub engine: u32,
     /// [`Job::time_limit`] in microseconds; 0 for none.
     pub time_limit_us: u64,
+    /// [`Job::map_version`].
+    pub map_version: u64,
 }
 
 /// One closed node as streamed to the other side.
@@ -267,6 +272,9 @@ pub struct TrackRequest {
     /// 1: also simulate the robot.
     pub track: u32,
     pub reserved: u32,
+    /// The terrain the path is to be smoothed against ([`MapHeader::version`]): a tracker
+    /// on an older one takes the newer terrain first.
+    pub map_version: u64,
 }
 
 /// Header of the tracker's answer. The payload is the result as JSON: one message per query,
@@ -300,6 +308,7 @@ impl Command {
             time_limit_us: job.time_limit.map_or(0, |limit| {
                 u64::try_from(limit.as_micros()).unwrap_or(u64::MAX).max(1)
             }),
+            map_version: job.map_version,
         }
     }
 
@@ -342,6 +351,7 @@ impl Command {
             prune: self.prune == 1,
             explored: self.explored == 1,
             time_limit: (self.time_limit_us > 0).then(|| Duration::from_micros(self.time_limit_us)),
+            map_version: self.map_version,
         })
     }
 }
@@ -365,6 +375,8 @@ pub struct Job {
     /// [`WorkerState::OutOfTime`]. The coordinator sets it on a try of a route that may be
     /// slow (`group::router`), so that the try gives the cores back on time.
     pub time_limit: Option<Duration>,
+    /// The map the query is for ([`MapHeader::version`]).
+    pub map_version: u64,
 }
 
 impl Report {

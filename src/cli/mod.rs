@@ -1,6 +1,7 @@
 //! Command line: argument types and one module per subcommand.
 
 mod bench;
+mod client;
 mod gen_map;
 mod paper_table;
 mod plan;
@@ -42,6 +43,8 @@ enum Command {
     /// Answer queries read from stdin (`SX SY GX GY` per line) with one long-lived process
     /// group, one JSON line per answer.
     Serve(serve::ServeArgs),
+    /// Call a running `serve --name NAME`: plan, patch its map, read its status.
+    Client(client::ClientArgs),
     /// Run a Moving AI scenario file and check every cost against the published optimum.
     Bench(bench::BenchArgs),
     /// Write a random obstacle map in Moving AI format.
@@ -72,6 +75,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Plan(args) => plan::run(args),
         Command::Demo(args) => plan::demo(args),
         Command::Serve(args) => serve::run(args),
+        Command::Client(args) => client::run(args),
         Command::Bench(args) => bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),

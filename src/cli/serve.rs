@@ -1,4 +1,5 @@
-//! `twinstar serve`: one process group, many queries, read from stdin as they come.
+//! `twinstar serve`: one process group, many queries, read from stdin as they come, or
+//! (with `--name`) asked by other programs over iceoryx2 ([`coordinator::service`]).
 //!
 //! Each input line is `SX SY GX GY` (cells; blank lines and lines starting with `#` are
 //! skipped). Each answer is one JSON line on stdout, in input order and flushed at once, so
@@ -10,6 +11,7 @@ use super::{Queries, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
+use coordinator::service::ServeOptions;
 use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
@@ -39,9 +41,21 @@ pub struct ServeArgs {
     scale: super::ScaleArg,
     #[command(flatten)]
     pub(super) search: SearchArgs,
-    /// Include each path's cells in its answer.
+    /// Include each path's cells in its answer (stdin mode; the service always sends them).
     #[arg(long)]
     paths: bool,
+    /// Serve other programs of this user over iceoryx2 under this name (1-32 letters,
+    /// digits, `-`, `_`) instead of reading stdin, until Ctrl-C or SIGTERM: queries on the
+    /// `plan` service, map patches on `map` (`twinstar client`, the Rust crate
+    /// `twinstar-client` and the Python package `twinstar_client` call it).
+    #[arg(long, value_parser = parse_name)]
+    name: Option<String>,
+}
+
+fn parse_name(text: &str) -> Result<String, String> {
+    twinstar_api::names::check(text)
+        .map(|()| text.to_string())
+        .map_err(|e| e.to_string())
 }
 
 /// One answer line: an error naming the line, or the answer (`cost` and `cost_m` are `null`
@@ -85,6 +99,16 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     };
     let mut planner = args.search.planner(grid, Queries::Many)?;
     let settings = args.search.settings(Queries::Many)?;
+    if let Some(name) = args.name {
+        let options = ServeOptions {
+            name,
+            defaults: settings,
+            pairs: planner.pairs() as u32,
+        };
+        let served = coordinator::service::serve(&mut *planner, frame, &options)?;
+        tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
+        return Ok(Exit::Success);
+    }
     // Lines come from a thread, so that between queries the group is still watched (a
     // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
     // with a bound on its length.

@@ -4,10 +4,12 @@
 use crate::pipeline;
 use crossbeam_channel::RecvTimeoutError;
 use iceoryx2::port::listener::ListenerWaitError;
+use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How long the tracker sleeps before it checks on its parent again.
@@ -82,23 +84,15 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
         }
         Ok(!SignalHandler::termination_requested())
     };
-    let map = loop {
-        if let Some(sample) = terrain.receive().map_err(ipc_err("receive the terrain"))? {
-            break sample;
+    let mut map = loop {
+        if let Some(map) = newest_terrain(&terrain)? {
+            break map;
         }
         if !sleep()? {
             return Ok(());
         }
     };
-    let header = *map.user_header();
-    let grid = Grid::from_terrain_codes(header.width, header.height, map.payload()).ok_or(
-        TrackerError::Terrain {
-            width: header.width,
-            height: header.height,
-            len: map.payload().len(),
-        },
-    )?;
-    let smoother = Smoother::start(grid);
+    let smoother = Smoother::start();
     loop {
         while let Some(request) = requests
             .receive()
@@ -108,7 +102,21 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             if header.query == 0 {
                 return Ok(()); // the coordinator's shutdown
             }
-            let Some(answer) = smoother.run(parent, header, request.payload())? else {
+            if header.map_version != map.version
+                && let Some(newer) = newest_terrain(&terrain)?
+            {
+                map = newer;
+            }
+            let answer = if header.map_version == map.version {
+                smoother.run(parent, &map.grid, header, request.payload())?
+            } else {
+                let version = map.version;
+                Some(Err(format!(
+                    "no terrain of map version {} (have {version})",
+                    header.map_version
+                )))
+            };
+            let Some(answer) = answer else {
                 return Ok(()); // a termination request
             };
             let (ok, bytes) = match &answer {
@@ -139,20 +147,51 @@ fn still_wanted(parent: u32) -> Result<bool, TrackerError> {
     Ok(!SignalHandler::termination_requested())
 }
 
+/// The terrain of one map version.
+struct Terrain {
+    grid: Arc<Grid>,
+    version: u64,
+}
+
+/// The newest terrain published since the last call, if any.
+fn newest_terrain(
+    terrain: &Subscriber<Ipc, [u8], MapHeader>,
+) -> Result<Option<Terrain>, TrackerError> {
+    let mut newest = None;
+    while let Some(sample) = terrain.receive().map_err(ipc_err("receive the terrain"))? {
+        let header = *sample.user_header();
+        let grid = Grid::from_terrain_codes(header.width, header.height, sample.payload()).ok_or(
+            TrackerError::Terrain {
+                width: header.width,
+                height: header.height,
+                len: sample.payload().len(),
+            },
+        )?;
+        newest = Some(Terrain {
+            grid: Arc::new(grid),
+            version: header.version,
+        });
+    }
+    Ok(newest)
+}
+
 /// The thread that smooths, one for the tracker's life, so that the main thread can watch
 /// the parent and for termination requests while a job runs: a long job never keeps the
 /// tracker alive after its coordinator (an orphan leaves within [`WATCH_PERIOD`]).
 struct Smoother {
-    jobs: crossbeam_channel::Sender<(TrackRequest, Vec<NodeId>)>,
+    jobs: crossbeam_channel::Sender<Job>,
     answers: crossbeam_channel::Receiver<Result<String, String>>,
 }
 
+/// A path to smooth, with the terrain to smooth it against.
+type Job = (Arc<Grid>, TrackRequest, Vec<NodeId>);
+
 impl Smoother {
-    fn start(grid: Grid) -> Self {
-        let (jobs, queue) = crossbeam_channel::bounded::<(TrackRequest, Vec<NodeId>)>(1);
+    fn start() -> Self {
+        let (jobs, queue) = crossbeam_channel::bounded::<Job>(1);
         let (done, answers) = crossbeam_channel::bounded(1);
         std::thread::spawn(move || {
-            for (header, nodes) in queue {
+            for (grid, header, nodes) in queue {
                 if done.send(answer(&grid, &header, &nodes)).is_err() {
                     break;
                 }
@@ -166,11 +205,12 @@ impl Smoother {
     fn run(
         &self,
         parent: u32,
+        grid: &Arc<Grid>,
         header: TrackRequest,
         nodes: &[NodeId],
     ) -> Result<Option<Result<String, String>>, TrackerError> {
         self.jobs
-            .send((header, nodes.to_vec()))
+            .send((grid.clone(), header, nodes.to_vec()))
             .map_err(|_| TrackerError::JobFailed)?;
         loop {
             match self.answers.recv_timeout(WATCH_PERIOD) {

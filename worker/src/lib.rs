@@ -18,7 +18,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use ports::Ports;
-use query::{Step, Worker};
+use query::{Carry, Step, Worker};
 use search::grid::check_size;
 use search::{Engine, GraphView, GridError, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
@@ -64,6 +64,8 @@ pub enum WorkerError {
     MapSize(#[from] GridError),
     #[error("the shared map names engine code {0}, which is none")]
     MapEngine(u32),
+    #[error("a start command names map version {0}, and no such map came")]
+    MapMissing(u64),
 }
 
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
@@ -118,32 +120,43 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     };
 
     ports.send_ready(args.pair, side)?;
-    let map = loop {
-        if let Some(map) = ports.map.receive().map_err(ipc_err("receive the map"))? {
-            break map;
-        }
-        if !idle()? {
-            return Ok(());
-        }
-    };
-    let header = *map.user_header();
-    let shared = map_view(header, map.payload())?;
-    let engine = Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
-    let mut worker = Worker::new::<D>(args.pair, shared);
-    worker.prepare(engine);
+    let mut carry = Carry::default();
     loop {
-        if SignalHandler::termination_requested() {
-            return Ok(());
-        }
-        match worker.step(&ports)? {
-            Step::Busy => {}
-            Step::Idle => {
-                if !idle()? {
-                    return Ok(());
-                }
+        // The newest map: the one a start command waits for, or the first.
+        let map = loop {
+            if let Some(map) = ports.map.receive().map_err(ipc_err("receive the map"))? {
+                break map;
             }
-            Step::Shutdown => return Ok(()),
-        }
+            // The coordinator publishes a map before any command names it.
+            if let Some(version) = carry.wanted_version() {
+                return Err(WorkerError::MapMissing(version));
+            }
+            if !idle()? {
+                return Ok(());
+            }
+        };
+        let header = *map.user_header();
+        let shared = map_view(header, map.payload())?;
+        let engine =
+            Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
+        let mut worker = Worker::new::<D>(args.pair, shared, header.version, carry);
+        worker.prepare(engine);
+        carry = loop {
+            if SignalHandler::termination_requested() {
+                return Ok(());
+            }
+            match worker.step(&ports)? {
+                Step::Busy => {}
+                Step::Idle => {
+                    if !idle()? {
+                        return Ok(());
+                    }
+                }
+                Step::Shutdown => return Ok(()),
+                Step::NewMap => break worker.into_carry(),
+            }
+        };
+        // The old map's sample goes back here, before the new one is taken.
     }
 }
 

@@ -23,6 +23,31 @@ pub enum Step {
     /// Nothing to do until a message arrives.
     Idle,
     Shutdown,
+    /// A start command names a newer map: the worker takes it ([`Worker::into_carry`]).
+    NewMap,
+}
+
+/// What a worker hands to the one that replaces it on a newer map.
+#[derive(Default)]
+pub struct Carry {
+    last_query: u64,
+    early: Vec<(BatchHeader, Vec<ClosedNode>)>,
+    /// The start command that named the newer map, to run first.
+    start: Option<Command>,
+}
+
+impl Carry {
+    /// The map version the waiting start command names.
+    pub fn wanted_version(&self) -> Option<u64> {
+        self.start.map(|command| command.map_version)
+    }
+}
+
+/// What the commands asked for.
+enum Commands {
+    Continue,
+    Shutdown,
+    NewMap,
 }
 
 /// The query being answered.
@@ -75,11 +100,15 @@ pub struct Worker<'map> {
     ends: fn(NodeId, NodeId) -> (NodeId, NodeId),
     pair: u32,
     map: SharedMap<'map>,
+    /// The map's version ([`MapHeader::version`]).
+    map_version: u64,
     search: Searcher,
     mirror: Mirror,
     job: Option<Running>,
     /// The last query started (queries arrive in increasing order).
     last_query: u64,
+    /// A start command to run before any other (it named this map).
+    start: Option<Command>,
     /// Batches of a query that has not started here yet (the other side was quicker).
     early: Vec<(BatchHeader, Vec<ClosedNode>)>,
     /// Closed nodes not yet published.
@@ -90,17 +119,25 @@ pub struct Worker<'map> {
 }
 
 impl<'map> Worker<'map> {
-    pub fn new<D: Direction>(pair: u32, map: SharedMap<'map>) -> Self {
+    /// A worker on `map` of `map_version`, going on from `carry`.
+    pub fn new<D: Direction>(
+        pair: u32,
+        map: SharedMap<'map>,
+        map_version: u64,
+        carry: Carry,
+    ) -> Self {
         Self {
             side: D::SIDE,
             ends: D::root_and_target,
             pair,
             map,
+            map_version,
             search: Searcher::default(),
             mirror: Mirror::default(),
             job: None,
-            last_query: 0,
-            early: Vec::new(),
+            last_query: carry.last_query,
+            start: carry.start,
+            early: carry.early,
             outbox: Vec::new(),
             closed: Vec::new(),
             counters: Counters::default(),
@@ -112,10 +149,21 @@ impl<'map> Worker<'map> {
         self.search.prepare(self.map, engine);
     }
 
+    /// What the next worker needs: no query runs between two maps.
+    pub fn into_carry(self) -> Carry {
+        Carry {
+            last_query: self.last_query,
+            early: self.early,
+            start: self.start,
+        }
+    }
+
     pub fn step(&mut self, ports: &Ports) -> Result<Step, IpcError> {
         let started = Instant::now();
-        if self.take_commands(ports)? {
-            return Ok(Step::Shutdown);
+        match self.take_commands(ports)? {
+            Commands::Continue => {}
+            Commands::Shutdown => return Ok(Step::Shutdown),
+            Commands::NewMap => return Ok(Step::NewMap),
         }
         self.take_batches(ports)?;
         let searched = Instant::now();
@@ -136,15 +184,25 @@ impl<'map> Worker<'map> {
         })
     }
 
-    /// Handles pending commands; true on shutdown.
-    fn take_commands(&mut self, ports: &Ports) -> Result<bool, IpcError> {
-        while let Some(sample) = ports
-            .commands
-            .receive()
-            .map_err(ipc_err("receive a command"))?
-        {
-            let command = *sample.payload();
+    /// Handles pending commands, up to a shutdown or a start on a newer map.
+    fn take_commands(&mut self, ports: &Ports) -> Result<Commands, IpcError> {
+        loop {
+            let command = match self.start.take() {
+                Some(command) => command,
+                None => match ports
+                    .commands
+                    .receive()
+                    .map_err(ipc_err("receive a command"))?
+                {
+                    Some(sample) => *sample.payload(),
+                    None => return Ok(Commands::Continue),
+                },
+            };
             match command.kind() {
+                Ok(CommandKind::Start) if command.map_version > self.map_version => {
+                    self.start = Some(command);
+                    return Ok(Commands::NewMap);
+                }
                 Ok(CommandKind::Start) => {
                     if !self.start(&command) {
                         // Say so, or the coordinator would wait for this query forever.
@@ -158,11 +216,10 @@ impl<'map> Worker<'map> {
                     }
                 }
                 Ok(CommandKind::Stop) => self.stop(ports, command)?,
-                Ok(CommandKind::Shutdown) => return Ok(true),
+                Ok(CommandKind::Shutdown) => return Ok(Commands::Shutdown),
                 Err(unknown) => tracing::error!("rejected a command: {unknown}"),
             }
         }
-        Ok(false)
     }
 
     /// Starts a job; false when it is rejected (and logged).
@@ -181,7 +238,8 @@ impl<'map> Worker<'map> {
             && graph.is_map_node(job.goal)
             // Jump point search runs on the map of the root's terrain.
             && Terrain::from_code(self.map.terrain[root as usize]).is_some_and(Terrain::is_passable);
-        if command.query <= self.last_query || !ends_valid || job.batch == 0 {
+        let this_map = job.map_version == self.map_version;
+        if command.query <= self.last_query || !ends_valid || job.batch == 0 || !this_map {
             tracing::error!(?command, "rejected a job");
             return false;
         }

@@ -18,7 +18,10 @@ mod stale;
 pub mod stopping;
 mod tracker_link;
 
-use crate::planner::{AnsweredBy, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
+use crate::feed::{Feed, Next};
+use crate::planner::{
+    AnsweredBy, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner, check_same_size,
+};
 use children::Children;
 pub use children::WorkerExit;
 pub use error::{GroupError, PairFault, ProtocolError};
@@ -103,6 +106,8 @@ pub struct GroupPlanner {
     /// Who finishes the queries the inline try did not.
     router: Router,
     next_query: u64,
+    /// The map queries are planned on ([`MapHeader::version`]).
+    map_version: u64,
     /// Set after a group error: every later query fails with it.
     broken: Option<GroupError>,
     /// The tracker, once a path has been smoothed.
@@ -140,10 +145,8 @@ impl GroupPlanner {
         let files = GroupFiles::new(&group)?;
         let node = group.node("coordinator")?;
         files.make_private()?;
-        // The shared map: the move table, then the terrain of every node.
-        let mut map = local.graph().view().masks().to_vec();
-        map.extend(local.grid().padded_terrain_codes());
-        let ports = Ports::create(&node, pairs, map.len())?;
+        let map_len = 2 * local.graph().view().masks().len();
+        let ports = Ports::create(&node, pairs, map_len)?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let mut planner = Self {
             local,
@@ -155,6 +158,7 @@ impl GroupPlanner {
             restarts: 0,
             router: Router::default(),
             next_query: 0,
+            map_version: 0,
             broken: None,
             tracker: None,
             ports,
@@ -164,16 +168,26 @@ impl GroupPlanner {
             supervised: Instant::now(),
         };
         planner.await_workers()?;
-        let engine = engine.resolve(rules, Heuristic::Octile);
-        let header = MapHeader {
-            width: planner.local.grid().width(),
-            height: planner.local.grid().height(),
-            engine: engine.code(),
-        };
-        planner.ports.map.send_slice(header, &map)?;
-        // While the workers build theirs.
-        planner.local.prepare(engine);
+        planner.share_map(engine)?;
         Ok(planner)
+    }
+
+    /// Sends the coordinator's map to every worker, which prepares it for `engine` (as the
+    /// coordinator does meanwhile): the move table, then the terrain of every node.
+    fn share_map(&mut self, engine: Engine) -> Result<(), GroupError> {
+        let engine = engine.resolve(self.local.rules(), Heuristic::Octile);
+        let grid = self.local.grid();
+        let header = MapHeader {
+            width: grid.width(),
+            height: grid.height(),
+            engine: engine.code(),
+            version: self.map_version,
+        };
+        let mut map = self.local.graph().view().masks().to_vec();
+        map.extend(grid.padded_terrain_codes());
+        self.ports.map.send_slice(header, &map)?;
+        self.local.prepare(engine);
+        Ok(())
     }
 
     pub fn group_id(&self) -> &GroupId {
@@ -188,21 +202,30 @@ impl GroupPlanner {
         &self.options
     }
 
-    /// Sleeps until a worker has news, a try is to be given up on or the supervision period
-    /// ends, then checks on the workers and on Ctrl-C.
-    fn sleep(&mut self) -> Result<(), GroupError> {
+    /// Sleeps until a worker has news, `feed` (when given) has a request, a try is to be
+    /// given up on or the supervision period ends, then checks on the workers and on Ctrl-C.
+    fn sleep(&mut self, feed: Option<&dyn Feed>) -> Result<(), GroupError> {
         // News found by polling leaves its wake-up pending: the next wait takes it at once.
-        let busy = self.ports.spin_for_news(NEWS_SPIN)?;
+        let busy = self
+            .ports
+            .spin_for_news(NEWS_SPIN, || feed.is_some_and(|feed| feed.ready()))?;
         if !busy {
             let give_up = self.next_give_up();
             let wait = give_up.map_or(SUPERVISION_PERIOD, |at| {
                 at.saturating_duration_since(Instant::now())
                     .min(SUPERVISION_PERIOD)
             });
-            match self.ports.wake.timed_wait(|_| {}, wait) {
-                // A signal cut the wait short: a termination request is seen just below.
-                Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-                Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
+            match feed.and_then(|feed| feed.listener()) {
+                Some(requests) => {
+                    if !self.ports.wait_with(requests, wait)? {
+                        return Err(GroupError::Interrupted);
+                    }
+                }
+                None => match self.ports.wake.timed_wait(|_| {}, wait) {
+                    // A signal cut the wait short: a termination request is seen just below.
+                    Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                    Err(e) => return Err(ipc_err("wait for the workers")(e).into()),
+                },
             }
         }
         if SignalHandler::termination_requested() {
@@ -215,13 +238,10 @@ impl GroupPlanner {
         self.supervise()
     }
 
-    /// Serves `requests`, keeping every pair busy.
-    fn serve(
-        &mut self,
-        requests: &[PlanRequest],
-        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
-    ) -> Result<(), GroupError> {
-        let mut next = 0;
+    /// Serves the requests of `feed`, keeping every pair busy, until it pauses and nothing
+    /// is left in flight.
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), GroupError> {
+        let mut paused = false;
         // A worker may have died since the last call; later deaths are seen in `sleep`.
         self.supervise()?;
         loop {
@@ -229,44 +249,30 @@ impl GroupPlanner {
             while let Some(pair) = self.free_pair() {
                 let job = match self.retry.pop_front() {
                     Some(job) => job,
-                    None if next < requests.len() => {
-                        next += 1;
-                        let (index, request) = (next - 1, requests[next - 1]);
-                        let asked = Instant::now();
-                        if let Err(e) = self.local.grid().check_query(request.start, request.goal) {
-                            done(index, Err(e.into()));
-                            continue;
-                        }
-                        let routed = if self.inline_applies(&request) {
-                            match self.answer_itself(request, asked) {
-                                OwnTry::Answered(answer) => {
-                                    done(index, answer);
-                                    continue;
-                                }
-                                OwnTry::ToPair(routed) => Some(routed),
+                    None if paused => break,
+                    None => match feed.next() {
+                        Next::Request(index, request) => match self.take_up(index, request) {
+                            TakenUp::ToPair(pending) => pending,
+                            TakenUp::Answered(answer) => {
+                                feed.answer(index, answer);
+                                continue;
                             }
-                        } else {
-                            None
-                        };
-                        Pending {
-                            index,
-                            request,
-                            attempts: 0,
-                            asked,
-                            routed,
+                        },
+                        Next::Empty => break,
+                        Next::Pause => {
+                            paused = true;
+                            break;
                         }
-                    }
-                    None => break,
+                    },
                 };
                 self.dispatch(pair, job)?;
             }
-            if next == requests.len()
-                && self.retry.is_empty()
-                && self.pairs.iter().all(Option::is_none)
-            {
+            if paused && self.retry.is_empty() && self.pairs.iter().all(Option::is_none) {
                 return Ok(());
             }
-            self.sleep()?;
+            // New requests matter only while a pair can take them.
+            let waiting_on_feed = !paused && self.free_pair().is_some();
+            self.sleep(waiting_on_feed.then_some(&*feed))?;
             self.take_reports()?;
             for pair in self.take_halves()? {
                 let Some(active) = self.pairs[pair].take() else {
@@ -281,7 +287,7 @@ impl GroupPlanner {
                             let (request, asked) = (&active.request, active.asked);
                             self.record_pair(request, routed, asked, outcome.elapsed);
                         }
-                        done(active.index, Ok(outcome))
+                        feed.answer(active.index, Ok(outcome))
                     }
                     Err(violation) => {
                         self.pairs[pair] = Some(active);
@@ -289,9 +295,33 @@ impl GroupPlanner {
                     }
                 }
             }
-            self.give_up_late_tries(done)?;
+            self.give_up_late_tries(feed)?;
             self.replace_silent_pairs()?;
         }
+    }
+
+    /// Takes up `request`: the query for a pair, or its answer when it is refused or the
+    /// coordinator answers it itself.
+    fn take_up(&mut self, index: usize, request: PlanRequest) -> TakenUp {
+        let asked = Instant::now();
+        if let Err(e) = self.local.grid().check_query(request.start, request.goal) {
+            return TakenUp::Answered(Err(e.into()));
+        }
+        let routed = if self.inline_applies(&request) {
+            match self.answer_itself(request, asked) {
+                OwnTry::Answered(answer) => return TakenUp::Answered(answer),
+                OwnTry::ToPair(routed) => Some(routed),
+            }
+        } else {
+            None
+        };
+        TakenUp::ToPair(Pending {
+            index,
+            request,
+            attempts: 0,
+            asked,
+            routed,
+        })
     }
 
     /// Runs `work` unless an earlier group error broke the group; an error of `work` breaks
@@ -352,6 +382,14 @@ impl GroupPlanner {
     }
 }
 
+/// What came of taking up a request.
+enum TakenUp {
+    /// A pair is to answer it.
+    ToPair(Pending),
+    /// It is answered (or refused).
+    Answered(Result<PlanOutcome, PlanError>),
+}
+
 /// What came of the coordinator's own try at a query.
 enum OwnTry {
     /// It answered (or refused) the query.
@@ -375,6 +413,10 @@ impl Planner for GroupPlanner {
 
     fn restarts(&self) -> u64 {
         self.restarts
+    }
+
+    fn pairs(&self) -> usize {
+        self.pairs.len()
     }
 
     fn tend(&mut self) -> Result<(), PlanError> {
@@ -401,12 +443,24 @@ impl Planner for GroupPlanner {
         self.unless_broken(|group| group.smooth_in_tracker(obstacles, path, robot, track))
     }
 
-    fn plan_all(
-        &mut self,
-        requests: &[PlanRequest],
-        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
-    ) -> Result<(), PlanError> {
-        self.unless_broken(|group| group.serve(requests, done))
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
+        self.unless_broken(|group| group.serve(feed))
+    }
+
+    /// The workers take the new map between two queries, in place: each finds the new version
+    /// in its next start command and maps the new sample before it starts.
+    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError> {
+        assert!(
+            self.pairs.iter().all(Option::is_none) && self.retry.is_empty(),
+            "the map changes only between queries"
+        );
+        check_same_size(self.local.grid(), &grid)?;
+        self.unless_broken(|group| {
+            group.local = InProcessPlanner::new(grid, group.local.rules());
+            group.map_version += 1;
+            // The tracker takes the new terrain with the next path to smooth.
+            group.share_map(engine)
+        })
     }
 }
 

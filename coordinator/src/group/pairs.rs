@@ -44,7 +44,7 @@ impl GroupPlanner {
     pub(super) fn await_workers(&mut self) -> Result<(), GroupError> {
         while self.starting.iter().any(Option::is_some) {
             self.check_startup()?;
-            self.sleep()?;
+            self.sleep(None)?;
             self.take_reports()?;
         }
         Ok(())

@@ -5,6 +5,8 @@ use super::error::GroupError;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
 use search::NodeId;
 use shared::*;
 use std::time::Duration;
@@ -78,7 +80,11 @@ impl Ports {
 
     /// Polls for a report or a half path for a short while before the coordinator blocks:
     /// an answer is often microseconds away ([`shared::spin`]).
-    pub fn spin_for_news(&self, patience: Duration) -> Result<bool, IpcError> {
+    pub fn spin_for_news(
+        &self,
+        patience: Duration,
+        elsewhere: impl Fn() -> bool,
+    ) -> Result<bool, IpcError> {
         shared::spin::poll_for(patience, || {
             Ok(self
                 .reports
@@ -87,8 +93,31 @@ impl Ports {
                 || self
                     .halves
                     .has_samples()
-                    .map_err(ipc_err("poll half paths"))?)
+                    .map_err(ipc_err("poll half paths"))?
+                || elsewhere())
         })
+    }
+
+    /// Sleeps until the workers or `requests` wake the coordinator, or `timeout` passes;
+    /// takes both listeners' wake-ups. False on a termination request (which the wait
+    /// takes: it is not seen again).
+    pub fn wait_with(&self, requests: &Listener<Ipc>, timeout: Duration) -> Result<bool, IpcError> {
+        let waitset = WaitSetBuilder::new()
+            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
+            .create::<Ipc>()
+            .map_err(ipc_err("create a waitset"))?;
+        let _workers = waitset
+            .attach_notification(&self.wake)
+            .map_err(ipc_err("attach the workers' wake-up"))?;
+        let _requests = waitset
+            .attach_notification(requests)
+            .map_err(ipc_err("attach the requests' wake-up"))?;
+        let result = waitset
+            .wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)
+            .map_err(ipc_err("wait for the workers and for requests"))?;
+        drain(&self.wake)?;
+        drain(requests)?;
+        Ok(result != WaitSetRunResult::TerminationRequest)
     }
 
     /// Publishes a command to both workers of a pair without waking them: for a stop that

@@ -7,9 +7,8 @@ use super::GroupPlanner;
 use super::error::{GroupError, ProtocolError};
 use super::router::{self, Route, Took};
 use super::stopping::{Decision, Frontiers};
-use crate::planner::{
-    AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner,
-};
+use crate::feed::Feed;
+use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
 use search::meeting::Connection;
 use search::{Cell, Engine, NodeId, Path};
 use shared::*;
@@ -147,6 +146,7 @@ impl GroupPlanner {
             time_limit: routed
                 .and_then(|r| r.give_up_at)
                 .map(|at| at.saturating_duration_since(Instant::now())),
+            map_version: self.map_version,
         };
         self.ports.command(pair, Command::start(query, job))?;
         let distance = {
@@ -270,10 +270,7 @@ impl GroupPlanner {
     /// worker said so), and stops that pair (it takes a query again once its halves are in).
     /// The whole time of the query, the wait included, goes into the router's exploration
     /// budget.
-    pub(super) fn give_up_late_tries(
-        &mut self,
-        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
-    ) -> Result<(), GroupError> {
+    pub(super) fn give_up_late_tries(&mut self, feed: &mut dyn Feed) -> Result<(), GroupError> {
         let now = Instant::now();
         for pair in 0..self.pairs.len() {
             let Some(active) = &mut self.pairs[pair] else {
@@ -304,7 +301,7 @@ impl GroupPlanner {
             if let Ok(outcome) = &answer {
                 self.record_pair(&request, routed, asked, outcome.elapsed);
             }
-            done(index, answer);
+            feed.answer(index, answer);
         }
         Ok(())
     }

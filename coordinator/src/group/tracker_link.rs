@@ -18,14 +18,32 @@ use tracker::pipeline::Outcome;
 pub struct Tracker {
     requests: Sender<[NodeId], TrackRequest>,
     results: Subscriber<Ipc, [u8], TrackResult>,
-    /// The terrain, sent once: a tracker gets it from the service's history.
+    /// The terrain, sent once per map version: a tracker gets it from the service's history.
     terrain: Sender<[u8], MapHeader>,
+    /// The map version of the terrain sent.
+    terrain_version: u64,
     /// The process that said it is up; it is the tracker while it runs.
     greeted: Option<u32>,
     next_request: u64,
 }
 
 impl Tracker {
+    /// Publishes the terrain of `obstacles`, the map of `version` (a running tracker takes it
+    /// at its next request, a new one from the history).
+    fn share_terrain(&mut self, obstacles: &Grid, version: u64) -> Result<(), IpcError> {
+        let header = MapHeader {
+            width: obstacles.width(),
+            height: obstacles.height(),
+            // The tracker prepares no search.
+            engine: search::Engine::Astar.code(),
+            version,
+        };
+        self.terrain
+            .publish_slice(header, &obstacles.terrain_codes())?;
+        self.terrain_version = version;
+        Ok(())
+    }
+
     /// Asks the tracker to leave (a request for query 0).
     pub fn shut_down(&self) -> Result<(), IpcError> {
         self.requests
@@ -53,6 +71,9 @@ impl GroupPlanner {
             Some(tracker) => tracker,
             None => link.insert(self.tracker_services(obstacles)?),
         };
+        if tracker.terrain_version != self.map_version {
+            tracker.share_terrain(obstacles, self.map_version)?;
+        }
         let result = self.smooth_with(tracker, &nodes, robot, track);
         self.tracker = link;
         result
@@ -97,7 +118,7 @@ impl GroupPlanner {
             if Instant::now() > deadline {
                 return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
             }
-            self.sleep()?;
+            self.sleep(None)?;
             if self.children.tracker_pid().is_none() {
                 return Ok(false);
             }
@@ -142,20 +163,16 @@ impl GroupPlanner {
             .subscriber_builder()
             .create()
             .map_err(ipc_err("subscribe to track results"))?;
-        let header = MapHeader {
-            width: obstacles.width(),
-            height: obstacles.height(),
-            // The tracker prepares no search.
-            engine: search::Engine::Astar.code(),
-        };
-        terrain.publish_slice(header, &obstacles.terrain_codes())?;
-        Ok(Tracker {
+        let mut tracker = Tracker {
             requests,
             results,
             terrain,
+            terrain_version: self.map_version,
             greeted: None,
             next_request: 0,
-        })
+        };
+        tracker.share_terrain(obstacles, self.map_version)?;
+        Ok(tracker)
     }
 
     /// Sends one request to the running tracker and waits for its answer; `None` when the
@@ -174,10 +191,11 @@ impl GroupPlanner {
             robot: *robot,
             track: u32::from(track),
             reserved: 0,
+            map_version: tracker.terrain_version,
         };
         tracker.requests.send_slice(request, nodes)?;
         loop {
-            self.sleep()?;
+            self.sleep(None)?;
             if !self.tracker_is_up(tracker) {
                 return Ok(None);
             }

@@ -1,0 +1,246 @@
+//! The service's payload types: plain `#[repr(C)]` data, written once into shared memory and
+//! read in place. Fields that carry codes are `u32`s read through [`crate::codes`].
+
+use crate::codes::{
+    Answerer, CellState, EngineChoice, HeuristicChoice, Status, Units, UnknownCode,
+};
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Longest reason text an answer or the status carries, in bytes (UTF-8, cut at a character
+/// boundary).
+pub const REASON_LEN: usize = 256;
+
+/// A request to the `plan` service.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("twinstar::api::PlanQuery")]
+pub struct PlanQuery {
+    /// The client's id: the server wakes the client through [`crate::names::client_wake`]
+    /// with it once the answer is sent.
+    pub client: u64,
+    /// Start and goal, `[x, y]` in [`PlanQuery::units`].
+    pub start: [f64; 2],
+    pub goal: [f64; 2],
+    /// [`Units`].
+    pub units: u32,
+    /// [`EngineChoice`].
+    pub engine: u32,
+    /// [`HeuristicChoice`].
+    pub heuristic: u32,
+}
+
+impl PlanQuery {
+    pub fn new(client: u64, units: Units, start: [f64; 2], goal: [f64; 2]) -> Self {
+        Self {
+            client,
+            start,
+            goal,
+            units: units.code(),
+            engine: EngineChoice::Server.code(),
+            heuristic: HeuristicChoice::Server.code(),
+        }
+    }
+
+    pub fn units(&self) -> Result<Units, UnknownCode> {
+        Units::from_code(self.units)
+    }
+
+    pub fn engine(&self) -> Result<EngineChoice, UnknownCode> {
+        EngineChoice::from_code(self.engine)
+    }
+
+    pub fn heuristic(&self) -> Result<HeuristicChoice, UnknownCode> {
+        HeuristicChoice::from_code(self.heuristic)
+    }
+}
+
+/// One point of an answer's path: a cell's column and row (whole numbers).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("twinstar::api::Point")]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+}
+
+/// The header of the `plan` service's answer; its payload is the path's cells as
+/// [`Point`]s, start first (empty without a path).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("twinstar::api::PlanAnswer")]
+pub struct PlanAnswer {
+    /// The map version the query was planned on ([`MapPatch::version`]; 0 is the map the
+    /// server started with).
+    pub map_version: u64,
+    /// Path length in cells and in metres; NaN without a path.
+    pub cost: f64,
+    pub cost_m: f64,
+    /// Nodes expanded over all searches of the query.
+    pub expansions: u64,
+    /// Time the server spent on the query, from taking the request to sending the answer.
+    pub server_us: f64,
+    /// [`Status`].
+    pub status: u32,
+    /// [`Answerer`].
+    pub answered_by: u32,
+    /// [`EngineChoice`] of the engine that ran ([`EngineChoice::Server`] when none did).
+    pub engine: u32,
+    /// 1 when the cost is provably the optimum on that map version.
+    pub optimal: u32,
+    /// Bytes of `reason` in use.
+    pub reason_len: u32,
+    /// Why the query was refused or failed (UTF-8).
+    pub reason: [u8; REASON_LEN],
+}
+
+impl Default for PlanAnswer {
+    fn default() -> Self {
+        Self {
+            map_version: 0,
+            cost: f64::NAN,
+            cost_m: f64::NAN,
+            expansions: 0,
+            server_us: 0.0,
+            status: Status::Failed.code(),
+            answered_by: Answerer::Nobody.code(),
+            engine: EngineChoice::Server.code(),
+            optimal: 0,
+            reason_len: 0,
+            reason: [0; REASON_LEN],
+        }
+    }
+}
+
+impl PlanAnswer {
+    /// A refusal or failure with its reason.
+    pub fn refusal(status: Status, map_version: u64, reason: &str) -> Self {
+        let mut answer = Self {
+            status: status.code(),
+            map_version,
+            ..Self::default()
+        };
+        answer.reason_len = write_reason(&mut answer.reason, reason);
+        answer
+    }
+
+    pub fn status(&self) -> Result<Status, UnknownCode> {
+        Status::from_code(self.status)
+    }
+
+    pub fn answered_by(&self) -> Result<Answerer, UnknownCode> {
+        Answerer::from_code(self.answered_by)
+    }
+
+    pub fn engine(&self) -> Result<EngineChoice, UnknownCode> {
+        EngineChoice::from_code(self.engine)
+    }
+
+    /// The reason text (empty when there is none, or when the bytes are not UTF-8).
+    pub fn reason(&self) -> &str {
+        read_reason(&self.reason, self.reason_len)
+    }
+}
+
+/// The header of a `map` sample: a rectangle of new cells. The payload holds
+/// `width * height` [`CellState`] codes, row by row from the rectangle's top left; the whole
+/// map is the rectangle at (0, 0) of the map's size.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("twinstar::api::MapPatch")]
+pub struct MapPatch {
+    /// The map version this patch makes: greater than the server's current one
+    /// ([`ServerStatus::map_version`]), or the patch is refused.
+    pub version: u64,
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl MapPatch {
+    /// The cell state of `code`, a payload byte.
+    pub fn cell_state(code: u8) -> Result<CellState, UnknownCode> {
+        CellState::from_code(u32::from(code))
+    }
+}
+
+/// The `status` service's one sample: the server is up, on which map, and what became of the
+/// last map patch it refused.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("twinstar::api::ServerStatus")]
+pub struct ServerStatus {
+    /// The map version queries are planned on now.
+    pub map_version: u64,
+    /// The version of the last patch refused (0: none), and why.
+    pub refused_version: u64,
+    /// Map patches applied since the server started.
+    pub patches_applied: u64,
+    /// Metres per cell, and the map's origin `[x, y, yaw]` (metres, radians) as map_server
+    /// YAML gives it: where the bottom left corner of the map lies in the map frame.
+    pub resolution: f64,
+    pub origin: [f64; 3],
+    /// The server's process id: a client that waits for an answer checks that it lives.
+    pub pid: u32,
+    pub width: u32,
+    pub height: u32,
+    /// Forward/backward pairs of the server's process group (0: it plans in one process).
+    pub pairs: u32,
+    pub refused_reason_len: u32,
+    pub refused_reason: [u8; REASON_LEN],
+}
+
+impl ServerStatus {
+    pub fn refused_reason(&self) -> &str {
+        read_reason(&self.refused_reason, self.refused_reason_len)
+    }
+
+    /// Records that the patch of `version` was refused, and why.
+    pub fn refuse(&mut self, version: u64, reason: &str) {
+        self.refused_version = version;
+        self.refused_reason = [0; REASON_LEN];
+        self.refused_reason_len = write_reason(&mut self.refused_reason, reason);
+    }
+}
+
+/// Writes as much of `text` as fits at a character boundary; returns the bytes written.
+fn write_reason(buffer: &mut [u8; REASON_LEN], text: &str) -> u32 {
+    let mut end = text.len().min(REASON_LEN);
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    buffer[..end].copy_from_slice(&text.as_bytes()[..end]);
+    end as u32
+}
+
+fn read_reason(buffer: &[u8; REASON_LEN], len: u32) -> &str {
+    let len = (len as usize).min(REASON_LEN);
+    std::str::from_utf8(&buffer[..len]).unwrap_or("")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_reason_is_cut_at_a_character_boundary() {
+        let text = "é".repeat(200); // 400 bytes
+        let answer = PlanAnswer::refusal(Status::Refused, 3, &text);
+        assert_eq!(answer.reason_len, 256);
+        assert_eq!(answer.reason(), "é".repeat(128));
+        assert_eq!(answer.status(), Ok(Status::Refused));
+        assert_eq!(answer.map_version, 3);
+    }
+
+    #[test]
+    fn unknown_codes_are_refused() {
+        let mut query = PlanQuery::new(1, Units::Cells, [0.0; 2], [1.0; 2]);
+        query.engine = 9;
+        assert_eq!(
+            query.engine().unwrap_err().to_string(),
+            "unknown engine code 9"
+        );
+        assert_eq!(MapPatch::cell_state(1), Ok(CellState::Blocked));
+        assert!(MapPatch::cell_state(2).is_err());
+    }
+}

@@ -1,0 +1,262 @@
+//! One connection to a server: the client's ports on its services, and the waits.
+
+use crate::{Answer, ClientError};
+use iceoryx2::port::client::Client as ClientPort;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::time::{Duration, Instant};
+use twinstar_api::services::{self, Access, failed};
+use twinstar_api::{Ipc, MapPatch, PlanAnswer, PlanQuery, Point, ServerStatus, Status};
+
+/// How long a call polls for its answer before it blocks: a short query's answer comes
+/// within microseconds, and waking a blocked process costs some 10 us.
+const SPIN: Duration = Duration::from_micros(50);
+/// How often a waiting call checks that the server still lives.
+const LIVENESS_CHECK: Duration = Duration::from_millis(20);
+
+pub struct Connection {
+    name: String,
+    plan: ClientPort<Ipc, PlanQuery, (), [Point], PlanAnswer>,
+    /// Created on the first patch: most clients never publish one.
+    maps: Option<Publisher<Ipc, [u8], MapPatch>>,
+    status: Subscriber<Ipc, ServerStatus, ()>,
+    /// The latest status seen.
+    server: ServerStatus,
+    wake_server: Notifier<Ipc>,
+    /// The server notifies it when it has answered this client.
+    woken: Listener<Ipc>,
+    node: Node<Ipc>,
+}
+
+impl Connection {
+    /// Connects to the server `name`, waiting until `deadline` for it to say it is up.
+    pub fn open(name: &str, client: u64, deadline: Instant) -> Result<Self, ClientError> {
+        let no_server = || ClientError::NoServer {
+            name: name.to_string(),
+        };
+        let node = services::node(
+            &format!("client-{}", std::process::id()),
+            SignalHandlingMode::Disabled,
+        )?;
+        let status = services::status_service(&node, name, Access::Open)
+            .map_err(|_| no_server())?
+            .subscriber_builder()
+            .create()
+            .map_err(failed("subscribe to the server's status"))?;
+        // The server hands its status to new subscribers within a few milliseconds.
+        let server = loop {
+            if let Some(sample) = status
+                .receive()
+                .map_err(failed("receive the server's status"))?
+            {
+                break *sample.payload();
+            }
+            if Instant::now() >= deadline {
+                return Err(no_server());
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        if !alive(server.pid) {
+            return Err(no_server()); // the status a crashed server left
+        }
+        let open = |e: services::ServiceError| match e {
+            services::ServiceError::Failed { .. } => no_server(),
+            other => ClientError::Service(other),
+        };
+        let plan = services::plan_service(&node, name, Access::Open)
+            .map_err(open)?
+            .client_builder()
+            .create()
+            .map_err(failed("create a plan client"))?;
+        let wake_server = services::wake_service(&node, name, Access::Open)
+            .map_err(open)?
+            .notifier_builder()
+            .create()
+            .map_err(failed("notify the server"))?;
+        let woken = services::client_wake_service(&node, name, client, Access::OpenOrCreate)?
+            .listener_builder()
+            .create()
+            .map_err(failed("listen for answers"))?;
+        Ok(Self {
+            name: name.to_string(),
+            plan,
+            maps: None,
+            status,
+            server,
+            wake_server,
+            woken,
+            node,
+        })
+    }
+
+    /// The newest status, checked to come from a live server.
+    pub fn status(&mut self) -> Result<ServerStatus, ClientError> {
+        self.refresh_status()?;
+        Ok(self.server)
+    }
+
+    pub fn plan(&mut self, query: PlanQuery, deadline: Instant) -> Result<Answer, ClientError> {
+        let pending = self.plan.send_copy(query).map_err(failed("send a query"))?;
+        self.wake_server
+            .notify()
+            .map_err(failed("notify the server"))?;
+        let spin_until = Instant::now() + SPIN;
+        loop {
+            if let Some(response) = pending.receive().map_err(failed("receive an answer"))? {
+                self.woken
+                    .try_wait(|_| {})
+                    .map_err(failed("take wake-ups"))?;
+                let header = *response.user_header();
+                let path = response
+                    .payload()
+                    .iter()
+                    .map(|p| [p.x as u32, p.y as u32])
+                    .collect();
+                return answer(header, path);
+            }
+            let now = Instant::now();
+            if now < spin_until {
+                std::thread::yield_now();
+                continue;
+            }
+            self.check_server(deadline)?;
+            let wait = deadline.saturating_duration_since(now).min(LIVENESS_CHECK);
+            self.woken
+                .timed_wait(|_| {}, wait)
+                .map_err(failed("wait for an answer"))?;
+        }
+    }
+
+    pub fn patch_map(
+        &mut self,
+        patch: MapPatch,
+        cells: &[u8],
+        deadline: Instant,
+    ) -> Result<ServerStatus, ClientError> {
+        let expected = u64::from(patch.width) * u64::from(patch.height);
+        if cells.len() as u64 != expected {
+            return Err(ClientError::PatchSize {
+                version: patch.version,
+                cells: cells.len(),
+                width: patch.width,
+                height: patch.height,
+            });
+        }
+        if self.maps.is_none() {
+            let publisher = services::map_service(&self.node, &self.name, Access::Open)?
+                .publisher_builder()
+                .initial_max_slice_len(cells.len().max(1))
+                .allocation_strategy(AllocationStrategy::PowerOfTwo)
+                .backpressure_strategy(BackpressureStrategy::DiscardData)
+                .create()
+                .map_err(failed("publish map patches"))?;
+            self.maps = Some(publisher);
+        }
+        let maps = self.maps.as_ref().expect("created just now");
+        let mut sample = maps
+            .loan_slice_uninit(cells.len())
+            .map_err(failed("loan a map patch"))?;
+        *sample.user_header_mut() = patch;
+        let delivered = sample
+            .write_from_slice(cells)
+            .send()
+            .map_err(failed("send a map patch"))?;
+        if delivered == 0 {
+            return Err(ClientError::PatchQueueFull);
+        }
+        self.wake_server
+            .notify()
+            .map_err(failed("notify the server"))?;
+        // Taken in when the status shows the version applied, or refused.
+        loop {
+            self.refresh_status()?;
+            if self.server.refused_version == patch.version {
+                return Err(ClientError::PatchRefused {
+                    version: patch.version,
+                    reason: self.server.refused_reason().to_string(),
+                });
+            }
+            if self.server.map_version >= patch.version {
+                return Ok(self.server);
+            }
+            self.check_server(deadline)?;
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+
+    fn refresh_status(&mut self) -> Result<(), ClientError> {
+        while let Some(sample) = self
+            .status
+            .receive()
+            .map_err(failed("receive the server's status"))?
+        {
+            self.server = *sample.payload();
+        }
+        Ok(())
+    }
+
+    /// Fails when the server died or `deadline` has passed.
+    fn check_server(&mut self, deadline: Instant) -> Result<(), ClientError> {
+        self.refresh_status()?;
+        if !alive(self.server.pid) {
+            return Err(ClientError::ServerDied {
+                name: self.name.clone(),
+                pid: self.server.pid,
+            });
+        }
+        if Instant::now() >= deadline {
+            return Err(ClientError::Timeout {
+                name: self.name.clone(),
+                waited: deadline.elapsed(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The answer from its header and path, or the error it says.
+fn answer(header: PlanAnswer, path: Vec<[u32; 2]>) -> Result<Answer, ClientError> {
+    match header.status()? {
+        Status::Refused => return Err(ClientError::Refused(header.reason().to_string())),
+        Status::Failed => return Err(ClientError::Failed(header.reason().to_string())),
+        Status::Found | Status::NoPath => {}
+    }
+    Ok(Answer {
+        status: header.status()?,
+        map_version: header.map_version,
+        cost: header.cost,
+        cost_m: header.cost_m,
+        optimal: header.optimal == 1,
+        path,
+        engine: header.engine()?,
+        answered_by: header.answered_by()?,
+        expansions: header.expansions,
+        server_time: Duration::from_secs_f64(header.server_us.max(0.0) / 1e6),
+    })
+}
+
+/// Whether the process `pid` lives (a zombie counts as gone: it answers nothing).
+fn alive(pid: u32) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: signal 0 only checks that the process exists and may be signalled.
+    let exists = unsafe { libc::kill(pid, 0) } == 0;
+    exists && !zombie(pid)
+}
+
+fn zombie(pid: libc::pid_t) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|stat| {
+            let after_name = stat.rsplit_once(')')?.1;
+            after_name
+                .split_whitespace()
+                .next()
+                .map(|state| state == "Z")
+        })
+        .unwrap_or(false)
+}

@@ -1,0 +1,57 @@
+//! What can go wrong with a call.
+
+use std::time::Duration;
+use twinstar_api::{ServiceError, UnknownCode};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    /// No server of that name is up (for this user).
+    #[error(
+        "no twinstar server `{name}` is running (start one with `twinstar serve --name {name}`)"
+    )]
+    NoServer { name: String },
+    /// The server died while the call waited for it.
+    #[error("the twinstar server `{name}` (pid {pid}) died during the call")]
+    ServerDied { name: String, pid: u32 },
+    #[error("the twinstar server `{name}` did not answer within {waited:?}")]
+    Timeout { name: String, waited: Duration },
+    /// The server refused the query: a cell off the map or blocked, a value out of range.
+    #[error("query refused: {0}")]
+    Refused(String),
+    /// The server could not plan (its process group failed).
+    #[error("the server failed: {0}")]
+    Failed(String),
+    /// The server refused a map patch.
+    #[error("map patch version {version} refused: {reason}")]
+    PatchRefused { version: u64, reason: String },
+    /// A patch whose cells do not match its rectangle, refused before it is sent.
+    #[error("map patch version {version}: {cells} cells for a {width}x{height} rectangle")]
+    PatchSize {
+        version: u64,
+        cells: usize,
+        width: u32,
+        height: u32,
+    },
+    /// The server's queue of map patches is full.
+    #[error("the server's map patch queue is full")]
+    PatchQueueFull,
+    /// An answer with a code this client does not know: server and client differ in version.
+    #[error("the server's answer is malformed")]
+    Malformed(#[from] UnknownCode),
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+}
+
+impl ClientError {
+    /// Whether the connection is of no more use: the server is gone or broken.
+    pub(crate) fn drops_connection(&self) -> bool {
+        matches!(
+            self,
+            ClientError::NoServer { .. }
+                | ClientError::ServerDied { .. }
+                | ClientError::Timeout { .. }
+                | ClientError::Service(_)
+                | ClientError::Malformed(_)
+        )
+    }
+}

@@ -1,0 +1,178 @@
+//! A client of a twinstar server (`twinstar serve --name NAME`): blocking calls with a
+//! timeout, typed errors, and a connection that is made again at the next call after the
+//! server went away.
+//!
+//! ```no_run
+//! use twinstar_client::{Client, Query};
+//!
+//! let mut client = Client::new("robot")?;
+//! let answer = client.plan(Query::cells([1, 1], [40, 30]))?;
+//! println!("{} cells, cost {} m, map version {}", answer.path.len(), answer.cost_m, answer.map_version);
+//! # Ok::<(), twinstar_client::ClientError>(())
+//! ```
+
+mod connection;
+mod error;
+
+use connection::Connection;
+pub use error::ClientError;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{Duration, Instant};
+pub use twinstar_api::{
+    Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, ServerStatus, Status, Units,
+};
+use twinstar_api::{PlanQuery, services};
+
+/// How long a call waits for the server when no other timeout is set.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// A query: start and goal in cells or in metres, and the search to run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Query {
+    pub start: [f64; 2],
+    pub goal: [f64; 2],
+    pub units: Units,
+    pub engine: EngineChoice,
+    pub heuristic: HeuristicChoice,
+}
+
+impl Query {
+    /// From cell `start` to cell `goal` (column, row; 0, 0 is the top left), with the
+    /// server's engine and heuristic.
+    pub fn cells(start: [u32; 2], goal: [u32; 2]) -> Self {
+        let point = |[x, y]: [u32; 2]| [f64::from(x), f64::from(y)];
+        Self::new(Units::Cells, point(start), point(goal))
+    }
+
+    /// From `start` to `goal` in metres in the map frame.
+    pub fn metres(start: [f64; 2], goal: [f64; 2]) -> Self {
+        Self::new(Units::Metres, start, goal)
+    }
+
+    fn new(units: Units, start: [f64; 2], goal: [f64; 2]) -> Self {
+        Self {
+            start,
+            goal,
+            units,
+            engine: EngineChoice::Server,
+            heuristic: HeuristicChoice::Server,
+        }
+    }
+
+    pub fn engine(self, engine: EngineChoice) -> Self {
+        Self { engine, ..self }
+    }
+
+    pub fn heuristic(self, heuristic: HeuristicChoice) -> Self {
+        Self { heuristic, ..self }
+    }
+
+    fn wire(&self, client: u64) -> PlanQuery {
+        PlanQuery {
+            engine: self.engine.code(),
+            heuristic: self.heuristic.code(),
+            ..PlanQuery::new(client, self.units, self.start, self.goal)
+        }
+    }
+}
+
+/// A planned query ([`Status::Found`] or [`Status::NoPath`]: refusals are errors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answer {
+    pub status: Status,
+    /// The map version it was planned on.
+    pub map_version: u64,
+    /// Path length in cells and in metres; NaN without a path.
+    pub cost: f64,
+    pub cost_m: f64,
+    /// The cost is provably the optimum on that map version.
+    pub optimal: bool,
+    /// The path's cells, start first; empty without a path.
+    pub path: Vec<[u32; 2]>,
+    pub engine: EngineChoice,
+    pub answered_by: Answerer,
+    pub expansions: u64,
+    /// Time the server spent, from taking the request to sending the answer.
+    pub server_time: Duration,
+}
+
+/// A client of the server `name`. Not connected until the first call; a call that finds
+/// the server gone fails, and the next one connects again (to a restarted server).
+pub struct Client {
+    name: String,
+    id: u64,
+    timeout: Duration,
+    connection: Option<Connection>,
+}
+
+impl Client {
+    pub fn new(name: &str) -> Result<Self, ClientError> {
+        services::names::check(name)?;
+        static CLIENTS: AtomicU32 = AtomicU32::new(0);
+        let id = (u64::from(std::process::id()) << 32)
+            | u64::from(CLIENTS.fetch_add(1, Ordering::Relaxed));
+        Ok(Self {
+            name: name.to_string(),
+            id,
+            timeout: DEFAULT_TIMEOUT,
+            connection: None,
+        })
+    }
+
+    /// How long each call waits at most (for the server to be up, and for its answer).
+    pub fn with_timeout(self, timeout: Duration) -> Self {
+        Self { timeout, ..self }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The server's status: it is up, on which map version.
+    pub fn status(&mut self) -> Result<ServerStatus, ClientError> {
+        let deadline = Instant::now() + self.timeout;
+        let result = self.connected(deadline).and_then(|c| c.status());
+        self.keep_if_ok(result)
+    }
+
+    /// Plans `query` and waits for the answer.
+    pub fn plan(&mut self, query: Query) -> Result<Answer, ClientError> {
+        let deadline = Instant::now() + self.timeout;
+        let wire = query.wire(self.id);
+        let result = self
+            .connected(deadline)
+            .and_then(|c| c.plan(wire, deadline));
+        self.keep_if_ok(result)
+    }
+
+    /// Publishes a map patch: `cells` holds `patch.width * patch.height` [`CellState`]
+    /// codes, row by row. Returns once the server has taken it in (then queries are planned
+    /// on `patch.version` or later), or with the reason it was refused.
+    pub fn patch_map(
+        &mut self,
+        patch: MapPatch,
+        cells: &[u8],
+    ) -> Result<ServerStatus, ClientError> {
+        let deadline = Instant::now() + self.timeout;
+        let result = self
+            .connected(deadline)
+            .and_then(|c| c.patch_map(patch, cells, deadline));
+        self.keep_if_ok(result)
+    }
+
+    fn connected(&mut self, deadline: Instant) -> Result<&mut Connection, ClientError> {
+        if self.connection.is_none() {
+            self.connection = Some(Connection::open(&self.name, self.id, deadline)?);
+        }
+        Ok(self.connection.as_mut().expect("connected just now"))
+    }
+
+    /// Drops the connection after an error that may mean the server is gone, so that the
+    /// next call connects again.
+    fn keep_if_ok<T>(&mut self, result: Result<T, ClientError>) -> Result<T, ClientError> {
+        if result.as_ref().is_err_and(ClientError::drops_connection) {
+            self.connection = None;
+        }
+        result
+    }
+}

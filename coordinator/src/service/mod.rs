@@ -1,0 +1,240 @@
+//! Serving queries to other programs: `twinstar serve --name NAME` behind the services of
+//! `twinstar-api`. One thread runs everything: the planner's loop takes requests from the
+//! service as pairs come free ([`Feed`]) and sleeps on the workers' and the clients'
+//! wake-ups at once; between queries the server applies map patches.
+//!
+//! A hop through a second thread would cost a wake-up (some 10 us, half of the service's
+//! latency budget) on every request, and iceoryx2's ports of this flavour stay in the thread
+//! that made them, so the request side cannot live apart from the answers.
+
+mod patches;
+mod ports;
+mod requests;
+
+use crate::bench::Settings;
+use crate::feed::{Feed, Next};
+use crate::group::GroupError;
+use crate::planner::{PlanError, PlanOutcome, Planner};
+use iceoryx2::port::listener::Listener;
+use maps::rosmap::MapFrame;
+use ports::{Request, ServicePorts, respond};
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+use twinstar_api::{Ipc, PlanAnswer, REASON_LEN, ServerStatus, ServiceError, Status};
+
+/// How often the server hands its status to clients that subscribed since (they wait for
+/// it to know the server is up).
+const GREET_PERIOD: Duration = Duration::from_millis(20);
+
+/// What the server plans with besides its planner.
+#[derive(Debug, Clone)]
+pub struct ServeOptions {
+    pub name: String,
+    /// The engine and heuristic of queries that do not choose.
+    pub defaults: Settings,
+    /// Pairs of the planner's group (0 in process), for the status.
+    pub pairs: u32,
+}
+
+/// What the server did, for its last log line.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Served {
+    pub answered: u64,
+    pub patches_applied: u64,
+    pub patches_refused: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// Serves `planner`, whose map lies at `frame`, until Ctrl-C or SIGTERM (then `Ok`) or until
+/// the planner fails; every request taken is answered, a failure with its reason.
+pub fn serve(
+    planner: &mut dyn Planner,
+    frame: MapFrame,
+    options: &ServeOptions,
+) -> Result<Served, ServeError> {
+    let mut ports = ServicePorts::open(&options.name)?;
+    let mut grid = planner.grid().clone();
+    let mut status = ServerStatus {
+        map_version: 0,
+        refused_version: 0,
+        patches_applied: 0,
+        resolution: frame.resolution,
+        origin: frame.origin,
+        pid: std::process::id(),
+        width: grid.width(),
+        height: grid.height(),
+        pairs: options.pairs,
+        refused_reason_len: 0,
+        refused_reason: [0; REASON_LEN],
+    };
+    ports.publish_status(status)?;
+    tracing::info!(name = options.name, "serving");
+    let mut served = Served::default();
+    loop {
+        let mut feed = ServiceFeed::new(&mut ports, &frame, options.defaults, status.map_version);
+        let result = planner.serve(&mut feed);
+        served.answered += feed.answered;
+        let broken = feed.broken.take();
+        match result {
+            Ok(()) => {}
+            Err(PlanError::Group(GroupError::Interrupted)) => {
+                feed.fail_all("the server is stopping");
+                return Ok(served);
+            }
+            Err(e) => {
+                feed.fail_all(&format!("the planner failed: {e}"));
+                return Err(e.into());
+            }
+        }
+        if let Some(e) = broken {
+            return Err(e.into());
+        }
+        let taken = patches::take(&mut ports, &mut grid, &mut status)?;
+        served.patches_applied += taken.applied;
+        served.patches_refused += taken.refused;
+        if taken.applied > 0 {
+            planner.replace_map(grid.clone(), options.defaults.engine)?;
+        }
+        ports.publish_status(status)?;
+    }
+}
+
+/// A request being answered.
+struct InFlight {
+    request: Request,
+    client: u64,
+    taken: Instant,
+}
+
+/// The service as the planner's feed, for one map version.
+struct ServiceFeed<'a> {
+    ports: &'a mut ServicePorts,
+    frame: &'a MapFrame,
+    defaults: Settings,
+    map_version: u64,
+    in_flight: HashMap<usize, InFlight>,
+    next_ticket: usize,
+    greeted: Instant,
+    answered: u64,
+    /// A failure of the service itself, seen where it could not be returned.
+    broken: Option<ServiceError>,
+}
+
+impl<'a> ServiceFeed<'a> {
+    fn new(
+        ports: &'a mut ServicePorts,
+        frame: &'a MapFrame,
+        defaults: Settings,
+        map_version: u64,
+    ) -> Self {
+        Self {
+            ports,
+            frame,
+            defaults,
+            map_version,
+            in_flight: HashMap::new(),
+            next_ticket: 0,
+            greeted: Instant::now(),
+            answered: 0,
+            broken: None,
+        }
+    }
+
+    /// Sends `header` and `cells` to the client of `request` and wakes it. A client that is
+    /// gone is no error of the server's.
+    fn send(&mut self, request: &Request, client: u64, header: PlanAnswer, cells: &[search::Cell]) {
+        match respond(request, header, cells.iter().copied().map(requests::point)) {
+            Ok(()) => self.answered += 1,
+            Err(e) => tracing::debug!(client, %e, "an answer did not go out"),
+        }
+        self.ports.wake_client(client);
+    }
+
+    /// Answers every request in flight with a failure.
+    fn fail_all(&mut self, reason: &str) {
+        for (_, job) in std::mem::take(&mut self.in_flight) {
+            let header = PlanAnswer::refusal(Status::Failed, self.map_version, reason);
+            self.send(&job.request, job.client, header, &[]);
+        }
+    }
+
+    fn receive(&mut self) -> Result<Next, ServiceError> {
+        if self.greeted.elapsed() >= GREET_PERIOD {
+            self.ports.greet_new_clients()?;
+            self.greeted = Instant::now();
+        }
+        if patches::waiting(self.ports)? {
+            return Ok(Next::Pause);
+        }
+        loop {
+            let Some(request) = self
+                .ports
+                .plan
+                .receive()
+                .map_err(twinstar_api::services::failed("receive a request"))?
+            else {
+                return Ok(Next::Empty);
+            };
+            if !request.is_connected() {
+                continue; // its client is gone
+            }
+            let query = *request.payload();
+            match requests::request(&query, self.frame, self.defaults) {
+                Ok(plan) => {
+                    let ticket = self.next_ticket;
+                    self.next_ticket += 1;
+                    let job = InFlight {
+                        request,
+                        client: query.client,
+                        taken: Instant::now(),
+                    };
+                    self.in_flight.insert(ticket, job);
+                    return Ok(Next::Request(ticket, plan));
+                }
+                Err(reason) => {
+                    let header = PlanAnswer::refusal(Status::Refused, self.map_version, &reason);
+                    self.send(&request, query.client, header, &[]);
+                }
+            }
+        }
+    }
+}
+
+impl Feed for ServiceFeed<'_> {
+    fn next(&mut self) -> Next {
+        if self.broken.is_some() {
+            return Next::Pause;
+        }
+        self.receive().unwrap_or_else(|e| {
+            self.broken = Some(e);
+            Next::Pause
+        })
+    }
+
+    fn answer(&mut self, ticket: usize, answer: Result<PlanOutcome, PlanError>) {
+        let Some(job) = self.in_flight.remove(&ticket) else {
+            tracing::error!(ticket, "an answer for no request");
+            return;
+        };
+        let (mut header, cells) =
+            requests::answer(&answer, self.map_version, self.frame.resolution);
+        header.server_us = job.taken.elapsed().as_secs_f64() * 1e6;
+        self.send(&job.request, job.client, header, cells);
+    }
+
+    fn ready(&self) -> bool {
+        self.ports.plan.has_requests().unwrap_or(true)
+            || self.ports.maps.has_samples().unwrap_or(true)
+    }
+
+    fn listener(&self) -> Option<&Listener<Ipc>> {
+        Some(&self.ports.wake)
+    }
+}

@@ -1,0 +1,157 @@
+//! Map patches from clients: checked, then applied to the server's map between queries. A
+//! patch is applied whole or refused whole, with its reason in the server's status.
+
+use super::ports::ServicePorts;
+use search::{Cell, Grid};
+use twinstar_api::services::failed;
+use twinstar_api::{CellState, MapPatch, ServerStatus, ServiceError};
+
+/// Whether a patch is waiting.
+pub fn waiting(ports: &ServicePorts) -> Result<bool, ServiceError> {
+    ports
+        .maps
+        .has_samples()
+        .map_err(failed("look for map patches"))
+}
+
+/// Patches applied and refused by one [`take`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Taken {
+    pub applied: u64,
+    pub refused: u64,
+}
+
+/// Applies every waiting patch to `grid` in arrival order, recording each in `status`.
+pub fn take(
+    ports: &mut ServicePorts,
+    grid: &mut Grid,
+    status: &mut ServerStatus,
+) -> Result<Taken, ServiceError> {
+    let mut taken = Taken::default();
+    while let Some(sample) = ports
+        .maps
+        .receive()
+        .map_err(failed("receive a map patch"))?
+    {
+        let patch = *sample.user_header();
+        match check(&patch, sample.payload(), grid, status.map_version) {
+            Ok(()) => {
+                apply(&patch, sample.payload(), grid);
+                status.map_version = patch.version;
+                status.patches_applied += 1;
+                taken.applied += 1;
+            }
+            Err(reason) => {
+                tracing::warn!(version = patch.version, reason, "refused a map patch");
+                status.refuse(patch.version, &reason);
+                taken.refused += 1;
+            }
+        }
+    }
+    Ok(taken)
+}
+
+/// Why `patch` cannot apply to `grid` at version `current`.
+fn check(patch: &MapPatch, cells: &[u8], grid: &Grid, current: u64) -> Result<(), String> {
+    if patch.version <= current {
+        return Err(format!(
+            "patch version {} is not newer than the map's {current}",
+            patch.version
+        ));
+    }
+    let (x_end, y_end) = (
+        u64::from(patch.x) + u64::from(patch.width),
+        u64::from(patch.y) + u64::from(patch.height),
+    );
+    if patch.width == 0 || patch.height == 0 {
+        return Err(format!(
+            "patch version {}: an empty rectangle ({}x{})",
+            patch.version, patch.width, patch.height
+        ));
+    }
+    if x_end > u64::from(grid.width()) || y_end > u64::from(grid.height()) {
+        return Err(format!(
+            "patch version {}: cells ({}, {}) to ({}, {}) leave the {}x{} map",
+            patch.version,
+            patch.x,
+            patch.y,
+            x_end - 1,
+            y_end - 1,
+            grid.width(),
+            grid.height()
+        ));
+    }
+    let expected = u64::from(patch.width) * u64::from(patch.height);
+    if cells.len() as u64 != expected {
+        return Err(format!(
+            "patch version {}: {} cell bytes for a {}x{} rectangle ({expected})",
+            patch.version,
+            cells.len(),
+            patch.width,
+            patch.height
+        ));
+    }
+    if let Some(at) = cells.iter().position(|&c| MapPatch::cell_state(c).is_err()) {
+        let (dx, dy) = (at as u32 % patch.width, at as u32 / patch.width);
+        return Err(format!(
+            "patch version {}: cell ({}, {}) has state {}, which is none (0 free, 1 blocked)",
+            patch.version,
+            patch.x + dx,
+            patch.y + dy,
+            cells[at]
+        ));
+    }
+    Ok(())
+}
+
+fn apply(patch: &MapPatch, cells: &[u8], grid: &mut Grid) {
+    for (row, line) in cells.chunks(patch.width as usize).enumerate() {
+        for (column, &code) in line.iter().enumerate() {
+            let cell = Cell::new(patch.x + column as u32, patch.y + row as u32);
+            grid.set_passable(cell, MapPatch::cell_state(code) == Ok(CellState::Free));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn patch(version: u64, x: u32, y: u32, width: u32, height: u32) -> MapPatch {
+        MapPatch {
+            version,
+            x,
+            y,
+            width,
+            height,
+        }
+    }
+
+    #[test]
+    fn a_patch_applies_row_by_row() {
+        let mut grid = Grid::new(4, 3).unwrap();
+        let p = patch(1, 1, 1, 3, 2);
+        let cells = [1, 0, 1, 0, 1, 0];
+        check(&p, &cells, &grid, 0).unwrap();
+        apply(&p, &cells, &mut grid);
+        let blocked: Vec<_> = (0..3)
+            .flat_map(|y| (0..4).map(move |x| Cell::new(x, y)))
+            .filter(|&c| !grid.is_passable(c))
+            .collect();
+        assert_eq!(blocked, [Cell::new(1, 1), Cell::new(3, 1), Cell::new(2, 2)]);
+    }
+
+    #[test]
+    fn bad_patches_are_refused_with_the_value() {
+        let grid = Grid::new(4, 3).unwrap();
+        let refused = |p: MapPatch, cells: &[u8]| check(&p, cells, &grid, 5).unwrap_err();
+        assert!(refused(patch(5, 0, 0, 1, 1), &[0]).contains("not newer than the map's 5"));
+        assert!(
+            refused(patch(6, 3, 0, 2, 1), &[0, 0]).contains("(3, 0) to (4, 0) leave the 4x3 map")
+        );
+        assert!(refused(patch(6, 0, 0, 2, 2), &[0; 3]).contains("3 cell bytes for a 2x2"));
+        assert!(refused(patch(6, 0, 0, 0, 2), &[]).contains("empty rectangle"));
+        assert!(refused(patch(6, 1, 1, 2, 1), &[0, 7]).contains("cell (2, 1) has state 7"));
+        assert!(refused(patch(6, u32::MAX, 0, 2, 1), &[0, 0]).contains("leave the 4x3 map"));
+    }
+}

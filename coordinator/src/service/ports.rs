@@ -1,0 +1,129 @@
+//! The server's ends of its services, and the clients' wake-ups.
+
+use iceoryx2::active_request::ActiveRequest;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::server::Server;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use std::collections::HashMap;
+use twinstar_api::services::{self, Access, failed};
+use twinstar_api::{Ipc, MapPatch, PlanAnswer, PlanQuery, Point, ServerStatus, ServiceError};
+
+pub type PlanServer = Server<Ipc, PlanQuery, (), [Point], PlanAnswer>;
+pub type Request = ActiveRequest<Ipc, PlanQuery, (), [Point], PlanAnswer>;
+
+/// Path length an answer's publisher starts with (it grows on demand, so any path fits).
+const INITIAL_PATH_LEN: usize = 1024;
+
+pub struct ServicePorts {
+    pub name: String,
+    pub plan: PlanServer,
+    pub maps: Subscriber<Ipc, [u8], MapPatch>,
+    pub status: Publisher<Ipc, ServerStatus, ()>,
+    /// Notified by clients after each request and by map publishers after each patch.
+    pub wake: Listener<Ipc>,
+    /// Each client's wake-up, opened at its first answer; dropped once nobody listens.
+    clients: HashMap<u64, Notifier<Ipc>>,
+    // Last, so that the ports above close first.
+    node: Node<Ipc>,
+}
+
+impl ServicePorts {
+    /// Opens (or creates) the services of the server `name`. A second live server of the
+    /// same name is refused by the plan service (it takes one server).
+    pub fn open(name: &str) -> Result<Self, ServiceError> {
+        services::names::check(name)?;
+        let node = services::node(
+            &format!("server-{name}"),
+            SignalHandlingMode::HandleTerminationRequests,
+        )?;
+        let access = Access::OpenOrCreate;
+        let plan = services::plan_service(&node, name, access)?
+            .server_builder()
+            .initial_max_slice_len(INITIAL_PATH_LEN)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .create()
+            .map_err(failed(format!(
+                "serve `{name}` (is another server of that name running?)"
+            )))?;
+        Ok(Self {
+            name: name.to_string(),
+            plan,
+            maps: services::map_service(&node, name, access)?
+                .subscriber_builder()
+                .create()
+                .map_err(failed("subscribe to map patches"))?,
+            status: services::status_service(&node, name, access)?
+                .publisher_builder()
+                .create()
+                .map_err(failed("publish the status"))?,
+            wake: services::wake_service(&node, name, access)?
+                .listener_builder()
+                .create()
+                .map_err(failed("listen for requests"))?,
+            clients: HashMap::new(),
+            node,
+        })
+    }
+
+    /// Publishes the status, which clients read to know the server is up.
+    pub fn publish_status(&self, status: ServerStatus) -> Result<(), ServiceError> {
+        self.status
+            .send_copy(status)
+            .map_err(failed("publish the status"))?;
+        Ok(())
+    }
+
+    /// Hands the status to subscribers that came since the last publication.
+    pub fn greet_new_clients(&self) -> Result<(), ServiceError> {
+        self.status
+            .update_connections()
+            .map_err(failed("update the status's subscribers"))
+    }
+
+    /// Wakes the client `client` (it waits for its answer). A client that is gone is
+    /// forgotten.
+    pub fn wake_client(&mut self, client: u64) {
+        if !self.clients.contains_key(&client) {
+            match self.open_client(client) {
+                Ok(notifier) => {
+                    self.clients.insert(client, notifier);
+                }
+                Err(e) => {
+                    tracing::debug!(client, %e, "cannot wake a client");
+                    return;
+                }
+            }
+        }
+        let notified = self.clients[&client].notify();
+        if !matches!(notified, Ok(n) if n > 0) {
+            self.clients.remove(&client);
+        }
+    }
+
+    fn open_client(&self, client: u64) -> Result<Notifier<Ipc>, ServiceError> {
+        services::client_wake_service(&self.node, &self.name, client, Access::Open)?
+            .notifier_builder()
+            .create()
+            .map_err(failed("notify a client"))
+    }
+}
+
+/// Answers `request` with `header` and the path `points`.
+pub fn respond(
+    request: &Request,
+    header: PlanAnswer,
+    points: impl ExactSizeIterator<Item = Point>,
+) -> Result<(), ServiceError> {
+    let mut points = points;
+    let mut response = request
+        .loan_slice_uninit(points.len())
+        .map_err(failed("loan an answer"))?;
+    *response.user_header_mut() = header;
+    let response = response.write_from_fn(|_| points.next().unwrap_or_default());
+    response.send().map_err(failed("send an answer"))?;
+    Ok(())
+}

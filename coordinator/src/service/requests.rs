@@ -1,0 +1,182 @@
+//! From the wire to a plan request and from an outcome back: the service's queries in the
+//! planner's terms, each refusal with its reason.
+
+use crate::bench::Settings;
+use crate::planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest};
+use maps::rosmap::MapFrame;
+use search::{Cell, Engine, Heuristic};
+use twinstar_api::{
+    Answerer, EngineChoice, HeuristicChoice, PlanAnswer, PlanQuery, Point, Status, Units,
+};
+
+/// The plan request a query asks for, or why it is refused.
+pub fn request(
+    query: &PlanQuery,
+    frame: &MapFrame,
+    defaults: Settings,
+) -> Result<PlanRequest, String> {
+    let units = query.units().map_err(|e| e.to_string())?;
+    let engine = match query.engine().map_err(|e| e.to_string())? {
+        EngineChoice::Server => defaults.engine,
+        EngineChoice::Astar => Engine::Astar,
+        EngineChoice::Jps => Engine::Jps,
+        EngineChoice::JpsPlus => Engine::JpsPlus,
+    };
+    let heuristic = match query.heuristic().map_err(|e| e.to_string())? {
+        HeuristicChoice::Server => defaults.heuristic,
+        HeuristicChoice::Octile => Heuristic::Octile,
+        HeuristicChoice::Euclidean => Heuristic::Euclidean,
+        HeuristicChoice::Chebyshev => Heuristic::Chebyshev,
+        HeuristicChoice::Manhattan => Heuristic::Manhattan,
+        HeuristicChoice::Zero => Heuristic::Zero,
+    };
+    Ok(PlanRequest {
+        start: cell("start", query.start, units, frame)?,
+        goal: cell("goal", query.goal, units, frame)?,
+        heuristic,
+        engine,
+        explored: false,
+    })
+}
+
+/// The cell a query's end names: a whole column and row, or the cell a point in metres lies
+/// in. Whether it is on the map and free is the planner's check.
+fn cell(what: &str, [x, y]: [f64; 2], units: Units, frame: &MapFrame) -> Result<Cell, String> {
+    match units {
+        Units::Cells => {
+            let whole = |v: f64| {
+                v.is_finite() && v.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&v)
+            };
+            if whole(x) && whole(y) {
+                Ok(Cell::new(x as u32, y as u32))
+            } else {
+                Err(format!(
+                    "{what} ({x}, {y}) is not a cell: cells are whole numbers from 0"
+                ))
+            }
+        }
+        Units::Metres => frame
+            .cell_at([x, y])
+            .ok_or_else(|| format!("{what} ({x}, {y}) m lies off the map")),
+    }
+}
+
+/// The header of the answer to a query, and the path's cells.
+pub fn answer(
+    result: &Result<PlanOutcome, PlanError>,
+    map_version: u64,
+    resolution: f64,
+) -> (PlanAnswer, &[Cell]) {
+    let outcome = match result {
+        Ok(outcome) => outcome,
+        Err(PlanError::Query(e)) => {
+            return (
+                PlanAnswer::refusal(Status::Refused, map_version, &e.to_string()),
+                &[],
+            );
+        }
+        Err(e) => {
+            return (
+                PlanAnswer::refusal(Status::Failed, map_version, &chain(e)),
+                &[],
+            );
+        }
+    };
+    let cost = outcome.path.as_ref().map_or(f64::NAN, |path| path.cost);
+    let header = PlanAnswer {
+        map_version,
+        cost,
+        cost_m: cost * resolution,
+        expansions: outcome.expansions,
+        status: match outcome.path {
+            Some(_) => Status::Found,
+            None => Status::NoPath,
+        }
+        .code(),
+        answered_by: match outcome.answered_by {
+            AnsweredBy::InProcess => Answerer::InProcess,
+            AnsweredBy::Coordinator => Answerer::Coordinator,
+            AnsweredBy::Pair => Answerer::Pair,
+        }
+        .code(),
+        engine: match outcome.engine {
+            Engine::Astar => EngineChoice::Astar,
+            Engine::Jps => EngineChoice::Jps,
+            Engine::JpsPlus => EngineChoice::JpsPlus,
+        }
+        .code(),
+        optimal: u32::from(outcome.optimal),
+        ..PlanAnswer::default()
+    };
+    let cells = outcome
+        .path
+        .as_ref()
+        .map_or(&[][..], |path| &path.cells[..]);
+    (header, cells)
+}
+
+/// A cell as an answer's point.
+pub fn point(cell: Cell) -> Point {
+    Point {
+        x: f64::from(cell.x),
+        y: f64::from(cell.y),
+    }
+}
+
+/// An error and its sources, on one line.
+fn chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use search::Grid;
+
+    fn frame() -> MapFrame {
+        MapFrame::at_origin(&Grid::new(10, 8).unwrap(), 0.5)
+    }
+
+    #[test]
+    fn queries_in_cells_and_metres_name_the_same_cells() {
+        let defaults = Settings {
+            heuristic: Heuristic::Octile,
+            engine: Engine::JpsPlus,
+        };
+        let cells = PlanQuery::new(1, Units::Cells, [1.0, 7.0], [9.0, 0.0]);
+        let planned = request(&cells, &frame(), defaults).unwrap();
+        assert_eq!(
+            (planned.start, planned.goal),
+            (Cell::new(1, 7), Cell::new(9, 0))
+        );
+        assert_eq!(planned.engine, Engine::JpsPlus);
+        // Row 7 is the bottom row: its centre lies 0.25 m above the origin.
+        let metres = PlanQuery::new(1, Units::Metres, [0.75, 0.25], [4.75, 3.75]);
+        assert_eq!(request(&metres, &frame(), defaults).unwrap(), planned);
+    }
+
+    #[test]
+    fn bad_ends_and_codes_are_refused_with_the_value() {
+        let defaults = Settings {
+            heuristic: Heuristic::Octile,
+            engine: Engine::Jps,
+        };
+        let half = PlanQuery::new(1, Units::Cells, [1.5, 0.0], [2.0, 2.0]);
+        let error = request(&half, &frame(), defaults).unwrap_err();
+        assert!(error.contains("start (1.5, 0)"), "{error}");
+        let off = PlanQuery::new(1, Units::Metres, [0.0, 0.0], [50.0, 2.0]);
+        let error = request(&off, &frame(), defaults).unwrap_err();
+        assert!(error.contains("goal (50, 2) m lies off the map"), "{error}");
+        let mut coded = PlanQuery::new(1, Units::Cells, [0.0, 0.0], [2.0, 2.0]);
+        coded.heuristic = 17;
+        let error = request(&coded, &frame(), defaults).unwrap_err();
+        assert_eq!(error, "unknown heuristic code 17");
+    }
+}

@@ -1,0 +1,230 @@
+//! `twinstar client`: the service of a running `twinstar serve --name NAME`, from the shell.
+
+use super::parse_point;
+use crate::exit::Exit;
+use clap::{Args, Subcommand, ValueEnum};
+use std::time::Duration;
+use twinstar_client::{
+    Answer, CellState, Client, ClientError, EngineChoice, HeuristicChoice, MapPatch, Query, Status,
+};
+
+#[derive(Debug, Args)]
+pub struct ClientArgs {
+    #[command(subcommand)]
+    command: ClientCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum ClientCommand {
+    /// Plan one path and print the answer as JSON.
+    Plan(PlanArgs),
+    /// Set a rectangle of the server's map free or blocked, as a new map version.
+    Map(MapArgs),
+    /// Print the server's status as JSON: its map, its map version, the last patch refused.
+    Status(Server),
+    /// Print the layout of the service's payloads and codes as JSON (what other languages'
+    /// clients are checked against).
+    Layout,
+}
+
+#[derive(Debug, Args)]
+struct Server {
+    /// The server's name (`twinstar serve --name NAME`).
+    #[arg(long)]
+    name: String,
+    /// How long to wait for the server, in milliseconds.
+    #[arg(long, default_value_t = 5000)]
+    timeout_ms: u64,
+}
+
+impl Server {
+    fn client(&self) -> Result<Client, ClientError> {
+        Ok(Client::new(&self.name)?.with_timeout(Duration::from_millis(self.timeout_ms)))
+    }
+}
+
+#[derive(Debug, Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    server: Server,
+    /// Start X,Y: a cell (column, row), or metres in the map frame with --metres.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    start: [f64; 2],
+    /// Goal X,Y.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    goal: [f64; 2],
+    /// Start and goal are metres in the map frame.
+    #[arg(long)]
+    metres: bool,
+    /// The engine; the server's without it.
+    #[arg(long, value_enum)]
+    engine: Option<EngineName>,
+    /// The heuristic; the server's without it.
+    #[arg(long, value_enum)]
+    heuristic: Option<HeuristicName>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum EngineName {
+    Astar,
+    Jps,
+    #[value(name = "jps+")]
+    JpsPlus,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum HeuristicName {
+    Octile,
+    Euclidean,
+    Chebyshev,
+    Manhattan,
+    Zero,
+}
+
+#[derive(Debug, Args)]
+struct MapArgs {
+    #[command(flatten)]
+    server: Server,
+    /// The rectangle's top left cell X,Y.
+    #[arg(long, value_parser = super::parse_cell)]
+    at: search::Cell,
+    /// The rectangle's width and height in cells, W,H.
+    #[arg(long, value_parser = super::parse_cell)]
+    size: search::Cell,
+    /// What its cells become.
+    #[arg(long, value_enum)]
+    set: StateName,
+    /// The map version the patch makes; the server's current one plus one without it.
+    #[arg(long)]
+    version: Option<u64>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum StateName {
+    Free,
+    Blocked,
+}
+
+/// The JSON form of an answer.
+#[derive(Debug, serde::Serialize)]
+struct AnswerJson<'a> {
+    found: bool,
+    cost: Option<f64>,
+    cost_m: Option<f64>,
+    optimal: bool,
+    map_version: u64,
+    engine: &'static str,
+    answered_by: &'static str,
+    expansions: u64,
+    server_us: f64,
+    path: &'a [[u32; 2]],
+}
+
+pub fn run(args: ClientArgs) -> anyhow::Result<Exit> {
+    match args.command {
+        ClientCommand::Plan(args) => plan(args),
+        ClientCommand::Map(args) => patch(args),
+        ClientCommand::Status(server) => {
+            let status = server.client()?.status()?;
+            println!("{}", serde_json::to_string_pretty(&status_json(&status))?);
+            Ok(Exit::Success)
+        }
+        ClientCommand::Layout => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&twinstar_api::layout::layout())?
+            );
+            Ok(Exit::Success)
+        }
+    }
+}
+
+fn plan(args: PlanArgs) -> anyhow::Result<Exit> {
+    let mut query = if args.metres {
+        Query::metres(args.start, args.goal)
+    } else {
+        let cell = |[x, y]: [f64; 2]| [x as u32, y as u32];
+        let whole = |[x, y]: [f64; 2]| x.fract() == 0.0 && y.fract() == 0.0 && x >= 0.0 && y >= 0.0;
+        if !whole(args.start) || !whole(args.goal) {
+            anyhow::bail!(crate::exit::Usage::NotCells);
+        }
+        Query::cells(cell(args.start), cell(args.goal))
+    };
+    if let Some(engine) = args.engine {
+        query = query.engine(match engine {
+            EngineName::Astar => EngineChoice::Astar,
+            EngineName::Jps => EngineChoice::Jps,
+            EngineName::JpsPlus => EngineChoice::JpsPlus,
+        });
+    }
+    if let Some(heuristic) = args.heuristic {
+        query = query.heuristic(match heuristic {
+            HeuristicName::Octile => HeuristicChoice::Octile,
+            HeuristicName::Euclidean => HeuristicChoice::Euclidean,
+            HeuristicName::Chebyshev => HeuristicChoice::Chebyshev,
+            HeuristicName::Manhattan => HeuristicChoice::Manhattan,
+            HeuristicName::Zero => HeuristicChoice::Zero,
+        });
+    }
+    let answer = args.server.client()?.plan(query)?;
+    println!("{}", serde_json::to_string(&answer_json(&answer))?);
+    Ok(match answer.status {
+        Status::Found => Exit::Success,
+        _ => Exit::NoPath,
+    })
+}
+
+fn answer_json(answer: &Answer) -> AnswerJson<'_> {
+    let found = answer.status == Status::Found;
+    AnswerJson {
+        found,
+        cost: found.then_some(answer.cost),
+        cost_m: found.then_some(answer.cost_m),
+        optimal: answer.optimal,
+        map_version: answer.map_version,
+        engine: answer.engine.name(),
+        answered_by: answer.answered_by.name(),
+        expansions: answer.expansions,
+        server_us: answer.server_time.as_secs_f64() * 1e6,
+        path: &answer.path,
+    }
+}
+
+fn patch(args: MapArgs) -> anyhow::Result<Exit> {
+    let mut client = args.server.client()?;
+    let version = match args.version {
+        Some(version) => version,
+        None => client.status()?.map_version + 1,
+    };
+    let (width, height) = (args.size.x, args.size.y);
+    let state = match args.set {
+        StateName::Free => CellState::Free,
+        StateName::Blocked => CellState::Blocked,
+    };
+    let cells = vec![state.code() as u8; width as usize * height as usize];
+    let patch = MapPatch {
+        version,
+        x: args.at.x,
+        y: args.at.y,
+        width,
+        height,
+    };
+    let status = client.patch_map(patch, &cells)?;
+    println!("{}", serde_json::to_string_pretty(&status_json(&status))?);
+    Ok(Exit::Success)
+}
+
+fn status_json(status: &twinstar_client::ServerStatus) -> serde_json::Value {
+    serde_json::json!({
+        "pid": status.pid,
+        "map_version": status.map_version,
+        "width": status.width,
+        "height": status.height,
+        "resolution": status.resolution,
+        "origin": status.origin,
+        "pairs": status.pairs,
+        "patches_applied": status.patches_applied,
+        "refused_version": (status.refused_version > 0).then_some(status.refused_version),
+        "refused_reason": (status.refused_version > 0).then(|| status.refused_reason()),
+    })
+}

@@ -4,26 +4,9 @@
 
 mod common;
 
-use common::{code, json, movingai_to_ros, stderr, twinstar};
+use common::{code, data_dir, json, movingai_to_ros, stderr, twinstar};
 use std::path::PathBuf;
 use std::process::Command;
-
-/// The data folder; `None` (the test is skipped) only outside CI: where `CI` is set the data
-/// must be there, and its absence fails the test.
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("TWINSTAR_MOVINGAI")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/movingai")
-        });
-    let ci = std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false");
-    assert!(
-        dir.is_dir() || !ci,
-        "no Moving AI data at {} (CI is set, so the data must be there)",
-        dir.display()
-    );
-    dir.is_dir().then_some(dir)
-}
 
 #[test]
 fn sampled_scenarios_match_published_optima() {

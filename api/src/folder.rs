@@ -32,10 +32,11 @@ pub enum FolderError {
     Unsafe { folder: PathBuf, problem: String },
 }
 
-/// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, and
-/// refuses one that another user owns or that others may write to.
+/// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, refuses
+/// one that another user owns or that others may write to (what they may have put there
+/// cannot be trusted), and takes the others' right to look into one of this user's.
 pub fn ensure_private_dir(dir: &Path) -> Result<(), FolderError> {
-    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
     let io = |source| FolderError::Io {
         folder: dir.to_path_buf(),
         source,
@@ -59,13 +60,16 @@ pub fn ensure_private_dir(dir: &Path) -> Result<(), FolderError> {
     } else {
         None
     };
-    match problem {
-        None => Ok(()),
-        Some(problem) => Err(FolderError::Unsafe {
+    if let Some(problem) = problem {
+        return Err(FolderError::Unsafe {
             folder: dir.to_path_buf(),
             problem,
-        }),
+        });
     }
+    if meta.mode() & 0o077 != 0 {
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700)).map_err(io)?;
+    }
+    Ok(())
 }
 
 /// Takes group and other permissions off the shared-memory files whose names start with
@@ -97,7 +101,11 @@ mod tests {
         ensure_private_dir(&dir).unwrap();
         let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
         assert_eq!(mode & 0o777, 0o700);
+        // Others may look in: that is taken away.
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
         ensure_private_dir(&dir).unwrap();
+        let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700);
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
         let error = ensure_private_dir(&dir).unwrap_err().to_string();
         assert!(

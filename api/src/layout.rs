@@ -3,7 +3,7 @@
 //! prints it; the Python client's test compares its `ctypes` structures with it).
 
 use crate::codes::{Answerer, CellState, EngineChoice, HeuristicChoice, Status, Units};
-use crate::payloads::{MapPatch, PlanAnswer, PlanQuery, Point, REASON_LEN, ServerStatus};
+use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, REASON_LEN, ServerStatus};
 use std::collections::BTreeMap;
 use std::mem::{align_of, offset_of, size_of};
 
@@ -99,6 +99,7 @@ pub fn layout() -> Layout {
                 "MapPatch",
                 type_layout!(MapPatch {
                     version,
+                    publisher,
                     x,
                     y,
                     width,
@@ -106,10 +107,19 @@ pub fn layout() -> Layout {
                 }),
             ),
             (
+                "PatchAck",
+                type_layout!(PatchAck {
+                    publisher,
+                    version,
+                    applied,
+                    reason_len,
+                    reason
+                }),
+            ),
+            (
                 "ServerStatus",
                 type_layout!(ServerStatus {
                     map_version,
-                    refused_version,
                     patches_applied,
                     resolution,
                     origin,
@@ -117,8 +127,6 @@ pub fn layout() -> Layout {
                     width,
                     height,
                     pairs,
-                    refused_reason_len,
-                    refused_reason,
                 }),
             ),
         ]),

@@ -5,7 +5,8 @@
 //! - `plan`, request-response: a [`PlanQuery`] answered by one response, a [`PlanAnswer`]
 //!   header with a slice of [`Point`]s (the path's cells, then with smoothing the key points
 //!   and the samples), so a path of any length fits one answer;
-//! - `map`, publish-subscribe: [`MapPatch`] headers with the new cells as bytes;
+//! - `map`, publish-subscribe: [`MapPatch`] headers with the new cells as bytes, and
+//!   `map_acks`, the server's [`PatchAck`] for each (applied, or refused and why);
 //! - `status`, publish-subscribe with the latest sample kept: [`ServerStatus`], which says
 //!   that the server is up and which map version it plans on;
 //! - `wake`, an event a client notifies after each request, and per client an event

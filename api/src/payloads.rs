@@ -151,6 +151,8 @@ pub struct MapPatch {
     /// The map version this patch makes: greater than the server's current one
     /// ([`ServerStatus::map_version`]), or the patch is refused.
     pub version: u64,
+    /// The publisher's id: the server's [`PatchAck`] for this patch carries it.
+    pub publisher: u64,
     pub x: u32,
     pub y: u32,
     pub width: u32,
@@ -164,16 +166,13 @@ impl MapPatch {
     }
 }
 
-/// The `status` service's one sample: the server is up, on which map, and what became of the
-/// last map patch it refused.
+/// The `status` service's one sample: the server is up, and on which map.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("twinstar::api::ServerStatus")]
 pub struct ServerStatus {
     /// The map version queries are planned on now.
     pub map_version: u64,
-    /// The version of the last patch refused (0: none), and why.
-    pub refused_version: u64,
     /// Map patches applied since the server started.
     pub patches_applied: u64,
     /// Metres per cell, and the map's origin `[x, y, yaw]` (metres, radians) as map_server
@@ -186,20 +185,45 @@ pub struct ServerStatus {
     pub height: u32,
     /// Forward/backward pairs of the server's process group (0: it plans in one process).
     pub pairs: u32,
-    pub refused_reason_len: u32,
-    pub refused_reason: [u8; REASON_LEN],
 }
 
-impl ServerStatus {
-    pub fn refused_reason(&self) -> &str {
-        read_reason(&self.refused_reason, self.refused_reason_len)
+/// The server's word on one map patch, on the `map_acks` service: applied (queries are
+/// planned on its version from now on) or refused, and why.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("twinstar::api::PatchAck")]
+pub struct PatchAck {
+    /// The patch's [`MapPatch::publisher`] and [`MapPatch::version`].
+    pub publisher: u64,
+    pub version: u64,
+    /// 1 applied, 0 refused.
+    pub applied: u32,
+    pub reason_len: u32,
+    pub reason: [u8; REASON_LEN],
+}
+
+impl PatchAck {
+    pub fn applied(patch: &MapPatch) -> Self {
+        Self {
+            publisher: patch.publisher,
+            version: patch.version,
+            applied: 1,
+            reason_len: 0,
+            reason: [0; REASON_LEN],
+        }
     }
 
-    /// Records that the patch of `version` was refused, and why.
-    pub fn refuse(&mut self, version: u64, reason: &str) {
-        self.refused_version = version;
-        self.refused_reason = [0; REASON_LEN];
-        self.refused_reason_len = write_reason(&mut self.refused_reason, reason);
+    pub fn refused(patch: &MapPatch, reason: &str) -> Self {
+        let mut ack = Self {
+            applied: 0,
+            ..Self::applied(patch)
+        };
+        ack.reason_len = write_reason(&mut ack.reason, reason);
+        ack
+    }
+
+    pub fn reason(&self) -> &str {
+        read_reason(&self.reason, self.reason_len)
     }
 }
 

@@ -3,7 +3,7 @@
 //! open them, always agree; and the iceoryx2 configuration every participant uses.
 
 use crate::folder::{FolderError, ensure_private_dir, euid, root_dir};
-use crate::payloads::{MapPatch, PlanAnswer, PlanQuery, Point, ServerStatus};
+use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe, request_response};
 
@@ -12,6 +12,7 @@ pub type Ipc = iceoryx2::service::ipc::Service;
 pub type PlanService = request_response::PortFactory<Ipc, PlanQuery, (), [Point], PlanAnswer>;
 pub type MapService = publish_subscribe::PortFactory<Ipc, [u8], MapPatch>;
 pub type StatusService = publish_subscribe::PortFactory<Ipc, ServerStatus, ()>;
+pub type AckService = publish_subscribe::PortFactory<Ipc, PatchAck, ()>;
 pub type WakeService = event::PortFactory<Ipc>;
 
 /// Client processes a server takes at once.
@@ -72,6 +73,10 @@ pub mod names {
 
     pub fn map(server: &str) -> String {
         format!("twinstar/{server}/map")
+    }
+
+    pub fn map_acks(server: &str) -> String {
+        format!("twinstar/{server}/map_acks")
     }
 
     pub fn status(server: &str) -> String {
@@ -176,6 +181,30 @@ pub fn map_service(
         .history_size(0)
         .max_publishers(MAX_MAP_PUBLISHERS)
         .max_subscribers(2)
+        .max_nodes(MAX_MAP_PUBLISHERS + 3);
+    let context = format!("open the service {name}");
+    match access {
+        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
+        Access::Open => builder.open().map_err(failed(context)),
+    }
+}
+
+/// The server's word on each patch. A publisher that reads its acks late loses the oldest
+/// (the server never waits for one).
+pub fn ack_service(
+    node: &Node<Ipc>,
+    server: &str,
+    access: Access,
+) -> Result<AckService, ServiceError> {
+    let name = names::map_acks(server);
+    let builder = node
+        .service_builder(&service_name(&name)?)
+        .publish_subscribe::<PatchAck>()
+        .enable_safe_overflow(true)
+        .subscriber_max_buffer_size(MAP_QUEUE)
+        .history_size(0)
+        .max_publishers(2)
+        .max_subscribers(MAX_MAP_PUBLISHERS + 2)
         .max_nodes(MAX_MAP_PUBLISHERS + 3);
     let context = format!("open the service {name}");
     match access {

@@ -9,7 +9,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 use twinstar_api::services::{self, Access, failed};
-use twinstar_api::{Ipc, MapPatch, PlanAnswer, PlanQuery, Point, ServerStatus, Status};
+use twinstar_api::{Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, Status};
 
 /// How long a call polls for its answer before it blocks: a short query's answer comes
 /// within microseconds, and waking a blocked process costs some 10 us.
@@ -17,11 +17,19 @@ const SPIN: Duration = Duration::from_micros(50);
 /// How often a waiting call checks that the server still lives.
 const LIVENESS_CHECK: Duration = Duration::from_millis(20);
 
+/// A map publisher's ports: its patches and the server's word on them.
+struct MapPorts {
+    patches: Publisher<Ipc, [u8], MapPatch>,
+    acks: Subscriber<Ipc, PatchAck, ()>,
+}
+
 pub struct Connection {
+    /// This client's id (its patches carry it).
+    client: u64,
     name: String,
     plan: ClientPort<Ipc, PlanQuery, (), [Point], PlanAnswer>,
     /// Created on the first patch: most clients never publish one.
-    maps: Option<Publisher<Ipc, [u8], MapPatch>>,
+    maps: Option<MapPorts>,
     status: Subscriber<Ipc, ServerStatus, ()>,
     /// The latest status seen.
     server: ServerStatus,
@@ -41,12 +49,18 @@ impl Connection {
             &format!("client-{}", std::process::id()),
             SignalHandlingMode::Disabled,
         )?;
-        let status = services::status_service(&node, name, Access::Open)
-            .map_err(|_| no_server())?
+        let status_service =
+            services::status_service(&node, name, Access::Open).map_err(|_| no_server())?;
+        // A server that died left its services; creating this node removed its ports.
+        if status_service.dynamic_config().number_of_publishers() == 0 {
+            return Err(no_server());
+        }
+        let status = status_service
             .subscriber_builder()
             .create()
             .map_err(failed("subscribe to the server's status"))?;
-        // The server hands its status to new subscribers within a few milliseconds.
+        // The server hands its status to new subscribers within a few milliseconds (once
+        // the query it may be busy with is answered).
         let server = loop {
             if let Some(sample) = status
                 .receive()
@@ -81,6 +95,7 @@ impl Connection {
             .create()
             .map_err(failed("listen for answers"))?;
         Ok(Self {
+            client,
             name: name.to_string(),
             plan,
             maps: None,
@@ -146,17 +161,27 @@ impl Connection {
             });
         }
         if self.maps.is_none() {
-            let publisher = services::map_service(&self.node, &self.name, Access::Open)?
+            // Subscribed before the first patch goes out, so that no ack is missed.
+            let acks = services::ack_service(&self.node, &self.name, Access::Open)?
+                .subscriber_builder()
+                .create()
+                .map_err(failed("subscribe to map patch acks"))?;
+            let patches = services::map_service(&self.node, &self.name, Access::Open)?
                 .publisher_builder()
                 .initial_max_slice_len(cells.len().max(1))
                 .allocation_strategy(AllocationStrategy::PowerOfTwo)
                 .backpressure_strategy(BackpressureStrategy::DiscardData)
                 .create()
                 .map_err(failed("publish map patches"))?;
-            self.maps = Some(publisher);
+            self.maps = Some(MapPorts { patches, acks });
         }
         let maps = self.maps.as_ref().expect("created just now");
+        let patch = MapPatch {
+            publisher: self.client,
+            ..patch
+        };
         let mut sample = maps
+            .patches
             .loan_slice_uninit(cells.len())
             .map_err(failed("loan a map patch"))?;
         *sample.user_header_mut() = patch;
@@ -170,16 +195,26 @@ impl Connection {
         self.wake_server
             .notify()
             .map_err(failed("notify the server"))?;
-        // Taken in when the status shows the version applied, or refused.
         loop {
-            self.refresh_status()?;
-            if self.server.refused_version == patch.version {
-                return Err(ClientError::PatchRefused {
-                    version: patch.version,
-                    reason: self.server.refused_reason().to_string(),
-                });
-            }
-            if self.server.map_version >= patch.version {
+            while let Some(ack) = self
+                .maps
+                .as_ref()
+                .expect("created above")
+                .acks
+                .receive()
+                .map_err(failed("receive a map patch ack"))?
+            {
+                let ack = *ack.payload();
+                if (ack.publisher, ack.version) != (self.client, patch.version) {
+                    continue;
+                }
+                if ack.applied != 1 {
+                    return Err(ClientError::PatchRefused {
+                        version: patch.version,
+                        reason: ack.reason().to_string(),
+                    });
+                }
+                self.refresh_status()?;
                 return Ok(self.server);
             }
             self.check_server(deadline)?;

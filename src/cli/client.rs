@@ -22,13 +22,16 @@ enum ClientCommand {
     Map(MapArgs),
     /// Print the server's status as JSON: its map, its map version, the last patch refused.
     Status(Server),
+    /// Run a scenario file's queries through the server: every answer checked against the
+    /// published optimum, latency as this client sees it.
+    Bench(super::client_bench::BenchArgs),
     /// Print the layout of the service's payloads and codes as JSON (what other languages'
     /// clients are checked against).
     Layout,
 }
 
 #[derive(Debug, Args)]
-struct Server {
+pub(super) struct Server {
     /// The server's name (`twinstar serve --name NAME`).
     #[arg(long)]
     name: String,
@@ -38,7 +41,7 @@ struct Server {
 }
 
 impl Server {
-    fn client(&self) -> Result<Client, ClientError> {
+    pub(super) fn client(&self) -> Result<Client, ClientError> {
         Ok(Client::new(&self.name)?.with_timeout(Duration::from_millis(self.timeout_ms)))
     }
 }
@@ -124,6 +127,7 @@ pub fn run(args: ClientArgs) -> anyhow::Result<Exit> {
     match args.command {
         ClientCommand::Plan(args) => plan(args),
         ClientCommand::Map(args) => patch(args),
+        ClientCommand::Bench(args) => super::client_bench::run(args),
         ClientCommand::Status(server) => {
             let status = server.client()?.status()?;
             println!("{}", serde_json::to_string_pretty(&status_json(&status))?);
@@ -204,6 +208,7 @@ fn patch(args: MapArgs) -> anyhow::Result<Exit> {
     let cells = vec![state.code() as u8; width as usize * height as usize];
     let patch = MapPatch {
         version,
+        publisher: 0, // the client's own id
         x: args.at.x,
         y: args.at.y,
         width,
@@ -224,7 +229,5 @@ fn status_json(status: &twinstar_client::ServerStatus) -> serde_json::Value {
         "origin": status.origin,
         "pairs": status.pairs,
         "patches_applied": status.patches_applied,
-        "refused_version": (status.refused_version > 0).then_some(status.refused_version),
-        "refused_reason": (status.refused_version > 0).then(|| status.refused_reason()),
     })
 }

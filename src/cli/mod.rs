@@ -2,6 +2,7 @@
 
 mod bench;
 mod client;
+mod client_bench;
 mod gen_map;
 mod paper_table;
 mod plan;

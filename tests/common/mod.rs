@@ -11,6 +11,24 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// The Moving AI data folder (../shared/data/movingai beside the repository, or the folder
+/// named by TWINSTAR_MOVINGAI); `None` (the test is skipped) only outside CI: where `CI` is
+/// set the data must be there, and its absence fails the test.
+pub fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("TWINSTAR_MOVINGAI")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/movingai")
+        });
+    let ci = std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false");
+    assert!(
+        dir.is_dir() || !ci,
+        "no Moving AI data at {} (CI is set, so the data must be there)",
+        dir.display()
+    );
+    dir.is_dir().then_some(dir)
+}
+
 /// A coordinator started by a test, with its cleanup guard.
 pub struct Run {
     child: Option<Child>,

@@ -3,7 +3,7 @@
 use crate::{AnsweredBy, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use maps::movingai::{Scenario, ScenarioFile};
 use search::moves::check_path;
-use search::{Cell, Engine, Heuristic, Path};
+use search::{Cell, Engine, Grid, Heuristic, MoveRules, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -28,7 +28,7 @@ pub struct Mismatch {
 }
 
 /// How one answer compares with the published optimum.
-enum Verdict {
+pub enum Verdict {
     Matched,
     /// A valid path, checked move by move against the map, that is shorter than the published
     /// length: proof that the published length is not the optimum on this map.
@@ -291,7 +291,13 @@ impl Tally {
                     };
                 }
             }
-            let verdict = judge(&*planner, file, scenario, outcome.path.as_ref());
+            let verdict = judge(
+                planner.grid(),
+                planner.rules(),
+                file,
+                scenario,
+                outcome.path.as_ref(),
+            );
             let entry = |problem: String| Mismatch {
                 line: scenario.line,
                 start: scenario.start,
@@ -418,9 +424,11 @@ impl GroupTotals {
     }
 }
 
-/// Checks the path move by move against the map, then its cost against the published one.
-fn judge(
-    planner: &dyn Planner,
+/// Checks the path move by move against the map `grid` under `rules`, then its cost
+/// against the published one.
+pub fn judge(
+    grid: &Grid,
+    rules: MoveRules,
     file: &ScenarioFile,
     scenario: &Scenario,
     path: Option<&Path>,
@@ -431,7 +439,7 @@ fn judge(
     if path.cells.first() != Some(&scenario.start) || path.cells.last() != Some(&scenario.goal) {
         return Verdict::Mismatch("path does not join start and goal".to_string());
     }
-    if let Err(e) = check_path(planner.grid(), planner.rules(), &path.cells) {
+    if let Err(e) = check_path(grid, rules, &path.cells) {
         return Verdict::Mismatch(format!("invalid path: {e}"));
     }
     let (straight, diagonal) = path.move_counts();

@@ -20,7 +20,7 @@ use maps::rosmap::MapFrame;
 use ports::{Request, ServicePorts, respond};
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
-use twinstar_api::{Ipc, PlanAnswer, REASON_LEN, ServerStatus, ServiceError, Status};
+use twinstar_api::{Ipc, PlanAnswer, ServerStatus, ServiceError, Status};
 
 /// How often the server hands its status to clients that subscribed since (they wait for
 /// it to know the server is up).
@@ -63,7 +63,6 @@ pub fn serve(
     let mut grid = planner.grid().clone();
     let mut status = ServerStatus {
         map_version: 0,
-        refused_version: 0,
         patches_applied: 0,
         resolution: frame.resolution,
         origin: frame.origin,
@@ -71,8 +70,6 @@ pub fn serve(
         width: grid.width(),
         height: grid.height(),
         pairs: options.pairs,
-        refused_reason_len: 0,
-        refused_reason: [0; REASON_LEN],
     };
     ports.publish_status(status)?;
     tracing::info!(name = options.name, "serving");
@@ -103,6 +100,9 @@ pub fn serve(
             planner.replace_map(grid.clone(), options.defaults.engine)?;
         }
         ports.publish_status(status)?;
+        for ack in &taken.acks {
+            ports.acknowledge(ack)?;
+        }
     }
 }
 

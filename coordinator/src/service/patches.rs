@@ -4,7 +4,7 @@
 use super::ports::ServicePorts;
 use search::{Cell, Grid};
 use twinstar_api::services::failed;
-use twinstar_api::{CellState, MapPatch, ServerStatus, ServiceError};
+use twinstar_api::{CellState, MapPatch, PatchAck, ServerStatus, ServiceError};
 
 /// Whether a patch is waiting.
 pub fn waiting(ports: &ServicePorts) -> Result<bool, ServiceError> {
@@ -14,11 +14,13 @@ pub fn waiting(ports: &ServicePorts) -> Result<bool, ServiceError> {
         .map_err(failed("look for map patches"))
 }
 
-/// Patches applied and refused by one [`take`].
-#[derive(Debug, Clone, Copy, Default)]
+/// Patches applied and refused by one [`take`], and what to tell their publishers once the
+/// planner has the new map.
+#[derive(Debug, Clone, Default)]
 pub struct Taken {
     pub applied: u64,
     pub refused: u64,
+    pub acks: Vec<PatchAck>,
 }
 
 /// Applies every waiting patch to `grid` in arrival order, recording each in `status`.
@@ -34,19 +36,21 @@ pub fn take(
         .map_err(failed("receive a map patch"))?
     {
         let patch = *sample.user_header();
-        match check(&patch, sample.payload(), grid, status.map_version) {
+        let ack = match check(&patch, sample.payload(), grid, status.map_version) {
             Ok(()) => {
                 apply(&patch, sample.payload(), grid);
                 status.map_version = patch.version;
                 status.patches_applied += 1;
                 taken.applied += 1;
+                PatchAck::applied(&patch)
             }
             Err(reason) => {
                 tracing::warn!(version = patch.version, reason, "refused a map patch");
-                status.refuse(patch.version, &reason);
                 taken.refused += 1;
+                PatchAck::refused(&patch, &reason)
             }
-        }
+        };
+        taken.acks.push(ack);
     }
     Ok(taken)
 }
@@ -120,6 +124,7 @@ mod tests {
     fn patch(version: u64, x: u32, y: u32, width: u32, height: u32) -> MapPatch {
         MapPatch {
             version,
+            publisher: 1,
             x,
             y,
             width,

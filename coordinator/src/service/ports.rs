@@ -10,7 +10,9 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use std::collections::HashMap;
 use twinstar_api::services::{self, Access, failed};
-use twinstar_api::{Ipc, MapPatch, PlanAnswer, PlanQuery, Point, ServerStatus, ServiceError};
+use twinstar_api::{
+    Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, ServiceError,
+};
 
 pub type PlanServer = Server<Ipc, PlanQuery, (), [Point], PlanAnswer>;
 pub type Request = ActiveRequest<Ipc, PlanQuery, (), [Point], PlanAnswer>;
@@ -23,6 +25,7 @@ pub struct ServicePorts {
     pub plan: PlanServer,
     pub maps: Subscriber<Ipc, [u8], MapPatch>,
     pub status: Publisher<Ipc, ServerStatus, ()>,
+    acks: Publisher<Ipc, PatchAck, ()>,
     /// Notified by clients after each request and by map publishers after each patch.
     pub wake: Listener<Ipc>,
     /// Each client's wake-up, opened at its first answer; dropped once nobody listens.
@@ -56,6 +59,10 @@ impl ServicePorts {
                 .subscriber_builder()
                 .create()
                 .map_err(failed("subscribe to map patches"))?,
+            acks: services::ack_service(&node, name, access)?
+                .publisher_builder()
+                .create()
+                .map_err(failed("publish map patch acks"))?,
             status: services::status_service(&node, name, access)?
                 .publisher_builder()
                 .create()
@@ -74,6 +81,14 @@ impl ServicePorts {
         self.status
             .send_copy(status)
             .map_err(failed("publish the status"))?;
+        Ok(())
+    }
+
+    /// Tells a patch's publisher what became of it.
+    pub fn acknowledge(&self, ack: &PatchAck) -> Result<(), ServiceError> {
+        self.acks
+            .send_copy(*ack)
+            .map_err(failed("acknowledge a map patch"))?;
         Ok(())
     }
 

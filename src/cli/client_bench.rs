@@ -1,0 +1,138 @@
+//! `twinstar client bench`: a scenario file's queries through a running server, each answer
+//! checked against the published optimum, with the latency as this client sees it.
+
+use super::client::Server;
+use crate::exit::Exit;
+use clap::Args;
+use coordinator::bench::{Verdict, judge, percentile, select};
+use maps::movingai::read_scenarios;
+use search::{Cell, MoveRules, Path};
+use std::path::PathBuf;
+use std::time::Instant;
+use twinstar_client::{Query, Status};
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    server: Server,
+    /// Moving AI `.scen` file of the server's map (the map is read from beside it to check
+    /// every path).
+    #[arg(long)]
+    scen: PathBuf,
+    /// Ask this many queries, taking the file's scenarios in turn (spread over the file
+    /// when fewer); all of them once without it.
+    #[arg(long)]
+    queries: Option<usize>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// What a run through the service measured.
+#[derive(Debug, serde::Serialize)]
+struct Report {
+    scen: PathBuf,
+    queries: usize,
+    matched: usize,
+    mismatches: usize,
+    /// Round trips as this client saw them, microseconds.
+    latency_us: Latency,
+    /// The server's own time per query (from taking the request to sending the answer).
+    server_us: Latency,
+    queries_per_second: f64,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Latency {
+    p50: f64,
+    p90: f64,
+    p99: f64,
+    mean: f64,
+}
+
+impl Latency {
+    fn of(mut values: Vec<f64>) -> Self {
+        values.sort_by(f64::total_cmp);
+        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+        Self {
+            p50: percentile(&values, 0.5),
+            p90: percentile(&values, 0.9),
+            p99: percentile(&values, 0.99),
+            mean,
+        }
+    }
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
+    let file = read_scenarios(&args.scen)?;
+    let Some(map_path) = file.map_path() else {
+        anyhow::bail!("{} has no scenarios", args.scen.display());
+    };
+    let grid = maps::movingai::read_map(&map_path)?;
+    let all = select(&file, None);
+    let scenarios = match args.queries {
+        Some(n) if n < all.len() => select(&file, Some(n)),
+        Some(n) => all.iter().copied().cycle().take(n).collect(),
+        None => all,
+    };
+    let mut client = args.server.client()?;
+    let (mut latency, mut server) = (Vec::new(), Vec::new());
+    let mut mismatches = 0;
+    let started = Instant::now();
+    for scenario in &scenarios {
+        let query = Query::cells(
+            [scenario.start.x, scenario.start.y],
+            [scenario.goal.x, scenario.goal.y],
+        );
+        let asked = Instant::now();
+        let answer = client.plan(query)?;
+        latency.push(asked.elapsed().as_secs_f64() * 1e6);
+        server.push(answer.server_time.as_secs_f64() * 1e6);
+        let path = (answer.status == Status::Found).then(|| Path {
+            cells: answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect(),
+            cost: answer.cost,
+        });
+        let verdict = judge(&grid, MoveRules::default(), &file, scenario, path.as_ref());
+        if let Verdict::Mismatch(problem) = verdict {
+            mismatches += 1;
+            eprintln!(
+                "{} line {}: {problem} (cost {:.6}, published {:.6})",
+                args.scen.display(),
+                scenario.line,
+                answer.cost,
+                scenario.optimal_length
+            );
+        }
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    let report = Report {
+        scen: args.scen,
+        queries: scenarios.len(),
+        matched: scenarios.len() - mismatches,
+        mismatches,
+        latency_us: Latency::of(latency),
+        server_us: Latency::of(server),
+        queries_per_second: scenarios.len() as f64 / elapsed.max(1e-9),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!(
+            "{}: {} queries, {} matched, {} mismatches; latency p50 {:.1} us, p99 {:.1} us \
+             (server p50 {:.1} us); {:.0} queries/s",
+            report.scen.display(),
+            report.queries,
+            report.matched,
+            report.mismatches,
+            report.latency_us.p50,
+            report.latency_us.p99,
+            report.server_us.p50,
+            report.queries_per_second
+        );
+    }
+    Ok(if mismatches > 0 {
+        Exit::Mismatch
+    } else {
+        Exit::Success
+    })
+}

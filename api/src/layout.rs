@@ -91,6 +91,7 @@ pub fn layout() -> Layout {
                     answered_by,
                     engine,
                     optimal,
+                    points,
                     reason_len,
                     reason,
                 }),

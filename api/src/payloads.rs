@@ -87,6 +87,8 @@ pub struct PlanAnswer {
     pub engine: u32,
     /// 1 when the cost is provably the optimum on that map version.
     pub optimal: u32,
+    /// Points in the payload (the path's cells): a reader checks the slice against it.
+    pub points: u32,
     /// Bytes of `reason` in use.
     pub reason_len: u32,
     /// Why the query was refused or failed (UTF-8).
@@ -105,6 +107,7 @@ impl Default for PlanAnswer {
             answered_by: Answerer::Nobody.code(),
             engine: EngineChoice::Server.code(),
             optimal: 0,
+            points: 0,
             reason_len: 0,
             reason: [0; REASON_LEN],
         }

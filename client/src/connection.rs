@@ -125,6 +125,12 @@ impl Connection {
                     .try_wait(|_| {})
                     .map_err(failed("take wake-ups"))?;
                 let header = *response.user_header();
+                if header.points as usize != response.payload().len() {
+                    return Err(ClientError::PathLength {
+                        said: header.points,
+                        sent: response.payload().len(),
+                    });
+                }
                 let path = response
                     .payload()
                     .iter()

@@ -38,6 +38,9 @@ pub enum ClientError {
     /// An answer with a code this client does not know: server and client differ in version.
     #[error("the server's answer is malformed")]
     Malformed(#[from] UnknownCode),
+    /// An answer whose path does not have the length its header says.
+    #[error("the server's answer says {said} points and holds {sent}")]
+    PathLength { said: u32, sent: usize },
     #[error(transparent)]
     Service(#[from] ServiceError),
 }
@@ -52,6 +55,7 @@ impl ClientError {
                 | ClientError::Timeout { .. }
                 | ClientError::Service(_)
                 | ClientError::Malformed(_)
+                | ClientError::PathLength { .. }
         )
     }
 }

@@ -127,7 +127,7 @@ impl ServicePorts {
     }
 }
 
-/// Answers `request` with `header` and the path `points`.
+/// Answers `request` with `header` and the path `points` (whose length the header tells).
 pub fn respond(
     request: &Request,
     header: PlanAnswer,
@@ -137,7 +137,10 @@ pub fn respond(
     let mut response = request
         .loan_slice_uninit(points.len())
         .map_err(failed("loan an answer"))?;
-    *response.user_header_mut() = header;
+    *response.user_header_mut() = PlanAnswer {
+        points: points.len() as u32,
+        ..header
+    };
     let response = response.write_from_fn(|_| points.next().unwrap_or_default());
     response.send().map_err(failed("send an answer"))?;
     Ok(())

@@ -1,0 +1,138 @@
+"""The Python client against the Rust side: the payload layouts, and a real server.
+
+`TWINSTAR_BIN` names the twinstar executable (the Rust test that runs these sets it).
+"""
+
+import ctypes
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+import twinstar_client
+from twinstar_client import Client, NoServer, PatchRefused, Refused, ServerDied, wire
+
+BIN = os.environ.get("TWINSTAR_BIN") or os.path.join(
+    os.path.dirname(__file__), "..", "..", "target", "release", "twinstar"
+)
+
+
+def twinstar(*args):
+    return subprocess.run([BIN, *args], capture_output=True, text=True, check=True).stdout
+
+
+def test_payload_layouts_and_codes_match_the_rust_side():
+    layout = json.loads(twinstar("client", "layout"))
+    assert set(layout["types"]) == set(wire.PAYLOADS)
+    for name, rust in layout["types"].items():
+        ours = wire.PAYLOADS[name]
+        assert ours.type_name() == rust["type_name"], name
+        assert ctypes.sizeof(ours) == rust["size"], name
+        assert ctypes.alignment(ours) == rust["align"], name
+        fields = [
+            (field, getattr(ours, field).offset, getattr(ours, field).size)
+            for field, _ in ours._fields_
+        ]
+        assert fields == [tuple(f) for f in rust["fields"]], name
+    assert layout["codes"] == wire.CODES
+    assert layout["reason_len"] == wire.REASON_LEN
+
+
+@pytest.fixture
+def server():
+    """A server on the embedded map, stopped with Ctrl-C's signal at the end."""
+    name = f"py{os.getpid()}"
+    process = subprocess.Popen(
+        [BIN, "serve", "--name", name],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    client = Client(name, timeout=0.5)
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            if client.status().pid == process.pid:
+                break
+        except NoServer:
+            pass
+        assert time.monotonic() < deadline, "the server did not come up"
+        time.sleep(0.05)
+    yield name, process
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=30) == 0, process.stderr.read()
+
+
+def reference_cost(start, goal):
+    """The in-process planner's answer (checked against Dijkstra by the Rust tests)."""
+    plan = json.loads(
+        twinstar(
+            "plan", "--mode", "inproc", "--json",
+            "--start", f"{start[0]},{start[1]}", "--goal", f"{goal[0]},{goal[1]}",
+        )
+    )
+    return plan["cost"]
+
+
+def test_plans_through_a_running_server(server):
+    name, _ = server
+    client = Client(name, timeout=30)
+    status = client.status()
+    assert (status.width, status.height, status.map_version) == (64, 48, 0)
+    answer = client.plan((2, 2), (60, 38))
+    assert answer.found and answer.optimal and answer.map_version == 0
+    assert answer.cost == pytest.approx(reference_cost((2, 2), (60, 38)), abs=1e-9)
+    assert answer.cost_m == pytest.approx(answer.cost * status.resolution)
+    assert answer.path[0] == (2, 2) and answer.path[-1] == (60, 38)
+    for (x0, y0), (x1, y1) in zip(answer.path, answer.path[1:]):
+        assert max(abs(x1 - x0), abs(y1 - y0)) == 1
+    # In metres (cell centres), and with A*.
+    def centre(cell):
+        x, y = cell
+        return ((x + 0.5) * 0.05, (48 - y - 0.5) * 0.05)
+
+    assert client.plan(centre((2, 2)), centre((60, 38)), metres=True).path == answer.path
+    astar = client.plan((2, 2), (60, 38), engine="astar")
+    assert astar.engine == "astar" and astar.cost == pytest.approx(answer.cost, abs=1e-9)
+    with pytest.raises(Refused, match=r"start \(0, 0\) is a blocked cell"):
+        client.plan((0, 0), (60, 38))
+    # A wall across the map, then the same query finds no path on version 1.
+    status = client.patch_map(1, 30, 0, [[1, 1]] * 48)
+    assert status.map_version == 1
+    walled = client.plan((2, 2), (60, 38))
+    assert not walled.found and walled.map_version == 1 and walled.path == []
+    with pytest.raises(PatchRefused, match="not newer than the map's 1"):
+        client.patch_map(1, 30, 0, [[0, 0]] * 48)
+    client.patch_map(2, 30, 0, [[0, 0]] * 48)
+    assert client.plan((2, 2), (60, 38)).map_version == 2
+
+
+def test_a_dead_server_is_reported(server):
+    name, process = server
+    client = Client(name, timeout=5)
+    client.plan((2, 2), (60, 38))
+    process.kill()
+    process.wait()
+    with pytest.raises((ServerDied, NoServer)):
+        client.plan((2, 2), (60, 38))
+
+
+def test_no_server_is_reported_at_once():
+    started = time.monotonic()
+    with pytest.raises(NoServer):
+        Client("nobody-serves-this-py").plan((0, 0), (1, 1))
+    assert time.monotonic() - started < 2
+    with pytest.raises(ValueError):
+        Client("no spaces")
+
+
+def test_the_readme_example_runs(server):
+    name, _ = server
+    # The README's example, with the server's name.
+    client = twinstar_client.Client(name)
+    answer = client.plan((2, 2), (60, 38))
+    assert answer.found and len(answer.path) > 2

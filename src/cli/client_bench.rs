@@ -43,15 +43,15 @@ struct Report {
 }
 
 #[derive(Debug, serde::Serialize)]
-struct Latency {
-    p50: f64,
-    p90: f64,
-    p99: f64,
-    mean: f64,
+pub(super) struct Latency {
+    pub p50: f64,
+    pub p90: f64,
+    pub p99: f64,
+    pub mean: f64,
 }
 
 impl Latency {
-    fn of(mut values: Vec<f64>) -> Self {
+    pub fn of(mut values: Vec<f64>) -> Self {
         values.sort_by(f64::total_cmp);
         let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
         Self {

@@ -7,6 +7,7 @@ mod gen_map;
 mod paper_table;
 mod plan;
 mod serve;
+mod service_bench;
 mod worker;
 
 use crate::exit::{Exit, Usage};
@@ -48,6 +49,9 @@ enum Command {
     Client(client::ClientArgs),
     /// Run a Moving AI scenario file and check every cost against the published optimum.
     Bench(bench::BenchArgs),
+    /// Measure the service: latency of a trivial and of typical queries through it, against
+    /// `serve` on stdin and the in-process call, and throughput with 1 to 8 clients.
+    ServiceBench(service_bench::ServiceBenchArgs),
     /// Write a random obstacle map in Moving AI format.
     GenMap(gen_map::GenMapArgs),
     /// Redo the paper's Table 1: random grids of several sizes, A* against the group with
@@ -78,6 +82,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Serve(args) => serve::run(args),
         Command::Client(args) => client::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::ServiceBench(args) => service_bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
@@ -94,7 +99,7 @@ impl Command {
             Command::Demo(args) => &args.search,
             Command::Serve(args) => &args.search,
             Command::Bench(args) => &args.search,
-            Command::PaperTable(_) => return true,
+            Command::PaperTable(_) | Command::ServiceBench(_) => return true,
             _ => return false,
         };
         search.mode == Mode::Group

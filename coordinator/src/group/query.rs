@@ -340,13 +340,15 @@ impl GroupPlanner {
         {
             let header = *sample.user_header();
             let pair = header.pair as usize;
-            let (Ok(side), Some(Some(active))) = (header.side(), self.pairs.get_mut(pair)) else {
+            let (Ok(side), Some(slot)) = (header.side(), self.pairs.get_mut(pair)) else {
                 tracing::error!(?header, "rejected a half path from an unknown worker");
                 continue;
             };
-            if active.query != header.query {
-                continue; // of a query that was cut short
-            }
+            // A half of a query cut short, or already answered by the other side's whole
+            // path (its stop crossed the news that the path was out).
+            let Some(active) = slot.as_mut().filter(|a| a.query == header.query) else {
+                continue;
+            };
             let payload = sample.payload();
             match take_half(active, side, header, payload) {
                 Ok(true) if active.stop.is_none() => {

@@ -189,6 +189,75 @@ fn walled_map(grid: &Grid) -> Grid {
     walled
 }
 
+/// A server for a robot plans on the map grown by its radius and smooths on request: the
+/// smooth path in metres in the map frame, from the start's centre to the goal's, valid, and
+/// the robot's simulated run.
+#[test]
+fn a_server_for_a_robot_sends_smooth_paths_in_the_map_frame() {
+    let grid = maps::default_map::default_map();
+    let (start, goal) = (
+        maps::default_map::DEFAULT_START,
+        maps::default_map::DEFAULT_GOAL,
+    );
+    let server = Server::start("smooth", &["--smooth", "--robot-radius", "0.05"]);
+    let mut client = server.client();
+    assert_eq!(client.status().unwrap().robot_radius, 0.05);
+    let query = Query::cells([start.x, start.y], [goal.x, goal.y]);
+    let answer = client.plan(query.smooth(true)).unwrap();
+    let smooth = answer.smooth.expect("asked for");
+    assert!(smooth.valid, "{smooth:?}");
+    assert!(smooth.key_points.len() >= 2 && smooth.samples.len() > 10);
+    // The map is 48 rows of 0.05 m with its origin at the bottom left.
+    let centre = |c: Cell| {
+        [
+            0.05 * (f64::from(c.x) + 0.5),
+            0.05 * (48.0 - f64::from(c.y) - 0.5),
+        ]
+    };
+    let (first, last) = (smooth.samples[0], *smooth.samples.last().unwrap());
+    for (sample, cell) in [(first, start), (last, goal)] {
+        let [x, y] = centre(cell);
+        assert!(
+            (sample.x - x).hypot(sample.y - y) < 1e-6,
+            "{sample:?} is not at {cell:?}"
+        );
+    }
+    assert!(
+        smooth.min_clearance_m >= 0.05 - 1e-9,
+        "{}",
+        smooth.min_clearance_m
+    );
+    assert!(smooth.peak_curvature <= 20.0 + 1e-9);
+    assert!(
+        smooth.length_m >= answer.cost_m * 0.9,
+        "{} against {}",
+        smooth.length_m,
+        answer.cost_m
+    );
+    let (max_error, time) = smooth.tracking.expect("tracked");
+    assert!(max_error < 0.05 && time.is_some_and(|t| t > smooth.length_m / 0.03 * 0.9));
+    // The grown map: the path keeps a cell from every wall, so it is no shorter than on the
+    // map as it is.
+    assert!(answer.cost >= optimum(&grid, start, goal) - 1e-9);
+    // A limit of the query's own is checked like the server's.
+    let limits = twinstar_client::RobotLimits {
+        speed: 99.0,
+        ..Default::default()
+    };
+    match client.plan(query.smooth(false).limits(limits)) {
+        Err(ClientError::Refused(reason)) => assert!(reason.contains("speed"), "{reason}"),
+        other => panic!("{other:?}"),
+    }
+    server.stop();
+    // A server for no robot says how to get smooth paths.
+    let plain = Server::start("no-robot", &[]);
+    match plain.client().plan(query.smooth(false)) {
+        Err(ClientError::Refused(reason)) => assert!(reason.contains("--smooth"), "{reason}"),
+        other => panic!("{other:?}"),
+    }
+    plain.stop();
+}
+
 #[test]
 fn a_call_without_a_server_fails_at_once_and_names_it() {
     let started = Instant::now();

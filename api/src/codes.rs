@@ -123,3 +123,28 @@ code_enum! {
         Blocked = 1, "blocked";
     }
 }
+
+code_enum! {
+    /// What a query asks beyond the grid path.
+    pub enum SmoothChoice as "smooth" {
+        /// The grid path alone.
+        None = 0, "none";
+        /// The smooth path the robot can follow: key points joined by curvature-continuous
+        /// corners.
+        Smooth = 1, "smooth";
+        /// The smooth path, and the robot simulated following it.
+        Track = 2, "track";
+    }
+}
+
+code_enum! {
+    /// What became of the smoothing an answer carries.
+    pub enum Smoothing as "smoothing" {
+        /// Not asked for, or no path to smooth.
+        NotAsked = 0, "not asked";
+        /// Curvature-continuous, within the robot's curvature limit, collision free.
+        Valid = 1, "valid";
+        /// A smooth path that breaks one of those (its samples are still sent).
+        Invalid = 2, "invalid";
+    }
+}

@@ -2,7 +2,9 @@
 //! definition that other languages' clients are checked against (`twinstar client layout`
 //! prints it; the Python client's test compares its `ctypes` structures with it).
 
-use crate::codes::{Answerer, CellState, EngineChoice, HeuristicChoice, Status, Units};
+use crate::codes::{
+    Answerer, CellState, EngineChoice, HeuristicChoice, SmoothChoice, Smoothing, Status, Units,
+};
 use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, REASON_LEN, ServerStatus};
 use std::collections::BTreeMap;
 use std::mem::{align_of, offset_of, size_of};
@@ -73,9 +75,15 @@ pub fn layout() -> Layout {
                     client,
                     start,
                     goal,
+                    max_curvature,
+                    speed,
+                    max_angular_speed,
+                    max_angular_accel,
+                    control_period,
                     units,
                     engine,
-                    heuristic
+                    heuristic,
+                    smooth,
                 }),
             ),
             ("Point", type_layout!(Point { x, y })),
@@ -87,11 +95,19 @@ pub fn layout() -> Layout {
                     cost_m,
                     expansions,
                     server_us,
+                    smooth_length_m,
+                    min_clearance_m,
+                    peak_curvature,
+                    tracking_max_m,
+                    time_to_goal_s,
                     status,
                     answered_by,
                     engine,
                     optimal,
                     points,
+                    key_points,
+                    samples,
+                    smoothing,
                     reason_len,
                     reason,
                 }),
@@ -124,6 +140,7 @@ pub fn layout() -> Layout {
                     patches_applied,
                     resolution,
                     origin,
+                    robot_radius,
                     pid,
                     width,
                     height,
@@ -137,7 +154,9 @@ pub fn layout() -> Layout {
             HeuristicChoice,
             Status,
             Answerer,
-            CellState
+            CellState,
+            SmoothChoice,
+            Smoothing
         ),
         reason_len: REASON_LEN,
         file_prefix: "iox2_twinstar",

@@ -2,7 +2,8 @@
 //! read in place. Fields that carry codes are `u32`s read through [`crate::codes`].
 
 use crate::codes::{
-    Answerer, CellState, EngineChoice, HeuristicChoice, Status, Units, UnknownCode,
+    Answerer, CellState, EngineChoice, HeuristicChoice, SmoothChoice, Smoothing, Status, Units,
+    UnknownCode,
 };
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -21,12 +22,22 @@ pub struct PlanQuery {
     /// Start and goal, `[x, y]` in [`PlanQuery::units`].
     pub start: [f64; 2],
     pub goal: [f64; 2],
+    /// The robot's limits for smoothing and tracking, each 0 for the server's own: largest
+    /// curvature (1/m), speed (m/s), largest turning rate (rad/s) and its change (rad/s^2),
+    /// controller period (s). Its radius is the server's: its map is grown by it.
+    pub max_curvature: f64,
+    pub speed: f64,
+    pub max_angular_speed: f64,
+    pub max_angular_accel: f64,
+    pub control_period: f64,
     /// [`Units`].
     pub units: u32,
     /// [`EngineChoice`].
     pub engine: u32,
     /// [`HeuristicChoice`].
     pub heuristic: u32,
+    /// [`SmoothChoice`].
+    pub smooth: u32,
 }
 
 impl PlanQuery {
@@ -35,10 +46,20 @@ impl PlanQuery {
             client,
             start,
             goal,
+            max_curvature: 0.0,
+            speed: 0.0,
+            max_angular_speed: 0.0,
+            max_angular_accel: 0.0,
+            control_period: 0.0,
             units: units.code(),
             engine: EngineChoice::Server.code(),
             heuristic: HeuristicChoice::Server.code(),
+            smooth: SmoothChoice::None.code(),
         }
+    }
+
+    pub fn smooth(&self) -> Result<SmoothChoice, UnknownCode> {
+        SmoothChoice::from_code(self.smooth)
     }
 
     pub fn units(&self) -> Result<Units, UnknownCode> {
@@ -54,7 +75,8 @@ impl PlanQuery {
     }
 }
 
-/// One point of an answer's path: a cell's column and row (whole numbers).
+/// One point of an answer's payload: a cell's column and row (whole numbers), a key point
+/// in metres, or one half of a sample (see [`PlanAnswer`]).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[type_name("twinstar::api::Point")]
@@ -63,8 +85,11 @@ pub struct Point {
     pub y: f64,
 }
 
-/// The header of the `plan` service's answer; its payload is the path's cells as
-/// [`Point`]s, start first (empty without a path).
+/// The header of the `plan` service's answer. Its payload is [`Point`]s in three sections:
+/// the path's `points` cells, start first (none without a path); with smoothing, its
+/// `key_points` key points in metres in the map frame; then its `samples` samples of the
+/// smooth path, two points each: `(x, y)` in metres in the map frame, then `(heading,
+/// curvature)` in radians in the map frame and 1/m.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("twinstar::api::PlanAnswer")]
@@ -79,6 +104,15 @@ pub struct PlanAnswer {
     pub expansions: u64,
     /// Time the server spent on the query, from taking the request to sending the answer.
     pub server_us: f64,
+    /// With smoothing: the smooth path's length and its smallest distance to an obstacle
+    /// (searched up to 5 cells out), metres, and its largest curvature, 1/m.
+    pub smooth_length_m: f64,
+    pub min_clearance_m: f64,
+    pub peak_curvature: f64,
+    /// With tracking: the robot's largest distance from the smooth path (m), and its time to
+    /// the goal (s; NaN when it did not get there in the time allowed).
+    pub tracking_max_m: f64,
+    pub time_to_goal_s: f64,
     /// [`Status`].
     pub status: u32,
     /// [`Answerer`].
@@ -87,8 +121,12 @@ pub struct PlanAnswer {
     pub engine: u32,
     /// 1 when the cost is provably the optimum on that map version.
     pub optimal: u32,
-    /// Points in the payload (the path's cells): a reader checks the slice against it.
+    /// Points of each section of the payload: a reader checks the slice against them.
     pub points: u32,
+    pub key_points: u32,
+    pub samples: u32,
+    /// [`Smoothing`].
+    pub smoothing: u32,
     /// Bytes of `reason` in use.
     pub reason_len: u32,
     /// Why the query was refused or failed (UTF-8).
@@ -103,11 +141,19 @@ impl Default for PlanAnswer {
             cost_m: f64::NAN,
             expansions: 0,
             server_us: 0.0,
+            smooth_length_m: f64::NAN,
+            min_clearance_m: f64::NAN,
+            peak_curvature: f64::NAN,
+            tracking_max_m: f64::NAN,
+            time_to_goal_s: f64::NAN,
             status: Status::Failed.code(),
             answered_by: Answerer::Nobody.code(),
             engine: EngineChoice::Server.code(),
             optimal: 0,
             points: 0,
+            key_points: 0,
+            samples: 0,
+            smoothing: Smoothing::NotAsked.code(),
             reason_len: 0,
             reason: [0; REASON_LEN],
         }
@@ -136,6 +182,15 @@ impl PlanAnswer {
 
     pub fn engine(&self) -> Result<EngineChoice, UnknownCode> {
         EngineChoice::from_code(self.engine)
+    }
+
+    pub fn smoothing(&self) -> Result<Smoothing, UnknownCode> {
+        Smoothing::from_code(self.smoothing)
+    }
+
+    /// Points the payload holds by this header: its three sections.
+    pub fn payload_len(&self) -> usize {
+        self.points as usize + self.key_points as usize + 2 * self.samples as usize
     }
 
     /// The reason text (empty when there is none, or when the bytes are not UTF-8).
@@ -182,6 +237,9 @@ pub struct ServerStatus {
     /// YAML gives it: where the bottom left corner of the map lies in the map frame.
     pub resolution: f64,
     pub origin: [f64; 3],
+    /// The radius of the robot the server plans for (its map grown by it, smoothing
+    /// offered), metres; 0 when it plans on the map as it is.
+    pub robot_radius: f64,
     /// The server's process id: a client that waits for an answer checks that it lives.
     pub pid: u32,
     pub width: u32,

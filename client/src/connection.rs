@@ -1,6 +1,6 @@
 //! One connection to a server: the client's ports on its services, and the waits.
 
-use crate::{Answer, ClientError};
+use crate::{Answer, ClientError, Sample, Smooth};
 use iceoryx2::port::client::Client as ClientPort;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -9,7 +9,9 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 use twinstar_api::services::{self, Access, failed};
-use twinstar_api::{Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, Status};
+use twinstar_api::{
+    Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, Smoothing, Status,
+};
 
 /// How long a call polls for its answer before it blocks: a short query's answer comes
 /// within microseconds, and waking a blocked process costs some 10 us.
@@ -125,18 +127,14 @@ impl Connection {
                     .try_wait(|_| {})
                     .map_err(failed("take wake-ups"))?;
                 let header = *response.user_header();
-                if header.points as usize != response.payload().len() {
+                let payload = response.payload();
+                if header.payload_len() != payload.len() {
                     return Err(ClientError::PathLength {
-                        said: header.points,
-                        sent: response.payload().len(),
+                        said: header.payload_len(),
+                        sent: payload.len(),
                     });
                 }
-                let path = response
-                    .payload()
-                    .iter()
-                    .map(|p| [p.x as u32, p.y as u32])
-                    .collect();
-                return answer(header, path);
+                return answer(header, payload);
             }
             let now = Instant::now();
             if now < spin_until {
@@ -258,20 +256,46 @@ impl Connection {
     }
 }
 
-/// The answer from its header and path, or the error it says.
-fn answer(header: PlanAnswer, path: Vec<[u32; 2]>) -> Result<Answer, ClientError> {
+/// The answer from its header and payload, or the error it says.
+fn answer(header: PlanAnswer, payload: &[Point]) -> Result<Answer, ClientError> {
     match header.status()? {
         Status::Refused => return Err(ClientError::Refused(header.reason().to_string())),
         Status::Failed => return Err(ClientError::Failed(header.reason().to_string())),
         Status::Found | Status::NoPath => {}
     }
+    let (cells, rest) = payload.split_at(header.points as usize);
+    let (keys, samples) = rest.split_at(header.key_points as usize);
+    let smooth = match header.smoothing()? {
+        Smoothing::NotAsked => None,
+        done => Some(Smooth {
+            valid: done == Smoothing::Valid,
+            key_points: keys.iter().map(|p| [p.x, p.y]).collect(),
+            samples: samples
+                .chunks_exact(2)
+                .map(|pair| Sample {
+                    x: pair[0].x,
+                    y: pair[0].y,
+                    heading: pair[1].x,
+                    curvature: pair[1].y,
+                })
+                .collect(),
+            length_m: header.smooth_length_m,
+            min_clearance_m: header.min_clearance_m,
+            peak_curvature: header.peak_curvature,
+            tracking: (!header.tracking_max_m.is_nan()).then(|| {
+                let time = header.time_to_goal_s;
+                (header.tracking_max_m, (!time.is_nan()).then_some(time))
+            }),
+        }),
+    };
     Ok(Answer {
+        smooth,
+        path: cells.iter().map(|p| [p.x as u32, p.y as u32]).collect(),
         status: header.status()?,
         map_version: header.map_version,
         cost: header.cost,
         cost_m: header.cost_m,
         optimal: header.optimal == 1,
-        path,
         engine: header.engine()?,
         answered_by: header.answered_by()?,
         expansions: header.expansions,

@@ -38,9 +38,9 @@ pub enum ClientError {
     /// An answer with a code this client does not know: server and client differ in version.
     #[error("the server's answer is malformed")]
     Malformed(#[from] UnknownCode),
-    /// An answer whose path does not have the length its header says.
+    /// An answer whose payload does not have the length its header says.
     #[error("the server's answer says {said} points and holds {sent}")]
-    PathLength { said: u32, sent: usize },
+    PathLength { said: usize, sent: usize },
     #[error(transparent)]
     Service(#[from] ServiceError),
 }

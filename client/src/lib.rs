@@ -19,7 +19,8 @@ pub use error::ClientError;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 pub use twinstar_api::{
-    Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, ServerStatus, Status, Units,
+    Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, ServerStatus, SmoothChoice,
+    Smoothing, Status, Units,
 };
 use twinstar_api::{PlanQuery, services};
 
@@ -34,6 +35,24 @@ pub struct Query {
     pub units: Units,
     pub engine: EngineChoice,
     pub heuristic: HeuristicChoice,
+    /// The smooth path too, and the simulated run (a server started with `--smooth`).
+    pub smooth: SmoothChoice,
+    /// The robot's limits for smoothing; zeros take the server's.
+    pub limits: RobotLimits,
+}
+
+/// A robot's limits for one query's smoothing and tracking; 0 takes the server's value.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RobotLimits {
+    /// Largest curvature, 1/m.
+    pub max_curvature: f64,
+    /// Forward speed, m/s.
+    pub speed: f64,
+    /// Largest turning rate, rad/s, and its largest change, rad/s^2.
+    pub max_angular_speed: f64,
+    pub max_angular_accel: f64,
+    /// Controller period, s.
+    pub control_period: f64,
 }
 
 impl Query {
@@ -56,7 +75,23 @@ impl Query {
             units,
             engine: EngineChoice::Server,
             heuristic: HeuristicChoice::Server,
+            smooth: SmoothChoice::None,
+            limits: RobotLimits::default(),
         }
+    }
+
+    /// Asks for the smooth path, and with `track` for the robot's simulated run along it.
+    pub fn smooth(self, track: bool) -> Self {
+        let smooth = if track {
+            SmoothChoice::Track
+        } else {
+            SmoothChoice::Smooth
+        };
+        Self { smooth, ..self }
+    }
+
+    pub fn limits(self, limits: RobotLimits) -> Self {
+        Self { limits, ..self }
     }
 
     pub fn engine(self, engine: EngineChoice) -> Self {
@@ -68,9 +103,16 @@ impl Query {
     }
 
     fn wire(&self, client: u64) -> PlanQuery {
+        let l = self.limits;
         PlanQuery {
             engine: self.engine.code(),
             heuristic: self.heuristic.code(),
+            smooth: self.smooth.code(),
+            max_curvature: l.max_curvature,
+            speed: l.speed,
+            max_angular_speed: l.max_angular_speed,
+            max_angular_accel: l.max_angular_accel,
+            control_period: l.control_period,
             ..PlanQuery::new(client, self.units, self.start, self.goal)
         }
     }
@@ -94,6 +136,36 @@ pub struct Answer {
     pub expansions: u64,
     /// Time the server spent, from taking the request to sending the answer.
     pub server_time: Duration,
+    /// The smooth path, when the query asked for it and there is a path.
+    pub smooth: Option<Smooth>,
+}
+
+/// A smooth path, in the map frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Smooth {
+    /// Curvature-continuous, within the robot's curvature limit, collision free.
+    pub valid: bool,
+    /// The key points the corners join, metres.
+    pub key_points: Vec<[f64; 2]>,
+    pub samples: Vec<Sample>,
+    pub length_m: f64,
+    /// Smallest distance from the path to an obstacle (searched up to 5 cells out), metres.
+    pub min_clearance_m: f64,
+    /// Largest curvature, 1/m.
+    pub peak_curvature: f64,
+    /// With tracking: the robot's largest distance from the path (m), and its time to the
+    /// goal (s; `None` when it did not get there in the time allowed).
+    pub tracking: Option<(f64, Option<f64>)>,
+}
+
+/// A point of a smooth path: position (m), heading (rad) and curvature (1/m), in the map
+/// frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub curvature: f64,
 }
 
 /// A client of the server `name`. Not connected until the first call; a call that finds

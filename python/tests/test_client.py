@@ -111,6 +111,34 @@ def test_plans_through_a_running_server(server):
     assert client.plan((2, 2), (60, 38)).map_version == 2
 
 
+def test_smooth_paths_from_a_server_for_a_robot():
+    name = f"pysmooth{os.getpid()}"
+    process = subprocess.Popen(
+        [BIN, "serve", "--name", name, "--smooth"],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+    )
+    try:
+        client = Client(name, timeout=30)
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                if client.status().pid == process.pid:
+                    break
+            except NoServer:
+                assert time.monotonic() < deadline
+                time.sleep(0.05)
+        answer = client.plan((2, 2), (60, 38), smooth="track", speed=0.05)
+        smooth = answer.smooth
+        assert smooth is not None and smooth.valid
+        x, y, heading, curvature = smooth.samples[0]
+        assert (x, y) == pytest.approx((2.5 * 0.05, (48 - 2.5) * 0.05))
+        assert smooth.time_to_goal_s == pytest.approx(smooth.length_m / 0.05, rel=0.2)
+    finally:
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=30) == 0
+
+
 def test_a_dead_server_is_reported(server):
     name, process = server
     client = Client(name, timeout=5)

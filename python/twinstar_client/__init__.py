@@ -30,6 +30,7 @@ __all__ = [
     "Refused",
     "ServerDied",
     "ServerFailed",
+    "Smooth",
     "Status",
     "Timeout",
 ]
@@ -77,8 +78,27 @@ class Status:
     height: int
     resolution: float
     origin: Tuple[float, float, float]
+    # The radius of the robot the server plans for (0: the map as it is).
+    robot_radius: float
     pairs: int
     pid: int
+
+
+@dataclass
+class Smooth:
+    """A smooth path in the map frame: metres, radians, 1/m."""
+
+    valid: bool
+    key_points: List[Tuple[float, float]]
+    # (x, y, heading, curvature) along the path.
+    samples: List[Tuple[float, float, float, float]]
+    length_m: float
+    min_clearance_m: float
+    peak_curvature: float
+    # With tracking: the robot's largest distance from the path, and its time to the goal
+    # (None when it did not get there in the time allowed).
+    tracking_max_m: Optional[float]
+    time_to_goal_s: Optional[float]
 
 
 @dataclass
@@ -95,6 +115,8 @@ class Answer:
     answered_by: str
     expansions: int
     server_us: float
+    # With smoothing asked for and a path: the smooth path.
+    smooth: Optional[Smooth] = None
 
 
 def _config():
@@ -212,15 +234,15 @@ class _Connection:
             if response is not None:
                 self.woken.try_wait()
                 header = wire.PlanAnswer.from_buffer_copy(response.user_header().contents)
-                # The header says how many points the path has (the binding's slice length
-                # counts bytes, not points); never more than the slice holds.
-                if header.points > response.payload().number_of_elements:
+                # The header says how many points the payload has (the binding's slice
+                # length counts bytes, not points); never more than the slice holds.
+                count = header.points + header.key_points + 2 * header.samples
+                if count > response.payload().number_of_elements:
                     raise ClientError("the server's answer holds fewer points than it says")
                 points = ctypes.cast(
-                    response.payload_ptr, ctypes.POINTER(wire.Point * header.points)
+                    response.payload_ptr, ctypes.POINTER(wire.Point * count)
                 ).contents
-                path = [(int(p.x), int(p.y)) for p in points]
-                return _answer(header, path)
+                return _answer(header, [(p.x, p.y) for p in points])
             now = time.monotonic()
             if now < spin_until:
                 continue
@@ -283,12 +305,13 @@ def _status(s) -> Status:
         height=s.height,
         resolution=s.resolution,
         origin=tuple(s.origin),
+        robot_radius=s.robot_radius,
         pairs=s.pairs,
         pid=s.pid,
     )
 
 
-def _answer(header, path) -> Answer:
+def _answer(header, points) -> Answer:
     status = wire.name_of("status", header.status)
     text = wire.reason(header.reason, header.reason_len)
     if status == "refused":
@@ -296,13 +319,32 @@ def _answer(header, path) -> Answer:
     if status == "failed":
         raise ServerFailed(f"the server failed: {text}")
     found = status == "found"
+    cells, rest = points[: header.points], points[header.points :]
+    keys, halves = rest[: header.key_points], rest[header.key_points :]
+    smooth = None
+    if wire.name_of("smoothing", header.smoothing) != "not asked":
+        nan = lambda v: None if v != v else v  # noqa: E731
+        smooth = Smooth(
+            valid=header.smoothing == wire.CODES["smoothing"]["valid"],
+            key_points=keys,
+            samples=[
+                (halves[i][0], halves[i][1], halves[i + 1][0], halves[i + 1][1])
+                for i in range(0, len(halves) - 1, 2)
+            ],
+            length_m=header.smooth_length_m,
+            min_clearance_m=header.min_clearance_m,
+            peak_curvature=header.peak_curvature,
+            tracking_max_m=nan(header.tracking_max_m),
+            time_to_goal_s=nan(header.time_to_goal_s),
+        )
     return Answer(
+        smooth=smooth,
         found=found,
         map_version=header.map_version,
         cost=header.cost if found else None,
         cost_m=header.cost_m if found else None,
         optimal=header.optimal == 1,
-        path=path,
+        path=[(int(x), int(y)) for x, y in cells],
         engine=wire.name_of("engine", header.engine),
         answered_by=wire.name_of("answered by", header.answered_by),
         expansions=header.expansions,
@@ -350,9 +392,19 @@ class Client:
         metres: bool = False,
         engine: str = "server",
         heuristic: str = "server",
+        smooth: str = "none",
+        **limits: float,
     ) -> Answer:
-        """Plans from `start` to `goal`: cells (column, row), or metres in the map frame."""
+        """Plans from `start` to `goal`: cells (column, row), or metres in the map frame.
+
+        `smooth` is "smooth" or "track" for the smooth path (and the robot's simulated run)
+        from a server started with `--smooth`; `limits` may set `max_curvature`, `speed`,
+        `max_angular_speed`, `max_angular_accel`, `control_period` for this query.
+        """
         units = "metres" if metres else "cells"
+        known = {"max_curvature", "speed", "max_angular_speed", "max_angular_accel", "control_period"}
+        if set(limits) - known:
+            raise ValueError(f"unknown robot limits {sorted(set(limits) - known)}")
         query = wire.PlanQuery(
             client=self.id,
             start=(ctypes.c_double * 2)(*start),
@@ -360,6 +412,8 @@ class Client:
             units=wire.CODES["units"][units],
             engine=wire.CODES["engine"][engine],
             heuristic=wire.CODES["heuristic"][heuristic],
+            smooth=wire.CODES["smooth"][smooth],
+            **limits,
         )
         return self._call(lambda connection, deadline: connection.plan(query, deadline))
 

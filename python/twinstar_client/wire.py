@@ -26,9 +26,15 @@ class PlanQuery(_Payload):
         ("client", ctypes.c_uint64),
         ("start", ctypes.c_double * 2),
         ("goal", ctypes.c_double * 2),
+        ("max_curvature", ctypes.c_double),
+        ("speed", ctypes.c_double),
+        ("max_angular_speed", ctypes.c_double),
+        ("max_angular_accel", ctypes.c_double),
+        ("control_period", ctypes.c_double),
         ("units", ctypes.c_uint32),
         ("engine", ctypes.c_uint32),
         ("heuristic", ctypes.c_uint32),
+        ("smooth", ctypes.c_uint32),
     ]
 
 
@@ -45,11 +51,19 @@ class PlanAnswer(_Payload):
         ("cost_m", ctypes.c_double),
         ("expansions", ctypes.c_uint64),
         ("server_us", ctypes.c_double),
+        ("smooth_length_m", ctypes.c_double),
+        ("min_clearance_m", ctypes.c_double),
+        ("peak_curvature", ctypes.c_double),
+        ("tracking_max_m", ctypes.c_double),
+        ("time_to_goal_s", ctypes.c_double),
         ("status", ctypes.c_uint32),
         ("answered_by", ctypes.c_uint32),
         ("engine", ctypes.c_uint32),
         ("optimal", ctypes.c_uint32),
         ("points", ctypes.c_uint32),
+        ("key_points", ctypes.c_uint32),
+        ("samples", ctypes.c_uint32),
+        ("smoothing", ctypes.c_uint32),
         ("reason_len", ctypes.c_uint32),
         ("reason", ctypes.c_uint8 * REASON_LEN),
     ]
@@ -85,6 +99,7 @@ class ServerStatus(_Payload):
         ("patches_applied", ctypes.c_uint64),
         ("resolution", ctypes.c_double),
         ("origin", ctypes.c_double * 3),
+        ("robot_radius", ctypes.c_double),
         ("pid", ctypes.c_uint32),
         ("width", ctypes.c_uint32),
         ("height", ctypes.c_uint32),
@@ -112,6 +127,8 @@ CODES = {
     "status": {"found": 1, "no path": 2, "refused": 3, "failed": 4},
     "answered by": {"nobody": 0, "in process": 1, "coordinator": 2, "pair": 3},
     "cell": {"free": 0, "blocked": 1},
+    "smooth": {"none": 0, "smooth": 1, "track": 2},
+    "smoothing": {"not asked": 0, "valid": 1, "invalid": 2},
 }
 
 

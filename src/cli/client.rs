@@ -65,6 +65,12 @@ struct PlanArgs {
     /// The heuristic; the server's without it.
     #[arg(long, value_enum)]
     heuristic: Option<HeuristicName>,
+    /// Also the smooth path (a server started with `serve --smooth`), in the map frame.
+    #[arg(long)]
+    smooth: bool,
+    /// Also the robot's simulated run along the smooth path (implies --smooth).
+    #[arg(long)]
+    track: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -121,6 +127,24 @@ struct AnswerJson<'a> {
     expansions: u64,
     server_us: f64,
     path: &'a [[u32; 2]],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    smooth: Option<SmoothJson<'a>>,
+}
+
+/// The JSON form of a smooth path (metres, radians, in the map frame).
+#[derive(Debug, serde::Serialize)]
+struct SmoothJson<'a> {
+    valid: bool,
+    length_m: f64,
+    min_clearance_m: f64,
+    peak_curvature: f64,
+    key_points: &'a [[f64; 2]],
+    /// `[x, y, heading, curvature]`.
+    samples: Vec<[f64; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tracking_max_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    time_to_goal_s: Option<f64>,
 }
 
 pub fn run(args: ClientArgs) -> anyhow::Result<Exit> {
@@ -170,6 +194,9 @@ fn plan(args: PlanArgs) -> anyhow::Result<Exit> {
             HeuristicName::Zero => HeuristicChoice::Zero,
         });
     }
+    if args.smooth || args.track {
+        query = query.smooth(args.track);
+    }
     let answer = args.server.client()?.plan(query)?;
     println!("{}", serde_json::to_string(&answer_json(&answer))?);
     Ok(match answer.status {
@@ -191,6 +218,20 @@ fn answer_json(answer: &Answer) -> AnswerJson<'_> {
         expansions: answer.expansions,
         server_us: answer.server_time.as_secs_f64() * 1e6,
         path: &answer.path,
+        smooth: answer.smooth.as_ref().map(|s| SmoothJson {
+            valid: s.valid,
+            length_m: s.length_m,
+            min_clearance_m: s.min_clearance_m,
+            peak_curvature: s.peak_curvature,
+            key_points: &s.key_points,
+            samples: s
+                .samples
+                .iter()
+                .map(|p| [p.x, p.y, p.heading, p.curvature])
+                .collect(),
+            tracking_max_m: s.tracking.map(|(max, _)| max),
+            time_to_goal_s: s.tracking.and_then(|(_, time)| time),
+        }),
     }
 }
 
@@ -228,6 +269,7 @@ fn status_json(status: &twinstar_client::ServerStatus) -> serde_json::Value {
         "resolution": status.resolution,
         "origin": status.origin,
         "pairs": status.pairs,
+        "robot_radius": (status.robot_radius > 0.0).then_some(status.robot_radius),
         "patches_applied": status.patches_applied,
     })
 }

@@ -7,7 +7,7 @@
 //! error line naming it, and the planner goes on; a worker that crashes is replaced and the
 //! query run again.
 
-use super::{Queries, SearchArgs, UnknownArg, load_map};
+use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
@@ -38,9 +38,14 @@ pub struct ServeArgs {
     #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
     unknown: UnknownArg,
     #[command(flatten)]
-    scale: super::ScaleArg,
-    #[command(flatten)]
     pub(super) search: SearchArgs,
+    /// Plan for the robot (--robot-radius and the other robot options): every query on the
+    /// map grown by its radius, and (with --name) clients may ask for the smooth path and
+    /// the simulated run.
+    #[arg(long)]
+    smooth: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Include each path's cells in its answer (stdin mode; the service always sends them).
     #[arg(long)]
     paths: bool,
@@ -87,15 +92,26 @@ enum Answer {
 pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let (grid, frame) = match &args.map {
         Some(path) => {
-            let map = load_map(path, args.unknown, args.scale.resolution)?;
+            let map = load_map(path, args.unknown, args.robot.scale.resolution)?;
             (map.grid, map.frame)
         }
         None => {
             let grid = default_map();
-            let frame =
-                MapFrame::at_origin(&grid, args.scale.resolution.unwrap_or(DEFAULT_RESOLUTION));
+            let frame = MapFrame::at_origin(
+                &grid,
+                args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION),
+            );
             (grid, frame)
         }
+    };
+    let robot = match args.smooth {
+        true => Some(args.robot.robot(frame.resolution)?),
+        false => None,
+    };
+    let obstacles = grid.clone();
+    let grid = match &robot {
+        Some(robot) => tracker::clearance::inflate_for(&grid, robot),
+        None => grid,
     };
     let mut planner = args.search.planner(grid, Queries::Many)?;
     let settings = args.search.settings(Queries::Many)?;
@@ -104,8 +120,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             name,
             defaults: settings,
             pairs: planner.pairs() as u32,
+            robot,
         };
-        let served = coordinator::service::serve(&mut *planner, frame, &options)?;
+        let served = coordinator::service::serve(&mut *planner, obstacles, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         return Ok(Exit::Success);
     }

@@ -10,6 +10,7 @@
 mod patches;
 mod ports;
 mod requests;
+mod smoothing;
 
 use crate::bench::Settings;
 use crate::feed::{Feed, Next};
@@ -18,9 +19,12 @@ use crate::planner::{PlanError, PlanOutcome, Planner};
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use ports::{Request, ServicePorts, respond};
+use search::Grid;
+use shared::robot::Robot;
+use smoothing::SmoothJob;
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
-use twinstar_api::{Ipc, PlanAnswer, ServerStatus, ServiceError, Status};
+use twinstar_api::{Ipc, PlanAnswer, Point, ServerStatus, ServiceError, Status};
 
 /// How often the server hands its status to clients that subscribed since (they wait for
 /// it to know the server is up).
@@ -34,6 +38,9 @@ pub struct ServeOptions {
     pub defaults: Settings,
     /// Pairs of the planner's group (0 in process), for the status.
     pub pairs: u32,
+    /// The robot the server plans for: its planner's map is the obstacle map grown by the
+    /// robot's radius, and queries may ask for smooth paths. `None`: the map as it is.
+    pub robot: Option<Robot>,
 }
 
 /// What the server did, for its last log line.
@@ -52,30 +59,43 @@ pub enum ServeError {
     Plan(#[from] PlanError),
 }
 
-/// Serves `planner`, whose map lies at `frame`, until Ctrl-C or SIGTERM (then `Ok`) or until
-/// the planner fails; every request taken is answered, a failure with its reason.
+/// Serves `planner`, whose map is `obstacles` (grown by the robot's radius when the options
+/// name a robot) lying at `frame`, until Ctrl-C or SIGTERM (then `Ok`) or until the planner
+/// fails; every request taken is answered, a failure with its reason.
 pub fn serve(
     planner: &mut dyn Planner,
+    mut obstacles: Grid,
     frame: MapFrame,
     options: &ServeOptions,
 ) -> Result<Served, ServeError> {
     let mut ports = ServicePorts::open(&options.name)?;
-    let mut grid = planner.grid().clone();
     let mut status = ServerStatus {
         map_version: 0,
         patches_applied: 0,
         resolution: frame.resolution,
         origin: frame.origin,
+        robot_radius: options.robot.map_or(0.0, |robot| robot.radius),
         pid: std::process::id(),
-        width: grid.width(),
-        height: grid.height(),
+        width: obstacles.width(),
+        height: obstacles.height(),
         pairs: options.pairs,
     };
     ports.publish_status(status)?;
     tracing::info!(name = options.name, "serving");
     let mut served = Served::default();
     loop {
-        let mut feed = ServiceFeed::new(&mut ports, &frame, options.defaults, status.map_version);
+        let mut feed = ServiceFeed {
+            ports: &mut ports,
+            frame: &frame,
+            obstacles: &obstacles,
+            options,
+            map_version: status.map_version,
+            in_flight: HashMap::new(),
+            next_ticket: 0,
+            greeted: Instant::now(),
+            answered: 0,
+            broken: None,
+        };
         let result = planner.serve(&mut feed);
         served.answered += feed.answered;
         let broken = feed.broken.take();
@@ -93,11 +113,15 @@ pub fn serve(
         if let Some(e) = broken {
             return Err(e.into());
         }
-        let taken = patches::take(&mut ports, &mut grid, &mut status)?;
+        let taken = patches::take(&mut ports, &mut obstacles, &mut status)?;
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if taken.applied > 0 {
-            planner.replace_map(grid.clone(), options.defaults.engine)?;
+            let grid = match &options.robot {
+                Some(robot) => tracker::clearance::inflate_for(&obstacles, robot),
+                None => obstacles.clone(),
+            };
+            planner.replace_map(grid, options.defaults.engine)?;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {
@@ -111,13 +135,16 @@ struct InFlight {
     request: Request,
     client: u64,
     taken: Instant,
+    smooth: Option<SmoothJob>,
 }
 
 /// The service as the planner's feed, for one map version.
 struct ServiceFeed<'a> {
     ports: &'a mut ServicePorts,
     frame: &'a MapFrame,
-    defaults: Settings,
+    /// The map the robot's body must clear (the planner's is grown by its radius).
+    obstacles: &'a Grid,
+    options: &'a ServeOptions,
     map_version: u64,
     in_flight: HashMap<usize, InFlight>,
     next_ticket: usize,
@@ -127,30 +154,11 @@ struct ServiceFeed<'a> {
     broken: Option<ServiceError>,
 }
 
-impl<'a> ServiceFeed<'a> {
-    fn new(
-        ports: &'a mut ServicePorts,
-        frame: &'a MapFrame,
-        defaults: Settings,
-        map_version: u64,
-    ) -> Self {
-        Self {
-            ports,
-            frame,
-            defaults,
-            map_version,
-            in_flight: HashMap::new(),
-            next_ticket: 0,
-            greeted: Instant::now(),
-            answered: 0,
-            broken: None,
-        }
-    }
-
-    /// Sends `header` and `cells` to the client of `request` and wakes it. A client that is
+impl ServiceFeed<'_> {
+    /// Sends `header` and `points` to the client of `request` and wakes it. A client that is
     /// gone is no error of the server's.
-    fn send(&mut self, request: &Request, client: u64, header: PlanAnswer, cells: &[search::Cell]) {
-        match respond(request, header, cells.iter().copied().map(requests::point)) {
+    fn send(&mut self, request: &Request, client: u64, header: PlanAnswer, points: &[Point]) {
+        match respond(request, header, points) {
             Ok(()) => self.answered += 1,
             Err(e) => tracing::debug!(client, %e, "an answer did not go out"),
         }
@@ -186,14 +194,17 @@ impl<'a> ServiceFeed<'a> {
                 continue; // its client is gone
             }
             let query = *request.payload();
-            match requests::request(&query, self.frame, self.defaults) {
-                Ok(plan) => {
+            let asked = requests::request(&query, self.frame, self.options.defaults)
+                .and_then(|plan| Ok((plan, smoothing::job(&query, self.options.robot.as_ref())?)));
+            match asked {
+                Ok((plan, smooth)) => {
                     let ticket = self.next_ticket;
                     self.next_ticket += 1;
                     let job = InFlight {
                         request,
                         client: query.client,
                         taken: Instant::now(),
+                        smooth,
                     };
                     self.in_flight.insert(ticket, job);
                     return Ok(Next::Request(ticket, plan));
@@ -225,8 +236,16 @@ impl Feed for ServiceFeed<'_> {
         };
         let (mut header, cells) =
             requests::answer(&answer, self.map_version, self.frame.resolution);
+        let mut points: Vec<Point> = cells.iter().copied().map(requests::point).collect();
+        header.points = points.len() as u32;
+        if let Some(smooth) = &job.smooth
+            && !cells.is_empty()
+        {
+            let (obstacles, frame) = (self.obstacles, self.frame);
+            smoothing::smooth_into(&mut header, &mut points, obstacles, cells, smooth, frame);
+        }
         header.server_us = job.taken.elapsed().as_secs_f64() * 1e6;
-        self.send(&job.request, job.client, header, cells);
+        self.send(&job.request, job.client, header, &points);
     }
 
     fn ready(&self) -> bool {

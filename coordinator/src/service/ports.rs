@@ -127,21 +127,18 @@ impl ServicePorts {
     }
 }
 
-/// Answers `request` with `header` and the path `points` (whose length the header tells).
+/// Answers `request` with `header` and its payload `points` (the sections the header counts).
 pub fn respond(
     request: &Request,
     header: PlanAnswer,
-    points: impl ExactSizeIterator<Item = Point>,
+    points: &[Point],
 ) -> Result<(), ServiceError> {
-    let mut points = points;
+    debug_assert_eq!(header.payload_len(), points.len());
     let mut response = request
         .loan_slice_uninit(points.len())
         .map_err(failed("loan an answer"))?;
-    *response.user_header_mut() = PlanAnswer {
-        points: points.len() as u32,
-        ..header
-    };
-    let response = response.write_from_fn(|_| points.next().unwrap_or_default());
+    *response.user_header_mut() = header;
+    let response = response.write_from_fn(|i| points[i]);
     response.send().map_err(failed("send an answer"))?;
     Ok(())
 }

@@ -61,7 +61,8 @@ fn cell(what: &str, [x, y]: [f64; 2], units: Units, frame: &MapFrame) -> Result<
     }
 }
 
-/// The header of the answer to a query, and the path's cells.
+/// The header of the answer to a query, and the path's cells (the header's `points` is
+/// set where the payload is written).
 pub fn answer(
     result: &Result<PlanOutcome, PlanError>,
     map_version: u64,

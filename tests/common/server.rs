@@ -1,0 +1,66 @@
+//! A planning server for the tests: `twinstar serve --name NAME` started and stopped as a
+//! user runs it, and its clients.
+
+use super::{Run, dijkstra};
+use search::{Cell, Grid, MoveRules};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+use twinstar_client::Client;
+
+/// A running server, stopped (and checked for leftovers) when the test ends it.
+pub struct Server {
+    pub run: Run,
+    pub name: String,
+}
+
+impl Server {
+    /// Starts `twinstar serve --name NAME args` and waits until its status is out.
+    pub fn start(tag: &str, args: &[&str]) -> Self {
+        let name = format!("t{}-{tag}", std::process::id());
+        let run = Run::start(&[&["serve", "--name", name.as_str()], args].concat());
+        let mut client = Client::new(&name)
+            .unwrap()
+            .with_timeout(Duration::from_millis(200));
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            match client.status() {
+                Ok(status) if status.pid == run.pid() => break,
+                _ if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(20)),
+                other => panic!("server {name} did not come up: {other:?}"),
+            }
+        }
+        Self { run, name }
+    }
+
+    pub fn client(&self) -> Client {
+        Client::new(&self.name)
+            .unwrap()
+            .with_timeout(Duration::from_secs(60))
+    }
+
+    /// Stops the server as Ctrl-C does and checks it left no worker and no group file.
+    pub fn stop(self) -> Output {
+        self.run.signal(libc::SIGINT);
+        let output = self.run.finish();
+        assert_eq!(output.status.code(), Some(0), "{output:?}");
+        output
+    }
+}
+
+/// `twinstar client args` as a process of its own.
+pub fn client_process(args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_twinstar"));
+    command
+        .arg("client")
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    command
+}
+
+/// The optimal cost from `start` to `goal` on `grid` (infinite when unreachable).
+pub fn optimum(grid: &Grid, start: Cell, goal: Cell) -> f64 {
+    let distances = dijkstra(grid, MoveRules::default(), start);
+    distances[(goal.y * grid.width() + goal.x) as usize]
+}

@@ -22,7 +22,7 @@ use ports::{Request, ServicePorts, respond};
 use search::Grid;
 use shared::robot::Robot;
 use smoothing::SmoothJob;
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 use twinstar_api::{Ipc, PlanAnswer, Point, ServerStatus, ServiceError, Status};
 
@@ -83,9 +83,11 @@ pub fn serve(
     ports.publish_status(status)?;
     tracing::info!(name = options.name, "serving");
     let mut served = Served::default();
+    let mut waiting = VecDeque::new();
     loop {
         let mut feed = ServiceFeed {
             ports: &mut ports,
+            waiting: &mut waiting,
             frame: &frame,
             obstacles: &obstacles,
             options,
@@ -141,6 +143,12 @@ struct InFlight {
 /// The service as the planner's feed, for one map version.
 struct ServiceFeed<'a> {
     ports: &'a mut ServicePorts,
+    /// Requests taken from the service and not yet planned, oldest first. iceoryx2 hands
+    /// a server its requests client by client in a fixed order, so a busy client could keep
+    /// the others waiting; taking every waiting request before planning the next one serves
+    /// them in the order they came (up to requests that came together), and each client's
+    /// in the order it sent them.
+    waiting: &'a mut VecDeque<Request>,
     frame: &'a MapFrame,
     /// The map the robot's body must clear (the planner's is grown by its radius).
     obstacles: &'a Grid,
@@ -165,11 +173,15 @@ impl ServiceFeed<'_> {
         self.ports.wake_client(client);
     }
 
-    /// Answers every request in flight with a failure.
+    /// Answers every request in flight or waiting with a failure.
     fn fail_all(&mut self, reason: &str) {
+        let header = PlanAnswer::refusal(Status::Failed, self.map_version, reason);
         for (_, job) in std::mem::take(&mut self.in_flight) {
-            let header = PlanAnswer::refusal(Status::Failed, self.map_version, reason);
             self.send(&job.request, job.client, header, &[]);
+        }
+        while let Some(request) = self.waiting.pop_front() {
+            let client = request.payload().client;
+            self.send(&request, client, header, &[]);
         }
     }
 
@@ -178,16 +190,19 @@ impl ServiceFeed<'_> {
             self.ports.greet_new_clients()?;
             self.greeted = Instant::now();
         }
+        while let Some(request) = self
+            .ports
+            .plan
+            .receive()
+            .map_err(twinstar_api::services::failed("receive a request"))?
+        {
+            self.waiting.push_back(request);
+        }
         if patches::waiting(self.ports)? {
             return Ok(Next::Pause);
         }
         loop {
-            let Some(request) = self
-                .ports
-                .plan
-                .receive()
-                .map_err(twinstar_api::services::failed("receive a request"))?
-            else {
+            let Some(request) = self.waiting.pop_front() else {
                 return Ok(Next::Empty);
             };
             if !request.is_connected() {
@@ -249,7 +264,8 @@ impl Feed for ServiceFeed<'_> {
     }
 
     fn ready(&self) -> bool {
-        self.ports.plan.has_requests().unwrap_or(true)
+        !self.waiting.is_empty()
+            || self.ports.plan.has_requests().unwrap_or(true)
             || self.ports.maps.has_samples().unwrap_or(true)
     }
 

@@ -224,7 +224,7 @@ fn eight_clients_at_once_get_every_answer_optimal() {
     };
     let map = dir.join("Berlin_1_256.map");
     let scen = dir.join("Berlin_1_256.map.scen");
-    let server = Server::start("eight", &["--map", map.to_str().unwrap()]);
+    let server = Server::start("eight", &["--map", map.to_str().unwrap(), "--pairs", "2"]);
     let clients: Vec<_> = (0..8)
         .map(|_| {
             client_process(&[

@@ -3,9 +3,10 @@
 use crate::feed::{Feed, ListFeed, Next};
 use crate::group::GroupError;
 use iceoryx2::port::listener::ListenerWaitError;
+use search::costs::{CostLayer, MoveCosts};
 use search::{
-    Cell, Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError, Search,
-    astar_resume, astar_within,
+    Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, JumpMaps, MoveRules, Path, QueryError,
+    Search, astar_resume, astar_within,
 };
 use shared::robot::Robot;
 use shared::{HalfHeader, ipc_err};
@@ -229,9 +230,19 @@ pub fn start_planner(
 pub struct InProcessPlanner {
     grid: Grid,
     graph: Graph,
+    /// Traversal costs, when moves are weighted by them (A* then runs for every query).
+    costs: Option<MoveCosts>,
     search: Search,
     jps: Jps,
     jump_maps: JumpMaps,
+}
+
+/// The graph a search runs on: the moves, weighted by the costs when there are any.
+fn weighted<'a>(graph: &'a Graph, costs: &'a Option<MoveCosts>) -> GraphView<'a> {
+    match costs {
+        Some(costs) => graph.view().with_costs(costs.view()),
+        None => graph.view(),
+    }
 }
 
 impl InProcessPlanner {
@@ -240,10 +251,23 @@ impl InProcessPlanner {
         Self {
             grid,
             graph,
+            costs: None,
             search: Search::new(),
             jps: Jps::new(),
             jump_maps: Default::default(),
         }
+    }
+
+    /// The same planner with every move weighted by the traversal costs of `layer` at
+    /// `weight` ([`search::costs`]); a weight of 0 leaves the moves as they are.
+    pub fn with_costs(self, layer: &CostLayer, weight: f64) -> Self {
+        let costs = (weight > 0.0).then(|| MoveCosts::new(&self.grid, layer, weight));
+        Self { costs, ..self }
+    }
+
+    /// The move costs, when moves are weighted.
+    pub fn costs(&self) -> Option<&MoveCosts> {
+        self.costs.as_ref()
     }
 
     /// A planner that has built what `engine` needs ([`Self::prepare`]).
@@ -295,18 +319,27 @@ impl InProcessPlanner {
     ) -> Result<Option<PlanOutcome>, PlanError> {
         let started = Instant::now();
         self.grid.check_query(request.start, request.goal)?;
-        let engine = request.engine.resolve(self.rules(), request.heuristic);
+        let engine = match self.costs {
+            // Jump point search assumes moves of uniform cost.
+            Some(_) => Engine::Astar,
+            None => request.engine.resolve(self.rules(), request.heuristic),
+        };
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
         let outcome = match engine {
             Engine::Astar if fresh => astar_within(
                 &mut self.search,
-                self.graph.view(),
+                weighted(&self.graph, &self.costs),
                 start,
                 goal,
                 heuristic,
                 limit,
             ),
-            Engine::Astar => astar_resume(&mut self.search, self.graph.view(), goal, limit),
+            Engine::Astar => astar_resume(
+                &mut self.search,
+                weighted(&self.graph, &self.costs),
+                goal,
+                limit,
+            ),
             Engine::Jps | Engine::JpsPlus => {
                 let grid = &self.grid;
                 let (code, width, height) =

@@ -107,7 +107,9 @@ impl Search {
     pub fn begin(&mut self, graph: GraphView<'_>, spec: SearchSpec) {
         assert!(graph.contains(spec.root) && graph.contains(spec.target));
         self.table.begin(graph.node_count());
-        self.open.clear();
+        // A child's f lies at most its move's cost plus the heuristic's increase (at most 2
+        // cells, Manhattan's) above its parent's.
+        self.open.clear_for_window(graph.max_step_cost() + 2.0);
         self.open_by_g.clear();
         self.closed_log.clear();
         self.pruned_log.clear();
@@ -143,15 +145,29 @@ impl Search {
         if self.status != Some(Status::Searching) {
             return self.status();
         }
-        let status = match query.heuristic {
-            Heuristic::Octile => self.expand_with::<Octile>(graph, budget),
-            Heuristic::Euclidean => self.expand_with::<Euclidean>(graph, budget),
-            Heuristic::Chebyshev => self.expand_with::<Chebyshev>(graph, budget),
-            Heuristic::Manhattan => self.expand_with::<Manhattan>(graph, budget),
-            Heuristic::Zero => self.expand_with::<Zero>(graph, budget),
+        // The loop is compiled once per heuristic and for uniform and weighted moves apart.
+        let status = if graph.is_weighted() {
+            self.expand_for::<true>(query.heuristic, graph, budget)
+        } else {
+            self.expand_for::<false>(query.heuristic, graph, budget)
         };
         self.status = Some(status);
         status
+    }
+
+    fn expand_for<const WEIGHTED: bool>(
+        &mut self,
+        heuristic: Heuristic,
+        graph: GraphView<'_>,
+        budget: u64,
+    ) -> Status {
+        match heuristic {
+            Heuristic::Octile => self.expand_with::<Octile, WEIGHTED>(graph, budget),
+            Heuristic::Euclidean => self.expand_with::<Euclidean, WEIGHTED>(graph, budget),
+            Heuristic::Chebyshev => self.expand_with::<Chebyshev, WEIGHTED>(graph, budget),
+            Heuristic::Manhattan => self.expand_with::<Manhattan, WEIGHTED>(graph, budget),
+            Heuristic::Zero => self.expand_with::<Zero, WEIGHTED>(graph, budget),
+        }
     }
 
     /// Current status (searching before the first expansion).
@@ -256,7 +272,11 @@ impl Search {
         self.open.push(OpenEntry::new(g + h, g, node));
     }
 
-    fn expand_with<H: Estimate>(&mut self, graph: GraphView<'_>, budget: u64) -> Status {
+    fn expand_with<H: Estimate, const WEIGHTED: bool>(
+        &mut self,
+        graph: GraphView<'_>,
+        budget: u64,
+    ) -> Status {
         let query = self.query.expect("query begun");
         let stride = graph.stride();
         let open_stamp = self.table.open_stamp();
@@ -308,7 +328,11 @@ impl Search {
                 let d = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let next = (node as i64 + graph.offset(d)) as NodeId;
-                let g = g + COSTS[d];
+                let g = g + if WEIGHTED {
+                    graph.step_cost(d, node, next)
+                } else {
+                    COSTS[d]
+                };
                 let next_state = &mut self.table.nodes[next as usize];
                 let seen = next_state.stamp >> 1 == generation;
                 if seen && g >= next_state.g - COST_EPS {

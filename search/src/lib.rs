@@ -15,6 +15,7 @@
 
 pub mod astar;
 pub mod bitgrid;
+pub mod costs;
 pub mod engine;
 pub mod error;
 mod g_buckets;

@@ -5,6 +5,7 @@
 //! search into a bit test, with no bounds checks and no corner-cutting logic on the hot path.
 //! The byte table is also what the process group shares, so it is kept as a plain slice.
 
+use crate::costs::CostView;
 use crate::grid::{Cell, Grid, NodeId};
 use std::f64::consts::SQRT_2;
 
@@ -120,6 +121,8 @@ pub struct GraphView<'a> {
     stride: u32,
     masks: &'a [u8],
     offsets: [i64; DIRECTIONS],
+    /// Traversal costs, when moves are weighted by them ([`crate::costs`]).
+    costs: Option<CostView<'a>>,
 }
 
 impl<'a> GraphView<'a> {
@@ -140,6 +143,43 @@ impl<'a> GraphView<'a> {
             stride,
             masks,
             offsets: offsets(stride),
+            costs: None,
+        }
+    }
+
+    /// The same moves, each weighted by the costs of its ends.
+    ///
+    /// # Panics
+    /// If the costs do not cover every node.
+    pub fn with_costs(self, costs: CostView<'a>) -> Self {
+        assert_eq!(
+            costs.node_count(),
+            self.masks.len(),
+            "costs do not match the map"
+        );
+        Self {
+            costs: Some(costs),
+            ..self
+        }
+    }
+
+    /// Whether moves are weighted by costs (jump point search then does not apply).
+    pub fn is_weighted(&self) -> bool {
+        self.costs.is_some()
+    }
+
+    /// The largest cost of one move.
+    pub fn max_step_cost(&self) -> f64 {
+        let factor = self.costs.as_ref().map_or(1.0, CostView::max_factor);
+        SQRT_2 * factor
+    }
+
+    /// The cost of the move in direction `d` from `from` to `to`.
+    #[inline(always)]
+    pub fn step_cost(&self, d: usize, from: NodeId, to: NodeId) -> f64 {
+        match &self.costs {
+            None => COSTS[d],
+            Some(costs) => costs.step(COSTS[d], from, to),
         }
     }
 
@@ -215,7 +255,7 @@ impl<'a> GraphView<'a> {
                     to: self.cell(w[1]),
                 });
             };
-            cost += COSTS[d];
+            cost += self.step_cost(d, w[0], w[1]);
         }
         Ok(cost)
     }
@@ -225,7 +265,10 @@ impl<'a> GraphView<'a> {
         let mask = self.mask(node);
         (0..DIRECTIONS)
             .filter(move |d| mask & (1 << d) != 0)
-            .map(move |d| ((node as i64 + self.offsets[d]) as NodeId, COSTS[d]))
+            .map(move |d| {
+                let next = (node as i64 + self.offsets[d]) as NodeId;
+                (next, self.step_cost(d, node, next))
+            })
     }
 }
 

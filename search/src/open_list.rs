@@ -1,9 +1,10 @@
 //! The open list: a monotone bucket queue of small binary heaps.
 //!
 //! With a consistent heuristic, `f` never decreases along the search, and a node's children
-//! have `f` at most `2 * sqrt(2)` above their parent's (cost plus heuristic increase, each at
-//! most the move cost; Manhattan's at most `sqrt(2) + 2`). So every live entry lies within
-//! [`WINDOW`] cells of the smallest. Entries go to the bucket of `floor(f * BUCKETS_PER_CELL)`
+//! have `f` at most the largest move cost plus the heuristic's largest increase above their
+//! parent's (`2 * sqrt(2)` on uniform moves; Manhattan's increase is at most 2). So every
+//! live entry lies within a window of that many cells above the smallest: 4 cells by default,
+//! more for moves weighted by costs ([`OpenList::clear_for_window`]). Entries go to the bucket of `floor(f * BUCKETS_PER_CELL)`
 //! in a ring of buckets covering that window, and each bucket is a binary heap: popping
 //! touches one small heap instead of one large one. An entry below the current bucket (only
 //! an inconsistent heuristic produces one) joins the current bucket, whose heap still puts it
@@ -15,7 +16,7 @@ use std::collections::BinaryHeap;
 
 /// Buckets per unit of `f`.
 const BUCKETS_PER_CELL: f64 = 16.0;
-/// Ring size: covers `f` values up to 4 cells above the current bucket.
+/// Smallest ring: covers `f` values up to 4 cells above the current bucket.
 const RING: u64 = 64;
 
 /// What the open list stores: ordered by the trait, bucketed by [`Keyed::f`].
@@ -26,6 +27,8 @@ pub trait Keyed: Ord {
 #[derive(Debug)]
 pub struct OpenList<T> {
     buckets: Vec<BinaryHeap<T>>,
+    /// Buckets in the ring.
+    ring: u64,
     /// Absolute bucket number of the current (lowest non-empty) bucket.
     base: u64,
     len: usize,
@@ -35,6 +38,7 @@ impl<T> Default for OpenList<T> {
     fn default() -> Self {
         Self {
             buckets: (0..RING).map(|_| BinaryHeap::new()).collect(),
+            ring: RING,
             base: 0,
             len: 0,
         }
@@ -47,6 +51,19 @@ impl<T: Keyed> OpenList<T> {
         self.len = 0;
     }
 
+    /// Empties the list for a search whose children's `f` lie at most `cells` above their
+    /// parent's. The ring stays a power of two (a bucket's slot is a mask, not a division).
+    pub fn clear_for_window(&mut self, cells: f64) {
+        let ring = ((cells * BUCKETS_PER_CELL).ceil() as u64 + 1)
+            .next_power_of_two()
+            .max(RING);
+        if ring != self.ring {
+            self.buckets = (0..ring).map(|_| BinaryHeap::new()).collect();
+            self.ring = ring;
+        }
+        self.clear();
+    }
+
     #[inline]
     pub fn push(&mut self, entry: T) {
         let bucket = (entry.f() * BUCKETS_PER_CELL) as u64;
@@ -54,9 +71,12 @@ impl<T: Keyed> OpenList<T> {
             self.base = bucket;
         }
         let bucket = bucket.max(self.base);
-        debug_assert!(bucket < self.base + RING, "f beyond the open-list window");
-        let bucket = bucket.min(self.base + RING - 1);
-        self.buckets[(bucket % RING) as usize].push(entry);
+        debug_assert!(
+            bucket < self.base + self.ring,
+            "f beyond the open-list window"
+        );
+        let bucket = bucket.min(self.base + self.ring - 1);
+        self.buckets[(bucket & (self.ring - 1)) as usize].push(entry);
         self.len += 1;
     }
 
@@ -66,7 +86,7 @@ impl<T: Keyed> OpenList<T> {
             return None;
         }
         loop {
-            if let Some(entry) = self.buckets[(self.base % RING) as usize].pop() {
+            if let Some(entry) = self.buckets[(self.base & (self.ring - 1)) as usize].pop() {
                 self.len -= 1;
                 return Some(entry);
             }
@@ -78,10 +98,10 @@ impl<T: Keyed> OpenList<T> {
         if self.len == 0 {
             return None;
         }
-        while self.buckets[(self.base % RING) as usize].is_empty() {
+        while self.buckets[(self.base & (self.ring - 1)) as usize].is_empty() {
             self.base += 1;
         }
-        self.buckets[(self.base % RING) as usize].peek()
+        self.buckets[(self.base & (self.ring - 1)) as usize].peek()
     }
 
     /// All entries, in no particular order.

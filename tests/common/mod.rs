@@ -312,8 +312,18 @@ pub fn movingai_to_ros(
 /// Exact distances from `source` to every cell, by a Dijkstra on cells and the move rule
 /// itself (not on any engine or its tables): the reference the engines are checked against.
 /// Unreachable cells are infinite.
-#[allow(dead_code)] // not every test binary uses it
 pub fn dijkstra(grid: &search::Grid, rules: search::MoveRules, source: search::Cell) -> Vec<f64> {
+    weighted_dijkstra(grid, rules, source, |_, _, length| length)
+}
+
+/// The same with the cost of each move from the cell `a` to the cell `b` of length `length`
+/// given by `cost`.
+pub fn weighted_dijkstra(
+    grid: &search::Grid,
+    rules: search::MoveRules,
+    source: search::Cell,
+    cost: impl Fn(search::Cell, search::Cell, f64) -> f64,
+) -> Vec<f64> {
     use search::moves::{COSTS, DELTAS, is_move_allowed};
     use std::cmp::Reverse;
     let width = grid.width() as usize;
@@ -329,7 +339,7 @@ pub fn dijkstra(grid: &search::Grid, rules: search::MoveRules, source: search::C
         if k > key(d) {
             continue;
         }
-        for (&(dx, dy), &cost) in DELTAS.iter().zip(&COSTS) {
+        for (&(dx, dy), &length) in DELTAS.iter().zip(&COSTS) {
             let (nx, ny) = (i64::from(x) + i64::from(dx), i64::from(y) + i64::from(dy));
             if nx < 0 || ny < 0 {
                 continue;
@@ -338,9 +348,10 @@ pub fn dijkstra(grid: &search::Grid, rules: search::MoveRules, source: search::C
             if !is_move_allowed(grid, rules, cell, next) {
                 continue;
             }
-            if d + cost < dist[index(next)] - 1e-12 {
-                dist[index(next)] = d + cost;
-                heap.push(Reverse((key(d + cost), next.x, next.y)));
+            let step = cost(cell, next, length);
+            if d + step < dist[index(next)] - 1e-12 {
+                dist[index(next)] = d + step;
+                heap.push(Reverse((key(d + step), next.x, next.y)));
             }
         }
     }

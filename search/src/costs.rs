@@ -1,0 +1,178 @@
+//! Traversal costs on free cells, with nav2's costmap values: 0 (free) to 252; 253 and up
+//! (inscribed, lethal, unknown) are obstacles of the grid, not costs.
+//!
+//! A move costs its length times the mean of its two ends' factors `1 + w c / 252`, `w` the
+//! cost weight. The mean makes a move cost the same both ways, so the backward search, the
+//! bidirectional bounds and a path's cost do not depend on the direction it is walked in; a
+//! factor of at least 1 keeps every move at least its length, so the octile heuristic stays
+//! admissible and consistent, and the smallest move cost the stopping rules count on stays 1.
+//!
+//! ```
+//! use search::costs::{CostLayer, MoveCosts};
+//! use search::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
+//!
+//! let grid = Grid::new(3, 1).unwrap();
+//! let mut layer = CostLayer::new(3, 1);
+//! layer.set(Cell::new(1, 0), 252).unwrap();
+//! let costs = MoveCosts::new(&grid, &layer, 1.0);
+//! let graph = Graph::new(&grid, MoveRules::default());
+//! let mut search = Search::new();
+//! let view = graph.view().with_costs(costs.view());
+//! let path = astar(&mut search, view, Cell::new(0, 0), Cell::new(2, 0), Heuristic::Octile).path;
+//! // Each move has one end of cost 252 (factor 2) and one of 0 (factor 1): 1.5 each.
+//! assert!((path.unwrap().cost - 3.0).abs() < 1e-12);
+//! ```
+
+use crate::grid::{Cell, Grid, NodeId};
+
+/// The largest traversal cost (nav2's `INSCRIBED_INFLATED_OBSTACLE - 1`).
+pub const MAX_COST: u8 = 252;
+
+/// A cost outside 0..=252.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("cell ({x}, {y}) has cost {cost}: traversal costs go from 0 to {MAX_COST}")]
+pub struct CostOutOfRange {
+    pub x: u32,
+    pub y: u32,
+    pub cost: u8,
+}
+
+/// The traversal cost of every cell of a map, row by row from the top left.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CostLayer {
+    width: u32,
+    height: u32,
+    cells: Vec<u8>,
+}
+
+impl CostLayer {
+    /// Every cell free of cost.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            cells: vec![0; width as usize * height as usize],
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn cost(&self, cell: Cell) -> u8 {
+        self.cells[self.index(cell)]
+    }
+
+    pub fn set(&mut self, cell: Cell, cost: u8) -> Result<(), CostOutOfRange> {
+        if cost > MAX_COST {
+            return Err(CostOutOfRange {
+                x: cell.x,
+                y: cell.y,
+                cost,
+            });
+        }
+        let index = self.index(cell);
+        self.cells[index] = cost;
+        Ok(())
+    }
+
+    fn index(&self, cell: Cell) -> usize {
+        assert!(
+            cell.x < self.width && cell.y < self.height,
+            "{cell:?} is off the layer"
+        );
+        cell.y as usize * self.width as usize + cell.x as usize
+    }
+}
+
+/// The costs a search reads: each node's cost over the padded grid, and the factor of each
+/// cost at one weight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MoveCosts {
+    per_node: Vec<u8>,
+    factors: Factors,
+}
+
+/// `1 + w c / 252` for every cost `c`.
+pub type Factors = [f64; MAX_COST as usize + 1];
+
+/// The factor of each cost at weight `weight`.
+///
+/// # Panics
+/// If the weight is negative or not finite: a factor below 1 would make the octile
+/// heuristic overestimate.
+pub fn factors(weight: f64) -> Factors {
+    assert!(weight.is_finite() && weight >= 0.0, "cost weight {weight}");
+    std::array::from_fn(|c| 1.0 + weight * c as f64 / f64::from(MAX_COST))
+}
+
+impl MoveCosts {
+    /// The costs of `layer` (of `grid`'s size) at `weight`.
+    ///
+    /// # Panics
+    /// If the layer's size is not the grid's.
+    pub fn new(grid: &Grid, layer: &CostLayer, weight: f64) -> Self {
+        assert_eq!(
+            (layer.width, layer.height),
+            (grid.width(), grid.height()),
+            "the cost layer does not match the map"
+        );
+        let mut per_node = vec![0u8; grid.node_count()];
+        for y in 0..grid.height() {
+            for x in 0..grid.width() {
+                let cell = Cell::new(x, y);
+                per_node[grid.node(cell) as usize] = layer.cost(cell);
+            }
+        }
+        Self {
+            per_node,
+            factors: factors(weight),
+        }
+    }
+
+    /// Each node's cost over the padded grid (what a worker gets in shared memory).
+    pub fn per_node(&self) -> &[u8] {
+        &self.per_node
+    }
+
+    pub fn view(&self) -> CostView<'_> {
+        CostView::new(&self.per_node, &self.factors)
+    }
+}
+
+/// Borrowed costs, the form the search works on (it can sit on shared memory).
+#[derive(Debug, Clone, Copy)]
+pub struct CostView<'a> {
+    per_node: &'a [u8],
+    factors: &'a Factors,
+}
+
+impl<'a> CostView<'a> {
+    /// A view over per-node costs and their factors. Costs above [`MAX_COST`] read as
+    /// [`MAX_COST`] (the bytes may come from another process).
+    pub fn new(per_node: &'a [u8], factors: &'a Factors) -> Self {
+        Self { per_node, factors }
+    }
+
+    /// The cost of a move of length `length` between `from` and `to`.
+    #[inline(always)]
+    pub fn step(&self, length: f64, from: NodeId, to: NodeId) -> f64 {
+        let factor = |node: NodeId| {
+            self.factors[usize::from(self.per_node[node as usize]).min(MAX_COST as usize)]
+        };
+        length * 0.5 * (factor(from) + factor(to))
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.per_node.len()
+    }
+
+    /// The largest factor a move can have.
+    pub fn max_factor(&self) -> f64 {
+        self.factors[MAX_COST as usize]
+    }
+}

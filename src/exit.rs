@@ -62,6 +62,8 @@ pub enum Usage {
     JpsWithPaperRule(search::Engine),
     #[error("--start and --goal are cells (whole numbers from 0) unless --metres is given")]
     NotCells,
+    #[error(transparent)]
+    Inflation(#[from] costmap::InflationError),
 }
 
 /// The exit code for an error, by what went wrong.

@@ -94,8 +94,12 @@ fn case(fault: &str, replaces: bool) {
         inline: 0,
         executable: std::env::current_exe().unwrap(),
     };
-    let mut group =
-        GroupPlanner::start(grid, MoveRules::default(), options, search::Engine::Astar).unwrap();
+    let mut group = GroupPlanner::start(
+        coordinator::InProcessPlanner::new(grid, MoveRules::default()),
+        options,
+        search::Engine::Astar,
+    )
+    .unwrap();
     let outcome = group
         .plan(request)
         .unwrap_or_else(|e| panic!("{fault}: {e:?}"));

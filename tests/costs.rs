@@ -94,6 +94,67 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4, ..ProptestConfig::default() })]
+
+    /// The process group on weighted moves (the workers get the costs in the shared map and
+    /// run A* with them): every answer, from the coordinator or a pair, one pair or two,
+    /// tiny batches or large, at the independent Dijkstra's cost.
+    #[test]
+    fn the_group_on_weighted_moves_matches_an_independent_dijkstra(
+        size in 15u32..45,
+        density in 0.0f64..0.3,
+        seed in any::<u64>(),
+        weight in 0.5f64..6.0,
+        pairs in 1usize..=2,
+        batch in prop_oneof![Just(3u32), Just(1024)],
+        inline in prop_oneof![Just(0u64), Just(64)],
+        picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 12),
+    ) {
+        let grid = random_grid(size, size, density, seed).unwrap();
+        let layer = random_layer(size, size, seed, 3);
+        let free: Vec<Cell> = (0..size)
+            .flat_map(|y| (0..size).map(move |x| Cell::new(x, y)))
+            .filter(|&c| grid.is_passable(c))
+            .collect();
+        prop_assume!(free.len() > 2);
+        let rules = MoveRules::default();
+        let options = coordinator::group::GroupOptions {
+            pairs,
+            meet: shared::MeetRule::Optimal,
+            batch,
+            prune: true,
+            inline,
+            executable: env!("CARGO_BIN_EXE_twinstar").into(),
+        };
+        let mut group = coordinator::start_planner(
+            grid.clone(), rules, coordinator::Mode::Group(options), Engine::Jps, Some((&layer, weight)),
+        ).unwrap();
+        let factor = |c: Cell| 1.0 + weight * f64::from(layer.cost(c)) / 252.0;
+        let requests: Vec<PlanRequest> = picks.iter().map(|(a, b)| PlanRequest {
+            start: *a.get(&free), goal: *b.get(&free), heuristic: Heuristic::Octile,
+            engine: Engine::Jps, explored: false,
+        }).collect();
+        let mut answers = vec![None; requests.len()];
+        group.plan_all(&requests, &mut |i, outcome| answers[i] = Some(outcome.unwrap())).unwrap();
+        for (request, answer) in requests.iter().zip(answers) {
+            let answer = answer.expect("every request answered");
+            let reference = weighted_dijkstra(&grid, rules, request.start, |p, q, length| {
+                length * 0.5 * (factor(p) + factor(q))
+            });
+            let best = reference[(request.goal.y * size + request.goal.x) as usize];
+            match &answer.path {
+                None => prop_assert!(best.is_infinite()),
+                Some(path) => {
+                    prop_assert!((path.cost - best).abs() < 1e-9, "{:?}: {} against {best}", answer.answered_by, path.cost);
+                    search::moves::check_path(&grid, rules, &path.cells).unwrap();
+                }
+            }
+            prop_assert_eq!(answer.engine, Engine::Astar);
+        }
+    }
+}
+
 /// With weight, a path leaves a costly band that a path without weight crosses.
 #[test]
 fn a_weighted_path_goes_around_a_costly_band() {

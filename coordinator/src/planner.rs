@@ -211,18 +211,27 @@ pub enum Mode {
 }
 
 /// The planner `mode` asks for, on `grid` (a group's workers are started and up), prepared
-/// for queries with `engine` ([`InProcessPlanner::prepare`]).
+/// for queries with `engine` ([`InProcessPlanner::prepare`]), its moves weighted by `costs`
+/// (a cost layer and its weight) when given.
 pub fn start_planner(
     grid: Grid,
     rules: MoveRules,
     mode: Mode,
     engine: Engine,
+    costs: Option<(&CostLayer, f64)>,
 ) -> Result<Box<dyn Planner>, GroupError> {
+    let mut local = InProcessPlanner::new(grid, rules);
+    if let Some((layer, weight)) = costs {
+        local = local.with_costs(layer, weight);
+    }
     Ok(match mode {
-        Mode::InProcess => Box::new(InProcessPlanner::prepared(grid, rules, engine)),
-        Mode::Group(options) => Box::new(crate::group::GroupPlanner::start(
-            grid, rules, options, engine,
-        )?),
+        Mode::InProcess => {
+            local.prepare(engine);
+            Box::new(local)
+        }
+        Mode::Group(options) => {
+            Box::new(crate::group::GroupPlanner::start(local, options, engine)?)
+        }
     })
 }
 
@@ -270,6 +279,20 @@ impl InProcessPlanner {
         self.costs.as_ref()
     }
 
+    /// The graph its searches run on (weighted by its costs, when it has any).
+    pub fn view(&self) -> GraphView<'_> {
+        weighted(&self.graph, &self.costs)
+    }
+
+    /// The engine that answers `request` here: A* on weighted moves (jump point search
+    /// assumes uniform ones), else the one asked for where it applies.
+    pub fn engine_for(&self, request: &PlanRequest) -> Engine {
+        match self.costs {
+            Some(_) => Engine::Astar,
+            None => request.engine.resolve(self.rules(), request.heuristic),
+        }
+    }
+
     /// A planner that has built what `engine` needs ([`Self::prepare`]).
     pub fn prepared(grid: Grid, rules: MoveRules, engine: Engine) -> Self {
         let mut planner = Self::new(grid, rules);
@@ -280,6 +303,9 @@ impl InProcessPlanner {
     /// Builds what `engine` needs for every terrain of the map (the jump tables of `jps+`:
     /// tens of milliseconds on a million cells), so that no query pays for it.
     pub fn prepare(&mut self, engine: Engine) {
+        if self.costs.is_some() {
+            return; // A* runs for every query: no tables to build
+        }
         let engine = engine.resolve(self.rules(), Heuristic::Octile);
         let grid = &self.grid;
         let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
@@ -319,11 +345,7 @@ impl InProcessPlanner {
     ) -> Result<Option<PlanOutcome>, PlanError> {
         let started = Instant::now();
         self.grid.check_query(request.start, request.goal)?;
-        let engine = match self.costs {
-            // Jump point search assumes moves of uniform cost.
-            Some(_) => Engine::Astar,
-            None => request.engine.resolve(self.rules(), request.heuristic),
-        };
+        let engine = self.engine_for(&request);
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
         let outcome = match engine {
             Engine::Astar if fresh => astar_within(

@@ -94,6 +94,7 @@ impl CostLayer {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MoveCosts {
     per_node: Vec<u8>,
+    weight: f64,
     factors: Factors,
 }
 
@@ -130,8 +131,13 @@ impl MoveCosts {
         }
         Self {
             per_node,
+            weight,
             factors: factors(weight),
         }
+    }
+
+    pub fn weight(&self) -> f64 {
+        self.weight
     }
 
     /// Each node's cost over the padded grid (what a worker gets in shared memory).

@@ -119,8 +119,8 @@ wire_enum! {
 }
 
 /// Header of the shared map. The payload is the mask table of [`search::Graph`], then the
-/// terrain code of every node ([`search::Grid::padded_terrain_codes`]), both over the padded
-/// grid: the workers build jump point maps from the terrain.
+/// terrain code of every node ([`search::Grid::padded_terrain_codes`]), then with costs each
+/// node's cost, all over the padded grid: the workers build jump point maps from the terrain.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
 #[type_name("twinstar::MapHeader")]
@@ -133,6 +133,9 @@ pub struct MapHeader {
     /// Counts the maps the group has had, from 0: a start command names the version its
     /// query is for, and a worker on an older one takes the newer map first.
     pub version: u64,
+    /// The weight of traversal costs ([`search::costs`]); when above 0 the payload ends
+    /// with each node's cost, and every query runs A*.
+    pub cost_weight: f64,
 }
 
 /// From the coordinator to both workers of a pair.

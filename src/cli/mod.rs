@@ -17,7 +17,8 @@ use coordinator::Planner;
 use coordinator::bench::Settings;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
-use search::range::{COORDINATE, RESOLUTION};
+use search::costs::CostLayer;
+use search::range::{COORDINATE, RESOLUTION, Range};
 use search::{Cell, Connectivity, Engine, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
 use shared::robot::{self, Robot};
@@ -161,6 +162,16 @@ impl SearchArgs {
     /// The planner these options ask for, on `grid`, ready for the engine `queries` default
     /// to.
     fn planner(&self, grid: Grid, queries: Queries) -> anyhow::Result<Box<dyn Planner>> {
+        self.planner_on_costs(grid, queries, None)
+    }
+
+    /// The planner, its moves weighted by a cost layer and its weight when given.
+    fn planner_on_costs(
+        &self,
+        grid: Grid,
+        queries: Queries,
+        costs: Option<(&CostLayer, f64)>,
+    ) -> anyhow::Result<Box<dyn Planner>> {
         if self.mode == Mode::Group && coordinator::group::interrupted() {
             return Err(coordinator::group::GroupError::Interrupted.into());
         }
@@ -187,6 +198,7 @@ impl SearchArgs {
             self.rules(),
             mode,
             engine,
+            costs,
         )?)
     }
 
@@ -322,6 +334,42 @@ struct RobotArgs {
     control_period: f64,
     #[command(flatten)]
     scale: ScaleArg,
+}
+
+/// Planning on traversal costs: nav2's inflation layer of the map's obstacles.
+#[derive(Debug, Clone, Args)]
+struct CostArgs {
+    /// Weigh distance against the cost of the cells passed: a move costs its length times
+    /// 1 + W * (the mean of its ends' costs) / 252, the costs those of nav2's inflation
+    /// layer for the robot (--robot-radius); 0 plans on distance alone. With it the map is
+    /// grown by the robot's radius, A* runs, and the answer reports the path's cost
+    /// integral and clearance.
+    #[arg(long, value_name = "W", help = COST_WEIGHT.help("Weight of traversal costs against distance"),
+          value_parser = |s: &str| COST_WEIGHT.parse(s))]
+    cost_weight: Option<f64>,
+    /// How far from obstacles costs reach, metres (nav2's inflation_radius).
+    #[arg(long, value_name = "METRES", default_value_t = 0.55)]
+    inflation_radius: f64,
+    /// How fast costs fall off away from the robot's radius, per metre (nav2's
+    /// cost_scaling_factor).
+    #[arg(long, value_name = "PER_METRE", default_value_t = 10.0)]
+    cost_scaling_factor: f64,
+}
+
+/// From no weight to costs a hundred times the distance.
+const COST_WEIGHT: Range = Range::new("cost weight", 0.0, 100.0, "");
+
+impl CostArgs {
+    /// The inflation for a robot of `radius` metres, checked.
+    fn inflation(&self, radius: f64) -> anyhow::Result<costmap::Inflation> {
+        let inflation = costmap::Inflation {
+            inscribed_radius: radius,
+            inflation_radius: self.inflation_radius,
+            cost_scaling_factor: self.cost_scaling_factor,
+        };
+        inflation.check().map_err(Usage::from)?;
+        Ok(inflation)
+    }
 }
 
 /// `--resolution`, for maps that carry no scale.

@@ -1,7 +1,8 @@
 //! `twinstar plan`.
 
 use super::{
-    PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell, parse_point,
+    CostArgs, PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell,
+    parse_point,
 };
 use crate::exit::Exit;
 use crate::picture::Scene;
@@ -52,6 +53,8 @@ pub struct PlanArgs {
     #[command(flatten)]
     robot: RobotArgs,
     #[command(flatten)]
+    costs: CostArgs,
+    #[command(flatten)]
     picture: PictureArgs,
     /// Print the result as JSON (schema in the README).
     #[arg(long)]
@@ -96,6 +99,18 @@ struct PlanJson<'a> {
     /// With --smooth: the robot, and what smoothing and tracking made of the path.
     robot: Option<Robot>,
     smooth: Option<&'a Outcome>,
+    /// With --cost-weight: the weight, and the path's figures on the cost layer.
+    costs: Option<CostsJson>,
+}
+
+/// The path on the cost layer.
+#[derive(Debug, serde::Serialize)]
+struct CostsJson {
+    weight: f64,
+    inflation_radius: f64,
+    cost_scaling_factor: f64,
+    #[serde(flatten)]
+    path: costmap::PathCosts,
 }
 
 /// `twinstar demo`: the main job on the embedded map, with the process group.
@@ -105,6 +120,8 @@ pub struct DemoArgs {
     pub(super) search: SearchArgs,
     #[command(flatten)]
     robot: RobotArgs,
+    #[command(flatten)]
+    costs: CostArgs,
     #[command(flatten)]
     picture: PictureArgs,
 }
@@ -132,6 +149,7 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
         },
         &args.search,
         &args.robot,
+        &args.costs,
         &picture,
     )?;
     for path in [&picture.svg, &picture.png].into_iter().flatten() {
@@ -191,13 +209,14 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         track: args.track,
         json: args.json,
     };
-    execute(job, &args.search, &args.robot, &args.picture)
+    execute(job, &args.search, &args.robot, &args.costs, &args.picture)
 }
 
 fn execute(
     job: Job,
     search: &SearchArgs,
     robot_args: &RobotArgs,
+    cost_args: &CostArgs,
     picture: &PictureArgs,
 ) -> anyhow::Result<Exit> {
     let Job {
@@ -215,7 +234,18 @@ fn execute(
     grid.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
     let obstacles = grid.clone();
-    let grid = if smoothing {
+    // Costs are nav2's inflation of the obstacles for the robot, planned on the map grown by
+    // its radius.
+    let costs = match cost_args.cost_weight {
+        Some(weight) => {
+            let inflation = cost_args.inflation(robot.radius)?;
+            let layer = costmap::inflation_layer(&obstacles, frame.resolution, &inflation)
+                .map_err(crate::exit::Usage::from)?;
+            Some((layer, weight))
+        }
+        None => None,
+    };
+    let grid = if smoothing || costs.is_some() {
         // The robot's centre must keep its radius from every obstacle.
         let inflated = tracker::clearance::inflate_for(&grid, &robot);
         inflated.check_query(start, goal).with_context(|| {
@@ -229,7 +259,11 @@ fn execute(
     } else {
         grid
     };
-    let mut planner = search.planner(grid, Queries::One)?;
+    let mut planner = search.planner_on_costs(
+        grid,
+        Queries::One,
+        costs.as_ref().map(|(layer, weight)| (layer, *weight)),
+    )?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
@@ -241,12 +275,26 @@ fn execute(
         (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, track)?),
         _ => None,
     };
+    let on_costs = match (&costs, &outcome.path) {
+        (Some((layer, weight)), Some(path)) => {
+            let distances = costmap::obstacle_distances(&obstacles);
+            let figures = costmap::path_costs(&path.cells, layer, &distances, frame.resolution);
+            Some(CostsJson {
+                weight: *weight,
+                inflation_radius: cost_args.inflation_radius,
+                cost_scaling_factor: cost_args.cost_scaling_factor,
+                path: figures,
+            })
+        }
+        _ => None,
+    };
     if json {
         let mut json = to_json(
             &*planner, &frame, &map_name, start, goal, heuristic, &outcome,
         );
         json.robot = smoothing.then_some(robot);
         json.smooth = smoothed.as_ref();
+        json.costs = on_costs;
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print_text(
@@ -254,6 +302,16 @@ fn execute(
         );
         if let Some(smoothed) = &smoothed {
             print_smooth(smoothed, &robot);
+        }
+        if let Some(c) = &on_costs {
+            println!(
+                "costs       weight {}: length {:.3} m, cost integral {:.1}, clearance min {:.3} m, mean {:.3} m",
+                c.weight,
+                c.path.length_m,
+                c.path.cost_integral,
+                c.path.min_clearance_m,
+                c.path.mean_clearance_m
+            );
         }
     }
     if picture.wanted() {
@@ -371,6 +429,7 @@ fn to_json<'a>(
         group: outcome.group,
         robot: None,
         smooth: None,
+        costs: None,
     }
 }
 

@@ -19,6 +19,7 @@ use iceoryx2::waitset::WaitSetRunResult;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use ports::Ports;
 use query::{Carry, Step, Worker};
+use search::costs::{CostView, Factors};
 use search::grid::check_size;
 use search::{Engine, GraphView, GridError, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
@@ -52,7 +53,7 @@ pub enum WorkerError {
     #[error("the coordinator (pid {0}) is gone")]
     Orphaned(u32),
     #[error(
-        "the shared map is malformed: {width}x{height} needs {expected} bytes (masks and terrain), got {found}"
+        "the shared map is malformed: {width}x{height} needs {expected} bytes (masks, terrain and any costs), got {found}"
     )]
     MapLength {
         width: u32,
@@ -66,6 +67,8 @@ pub enum WorkerError {
     MapEngine(u32),
     #[error("a start command names map version {0}, and no such map came")]
     MapMissing(u64),
+    #[error("the shared map's cost weight {0} is not a finite number from 0")]
+    CostWeight(f64),
 }
 
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
@@ -136,7 +139,12 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
             }
         };
         let header = *map.user_header();
-        let shared = map_view(header, map.payload())?;
+        let weight = header.cost_weight;
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(WorkerError::CostWeight(weight));
+        }
+        let factors = search::costs::factors(weight);
+        let shared = map_view(header, map.payload(), &factors)?;
         let engine =
             Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
         let mut worker = Worker::new::<D>(args.pair, shared, header.version, carry);
@@ -162,20 +170,29 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
 
 /// The shared map, checked before use: it comes from another process. The payload is the
 /// mask table, then the terrain code of every node, both over the padded grid.
-fn map_view(header: MapHeader, payload: &[u8]) -> Result<SharedMap<'_>, WorkerError> {
+fn map_view<'a>(
+    header: MapHeader,
+    payload: &'a [u8],
+    factors: &'a Factors,
+) -> Result<SharedMap<'a>, WorkerError> {
     check_size(header.width, header.height)?;
     let nodes = (header.width as usize + 2) * (header.height as usize + 2);
-    if payload.len() != 2 * nodes {
+    let weighted = header.cost_weight > 0.0;
+    let layers = if weighted { 3 } else { 2 };
+    if payload.len() != layers * nodes {
         return Err(WorkerError::MapLength {
             width: header.width,
             height: header.height,
-            expected: 2 * nodes,
+            expected: layers * nodes,
             found: payload.len(),
         });
     }
-    let (masks, terrain) = payload.split_at(nodes);
-    Ok(SharedMap {
-        graph: GraphView::new(header.width, header.height, masks),
-        terrain,
-    })
+    let (masks, rest) = payload.split_at(nodes);
+    let (terrain, costs) = rest.split_at(nodes);
+    let graph = GraphView::new(header.width, header.height, masks);
+    let graph = match weighted {
+        true => graph.with_costs(CostView::new(costs, factors)),
+        false => graph,
+    };
+    Ok(SharedMap { graph, terrain })
 }

@@ -234,7 +234,10 @@ impl<'map> Worker<'map> {
             }
         };
         let (root, target) = (self.ends)(job.start, job.goal);
-        let ends_valid = graph.is_map_node(job.start)
+        // Jump point search assumes moves of uniform cost.
+        let engine_valid = !(graph.is_weighted() && job.engine.is_jump_point_search());
+        let ends_valid = engine_valid
+            && graph.is_map_node(job.start)
             && graph.is_map_node(job.goal)
             // Jump point search runs on the map of the root's terrain.
             && Terrain::from_code(self.map.terrain[root as usize]).is_some_and(Terrain::is_passable);

@@ -94,7 +94,8 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                     MeetRule::Optimal => experiment.engine,
                     MeetRule::Paper => Engine::Astar,
                 };
-                let group = GroupPlanner::start(grid.clone(), rules, options, engine)?;
+                let local = InProcessPlanner::new(grid.clone(), rules);
+                let group = GroupPlanner::start(local, options, engine)?;
                 Ok(Box::new(group))
             };
             let mut planners: [Box<dyn Planner>; 3] = [

@@ -31,6 +31,7 @@ use pairs::Starting;
 use ports::Ports;
 use query::{Active, Pending, Routed};
 use router::{Route, Router, Took};
+use search::costs::MoveCosts;
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::robot::Robot;
 use shared::*;
@@ -124,12 +125,11 @@ pub struct GroupPlanner {
 }
 
 impl GroupPlanner {
-    /// Starts the workers and shares the map with them.
-    /// Starts the group on `grid`: the coordinator and the workers prepare for queries
-    /// with `engine` ([`InProcessPlanner::prepare`]).
+    /// Starts the group on the map (and the costs) of `local`, the coordinator's own
+    /// planner: the coordinator and the workers prepare for queries with `engine`
+    /// ([`InProcessPlanner::prepare`]).
     pub fn start(
-        grid: Grid,
-        rules: MoveRules,
+        local: InProcessPlanner,
         options: GroupOptions,
         engine: Engine,
     ) -> Result<Self, GroupError> {
@@ -139,13 +139,14 @@ impl GroupPlanner {
         if removed > 0 {
             tracing::info!(removed, "removed the files of crashed groups");
         }
-        let local = InProcessPlanner::new(grid, rules);
         let pairs = options.pairs.max(1);
         let group = GroupId::fresh();
         let files = GroupFiles::new(&group)?;
         let node = group.node("coordinator")?;
         files.make_private()?;
-        let map_len = 2 * local.graph().view().masks().len();
+        // Move masks, terrain and, with costs, each node's cost.
+        let layers = if local.costs().is_some() { 3 } else { 2 };
+        let map_len = layers * local.graph().view().masks().len();
         let ports = Ports::create(&node, pairs, map_len)?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let mut planner = Self {
@@ -175,16 +176,24 @@ impl GroupPlanner {
     /// Sends the coordinator's map to every worker, which prepares it for `engine` (as the
     /// coordinator does meanwhile): the move table, then the terrain of every node.
     fn share_map(&mut self, engine: Engine) -> Result<(), GroupError> {
-        let engine = engine.resolve(self.local.rules(), Heuristic::Octile);
+        let costs = self.local.costs();
+        let engine = match costs {
+            Some(_) => Engine::Astar,
+            None => engine.resolve(self.local.rules(), Heuristic::Octile),
+        };
         let grid = self.local.grid();
         let header = MapHeader {
             width: grid.width(),
             height: grid.height(),
             engine: engine.code(),
             version: self.map_version,
+            cost_weight: costs.map_or(0.0, MoveCosts::weight),
         };
         let mut map = self.local.graph().view().masks().to_vec();
         map.extend(grid.padded_terrain_codes());
+        if let Some(costs) = costs {
+            map.extend_from_slice(costs.per_node());
+        }
         self.ports.map.send_slice(header, &map)?;
         self.local.prepare(engine);
         Ok(())
@@ -456,6 +465,7 @@ impl Planner for GroupPlanner {
         );
         check_same_size(self.local.grid(), &grid)?;
         self.unless_broken(|group| {
+            // A server's planner has no costs yet (its patches carry none).
             group.local = InProcessPlanner::new(grid, group.local.rules());
             group.map_version += 1;
             // The tracker takes the new terrain with the next path to smooth.

@@ -112,9 +112,7 @@ impl GroupPlanner {
     pub(super) fn engine_for(&self, request: &PlanRequest) -> Engine {
         match self.options.meet {
             MeetRule::Paper => Engine::Astar,
-            MeetRule::Optimal => request
-                .engine
-                .resolve(self.local.rules(), request.heuristic),
+            MeetRule::Optimal => self.local.engine_for(request),
         }
     }
 
@@ -485,7 +483,6 @@ impl GroupPlanner {
         // The start was checked with the query: the move table checks the rest.
         let cost = self
             .local
-            .graph()
             .view()
             .path_cost(&nodes)
             .map_err(|source| ProtocolError::InvalidPath { query, source })?;

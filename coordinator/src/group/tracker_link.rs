@@ -37,6 +37,7 @@ impl Tracker {
             // The tracker prepares no search.
             engine: search::Engine::Astar.code(),
             version,
+            cost_weight: 0.0,
         };
         self.terrain
             .publish_slice(header, &obstacles.terrain_codes())?;

@@ -198,6 +198,76 @@ fn a_server_for_a_robot_sends_smooth_paths_in_the_map_frame() {
     plain.stop();
 }
 
+/// A server on traversal costs answers at the weighted optimum on the map of each version
+/// (its costs computed again from the patched obstacles).
+#[test]
+fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
+    let mut obstacles = maps::default_map::default_map();
+    let (start, goal) = (
+        maps::default_map::DEFAULT_START,
+        maps::default_map::DEFAULT_GOAL,
+    );
+    let server = Server::start("costs", &["--cost-weight", "4"]);
+    let mut client = server.client();
+    assert_eq!(client.status().unwrap().cost_weight, 4.0);
+    // What the server should plan: nav2's inflation for the default robot (0.05 m) on the
+    // map grown by its radius, at weight 4.
+    let expected = |obstacles: &Grid| {
+        let robot = shared::robot::Robot::default();
+        let inflation = costmap::Inflation::nav2_defaults(robot.radius);
+        let layer = costmap::inflation_layer(obstacles, 0.05, &inflation).unwrap();
+        let grown = tracker::clearance::inflate_for(obstacles, &robot);
+        let mut planner =
+            coordinator::InProcessPlanner::new(grown, MoveRules::default()).with_costs(&layer, 4.0);
+        let request = coordinator::PlanRequest {
+            start,
+            goal,
+            heuristic: search::Heuristic::Octile,
+            engine: search::Engine::Astar,
+            explored: false,
+        };
+        coordinator::Planner::plan(&mut planner, request)
+            .unwrap()
+            .path
+            .unwrap()
+            .cost
+    };
+    let query = Query::cells([start.x, start.y], [goal.x, goal.y]);
+    let answer = client.plan(query).unwrap();
+    assert!(
+        (answer.cost - expected(&obstacles)).abs() < 1e-9,
+        "{}",
+        answer.cost
+    );
+    assert_eq!(answer.engine, EngineChoice::Astar);
+    // A block in the middle of the map moves the costs with it.
+    let block = MapPatch {
+        version: 1,
+        publisher: 0,
+        x: 28,
+        y: 18,
+        width: 6,
+        height: 6,
+    };
+    client
+        .patch_map(block, &[CellState::Blocked.code() as u8; 36])
+        .unwrap();
+    for y in 18..24 {
+        for x in 28..34 {
+            obstacles.set_passable(Cell::new(x, y), false);
+        }
+    }
+    let patched = client.plan(query).unwrap();
+    assert_eq!(patched.map_version, 1);
+    assert!(patched.cost > answer.cost + 1e-6, "{} against {}", patched.cost, answer.cost);
+    assert!(
+        (patched.cost - expected(&obstacles)).abs() < 1e-9,
+        "{}",
+        patched.cost
+    );
+    server.stop();
+}
+
 #[test]
 fn a_call_without_a_server_fails_at_once_and_names_it() {
     let started = Instant::now();

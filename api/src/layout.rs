@@ -141,6 +141,7 @@ pub fn layout() -> Layout {
                     resolution,
                     origin,
                     robot_radius,
+                    cost_weight,
                     pid,
                     width,
                     height,

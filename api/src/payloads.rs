@@ -240,6 +240,9 @@ pub struct ServerStatus {
     /// The radius of the robot the server plans for (its map grown by it, smoothing
     /// offered), metres; 0 when it plans on the map as it is.
     pub robot_radius: f64,
+    /// The weight of the traversal costs its moves are weighted by (0: distance alone); an
+    /// answer's `cost` is then the weighted cost.
+    pub cost_weight: f64,
     /// The server's process id: a client that waits for an answer checks that it lives.
     pub pid: u32,
     pub width: u32,

@@ -150,9 +150,16 @@ pub trait Planner {
         Ok(tracker::pipeline::run(obstacles, path, robot, track))
     }
 
-    /// Plans on `grid`, of the same size as the map it replaces, from now on, prepared for
-    /// queries with `engine`. Called between queries (none is in flight).
-    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError>;
+    /// Plans on `grid`, of the same size as the map it replaces, from now on, its moves
+    /// weighted by `costs` when given (as they were or were not before: the layout of a
+    /// group's shared map does not change), prepared for queries with `engine`. Called
+    /// between queries (none is in flight).
+    fn replace_map(
+        &mut self,
+        grid: Grid,
+        engine: Engine,
+        costs: Option<(&CostLayer, f64)>,
+    ) -> Result<(), PlanError>;
 
     /// Answers many queries, calling `done` with each request's index as its answer is
     /// ready (not necessarily in order: a planner may work on several at once). Errors of
@@ -220,10 +227,7 @@ pub fn start_planner(
     engine: Engine,
     costs: Option<(&CostLayer, f64)>,
 ) -> Result<Box<dyn Planner>, GroupError> {
-    let mut local = InProcessPlanner::new(grid, rules);
-    if let Some((layer, weight)) = costs {
-        local = local.with_costs(layer, weight);
-    }
+    let mut local = InProcessPlanner::new(grid, rules).weighted_by(costs);
     Ok(match mode {
         Mode::InProcess => {
             local.prepare(engine);
@@ -272,6 +276,14 @@ impl InProcessPlanner {
     pub fn with_costs(self, layer: &CostLayer, weight: f64) -> Self {
         let costs = (weight > 0.0).then(|| MoveCosts::new(&self.grid, layer, weight));
         Self { costs, ..self }
+    }
+
+    /// [`Self::with_costs`] when `costs` (a layer and its weight) are given.
+    pub fn weighted_by(self, costs: Option<(&CostLayer, f64)>) -> Self {
+        match costs {
+            Some((layer, weight)) => self.with_costs(layer, weight),
+            None => self,
+        }
     }
 
     /// The move costs, when moves are weighted.
@@ -424,9 +436,15 @@ impl Planner for InProcessPlanner {
         Ok(outcome.expect("a search without a limit finishes"))
     }
 
-    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError> {
+    fn replace_map(
+        &mut self,
+        grid: Grid,
+        engine: Engine,
+        costs: Option<(&CostLayer, f64)>,
+    ) -> Result<(), PlanError> {
         check_same_size(&self.grid, &grid)?;
-        *self = Self::prepared(grid, self.rules(), engine);
+        *self = Self::new(grid, self.rules()).weighted_by(costs);
+        self.prepare(engine);
         Ok(())
     }
 }

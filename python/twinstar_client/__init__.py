@@ -80,6 +80,8 @@ class Status:
     origin: Tuple[float, float, float]
     # The radius of the robot the server plans for (0: the map as it is).
     robot_radius: float
+    # The weight of traversal costs (0: distance alone; else `cost` is the weighted cost).
+    cost_weight: float
     pairs: int
     pid: int
 
@@ -306,6 +308,7 @@ def _status(s) -> Status:
         resolution=s.resolution,
         origin=tuple(s.origin),
         robot_radius=s.robot_radius,
+        cost_weight=s.cost_weight,
         pairs=s.pairs,
         pid=s.pid,
     )

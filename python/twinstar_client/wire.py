@@ -100,6 +100,7 @@ class ServerStatus(_Payload):
         ("resolution", ctypes.c_double),
         ("origin", ctypes.c_double * 3),
         ("robot_radius", ctypes.c_double),
+        ("cost_weight", ctypes.c_double),
         ("pid", ctypes.c_uint32),
         ("width", ctypes.c_uint32),
         ("height", ctypes.c_uint32),

@@ -270,6 +270,7 @@ fn status_json(status: &twinstar_client::ServerStatus) -> serde_json::Value {
         "origin": status.origin,
         "pairs": status.pairs,
         "robot_radius": (status.robot_radius > 0.0).then_some(status.robot_radius),
+        "cost_weight": (status.cost_weight > 0.0).then_some(status.cost_weight),
         "patches_applied": status.patches_applied,
     })
 }

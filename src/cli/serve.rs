@@ -7,11 +7,11 @@
 //! error line naming it, and the planner goes on; a worker that crashes is replaced and the
 //! query run again.
 
-use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
+use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
-use coordinator::service::ServeOptions;
+use coordinator::service::{CostOptions, ServeOptions};
 use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
@@ -46,6 +46,8 @@ pub struct ServeArgs {
     smooth: bool,
     #[command(flatten)]
     robot: RobotArgs,
+    #[command(flatten)]
+    costs: CostArgs,
     /// Include each path's cells in its answer (stdin mode; the service always sends them).
     #[arg(long)]
     paths: bool,
@@ -104,16 +106,34 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             (grid, frame)
         }
     };
-    let robot = match args.smooth {
+    // Costs, like smoothing, plan for the robot: on the map grown by its radius.
+    let robot = match args.smooth || args.costs.cost_weight.is_some() {
         true => Some(args.robot.robot(frame.resolution)?),
         false => None,
+    };
+    let costs = match (args.costs.cost_weight, &robot) {
+        (Some(weight), Some(robot)) => Some(CostOptions {
+            inflation: args.costs.inflation(robot.radius)?,
+            weight,
+        }),
+        _ => None,
+    };
+    let layer = match &costs {
+        Some(c) => Some(
+            costmap::inflation_layer(&grid, frame.resolution, &c.inflation)
+                .map_err(crate::exit::Usage::from)?,
+        ),
+        None => None,
     };
     let obstacles = grid.clone();
     let grid = match &robot {
         Some(robot) => tracker::clearance::inflate_for(&grid, robot),
         None => grid,
     };
-    let mut planner = args.search.planner(grid, Queries::Many)?;
+    let weighted = layer.as_ref().zip(costs.map(|c| c.weight));
+    let mut planner = args
+        .search
+        .planner_on_costs(grid, Queries::Many, weighted)?;
     let settings = args.search.settings(Queries::Many)?;
     if let Some(name) = args.name {
         let options = ServeOptions {
@@ -121,6 +141,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             defaults: settings,
             pairs: planner.pairs() as u32,
             robot,
+            costs,
         };
         let served = coordinator::service::serve(&mut *planner, obstacles, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");

@@ -31,7 +31,7 @@ use pairs::Starting;
 use ports::Ports;
 use query::{Active, Pending, Routed};
 use router::{Route, Router, Took};
-use search::costs::MoveCosts;
+use search::costs::{CostLayer, MoveCosts};
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::robot::Robot;
 use shared::*;
@@ -458,15 +458,21 @@ impl Planner for GroupPlanner {
 
     /// The workers take the new map between two queries, in place: each finds the new version
     /// in its next start command and maps the new sample before it starts.
-    fn replace_map(&mut self, grid: Grid, engine: Engine) -> Result<(), PlanError> {
+    fn replace_map(
+        &mut self,
+        grid: Grid,
+        engine: Engine,
+        costs: Option<(&CostLayer, f64)>,
+    ) -> Result<(), PlanError> {
         assert!(
             self.pairs.iter().all(Option::is_none) && self.retry.is_empty(),
             "the map changes only between queries"
         );
         check_same_size(self.local.grid(), &grid)?;
         self.unless_broken(|group| {
-            // A server's planner has no costs yet (its patches carry none).
-            group.local = InProcessPlanner::new(grid, group.local.rules());
+            let weighted = group.local.costs().is_some();
+            assert_eq!(weighted, costs.is_some(), "the shared map keeps its layout");
+            group.local = InProcessPlanner::new(grid, group.local.rules()).weighted_by(costs);
             group.map_version += 1;
             // The tracker takes the new terrain with the next path to smooth.
             group.share_map(engine)

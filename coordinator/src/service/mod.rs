@@ -41,6 +41,16 @@ pub struct ServeOptions {
     /// The robot the server plans for: its planner's map is the obstacle map grown by the
     /// robot's radius, and queries may ask for smooth paths. `None`: the map as it is.
     pub robot: Option<Robot>,
+    /// Traversal costs the planner's moves are weighted by (it was started with them): the
+    /// inflation of the obstacle map, computed again after every patch, and its weight.
+    pub costs: Option<CostOptions>,
+}
+
+/// A server's traversal costs.
+#[derive(Debug, Clone, Copy)]
+pub struct CostOptions {
+    pub inflation: costmap::Inflation,
+    pub weight: f64,
 }
 
 /// What the server did, for its last log line.
@@ -57,6 +67,8 @@ pub enum ServeError {
     Service(#[from] ServiceError),
     #[error(transparent)]
     Plan(#[from] PlanError),
+    #[error(transparent)]
+    Inflation(costmap::InflationError),
 }
 
 /// Serves `planner`, whose map is `obstacles` (grown by the robot's radius when the options
@@ -75,6 +87,7 @@ pub fn serve(
         resolution: frame.resolution,
         origin: frame.origin,
         robot_radius: options.robot.map_or(0.0, |robot| robot.radius),
+        cost_weight: options.costs.map_or(0.0, |costs| costs.weight),
         pid: std::process::id(),
         width: obstacles.width(),
         height: obstacles.height(),
@@ -123,7 +136,15 @@ pub fn serve(
                 Some(robot) => tracker::clearance::inflate_for(&obstacles, robot),
                 None => obstacles.clone(),
             };
-            planner.replace_map(grid, options.defaults.engine)?;
+            let layer = match &options.costs {
+                Some(costs) => Some(
+                    costmap::inflation_layer(&obstacles, frame.resolution, &costs.inflation)
+                        .map_err(ServeError::Inflation)?,
+                ),
+                None => None,
+            };
+            let costs = layer.as_ref().zip(options.costs.map(|c| c.weight));
+            planner.replace_map(grid, options.defaults.engine, costs)?;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {

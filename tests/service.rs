@@ -259,7 +259,12 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
     }
     let patched = client.plan(query).unwrap();
     assert_eq!(patched.map_version, 1);
-    assert!(patched.cost > answer.cost + 1e-6, "{} against {}", patched.cost, answer.cost);
+    assert!(
+        patched.cost > answer.cost + 1e-6,
+        "{} against {}",
+        patched.cost,
+        answer.cost
+    );
     assert!(
         (patched.cost - expected(&obstacles)).abs() < 1e-9,
         "{}",

@@ -19,6 +19,7 @@ mod codes;
 pub mod folder;
 pub mod layout;
 mod payloads;
+pub mod process;
 pub mod services;
 
 pub use codes::*;

@@ -8,6 +8,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
+use twinstar_api::process::process_alive;
 use twinstar_api::services::{self, Access, failed};
 use twinstar_api::{
     Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, Smoothing, Status,
@@ -75,7 +76,7 @@ impl Connection {
             }
             std::thread::sleep(Duration::from_millis(1));
         };
-        if !alive(server.pid) {
+        if !process_alive(server.pid) {
             return Err(no_server()); // the status a crashed server left
         }
         let open = |e: services::ServiceError| match e {
@@ -240,7 +241,7 @@ impl Connection {
     /// Fails when the server died or `deadline` has passed.
     fn check_server(&mut self, deadline: Instant) -> Result<(), ClientError> {
         self.refresh_status()?;
-        if !alive(self.server.pid) {
+        if !process_alive(self.server.pid) {
             return Err(ClientError::ServerDied {
                 name: self.name.clone(),
                 pid: self.server.pid,
@@ -301,27 +302,4 @@ fn answer(header: PlanAnswer, payload: &[Point]) -> Result<Answer, ClientError> 
         expansions: header.expansions,
         server_time: Duration::from_secs_f64(header.server_us.max(0.0) / 1e6),
     })
-}
-
-/// Whether the process `pid` lives (a zombie counts as gone: it answers nothing).
-fn alive(pid: u32) -> bool {
-    let Ok(pid) = libc::pid_t::try_from(pid) else {
-        return false;
-    };
-    // SAFETY: signal 0 only checks that the process exists and may be signalled.
-    let exists = unsafe { libc::kill(pid, 0) } == 0;
-    exists && !zombie(pid)
-}
-
-fn zombie(pid: libc::pid_t) -> bool {
-    std::fs::read_to_string(format!("/proc/{pid}/stat"))
-        .ok()
-        .and_then(|stat| {
-            let after_name = stat.rsplit_once(')')?.1;
-            after_name
-                .split_whitespace()
-                .next()
-                .map(|state| state == "Z")
-        })
-        .unwrap_or(false)
 }

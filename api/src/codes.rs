@@ -10,7 +10,9 @@ pub struct UnknownCode {
 }
 
 /// An enum that travels as a `u32` code: `code`, `from_code` (which refuses unknown codes),
-/// `name` and `ALL` (for the layout table the Python client is checked against).
+/// `name`, `Display`, and `ALL` and `KIND` (for the layout table other languages are checked
+/// against). The service's codes and the process group's (`shared::messages`) are made by it.
+#[macro_export]
 macro_rules! code_enum {
     ($(#[$meta:meta])* pub enum $name:ident as $kind:literal {
         $($(#[$vmeta:meta])* $variant:ident = $code:literal, $text:literal;)+
@@ -31,10 +33,10 @@ macro_rules! code_enum {
                 }
             }
 
-            pub fn from_code(code: u32) -> Result<Self, UnknownCode> {
+            pub fn from_code(code: u32) -> Result<Self, $crate::UnknownCode> {
                 match code {
                     $($code => Ok(Self::$variant),)+
-                    _ => Err(UnknownCode { kind: $kind, code }),
+                    _ => Err($crate::UnknownCode { kind: $kind, code }),
                 }
             }
 

@@ -46,9 +46,4 @@ pub fn ipc_err<E: Error + Send + Sync + 'static>(
 
 /// A code on the wire that is none of its kind's values: the message came from a broken or
 /// hostile peer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("unknown {kind} code {code}")]
-pub struct UnknownCode {
-    pub kind: &'static str,
-    pub code: u32,
-}
+pub use twinstar_api::UnknownCode;

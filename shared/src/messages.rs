@@ -2,7 +2,7 @@
 //! is written once into shared memory and read in place by the receiver. Kinds travel as
 //! `u32` codes, never as Rust enums: the bytes come from another process, and an enum with an
 //! unknown discriminant would be undefined behaviour. Each code has its enum here
-//! ([`wire_enum!`]); messages are built and read through them, so no raw code leaves this file.
+//! ([`twinstar_api::code_enum!`]); messages are built and read through them, so no raw code leaves this file.
 
 use crate::error::UnknownCode;
 use crate::robot::Robot;
@@ -11,43 +11,7 @@ pub use search::NO_NODE;
 use search::{Engine, Heuristic, NodeId};
 use std::time::Duration;
 
-/// An enum that travels as a `u32` code: `code`, `from_code` (which refuses unknown codes)
-/// and `name` (for logs, flags and service names).
-macro_rules! wire_enum {
-    ($(#[$meta:meta])* $vis:vis enum $name:ident as $kind:literal {
-        $($(#[$vmeta:meta])* $variant:ident = $code:literal, $text:literal;)+
-    }) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-        $vis enum $name {
-            $($(#[$vmeta])* $variant,)+
-        }
-
-        impl $name {
-            /// The code carried in messages.
-            pub const fn code(self) -> u32 {
-                match self {
-                    $(Self::$variant => $code,)+
-                }
-            }
-
-            pub fn from_code(code: u32) -> Result<Self, UnknownCode> {
-                match code {
-                    $($code => Ok(Self::$variant),)+
-                    _ => Err(UnknownCode { kind: $kind, code }),
-                }
-            }
-
-            pub const fn name(self) -> &'static str {
-                match self {
-                    $(Self::$variant => $text,)+
-                }
-            }
-        }
-    };
-}
-
-wire_enum! {
+twinstar_api::code_enum! {
     /// Which half of the bidirectional search a worker runs.
     pub enum Side as "side" {
         /// From the start towards the goal.
@@ -73,7 +37,7 @@ impl Side {
     }
 }
 
-wire_enum! {
+twinstar_api::code_enum! {
     /// What a [`Command`] asks for.
     pub enum CommandKind as "command" {
         /// Start a query.
@@ -86,7 +50,7 @@ wire_enum! {
     }
 }
 
-wire_enum! {
+twinstar_api::code_enum! {
     /// When a query may stop.
     #[derive(Default, serde::Serialize)]
     #[serde(rename_all = "lowercase")]
@@ -100,7 +64,7 @@ wire_enum! {
     }
 }
 
-wire_enum! {
+twinstar_api::code_enum! {
     /// A worker's state in a [`Report`].
     pub enum WorkerState as "worker state" {
         /// Still expanding.

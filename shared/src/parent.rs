@@ -18,4 +18,3 @@ pub fn parent_alive(parent: u32) -> bool {
     let ppid = unsafe { libc::getppid() };
     ppid as u32 == parent
 }
-

@@ -143,10 +143,7 @@ impl Connection {
                 continue;
             }
             self.check_server(deadline)?;
-            let wait = deadline.saturating_duration_since(now).min(LIVENESS_CHECK);
-            self.woken
-                .timed_wait(|_| {}, wait)
-                .map_err(failed("wait for an answer"))?;
+            self.wait_for_server(deadline)?;
         }
     }
 
@@ -223,8 +220,20 @@ impl Connection {
                 return Ok(self.server);
             }
             self.check_server(deadline)?;
-            std::thread::sleep(Duration::from_micros(200));
+            self.wait_for_server(deadline)?;
         }
+    }
+
+    /// Blocks until the server wakes this client (its answer or its ack is out), for at most
+    /// the next liveness check or `deadline`.
+    fn wait_for_server(&self, deadline: Instant) -> Result<(), ClientError> {
+        let wait = deadline
+            .saturating_duration_since(Instant::now())
+            .min(LIVENESS_CHECK);
+        self.woken
+            .timed_wait(|_| {}, wait)
+            .map_err(failed("wait for the server"))?;
+        Ok(())
     }
 
     fn refresh_status(&mut self) -> Result<(), ClientError> {

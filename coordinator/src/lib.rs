@@ -8,6 +8,7 @@ pub mod bench;
 pub mod feed;
 pub mod group;
 mod planner;
+pub mod robot_map;
 pub mod service;
 
 pub use planner::{

@@ -3,6 +3,7 @@
 `TWINSTAR_BIN` names the twinstar executable (the Rust test that runs these sets it).
 """
 
+import contextlib
 import ctypes
 import json
 import os
@@ -12,7 +13,6 @@ import time
 
 import pytest
 
-import twinstar_client
 from twinstar_client import Client, NoServer, PatchRefused, Refused, ServerDied, wire
 
 BIN = os.environ.get("TWINSTAR_BIN") or os.path.join(
@@ -41,30 +41,40 @@ def test_payload_layouts_and_codes_match_the_rust_side():
     assert layout["reason_len"] == wire.REASON_LEN
 
 
-@pytest.fixture
-def server():
-    """A server on the embedded map, stopped with Ctrl-C's signal at the end."""
-    name = f"py{os.getpid()}"
+@contextlib.contextmanager
+def serving(name, *args):
+    """`twinstar serve --name NAME args` until the block ends (then Ctrl-C's signal), once
+    its status says it is up."""
     process = subprocess.Popen(
-        [BIN, "serve", "--name", name],
+        [BIN, "serve", "--name", name, *args],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    client = Client(name, timeout=0.5)
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            if client.status().pid == process.pid:
-                break
-        except NoServer:
-            pass
-        assert time.monotonic() < deadline, "the server did not come up"
-        time.sleep(0.05)
-    yield name, process
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=30) == 0, process.stderr.read()
+    try:
+        client = Client(name, timeout=0.5)
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                if client.status().pid == process.pid:
+                    break
+            except NoServer:
+                pass
+            assert time.monotonic() < deadline, "the server did not come up"
+            time.sleep(0.05)
+        yield process
+    finally:
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
+            assert process.wait(timeout=30) == 0, process.stderr.read()
+
+
+@pytest.fixture
+def server():
+    """A server on the embedded map."""
+    name = f"py{os.getpid()}"
+    with serving(name) as process:
+        yield name, process
 
 
 def reference_cost(start, goal):
@@ -113,30 +123,14 @@ def test_plans_through_a_running_server(server):
 
 def test_smooth_paths_from_a_server_for_a_robot():
     name = f"pysmooth{os.getpid()}"
-    process = subprocess.Popen(
-        [BIN, "serve", "--name", name, "--smooth"],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
-    )
-    try:
+    with serving(name, "--smooth"):
         client = Client(name, timeout=30)
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                if client.status().pid == process.pid:
-                    break
-            except NoServer:
-                assert time.monotonic() < deadline
-                time.sleep(0.05)
         answer = client.plan((2, 2), (60, 38), smooth="track", speed=0.05)
         smooth = answer.smooth
         assert smooth is not None and smooth.valid
         x, y, heading, curvature = smooth.samples[0]
         assert (x, y) == pytest.approx((2.5 * 0.05, (48 - 2.5) * 0.05))
         assert smooth.time_to_goal_s == pytest.approx(smooth.length_m / 0.05, rel=0.2)
-    finally:
-        process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=30) == 0
 
 
 def test_a_dead_server_is_reported(server):
@@ -158,9 +152,15 @@ def test_no_server_is_reported_at_once():
         Client("no spaces")
 
 
-def test_the_readme_example_runs(server):
+def test_the_readme_example_runs(server, capsys):
+    """The README's Python example as it is written, against this server (its name in
+    place of "robot")."""
     name, _ = server
-    # The README's example, with the server's name.
-    client = twinstar_client.Client(name)
-    answer = client.plan((2, 2), (60, 38))
-    assert answer.found and len(answer.path) > 2
+    readme = open(os.path.join(os.path.dirname(__file__), "..", "..", "README.md")).read()
+    example = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'Client("robot"' in example
+    exec(example.replace('Client("robot"', f'Client("{name}"'), {})
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0].split()[1] == "0", printed  # planned on the map version 0
+    assert printed[1] == "query refused: start (0, 0) is a blocked cell", printed
+    assert Client(name).status().map_version == 1  # the example's wall went in

@@ -227,6 +227,12 @@ class _Connection:
         if time.monotonic() >= deadline:
             raise Timeout(f"the twinstar server `{self.name}` did not answer in time")
 
+    def _wait_for_server(self, deadline: float):
+        """Blocks until the server wakes this client (its answer or its ack is out), for at
+        most the next liveness check or the deadline."""
+        wait = max(0.0, min(deadline - time.monotonic(), _LIVENESS_CHECK))
+        self.woken.timed_wait(iox2.Duration.from_secs_f64(wait))
+
     def plan(self, query, deadline: float) -> Answer:
         pending = self.plan_port.send_copy(query)
         self.wake_server.notify()
@@ -249,8 +255,7 @@ class _Connection:
             if now < spin_until:
                 continue
             self.check_server(deadline)
-            wait = max(0.0, min(deadline - now, _LIVENESS_CHECK))
-            self.woken.timed_wait(iox2.Duration.from_secs_f64(wait))
+            self._wait_for_server(deadline)
 
     def patch_map(self, patch, cells: bytes, deadline: float):
         if self.maps is None:
@@ -296,7 +301,7 @@ class _Connection:
                 self._refresh_status()
                 return _status(self.server)
             self.check_server(deadline)
-            time.sleep(200e-6)
+            self._wait_for_server(deadline)
 
 
 def _status(s) -> Status:

@@ -9,6 +9,7 @@ use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::bench::Settings;
+use coordinator::robot_map::robot_map;
 use coordinator::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
@@ -228,42 +229,39 @@ fn execute(
         track,
         json,
     } = job;
-    let LoadedMap { grid, frame } = map;
+    let LoadedMap {
+        grid: obstacles,
+        frame,
+    } = map;
     let Settings { heuristic, engine } = search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it.
-    grid.check_query(start, goal)?;
+    obstacles.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
-    let obstacles = grid.clone();
     // Costs are nav2's inflation of the obstacles for the robot, planned on the map grown by
     // its radius.
-    let costs = match cost_args.cost_weight {
-        Some(weight) => {
-            let inflation = cost_args.inflation(robot.radius)?;
-            let layer = costmap::inflation_layer(&obstacles, frame.resolution, &inflation)
-                .map_err(crate::exit::Usage::from)?;
-            Some((layer, weight))
-        }
+    let inflation = match cost_args.cost_weight {
+        Some(_) => Some(cost_args.inflation(robot.radius)?),
         None => None,
     };
-    let grid = if smoothing || costs.is_some() {
-        // The robot's centre must keep its radius from every obstacle.
-        let inflated = tracker::clearance::inflate_for(&grid, &robot);
-        inflated.check_query(start, goal).with_context(|| {
+    let for_robot = smoothing || inflation.is_some();
+    let map = robot_map(
+        &obstacles,
+        for_robot.then_some(&robot),
+        inflation.as_ref(),
+        frame.resolution,
+    )
+    .map_err(crate::exit::Usage::from)?;
+    if for_robot {
+        map.grid.check_query(start, goal).with_context(|| {
             format!(
                 "the robot (radius {} m, {:.2} cells) does not fit at the start or the goal",
                 robot.radius,
                 robot.radius_cells()
             )
         })?;
-        inflated
-    } else {
-        grid
-    };
-    let mut planner = search.planner_on_costs(
-        grid,
-        Queries::One,
-        costs.as_ref().map(|(layer, weight)| (layer, *weight)),
-    )?;
+    }
+    let costs = map.costs.as_ref().zip(cost_args.cost_weight);
+    let mut planner = search.planner_on_costs(map.grid, Queries::One, costs)?;
     let outcome = planner.plan(PlanRequest {
         start,
         goal,
@@ -275,12 +273,12 @@ fn execute(
         (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, track)?),
         _ => None,
     };
-    let on_costs = match (&costs, &outcome.path) {
+    let on_costs = match (costs, &outcome.path) {
         (Some((layer, weight)), Some(path)) => {
             let distances = costmap::obstacle_distances(&obstacles);
             let figures = costmap::path_costs(&path.cells, layer, &distances, frame.resolution);
             Some(CostsJson {
-                weight: *weight,
+                weight,
                 inflation_radius: cost_args.inflation_radius,
                 cost_scaling_factor: cost_args.cost_scaling_factor,
                 path: figures,

@@ -11,6 +11,7 @@ use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
+use coordinator::robot_map::robot_map;
 use coordinator::service::{CostOptions, ServeOptions};
 use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
@@ -118,22 +119,14 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         }),
         _ => None,
     };
-    let layer = match &costs {
-        Some(c) => Some(
-            costmap::inflation_layer(&grid, frame.resolution, &c.inflation)
-                .map_err(crate::exit::Usage::from)?,
-        ),
-        None => None,
-    };
-    let obstacles = grid.clone();
-    let grid = match &robot {
-        Some(robot) => tracker::clearance::inflate_for(&grid, robot),
-        None => grid,
-    };
-    let weighted = layer.as_ref().zip(costs.map(|c| c.weight));
+    let obstacles = grid;
+    let inflation = costs.as_ref().map(|c| &c.inflation);
+    let map = robot_map(&obstacles, robot.as_ref(), inflation, frame.resolution)
+        .map_err(crate::exit::Usage::from)?;
+    let weighted = map.costs.as_ref().zip(costs.map(|c| c.weight));
     let mut planner = args
         .search
-        .planner_on_costs(grid, Queries::Many, weighted)?;
+        .planner_on_costs(map.grid, Queries::Many, weighted)?;
     let settings = args.search.settings(Queries::Many)?;
     if let Some(name) = args.name {
         let options = ServeOptions {

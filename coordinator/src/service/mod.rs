@@ -16,6 +16,7 @@ use crate::bench::Settings;
 use crate::feed::{Feed, Next};
 use crate::group::GroupError;
 use crate::planner::{PlanError, PlanOutcome, Planner};
+use crate::robot_map::robot_map;
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use ports::{Request, ServicePorts, respond};
@@ -132,23 +133,22 @@ pub fn serve(
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if taken.applied > 0 {
-            let grid = match &options.robot {
-                Some(robot) => tracker::clearance::inflate_for(&obstacles, robot),
-                None => obstacles.clone(),
-            };
-            let layer = match &options.costs {
-                Some(costs) => Some(
-                    costmap::inflation_layer(&obstacles, frame.resolution, &costs.inflation)
-                        .map_err(ServeError::Inflation)?,
-                ),
-                None => None,
-            };
-            let costs = layer.as_ref().zip(options.costs.map(|c| c.weight));
-            planner.replace_map(grid, options.defaults.engine, costs)?;
+            let inflation = options.costs.as_ref().map(|c| &c.inflation);
+            let map = robot_map(
+                &obstacles,
+                options.robot.as_ref(),
+                inflation,
+                frame.resolution,
+            )
+            .map_err(ServeError::Inflation)?;
+            let costs = map.costs.as_ref().zip(options.costs.map(|c| c.weight));
+            planner.replace_map(map.grid, options.defaults.engine, costs)?;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {
             ports.acknowledge(ack)?;
+            // A patch's publisher is a client, waiting on its own wake-up.
+            ports.wake_client(ack.publisher);
         }
     }
 }

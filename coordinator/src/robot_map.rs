@@ -1,0 +1,36 @@
+//! The map a planner for a robot plans on: the obstacles grown by the robot's radius, and the
+//! traversal costs nav2's inflation gives them. `plan`, `serve` and the service after every
+//! map patch build it here, so that they agree.
+
+use costmap::{Inflation, InflationError, inflation_layer};
+use search::Grid;
+use search::costs::CostLayer;
+use shared::robot::Robot;
+
+/// What a planner plans on.
+#[derive(Debug, Clone)]
+pub struct RobotMap {
+    /// `obstacles` grown by the robot's radius (as they are without a robot).
+    pub grid: Grid,
+    /// nav2's inflation of the obstacles, when asked for.
+    pub costs: Option<CostLayer>,
+}
+
+/// The map for `robot` (none: the obstacles as they are) on `obstacles` of `resolution`
+/// metres a cell, with the costs of `inflation` when given.
+pub fn robot_map(
+    obstacles: &Grid,
+    robot: Option<&Robot>,
+    inflation: Option<&Inflation>,
+    resolution: f64,
+) -> Result<RobotMap, InflationError> {
+    let costs = inflation
+        .map(|inflation| inflation_layer(obstacles, resolution, inflation))
+        .transpose()?;
+    let grid = match robot {
+        // The robot's centre must keep its radius from every obstacle.
+        Some(robot) => tracker::clearance::inflate_for(obstacles, robot),
+        None => obstacles.clone(),
+    };
+    Ok(RobotMap { grid, costs })
+}

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::data_dir;
+use common::movingai_files;
 use common::server::{Server, client_process, optimum};
 use search::{Cell, Grid, MoveRules};
 use std::os::unix::process::CommandExt;
@@ -293,12 +293,9 @@ fn a_call_without_a_server_fails_at_once_and_names_it() {
 /// every answer checked by the client against the published optimum, none lost.
 #[test]
 fn eight_clients_at_once_get_every_answer_optimal() {
-    let Some(dir) = data_dir() else {
-        eprintln!("SKIPPED: no Moving AI data");
+    let Some((map, scen)) = movingai_files("Berlin_1_256.map") else {
         return;
     };
-    let map = dir.join("Berlin_1_256.map");
-    let scen = dir.join("Berlin_1_256.map.scen");
     let server = Server::start("eight", &["--map", map.to_str().unwrap(), "--pairs", "2"]);
     let clients: Vec<_> = (0..8)
         .map(|_| {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::data_dir;
+use common::movingai_files;
 use common::server::{Server, client_process, optimum};
 use search::Cell;
 use std::time::{Duration, Instant};
@@ -13,12 +13,9 @@ use twinstar_client::{Client, ClientError, EngineChoice, HeuristicChoice, Query}
 /// slots) disturb neither a client running beside them nor the next one.
 #[test]
 fn clients_killed_in_the_middle_of_a_request_disturb_nobody() {
-    let Some(dir) = data_dir() else {
-        eprintln!("SKIPPED: no Moving AI data");
+    let Some((map, scen)) = movingai_files("maze512-1-0.map") else {
         return;
     };
-    let map = dir.join("maze512-1-0.map");
-    let scen = dir.join("maze512-1-0.map.scen");
     let server = Server::start("killed-clients", &["--map", map.to_str().unwrap()]);
     let steady = client_process(&[
         "bench",

@@ -31,6 +31,16 @@ pub fn data_dir() -> Option<PathBuf> {
     dir.is_dir().then_some(dir)
 }
 
+/// The map and scenario files of the Moving AI map `name` (`maze512-1-0.map`), or `None`
+/// (said as SKIPPED) where [`data_dir`] has no data.
+pub fn movingai_files(name: &str) -> Option<(PathBuf, PathBuf)> {
+    let Some(dir) = data_dir() else {
+        eprintln!("SKIPPED: no Moving AI data");
+        return None;
+    };
+    Some((dir.join(name), dir.join(format!("{name}.scen"))))
+}
+
 /// A coordinator started by a test, with its cleanup guard.
 pub struct Run {
     child: Option<Child>,

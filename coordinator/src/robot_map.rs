@@ -7,6 +7,16 @@ use search::Grid;
 use search::costs::CostLayer;
 use shared::robot::Robot;
 
+/// Where a planner's traversal costs come from.
+#[derive(Debug, Clone)]
+pub struct CostSources {
+    /// nav2's inflation layer, computed from the obstacles.
+    pub inflation: Inflation,
+    /// The costs the map file gives its free cells (a `mode: scale` map): where higher than
+    /// the inflation's, they count (nav2's layers combined by their maximum).
+    pub map_costs: Option<CostLayer>,
+}
+
 /// What a planner plans on.
 #[derive(Debug, Clone)]
 pub struct RobotMap {
@@ -17,15 +27,21 @@ pub struct RobotMap {
 }
 
 /// The map for `robot` (none: the obstacles as they are) on `obstacles` of `resolution`
-/// metres a cell, with the costs of `inflation` when given.
+/// metres a cell, with the costs of `costs` when given.
 pub fn robot_map(
     obstacles: &Grid,
     robot: Option<&Robot>,
-    inflation: Option<&Inflation>,
+    costs: Option<&CostSources>,
     resolution: f64,
 ) -> Result<RobotMap, InflationError> {
-    let costs = inflation
-        .map(|inflation| inflation_layer(obstacles, resolution, inflation))
+    let costs = costs
+        .map(|sources| {
+            let mut layer = inflation_layer(obstacles, resolution, &sources.inflation)?;
+            if let Some(map_costs) = &sources.map_costs {
+                layer.raise_to(map_costs);
+            }
+            Ok(layer)
+        })
         .transpose()?;
     let grid = match robot {
         // The robot's centre must keep its radius from every obstacle.

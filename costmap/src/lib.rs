@@ -17,10 +17,12 @@
 //! assert_eq!(layer.cost(Cell::new(12, 0)), 0);
 //! ```
 
+mod cost_grid;
 mod distance;
 mod inflation;
 mod path;
 
+pub use cost_grid::{CostGrid, split_costmap};
 pub use distance::obstacle_distances;
 pub use inflation::{Inflation, InflationError, inflation_layer};
 pub use path::{PathCosts, path_costs};

@@ -55,6 +55,11 @@ pub enum ImageProblem {
     Size(#[from] GridError),
     #[error("not a readable PGM or PNG image")]
     Decode(#[source] image::ImageError),
+    #[error(
+        "pixel ({x}, {y}) is coloured (red {r}, green {g}, blue {b}): a costmap image is gray, \
+         one level per cost"
+    )]
+    Coloured { x: u32, y: u32, r: u8, g: u8, b: u8 },
 }
 
 /// What is wrong at a line of a map or scenario file.

@@ -5,11 +5,14 @@
 //! `p = (255 - gray) / 255`, or `gray / 255` with `negate`; `p >= occupied_thresh` is
 //! occupied, `p <= free_thresh` free (both inclusive), anything between unknown. Colour
 //! pixels are read as the mean of their channels, and a fully transparent pixel is unknown.
-//! `mode: scale` classifies the same way (the planner is binary: a cell between the
-//! thresholds is unknown); `mode: raw` is refused. The image's first row is the top of the
-//! map, and `origin` is the pose of its lower-left pixel's outer corner.
+//! With `mode: scale` a pixel between the thresholds is free ground with a traversal cost
+//! (map_server's occupancy `rint(100 (p - free) / (occupied - free))`, and nav2's static layer
+//! with `trinary_costmap: false` makes a cost of `occupancy * 254 / 100` of it); `mode: raw`
+//! is refused. The image's first row is the top of the map, and `origin` is the pose of its
+//! lower-left pixel's outer corner.
 
 use crate::error::{ImageProblem, LoadError, ParseErrorKind};
+use search::costs::{CostLayer, MAX_COST};
 use search::grid::{Cell, Grid, MAX_CELLS, MAX_SIDE, check_size};
 use search::range::{COORDINATE, RESOLUTION, show};
 use std::path::{Path, PathBuf};
@@ -29,6 +32,8 @@ pub struct Thresholds {
     pub occupied: f64,
     pub free: f64,
     pub negate: bool,
+    /// `mode: scale`: pixels between the thresholds are graded, not unknown.
+    pub scale: bool,
 }
 
 impl Default for Thresholds {
@@ -38,6 +43,7 @@ impl Default for Thresholds {
             occupied: 0.65,
             free: 0.196,
             negate: false,
+            scale: false,
         }
     }
 }
@@ -100,6 +106,8 @@ impl MapFrame {
 pub struct LoadedMap {
     pub grid: Grid,
     pub frame: MapFrame,
+    /// The traversal costs the file gives its free cells (a `mode: scale` map), if any.
+    pub costs: Option<CostLayer>,
 }
 
 /// The fields of a map_server YAML file.
@@ -131,7 +139,7 @@ enum Flag {
 pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadError> {
     let text = crate::text::read_text(path, "map_server YAML file", crate::text::YAML_FILE_LIMIT)?;
     let meta = parse_ros_yaml(&text, path)?;
-    let grid = read_image_grid(&meta.image, meta.thresholds, unknown)?;
+    let (grid, costs) = read_image_grid(&meta.image, meta.thresholds, unknown)?;
     Ok(LoadedMap {
         frame: MapFrame {
             resolution: meta.resolution,
@@ -140,6 +148,7 @@ pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadErro
             width: grid.width(),
         },
         grid,
+        costs: meta.thresholds.scale.then_some(costs),
     })
 }
 
@@ -215,8 +224,9 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
             "threshold no larger than occupied_thresh",
         ));
     }
-    match yaml.mode.as_deref() {
-        None | Some("trinary") | Some("scale") => {}
+    let scale = match yaml.mode.as_deref() {
+        None | Some("trinary") => false,
+        Some("scale") => true,
         Some(other) => {
             return Err(bad(
                 "mode",
@@ -224,7 +234,7 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
                 "mode: `trinary` or `scale` (`raw` is not supported)",
             ));
         }
-    }
+    };
     if yaml.image.trim().is_empty() {
         return Err(bad("image", yaml.image.clone(), "image file name"));
     }
@@ -240,6 +250,7 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
             occupied: yaml.occupied_thresh,
             free: yaml.free_thresh,
             negate,
+            scale,
         },
     })
 }
@@ -250,22 +261,29 @@ pub fn read_image_map(
     resolution: f64,
     unknown: Unknown,
 ) -> Result<LoadedMap, LoadError> {
-    let grid = read_image_grid(path, Thresholds::default(), unknown)?;
+    let (grid, _) = read_image_grid(path, Thresholds::default(), unknown)?;
     Ok(LoadedMap {
         frame: MapFrame::at_origin(&grid, resolution),
         grid,
+        costs: None,
     })
 }
 
 /// Decodes an image file (refusing sizes the planner would refuse, before decoding them)
-/// and classifies its pixels.
+/// and classifies its pixels: the grid, and the costs of graded pixels (`mode: scale`).
 fn read_image_grid(
     path: &Path,
     thresholds: Thresholds,
     unknown: Unknown,
-) -> Result<Grid, LoadError> {
+) -> Result<(Grid, CostLayer), LoadError> {
+    let image = read_image(path)?;
+    classify_pixels(&image, path, thresholds, unknown)
+}
+
+/// A PGM or PNG image file's pixels.
+pub fn read_image(path: &Path) -> Result<image::RgbaImage, LoadError> {
     let open = || std::fs::File::open(path).map(std::io::BufReader::new);
-    decode_grid(open, path, thresholds, unknown)
+    decode_image(open, path)
 }
 
 /// [`read_image_grid`] on bytes in memory; `path` only names the source in errors.
@@ -275,22 +293,16 @@ pub fn image_bytes_grid(
     thresholds: Thresholds,
     unknown: Unknown,
 ) -> Result<Grid, LoadError> {
-    decode_grid(
-        || Ok(std::io::Cursor::new(bytes)),
-        path,
-        thresholds,
-        unknown,
-    )
+    let image = decode_image(|| Ok(std::io::Cursor::new(bytes)), path)?;
+    Ok(classify_pixels(&image, path, thresholds, unknown)?.0)
 }
 
 /// Reads the image's header first and refuses sizes out of range; only then decodes the
 /// pixels, with allocation limits for that size. `open` gives a fresh reader each time.
-fn decode_grid<R: std::io::BufRead + std::io::Seek>(
+fn decode_image<R: std::io::BufRead + std::io::Seek>(
     open: impl Fn() -> std::io::Result<R>,
     path: &Path,
-    thresholds: Thresholds,
-    unknown: Unknown,
-) -> Result<Grid, LoadError> {
+) -> Result<image::RgbaImage, LoadError> {
     let image_error = |problem: ImageProblem| LoadError::Image {
         path: path.to_path_buf(),
         problem,
@@ -319,19 +331,42 @@ fn decode_grid<R: std::io::BufRead + std::io::Seek>(
     let image = reader(limits_for(width, height))?
         .decode()
         .map_err(decode_error)?;
-    let rgba = image.to_rgba8();
-    let mut grid = Grid::new(width, height).map_err(|e| image_error(e.into()))?;
-    for (x, y, pixel) in rgba.enumerate_pixels() {
-        let [r, g, b, a] = pixel.0;
-        let gray = (u16::from(r) + u16::from(g) + u16::from(b)) as f64 / 3.0;
-        let free = match classify(gray, a, thresholds) {
+    Ok(image.to_rgba8())
+}
+
+/// The grid of an image's pixels, and the costs of its graded ones.
+fn classify_pixels(
+    image: &image::RgbaImage,
+    path: &Path,
+    thresholds: Thresholds,
+    unknown: Unknown,
+) -> Result<(Grid, CostLayer), LoadError> {
+    let (width, height) = image.dimensions();
+    let mut grid = Grid::new(width, height).map_err(|e| LoadError::Image {
+        path: path.to_path_buf(),
+        problem: e.into(),
+    })?;
+    let mut costs = CostLayer::new(width, height);
+    for (x, y, pixel) in image.enumerate_pixels() {
+        let cell = Cell::new(x, y);
+        let free = match classify(gray_of(pixel.0), pixel.0[3], thresholds) {
             Occupancy::Free => true,
             Occupancy::Occupied => false,
             Occupancy::Unknown => unknown == Unknown::Free,
+            Occupancy::Graded(occupancy) => {
+                let cost = (u32::from(occupancy) * 254 / 100) as u8;
+                costs.set(cell, cost.min(MAX_COST)).expect("clamped");
+                true
+            }
         };
-        grid.set_passable(Cell::new(x, y), free);
+        grid.set_passable(cell, free);
     }
-    Ok(grid)
+    Ok((grid, costs))
+}
+
+/// A pixel's gray level: the mean of its colour channels.
+pub fn gray_of([r, g, b, _]: [u8; 4]) -> f64 {
+    (u16::from(r) + u16::from(g) + u16::from(b)) as f64 / 3.0
 }
 
 fn limits_for(width: u32, height: u32) -> image::Limits {
@@ -348,6 +383,8 @@ pub enum Occupancy {
     Free,
     Occupied,
     Unknown,
+    /// `mode: scale`, between the thresholds: map_server's occupancy, 1 to 99.
+    Graded(u8),
 }
 
 /// Classifies a gray level (0-255) with its alpha.
@@ -364,13 +401,21 @@ pub fn classify(gray: f64, alpha: u8, t: Thresholds) -> Occupancy {
         Occupancy::Occupied
     } else if p <= t.free {
         Occupancy::Free
+    } else if t.scale {
+        // Strictly between the thresholds, so the span is not zero; the ends round to 0 or
+        // 100 at most, which are free and occupied as map_server has them.
+        match (100.0 * (p - t.free) / (t.occupied - t.free)).round() as u8 {
+            0 => Occupancy::Free,
+            100.. => Occupancy::Occupied,
+            occupancy => Occupancy::Graded(occupancy),
+        }
     } else {
         Occupancy::Unknown
     }
 }
 
 /// The 1-based line where `key:` is set, or 0.
-fn line_of(text: &str, key: &str) -> usize {
+pub(crate) fn line_of(text: &str, key: &str) -> usize {
     text.lines()
         .position(|l| {
             l.trim_start()
@@ -414,6 +459,7 @@ pub fn load_map(
             Ok(LoadedMap {
                 frame: MapFrame::at_origin(&grid, resolution),
                 grid,
+                costs: None,
             })
         }
     }

@@ -80,6 +80,22 @@ impl CostLayer {
         Ok(())
     }
 
+    /// Raises every cell to `other`'s cost where that is higher: nav2's layers combined by
+    /// their maximum.
+    ///
+    /// # Panics
+    /// If the layers' sizes differ.
+    pub fn raise_to(&mut self, other: &CostLayer) {
+        assert_eq!(
+            (self.width, self.height),
+            (other.width, other.height),
+            "layers of different sizes"
+        );
+        for (mine, &theirs) in self.cells.iter_mut().zip(&other.cells) {
+            *mine = (*mine).max(theirs);
+        }
+    }
+
     fn index(&self, cell: Cell) -> usize {
         assert!(
             cell.x < self.width && cell.y < self.height,

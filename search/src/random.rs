@@ -25,6 +25,21 @@ pub fn random_grid(width: u32, height: u32, density: f64, seed: u64) -> Result<G
     Ok(grid)
 }
 
+/// `count` queries between free cells of `grid` drawn from a portable seeded generator (a
+/// pair may have no path between its cells). Empty when the grid has no free cell.
+pub fn random_queries(grid: &Grid, count: usize, seed: u64) -> Vec<(Cell, Cell)> {
+    let free: Vec<Cell> = (0..grid.height())
+        .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
+        .filter(|&cell| grid.is_passable(cell))
+        .collect();
+    if free.is_empty() {
+        return Vec::new();
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut pick = || free[rng.random_range(0..free.len())];
+    (0..count).map(|_| (pick(), pick())).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -37,6 +52,14 @@ mod tests {
         let blocked = 100 * 100 - a.free_cells();
         assert!((2700..3300).contains(&blocked), "{blocked} blocked cells");
         assert!(a.is_passable(Cell::new(0, 0)) && a.is_passable(Cell::new(99, 99)));
+        let queries = random_queries(&a, 50, 3);
+        assert_eq!(queries, random_queries(&a, 50, 3));
+        assert_eq!(queries.len(), 50);
+        assert!(
+            queries
+                .iter()
+                .all(|&(s, g)| a.is_passable(s) && a.is_passable(g))
+        );
     }
 
     #[test]

@@ -3,6 +3,7 @@
 mod bench;
 mod client;
 mod client_bench;
+mod cost_bench;
 mod gen_map;
 mod paper_table;
 mod plan;
@@ -53,6 +54,10 @@ enum Command {
     /// Measure the service: latency of a trivial and of typical queries through it, against
     /// `serve` on stdin and the in-process call, and throughput with 1 to 8 clients.
     ServiceBench(service_bench::ServiceBenchArgs),
+    /// Measure what costs buy: paths at several cost weights on nav2's inflation for a
+    /// robot, on the embedded warehouse and converted Moving AI maps (clearance, length,
+    /// cost integral, time per query).
+    CostBench(cost_bench::CostBenchArgs),
     /// Write a random obstacle map in Moving AI format.
     GenMap(gen_map::GenMapArgs),
     /// Redo the paper's Table 1: random grids of several sizes, A* against the group with
@@ -84,6 +89,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Client(args) => client::run(args),
         Command::Bench(args) => bench::run(args),
         Command::ServiceBench(args) => service_bench::run(args),
+        Command::CostBench(args) => cost_bench::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
@@ -344,7 +350,8 @@ struct CostArgs {
     /// layer for the robot (--robot-radius); 0 plans on distance alone. With it the map is
     /// grown by the robot's radius, A* runs, and the answer reports the path's cost
     /// integral and clearance.
-    #[arg(long, value_name = "W", help = COST_WEIGHT.help("Weight of traversal costs against distance"),
+    #[arg(long, value_name = "W", num_args = 0..=1, default_missing_value = "2",
+          help = COST_WEIGHT.help("Weight of traversal costs against distance (2 when given alone, as Smac 2D's cost_travel_multiplier)"),
           value_parser = |s: &str| COST_WEIGHT.parse(s))]
     cost_weight: Option<f64>,
     /// How far from obstacles costs reach, metres (nav2's inflation_radius).
@@ -355,6 +362,9 @@ struct CostArgs {
     #[arg(long, value_name = "PER_METRE", default_value_t = 10.0)]
     cost_scaling_factor: f64,
 }
+
+/// The cost weight `--cost-weight` defaults to when costs are asked for.
+pub(crate) const DEFAULT_COST_WEIGHT: f64 = 2.0;
 
 /// From no weight to costs a hundred times the distance.
 const COST_WEIGHT: Range = Range::new("cost weight", 0.0, 100.0, "");

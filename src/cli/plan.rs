@@ -1,16 +1,18 @@
 //! `twinstar plan`.
 
 use super::{
-    CostArgs, PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, parse_cell,
-    parse_point,
+    CostArgs, DEFAULT_COST_WEIGHT, PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg,
+    load_map, parse_cell, parse_point,
 };
 use crate::exit::Exit;
 use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::bench::Settings;
-use coordinator::robot_map::robot_map;
+use coordinator::robot_map::{CostSources, RobotMap, robot_map};
 use coordinator::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
+use costmap::{CostGrid, split_costmap};
+use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
 use search::{Cell, Engine, Heuristic, MoveRules, QueryError};
@@ -26,6 +28,12 @@ pub struct PlanArgs {
     /// `.png`/`.pgm` image (at --resolution). Without it the embedded warehouse map is used.
     #[arg(long, requires_all = ["start_any", "goal_any"])]
     map: Option<PathBuf>,
+    /// A costmap saved by nav2 (`map_saver_cli -t <costmap topic> --mode scale`: a
+    /// map_server YAML file and its image), planned on as it is: its lethal and inscribed
+    /// cells are closed to the robot's centre, and its costs weigh the moves (--cost-weight,
+    /// default 2). The map is not grown again or inflated.
+    #[arg(long, conflicts_with = "map", requires_all = ["start_any", "goal_any"])]
+    costmap: Option<PathBuf>,
     /// What unknown cells of a map_server map or image are.
     #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
     unknown: UnknownArg,
@@ -108,8 +116,9 @@ struct PlanJson<'a> {
 #[derive(Debug, serde::Serialize)]
 struct CostsJson {
     weight: f64,
-    inflation_radius: f64,
-    cost_scaling_factor: f64,
+    /// The inflation's parameters (`null` on a costmap read from a file).
+    inflation_radius: Option<f64>,
+    cost_scaling_factor: Option<f64>,
     #[serde(flatten)]
     path: costmap::PathCosts,
 }
@@ -140,7 +149,12 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
     }
     let exit = execute(
         Job {
-            map: LoadedMap { grid, frame },
+            map: LoadedMap {
+                grid,
+                frame,
+                costs: None,
+            },
+            costmap: None,
             map_name: DEFAULT_MAP_NAME.to_string(),
             start: DEFAULT_START,
             goal: DEFAULT_GOAL,
@@ -164,7 +178,10 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
 
 /// One plan to make, its map loaded and its query resolved to cells.
 struct Job {
+    /// The obstacles (a costmap's lethal cells), and the costs the map file gives.
     map: LoadedMap,
+    /// A costmap read from a file, which is planned on as it is.
+    costmap: Option<CostGrid>,
     map_name: String,
     start: Cell,
     goal: Cell,
@@ -174,19 +191,43 @@ struct Job {
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
-    let (map, map_name) = match &args.map {
-        Some(path) => (
+    let mut costmap = None;
+    let (map, map_name) = match (&args.map, &args.costmap) {
+        (Some(path), _) => (
             load_map(path, args.unknown, args.robot.scale.resolution)?,
             path.display().to_string(),
         ),
-        None => {
+        (None, Some(path)) => {
+            let saved = read_costmap(path)?;
+            let (width, height) = (saved.frame.width, saved.frame.height);
+            let split = split_costmap(
+                width,
+                height,
+                &saved.values,
+                matches!(args.unknown, UnknownArg::Free),
+            )
+            .with_context(|| path.display().to_string())?;
+            let map = LoadedMap {
+                grid: split.obstacles.clone(),
+                frame: saved.frame,
+                costs: None,
+            };
+            costmap = Some(split);
+            (map, path.display().to_string())
+        }
+        (None, None) => {
             let grid = default_map();
             let resolution = args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION);
             let frame = MapFrame::at_origin(&grid, resolution);
-            (LoadedMap { grid, frame }, DEFAULT_MAP_NAME.to_string())
+            let map = LoadedMap {
+                grid,
+                frame,
+                costs: None,
+            };
+            (map, DEFAULT_MAP_NAME.to_string())
         }
     };
-    let embedded = args.map.is_none();
+    let embedded = args.map.is_none() && args.costmap.is_none();
     let start = query_cell(
         &map.frame,
         "start",
@@ -203,6 +244,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     )?;
     let job = Job {
         map,
+        costmap,
         map_name,
         start,
         goal,
@@ -222,6 +264,7 @@ fn execute(
 ) -> anyhow::Result<Exit> {
     let Job {
         map,
+        costmap,
         map_name,
         start,
         goal,
@@ -232,25 +275,44 @@ fn execute(
     let LoadedMap {
         grid: obstacles,
         frame,
+        costs: map_costs,
     } = map;
     let Settings { heuristic, engine } = search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it.
     obstacles.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
-    // Costs are nav2's inflation of the obstacles for the robot, planned on the map grown by
-    // its radius.
-    let inflation = match cost_args.cost_weight {
-        Some(_) => Some(cost_args.inflation(robot.radius)?),
-        None => None,
+    let (map, weight, inflation) = match costmap {
+        Some(split) => {
+            let map = RobotMap {
+                grid: split.planning,
+                costs: Some(split.costs),
+            };
+            let weight = cost_args.cost_weight.unwrap_or(DEFAULT_COST_WEIGHT);
+            (map, Some(weight), None)
+        }
+        None => {
+            // Costs are nav2's inflation of the obstacles for the robot (raised to the map's
+            // own), planned on the map grown by its radius.
+            let sources = match cost_args.cost_weight {
+                Some(_) => Some(CostSources {
+                    inflation: cost_args.inflation(robot.radius)?,
+                    map_costs,
+                }),
+                None => None,
+            };
+            let for_robot = smoothing || sources.is_some();
+            let map = robot_map(
+                &obstacles,
+                for_robot.then_some(&robot),
+                sources.as_ref(),
+                frame.resolution,
+            )
+            .map_err(crate::exit::Usage::from)?;
+            let inflation = sources.map(|s| s.inflation);
+            (map, cost_args.cost_weight, inflation)
+        }
     };
-    let for_robot = smoothing || inflation.is_some();
-    let map = robot_map(
-        &obstacles,
-        for_robot.then_some(&robot),
-        inflation.as_ref(),
-        frame.resolution,
-    )
-    .map_err(crate::exit::Usage::from)?;
+    let for_robot = smoothing || weight.is_some();
     if for_robot {
         map.grid.check_query(start, goal).with_context(|| {
             format!(
@@ -260,7 +322,7 @@ fn execute(
             )
         })?;
     }
-    let costs = map.costs.as_ref().zip(cost_args.cost_weight);
+    let costs = map.costs.as_ref().zip(weight);
     let mut planner = search.planner_on_costs(map.grid, Queries::One, costs)?;
     let outcome = planner.plan(PlanRequest {
         start,
@@ -279,8 +341,8 @@ fn execute(
             let figures = costmap::path_costs(&path.cells, layer, &distances, frame.resolution);
             Some(CostsJson {
                 weight,
-                inflation_radius: cost_args.inflation_radius,
-                cost_scaling_factor: cost_args.cost_scaling_factor,
+                inflation_radius: inflation.map(|i| i.inflation_radius),
+                cost_scaling_factor: inflation.map(|i| i.cost_scaling_factor),
                 path: figures,
             })
         }

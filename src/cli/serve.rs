@@ -11,7 +11,7 @@ use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use coordinator::bench::Settings;
-use coordinator::robot_map::robot_map;
+use coordinator::robot_map::{CostSources, robot_map};
 use coordinator::service::{CostOptions, ServeOptions};
 use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
@@ -93,10 +93,10 @@ enum Answer {
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
-    let (grid, frame) = match &args.map {
+    let (grid, frame, map_costs) = match &args.map {
         Some(path) => {
             let map = load_map(path, args.unknown, args.robot.scale.resolution)?;
-            (map.grid, map.frame)
+            (map.grid, map.frame, map.costs)
         }
         None => {
             let grid = default_map();
@@ -104,7 +104,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                 &grid,
                 args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION),
             );
-            (grid, frame)
+            (grid, frame, None)
         }
     };
     // Costs, like smoothing, plan for the robot: on the map grown by its radius.
@@ -114,16 +114,19 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     };
     let costs = match (args.costs.cost_weight, &robot) {
         (Some(weight), Some(robot)) => Some(CostOptions {
-            inflation: args.costs.inflation(robot.radius)?,
+            sources: CostSources {
+                inflation: args.costs.inflation(robot.radius)?,
+                map_costs,
+            },
             weight,
         }),
         _ => None,
     };
     let obstacles = grid;
-    let inflation = costs.as_ref().map(|c| &c.inflation);
-    let map = robot_map(&obstacles, robot.as_ref(), inflation, frame.resolution)
+    let sources = costs.as_ref().map(|c| &c.sources);
+    let map = robot_map(&obstacles, robot.as_ref(), sources, frame.resolution)
         .map_err(crate::exit::Usage::from)?;
-    let weighted = map.costs.as_ref().zip(costs.map(|c| c.weight));
+    let weighted = map.costs.as_ref().zip(costs.as_ref().map(|c| c.weight));
     let mut planner = args
         .search
         .planner_on_costs(map.grid, Queries::Many, weighted)?;

@@ -7,6 +7,7 @@ use search::{Cell, Engine, Grid, Heuristic, MoveRules, Path};
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod costs;
 pub mod paper_table;
 pub mod smooth;
 

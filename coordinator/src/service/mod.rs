@@ -48,9 +48,9 @@ pub struct ServeOptions {
 }
 
 /// A server's traversal costs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct CostOptions {
-    pub inflation: costmap::Inflation,
+    pub sources: crate::robot_map::CostSources,
     pub weight: f64,
 }
 
@@ -88,7 +88,7 @@ pub fn serve(
         resolution: frame.resolution,
         origin: frame.origin,
         robot_radius: options.robot.map_or(0.0, |robot| robot.radius),
-        cost_weight: options.costs.map_or(0.0, |costs| costs.weight),
+        cost_weight: options.costs.as_ref().map_or(0.0, |costs| costs.weight),
         pid: std::process::id(),
         width: obstacles.width(),
         height: obstacles.height(),
@@ -133,15 +133,18 @@ pub fn serve(
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if taken.applied > 0 {
-            let inflation = options.costs.as_ref().map(|c| &c.inflation);
+            let sources = options.costs.as_ref().map(|c| &c.sources);
             let map = robot_map(
                 &obstacles,
                 options.robot.as_ref(),
-                inflation,
+                sources,
                 frame.resolution,
             )
             .map_err(ServeError::Inflation)?;
-            let costs = map.costs.as_ref().zip(options.costs.map(|c| c.weight));
+            let costs = map
+                .costs
+                .as_ref()
+                .zip(options.costs.as_ref().map(|c| c.weight));
             planner.replace_map(map.grid, options.defaults.engine, costs)?;
         }
         ports.publish_status(status)?;

@@ -1,0 +1,309 @@
+//! `twinstar cost-bench`: what weighing costs buys. Each map's queries are planned at several
+//! cost weights on nav2's inflation of the map for a robot, and every weight's paths are
+//! measured on the same cost layer and the same distances to obstacles: clearance, length,
+//! cost integral and time per query, each weight against the first (the baseline, 0).
+
+use crate::planner::InProcessPlanner;
+use crate::{PlanError, PlanRequest, Planner};
+use costmap::{Inflation, InflationError, PathCosts, inflation_layer, obstacle_distances};
+use search::{Cell, Grid, MoveRules, Path};
+use shared::robot::Robot;
+
+use super::Settings;
+
+/// A map to measure: its obstacles (at `resolution` metres a cell) and queries in cells.
+#[derive(Debug, Clone)]
+pub struct CostCase {
+    pub name: String,
+    pub obstacles: Grid,
+    pub resolution: f64,
+    pub queries: Vec<(Cell, Cell)>,
+}
+
+/// How a map is planned on.
+#[derive(Debug, Clone)]
+pub struct CostSetup {
+    /// The robot's radius, metres: the map is grown by it, and it is the inscribed radius
+    /// of the inflation.
+    pub robot_radius: f64,
+    pub inflation_radius: f64,
+    pub cost_scaling_factor: f64,
+    /// The first is the baseline the others are compared with.
+    pub weights: Vec<f64>,
+    pub settings: Settings,
+}
+
+/// One weight's paths on one map.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WeightRow {
+    pub weight: f64,
+    /// The mean of the paths' mean clearance, and its ratio to the baseline's.
+    pub mean_clearance_m: f64,
+    pub mean_clearance_ratio: f64,
+    /// The mean of the paths' smallest clearance, and the smallest of all.
+    pub mean_min_clearance_m: f64,
+    pub lowest_clearance_m: f64,
+    /// All paths' length, and how much longer than the baseline's (a fraction); the largest
+    /// increase of any one path.
+    pub length_m: f64,
+    pub length_increase: f64,
+    pub max_length_increase: f64,
+    /// The mean cost integral of a path (cost units x metres), and its ratio to the
+    /// baseline's.
+    pub mean_cost_integral: f64,
+    pub cost_integral_ratio: f64,
+    /// Mean time a query took, microseconds (the planner's own time, validation included).
+    pub mean_us: f64,
+}
+
+/// One map's figures.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CostReport {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub resolution: f64,
+    /// Queries given, those whose start and goal the robot fits on, and those of these with
+    /// a path (the ones measured: a weight never changes whether a path exists).
+    pub queries: usize,
+    pub robot_fits: usize,
+    pub measured: usize,
+    pub rows: Vec<WeightRow>,
+}
+
+/// Why a map could not be measured.
+#[derive(Debug, thiserror::Error)]
+pub enum CostBenchError {
+    #[error(transparent)]
+    Inflation(#[from] InflationError),
+    #[error("{map}: query {start} to {goal}")]
+    Plan {
+        map: String,
+        start: Cell,
+        goal: Cell,
+        #[source]
+        source: PlanError,
+    },
+    #[error(
+        "{map}: query {start} to {goal} has a path at weight {found} and none at weight {missing}"
+    )]
+    Inconsistent {
+        map: String,
+        start: Cell,
+        goal: Cell,
+        found: f64,
+        missing: f64,
+    },
+}
+
+/// Measures `case` under `setup`.
+pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchError> {
+    let inflation = Inflation {
+        inscribed_radius: setup.robot_radius,
+        inflation_radius: setup.inflation_radius,
+        cost_scaling_factor: setup.cost_scaling_factor,
+    };
+    let layer = inflation_layer(&case.obstacles, case.resolution, &inflation)?;
+    let distances = obstacle_distances(&case.obstacles);
+    let robot = Robot {
+        radius: setup.robot_radius,
+        resolution: case.resolution,
+        ..Robot::default()
+    };
+    let grid = tracker::clearance::inflate_for(&case.obstacles, &robot);
+    let fitting: Vec<(Cell, Cell)> = case
+        .queries
+        .iter()
+        .copied()
+        .filter(|&(start, goal)| grid.check_query(start, goal).is_ok())
+        .collect();
+    // Per weight, per query: the path (if any) and its time.
+    let mut answers: Vec<Vec<(Option<Path>, f64)>> = Vec::new();
+    for &weight in &setup.weights {
+        let mut planner =
+            InProcessPlanner::new(grid.clone(), MoveRules::default()).with_costs(&layer, weight);
+        planner.prepare(setup.settings.engine);
+        let mut row = Vec::with_capacity(fitting.len());
+        for &(start, goal) in &fitting {
+            let outcome = planner
+                .plan(PlanRequest {
+                    start,
+                    goal,
+                    heuristic: setup.settings.heuristic,
+                    engine: setup.settings.engine,
+                    explored: false,
+                })
+                .map_err(|source| CostBenchError::Plan {
+                    map: case.name.clone(),
+                    start,
+                    goal,
+                    source,
+                })?;
+            row.push((outcome.path, outcome.elapsed.as_secs_f64() * 1e6));
+        }
+        answers.push(row);
+    }
+    // The queries with a path: the same at every weight, or the planner is wrong.
+    let mut measured = Vec::new();
+    for (i, &(start, goal)) in fitting.iter().enumerate() {
+        let found: Vec<bool> = answers.iter().map(|row| row[i].0.is_some()).collect();
+        if let (Some(a), Some(b)) = (
+            found.iter().position(|&f| f),
+            found.iter().position(|&f| !f),
+        ) {
+            return Err(CostBenchError::Inconsistent {
+                map: case.name.clone(),
+                start,
+                goal,
+                found: setup.weights[a],
+                missing: setup.weights[b],
+            });
+        }
+        if found.first() == Some(&true) {
+            measured.push(i);
+        }
+    }
+    let figures: Vec<Vec<PathCosts>> = answers
+        .iter()
+        .map(|row| {
+            measured
+                .iter()
+                .map(|&i| {
+                    let path = row[i].0.as_ref().expect("measured queries have paths");
+                    costmap::path_costs(&path.cells, &layer, &distances, case.resolution)
+                })
+                .collect()
+        })
+        .collect();
+    let rows = setup
+        .weights
+        .iter()
+        .zip(&figures)
+        .zip(&answers)
+        .map(|((&weight, paths), row)| {
+            let times: Vec<f64> = measured.iter().map(|&i| row[i].1).collect();
+            weight_row(weight, paths, &figures[0], &times)
+        })
+        .collect();
+    Ok(CostReport {
+        name: case.name.clone(),
+        width: case.obstacles.width(),
+        height: case.obstacles.height(),
+        resolution: case.resolution,
+        queries: case.queries.len(),
+        robot_fits: fitting.len(),
+        measured: measured.len(),
+        rows,
+    })
+}
+
+/// The figures of one weight's `paths` against the baseline's, path for path.
+fn weight_row(
+    weight: f64,
+    paths: &[PathCosts],
+    baseline: &[PathCosts],
+    times: &[f64],
+) -> WeightRow {
+    let n = paths.len().max(1) as f64;
+    let mean = |f: fn(&PathCosts) -> f64, of: &[PathCosts]| of.iter().map(f).sum::<f64>() / n;
+    let mean_clearance_m = mean(|p| p.mean_clearance_m, paths);
+    let mean_cost_integral = mean(|p| p.cost_integral, paths);
+    let length_m: f64 = paths.iter().map(|p| p.length_m).sum();
+    let baseline_length: f64 = baseline.iter().map(|p| p.length_m).sum();
+    let max_length_increase = paths
+        .iter()
+        .zip(baseline)
+        .map(|(p, b)| p.length_m / b.length_m.max(f64::MIN_POSITIVE) - 1.0)
+        .fold(0.0, f64::max);
+    WeightRow {
+        weight,
+        mean_clearance_m,
+        mean_clearance_ratio: mean_clearance_m / mean(|p| p.mean_clearance_m, baseline),
+        mean_min_clearance_m: mean(|p| p.min_clearance_m, paths),
+        lowest_clearance_m: paths
+            .iter()
+            .map(|p| p.min_clearance_m)
+            .fold(f64::INFINITY, f64::min),
+        length_m,
+        length_increase: length_m / baseline_length - 1.0,
+        max_length_increase,
+        mean_cost_integral,
+        cost_integral_ratio: mean_cost_integral / mean(|p| p.cost_integral, baseline),
+        mean_us: times.iter().sum::<f64>() / times.len().max(1) as f64,
+    }
+}
+
+/// `grid` with every cell made a `factor` x `factor` block: a map drawn at a coarse scale,
+/// resampled to a robot's costmap scale.
+pub fn upsample(grid: &Grid, factor: u32) -> Result<Grid, search::GridError> {
+    let mut fine = Grid::new(grid.width() * factor, grid.height() * factor)?;
+    for y in 0..fine.height() {
+        for x in 0..fine.width() {
+            let coarse = grid.terrain(Cell::new(x / factor, y / factor));
+            fine.set_terrain(Cell::new(x, y), coarse);
+        }
+    }
+    Ok(fine)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use search::{Engine, Heuristic};
+
+    /// A corridor 1.5 m wide at 0.05 m a cell, walls above and below, queried end to end.
+    fn corridor() -> CostCase {
+        let mut grid = Grid::new(80, 32).unwrap();
+        for x in 0..80 {
+            grid.set_passable(Cell::new(x, 0), false);
+            grid.set_passable(Cell::new(x, 31), false);
+        }
+        CostCase {
+            name: "corridor".into(),
+            obstacles: grid,
+            resolution: 0.05,
+            queries: vec![
+                (Cell::new(5, 5), Cell::new(74, 5)),
+                (Cell::new(5, 1), Cell::new(8, 5)),
+            ],
+        }
+    }
+
+    #[test]
+    fn costs_move_a_wall_hugging_path_to_the_middle() {
+        let setup = CostSetup {
+            robot_radius: 0.2,
+            inflation_radius: 0.55,
+            cost_scaling_factor: 10.0,
+            weights: vec![0.0, 5.0],
+            settings: Settings {
+                heuristic: Heuristic::Octile,
+                engine: Engine::default(),
+            },
+        };
+        let report = run(&corridor(), &setup).unwrap();
+        // The second query starts inside the robot's radius of the wall.
+        assert_eq!(
+            (report.queries, report.robot_fits, report.measured),
+            (2, 1, 1)
+        );
+        let [flat, weighted] = &report.rows[..] else {
+            panic!("two rows: {report:?}")
+        };
+        // Row 5 is 0.25 m from the wall's centre line; the weighted path leaves it.
+        assert!((flat.mean_clearance_m - 0.25).abs() < 1e-9, "{flat:?}");
+        assert!(weighted.mean_clearance_ratio > 1.5, "{weighted:?}");
+        assert!(weighted.length_increase > 0.0 && weighted.length_increase < 0.25);
+        assert!(weighted.cost_integral_ratio < 0.5, "{weighted:?}");
+        assert_eq!(flat.mean_clearance_ratio, 1.0);
+    }
+
+    #[test]
+    fn upsampling_makes_blocks() {
+        let mut grid = Grid::new(2, 1).unwrap();
+        grid.set_passable(Cell::new(1, 0), false);
+        let fine = upsample(&grid, 3).unwrap();
+        assert_eq!((fine.width(), fine.height()), (6, 3));
+        assert!(fine.is_passable(Cell::new(2, 2)) && !fine.is_passable(Cell::new(3, 0)));
+    }
+}

@@ -29,8 +29,11 @@ fn yaml(image: &str) -> String {
 fn plan(map_option: &str, map: &Path, extra: &[&str]) -> serde_json::Value {
     let map = map.to_str().unwrap();
     let mut args = vec![
-        "plan", map_option, map, "--start", "3,3", "--goal", "56,3", "--mode", "inproc", "--json",
+        "plan", map_option, map, "--start", "3,3", "--goal", "56,3", "--json",
     ];
+    if !extra.contains(&"--mode") {
+        args.extend(["--mode", "inproc"]);
+    }
     args.extend_from_slice(extra);
     let output = twinstar(&args);
     assert_eq!(code(&output), 0, "{}", stderr(&output));
@@ -76,6 +79,39 @@ fn a_saved_costmap_is_planned_on_as_it_is() {
         flat["costs"]["cost_integral"].as_f64().unwrap()
             > 3.0 * weighted["costs"]["cost_integral"].as_f64().unwrap()
     );
+}
+
+/// The group's tracker process gets the costs with the terrain: its smooth path keeps off
+/// the band as the in-process pipeline's does, and reports the same costs.
+#[test]
+fn smooth_paths_keep_to_the_costs_in_the_tracker_process() {
+    let dir = tempfile::tempdir().unwrap();
+    banded_image(26, 255)
+        .save(dir.path().join("costmap.png"))
+        .unwrap();
+    let costmap = write(dir.path(), "costmap.yaml", &yaml("costmap.png"));
+    let smooth = ["--smooth", "--robot-radius", "0.05"];
+    let group = plan(
+        "--costmap",
+        &costmap,
+        &[&smooth[..], &["--mode", "group"]].concat(),
+    );
+    let alone = plan("--costmap", &costmap, &smooth);
+    let costs = &group["smooth"]["costs"];
+    assert!(costs["smooth"].is_f64(), "{group}");
+    assert_eq!(costs, &alone["smooth"]["costs"]);
+    // Crossing the band costs 10 cells x 232. The key points keep off it; the curve round
+    // the band's corner cuts into it by about a cell (curves are fitted to the obstacles,
+    // not to the costs: measured 302).
+    assert_eq!(costs["key_points"], 0.0);
+    let smooth_cost = costs["smooth"].as_f64().unwrap();
+    assert!(smooth_cost < 0.2 * 2320.0, "{costs}");
+    let in_band = |sample: &serde_json::Value| {
+        let (x, y) = (sample[0].as_f64().unwrap(), sample[1].as_f64().unwrap());
+        (25.0..35.0).contains(&x) && y < 18.0
+    };
+    let samples = group["smooth"]["smooth"]["samples"].as_array().unwrap();
+    assert!(samples.iter().filter(|s| in_band(s)).count() < samples.len() / 20);
 }
 
 #[test]

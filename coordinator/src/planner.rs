@@ -11,6 +11,7 @@ use search::{
 use shared::robot::Robot;
 use shared::{HalfHeader, ipc_err};
 use std::time::{Duration, Instant};
+use tracker::costs::{CostAware, DEFAULT_TOLERANCE};
 use tracker::pipeline::Outcome;
 
 /// One planning query.
@@ -138,16 +139,22 @@ pub trait Planner {
     }
 
     /// Smooths a path planned by this planner against the real obstacles `obstacles` (the
-    /// planner's own grid is grown by the robot's radius), and simulates the robot when
-    /// `track` is set. In process by default; the group hands it to its tracker process.
+    /// planner's own grid is grown by the robot's radius), keeping to the traversal `costs`
+    /// it was planned on when given, and simulates the robot when `track` is set. In process
+    /// by default; the group hands it to its tracker process.
     fn smooth(
         &mut self,
         obstacles: &Grid,
         path: &[Cell],
         robot: &Robot,
         track: bool,
+        costs: Option<&CostLayer>,
     ) -> Result<Outcome, PlanError> {
-        Ok(tracker::pipeline::run(obstacles, path, robot, track))
+        let costs = costs.map(|layer| CostAware {
+            layer,
+            tolerance: DEFAULT_TOLERANCE,
+        });
+        Ok(tracker::pipeline::run(obstacles, path, robot, track, costs))
     }
 
     /// Plans on `grid`, of the same size as the map it replaces, from now on, its moves

@@ -55,6 +55,35 @@ impl CostLayer {
         }
     }
 
+    /// A layer of `cells` row by row from the top left, each checked.
+    ///
+    /// # Panics
+    /// If `cells` does not hold `width * height` costs.
+    pub fn from_cells(width: u32, height: u32, cells: Vec<u8>) -> Result<Self, CostOutOfRange> {
+        assert_eq!(
+            cells.len(),
+            width as usize * height as usize,
+            "one cost a cell"
+        );
+        if let Some(i) = cells.iter().position(|&c| c > MAX_COST) {
+            return Err(CostOutOfRange {
+                x: i as u32 % width,
+                y: i as u32 / width,
+                cost: cells[i],
+            });
+        }
+        Ok(Self {
+            width,
+            height,
+            cells,
+        })
+    }
+
+    /// The costs row by row from the top left.
+    pub fn cells(&self) -> &[u8] {
+        &self.cells
+    }
+
     pub fn width(&self) -> u32 {
         self.width
     }

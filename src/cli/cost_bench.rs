@@ -43,6 +43,9 @@ pub struct CostBenchArgs {
     /// warehouse).
     #[arg(long, value_name = "N", default_value_t = 200)]
     queries: usize,
+    /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
+    #[arg(long, value_name = "FRACTION", default_value_t = tracker::costs::DEFAULT_TOLERANCE)]
+    shortcut_tolerance: f64,
     /// Print the reports as JSON.
     #[arg(long)]
     json: bool,
@@ -91,6 +94,7 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
             heuristic: Heuristic::Octile,
             engine: Queries::Many.default_engine(),
         },
+        shortcut_tolerance: args.shortcut_tolerance,
     };
     let mut cases = vec![warehouse(args.resolution, args.queries)?];
     let folder = std::env::temp_dir().join(format!("twinstar-cost-bench-{}", std::process::id()));
@@ -208,17 +212,18 @@ fn print_report(report: &CostReport) {
     }
     println!("{line}");
     println!(
-        "  {:>6}  {:>22}  {:>22}  {:>18}  {:>22}  {:>9}",
+        "  {:>6}  {:>22}  {:>22}  {:>18}  {:>22}  {:>9}  {:>27}",
         "weight",
         "mean clearance m (x)",
         "min clearance m mean/min",
         "length +% (max)",
         "cost integral (x)",
-        "us/query"
+        "us/query",
+        "smooth/grid cost, keys a path"
     );
     for row in &report.rows {
         println!(
-            "  {:>6}  {:>14.3} ({:>5.2})  {:>14.3} / {:>5.3}  {:>8.1} ({:>6.1})  {:>14.1} ({:>5.2})  {:>9.1}",
+            "  {:>6}  {:>14.3} ({:>5.2})  {:>14.3} / {:>5.3}  {:>8.1} ({:>6.1})  {:>14.1} ({:>5.2})  {:>9.1}  {:>5.2} {:>5.1} (unchecked {:>4.2} {:>5.1})",
             row.weight,
             row.mean_clearance_m,
             row.mean_clearance_ratio,
@@ -228,7 +233,11 @@ fn print_report(report: &CostReport) {
             100.0 * row.max_length_increase,
             row.mean_cost_integral,
             row.cost_integral_ratio,
-            row.mean_us
+            row.mean_us,
+            row.smoothing.cost_ratio,
+            row.smoothing.key_points,
+            row.smoothing.cost_ratio_unchecked,
+            row.smoothing.key_points_unchecked
         );
     }
 }

@@ -332,7 +332,10 @@ fn execute(
         explored: picture.wanted(),
     })?;
     let smoothed = match (&outcome.path, smoothing) {
-        (Some(path), true) => Some(planner.smooth(&obstacles, &path.cells, &robot, track)?),
+        (Some(path), true) => {
+            let layer = costs.map(|(layer, _)| layer);
+            Some(planner.smooth(&obstacles, &path.cells, &robot, track, layer)?)
+        }
         _ => None,
     };
     let on_costs = match (costs, &outcome.path) {
@@ -372,6 +375,15 @@ fn execute(
                 c.path.min_clearance_m,
                 c.path.mean_clearance_m
             );
+            if let Some(s) = smoothed.as_ref().and_then(|s| s.costs) {
+                let m = frame.resolution;
+                println!(
+                    "            cost integral {:.1} on the grid path, {:.1} on its key points, {:.1} on the smooth path",
+                    s.grid_path * m,
+                    s.key_points * m,
+                    s.smooth * m
+                );
+            }
         }
     }
     if picture.wanted() {

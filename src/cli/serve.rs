@@ -139,7 +139,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             robot,
             costs,
         };
-        let served = coordinator::service::serve(&mut *planner, obstacles, frame, &options)?;
+        let served =
+            coordinator::service::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         return Ok(Exit::Success);
     }

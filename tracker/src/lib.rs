@@ -3,6 +3,7 @@
 
 pub mod clearance;
 pub mod corner;
+pub mod costs;
 pub mod follow;
 pub mod keypoints;
 pub mod pipeline;

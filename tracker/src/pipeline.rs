@@ -2,6 +2,7 @@
 //! --smooth --track` and `twinstar bench --smooth` do with every path.
 
 use crate::clearance::{Obstacles, Point};
+use crate::costs::{CostAware, SmoothCosts};
 use crate::follow::{Tracking, follow};
 use crate::keypoints::key_points;
 use crate::repair::repair;
@@ -23,17 +24,27 @@ pub struct Outcome {
     /// controller, for comparison (when asked for).
     pub tracking: Option<Tracking>,
     pub tracking_polyline: Option<Tracking>,
+    /// On costs: the path's cost integral before and after smoothing.
+    pub costs: Option<SmoothCosts>,
 }
 
 /// Smooths `path` (planned on the map inflated by the robot's radius) against the real
-/// obstacles of `grid`, and simulates the robot when `track` is set.
-pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
+/// obstacles of `grid`, keeping to `costs` when given, and simulates the robot when `track`
+/// is set.
+pub fn run(
+    grid: &Grid,
+    path: &[Cell],
+    robot: &Robot,
+    track: bool,
+    costs: Option<CostAware<'_>>,
+) -> Outcome {
     let Some(&first) = path.first() else {
         return Outcome {
             key_points: Vec::new(),
             smooth: Smoothed::default(),
             tracking: None,
             tracking_polyline: None,
+            costs: None,
         };
     };
     let obstacles = Obstacles::on(grid, grid.terrain(first));
@@ -42,7 +53,8 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
         radius,
         max_curvature: robot.max_curvature_cells(),
     };
-    let mut keys = key_points(path, &obstacles, &[radius + KEY_POINT_MARGIN, radius]);
+    let radii = [radius + KEY_POINT_MARGIN, radius];
+    let mut keys = key_points(path, &obstacles, &radii, costs.as_ref());
     let mut smoothed = smooth(&keys, &obstacles, limits);
     // Most paths smooth as they are; the others get other key points where a corner has no
     // room, and are smoothed again.
@@ -58,11 +70,17 @@ pub fn run(grid: &Grid, path: &[Cell], robot: &Robot, track: bool) -> Outcome {
     } else {
         (None, None)
     };
+    let costs = costs.map(|costs| SmoothCosts {
+        grid_path: costs.cells(path),
+        key_points: costs.polyline(&keys),
+        smooth: costs.along(smoothed.samples.iter().map(|s| Point::new(s[0], s[1]))),
+    });
     Outcome {
         key_points: keys.iter().map(|p| [p.x, p.y]).collect(),
         smooth: smoothed,
         tracking,
         tracking_polyline,
+        costs,
     }
 }
 

@@ -1,11 +1,13 @@
 //! `twinstar tracker`: the group's tracker process. It receives the map's terrain once, then
 //! grid paths with a robot, and answers each with the smooth path and the simulated runs.
 
+use crate::costs::{CostAware, DEFAULT_TOLERANCE};
 use crate::pipeline;
 use crossbeam_channel::RecvTimeoutError;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2_bb_posix::signal::SignalHandler;
+use search::costs::CostLayer;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
@@ -108,7 +110,7 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
                 map = newer;
             }
             let answer = if header.map_version == map.version {
-                smoother.run(parent, &map.grid, header, request.payload())?
+                smoother.run(parent, &map, header, request.payload())?
             } else {
                 let version = map.version;
                 Some(Err(format!(
@@ -150,6 +152,8 @@ fn still_wanted(parent: u32) -> Result<bool, TrackerError> {
 /// The terrain of one map version.
 struct Terrain {
     grid: Arc<Grid>,
+    /// The costs paths keep to, when the map has any.
+    costs: Option<Arc<CostLayer>>,
     version: u64,
 }
 
@@ -160,15 +164,29 @@ fn newest_terrain(
     let mut newest = None;
     while let Some(sample) = terrain.receive().map_err(ipc_err("receive the terrain"))? {
         let header = *sample.user_header();
-        let grid = Grid::from_terrain_codes(header.width, header.height, sample.payload()).ok_or(
-            TrackerError::Terrain {
-                width: header.width,
-                height: header.height,
-                len: sample.payload().len(),
-            },
-        )?;
+        let payload = sample.payload();
+        let bad = || TrackerError::Terrain {
+            width: header.width,
+            height: header.height,
+            len: payload.len(),
+        };
+        let cells = header.width as usize * header.height as usize;
+        let (codes, costs) = match header.cost_weight > 0.0 {
+            true if payload.len() == 2 * cells => payload.split_at(cells),
+            false => (payload, &[][..]),
+            true => return Err(bad()),
+        };
+        let grid = Grid::from_terrain_codes(header.width, header.height, codes).ok_or_else(bad)?;
+        let costs = match header.cost_weight > 0.0 {
+            true => Some(Arc::new(
+                CostLayer::from_cells(header.width, header.height, costs.to_vec())
+                    .map_err(|_| bad())?,
+            )),
+            false => None,
+        };
         newest = Some(Terrain {
             grid: Arc::new(grid),
+            costs,
             version: header.version,
         });
     }
@@ -183,16 +201,19 @@ struct Smoother {
     answers: crossbeam_channel::Receiver<Result<String, String>>,
 }
 
-/// A path to smooth, with the terrain to smooth it against.
-type Job = (Arc<Grid>, TrackRequest, Vec<NodeId>);
+/// A path to smooth, with the terrain (and costs) to smooth it against.
+type Job = (Arc<Grid>, Option<Arc<CostLayer>>, TrackRequest, Vec<NodeId>);
 
 impl Smoother {
     fn start() -> Self {
         let (jobs, queue) = crossbeam_channel::bounded::<Job>(1);
         let (done, answers) = crossbeam_channel::bounded(1);
         std::thread::spawn(move || {
-            for (grid, header, nodes) in queue {
-                if done.send(answer(&grid, &header, &nodes)).is_err() {
+            for (grid, costs, header, nodes) in queue {
+                if done
+                    .send(answer(&grid, costs.as_deref(), &header, &nodes))
+                    .is_err()
+                {
                     break;
                 }
             }
@@ -205,13 +226,17 @@ impl Smoother {
     fn run(
         &self,
         parent: u32,
-        grid: &Arc<Grid>,
+        terrain: &Terrain,
         header: TrackRequest,
         nodes: &[NodeId],
     ) -> Result<Option<Result<String, String>>, TrackerError> {
-        self.jobs
-            .send((grid.clone(), header, nodes.to_vec()))
-            .map_err(|_| TrackerError::JobFailed)?;
+        let job = (
+            terrain.grid.clone(),
+            terrain.costs.clone(),
+            header,
+            nodes.to_vec(),
+        );
+        self.jobs.send(job).map_err(|_| TrackerError::JobFailed)?;
         loop {
             match self.answers.recv_timeout(WATCH_PERIOD) {
                 Ok(answer) => return Ok(Some(answer)),
@@ -226,7 +251,12 @@ impl Smoother {
 }
 
 /// The result for one request as JSON, or why the request is rejected.
-fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String, String> {
+fn answer(
+    grid: &Grid,
+    costs: Option<&CostLayer>,
+    header: &TrackRequest,
+    nodes: &[NodeId],
+) -> Result<String, String> {
     let robot = header.robot;
     robot.validate().map_err(|e| e.to_string())?;
     let cells = nodes
@@ -237,6 +267,10 @@ fn answer(grid: &Grid, header: &TrackRequest, nodes: &[NodeId]) -> Result<String
                 .ok_or_else(|| format!("node {n} is not a cell of the map"))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let outcome = pipeline::run(grid, &cells, &robot, header.track == 1);
+    let costs = costs.map(|layer| CostAware {
+        layer,
+        tolerance: DEFAULT_TOLERANCE,
+    });
+    let outcome = pipeline::run(grid, &cells, &robot, header.track == 1, costs);
     serde_json::to_string(&outcome).map_err(|e| e.to_string())
 }

@@ -155,7 +155,7 @@ mod tests {
             radius: 0.4,
             max_curvature: 1.0,
         };
-        let keys = key_points(&path, &obstacles, &[0.9, 0.4]);
+        let keys = key_points(&path, &obstacles, &[0.9, 0.4], None);
         let plain = smooth(&keys, &obstacles, limits);
         assert!(!plain.valid, "the plain key points already fit: {keys:?}");
         let repaired = repair(keys.clone(), &obstacles, limits);

@@ -6,8 +6,10 @@
 use crate::planner::InProcessPlanner;
 use crate::{PlanError, PlanRequest, Planner};
 use costmap::{Inflation, InflationError, PathCosts, inflation_layer, obstacle_distances};
+use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Path};
 use shared::robot::Robot;
+use tracker::costs::CostAware;
 
 use super::Settings;
 
@@ -31,6 +33,8 @@ pub struct CostSetup {
     /// The first is the baseline the others are compared with.
     pub weights: Vec<f64>,
     pub settings: Settings,
+    /// The tolerance of the smoothing's cost-aware shortcuts ([`CostAware`]).
+    pub shortcut_tolerance: f64,
 }
 
 /// One weight's paths on one map.
@@ -54,6 +58,19 @@ pub struct WeightRow {
     pub cost_integral_ratio: f64,
     /// Mean time a query took, microseconds (the planner's own time, validation included).
     pub mean_us: f64,
+    pub smoothing: SmoothingRow,
+}
+
+/// What smoothing did to the cost of one weight's paths: with shortcuts held to the cost of
+/// the cells they replace, and with every shortcut the obstacles allow.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SmoothingRow {
+    /// All smooth paths' cost integral over all grid paths'.
+    pub cost_ratio: f64,
+    pub cost_ratio_unchecked: f64,
+    /// Key points a path, on average.
+    pub key_points: f64,
+    pub key_points_unchecked: f64,
 }
 
 /// One map's figures.
@@ -182,7 +199,12 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         .zip(&answers)
         .map(|((&weight, paths), row)| {
             let times: Vec<f64> = measured.iter().map(|&i| row[i].1).collect();
-            weight_row(weight, paths, &figures[0], &times)
+            let cells: Vec<&[Cell]> = measured
+                .iter()
+                .map(|&i| &row[i].0.as_ref().expect("measured").cells[..])
+                .collect();
+            let smoothing = smoothing_row(case, &robot, &layer, &cells, setup.shortcut_tolerance);
+            weight_row(weight, paths, &figures[0], &times, smoothing)
         })
         .collect();
     Ok(CostReport {
@@ -197,12 +219,42 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
     })
 }
 
+/// Smooths every path of `cells` with cost-aware shortcuts of `tolerance` and with none.
+fn smoothing_row(
+    case: &CostCase,
+    robot: &Robot,
+    layer: &CostLayer,
+    cells: &[&[Cell]],
+    tolerance: f64,
+) -> SmoothingRow {
+    let smooth = |tolerance: f64| {
+        let (mut grid_path, mut smooth, mut keys) = (0.0, 0.0, 0);
+        for path in cells {
+            let aware = CostAware { layer, tolerance };
+            let outcome = tracker::pipeline::run(&case.obstacles, path, robot, false, Some(aware));
+            let costs = outcome.costs.expect("smoothed on costs");
+            (grid_path, smooth) = (grid_path + costs.grid_path, smooth + costs.smooth);
+            keys += outcome.key_points.len();
+        }
+        (smooth / grid_path, keys as f64 / cells.len().max(1) as f64)
+    };
+    let (cost_ratio, key_points) = smooth(tolerance);
+    let (cost_ratio_unchecked, key_points_unchecked) = smooth(f64::INFINITY);
+    SmoothingRow {
+        cost_ratio,
+        cost_ratio_unchecked,
+        key_points,
+        key_points_unchecked,
+    }
+}
+
 /// The figures of one weight's `paths` against the baseline's, path for path.
 fn weight_row(
     weight: f64,
     paths: &[PathCosts],
     baseline: &[PathCosts],
     times: &[f64],
+    smoothing: SmoothingRow,
 ) -> WeightRow {
     let n = paths.len().max(1) as f64;
     let mean = |f: fn(&PathCosts) -> f64, of: &[PathCosts]| of.iter().map(f).sum::<f64>() / n;
@@ -230,6 +282,7 @@ fn weight_row(
         mean_cost_integral,
         cost_integral_ratio: mean_cost_integral / mean(|p| p.cost_integral, baseline),
         mean_us: times.iter().sum::<f64>() / times.len().max(1) as f64,
+        smoothing,
     }
 }
 
@@ -280,6 +333,7 @@ mod tests {
                 heuristic: Heuristic::Octile,
                 engine: Engine::default(),
             },
+            shortcut_tolerance: 0.1,
         };
         let report = run(&corridor(), &setup).unwrap();
         // The second query starts inside the robot's radius of the wall.
@@ -296,6 +350,9 @@ mod tests {
         assert!(weighted.length_increase > 0.0 && weighted.length_increase < 0.25);
         assert!(weighted.cost_integral_ratio < 0.5, "{weighted:?}");
         assert_eq!(flat.mean_clearance_ratio, 1.0);
+        // The weighted path leaves the wall and comes back: its smooth path costs no more
+        // than twice the grid path's.
+        assert!(weighted.smoothing.cost_ratio < 2.0, "{weighted:?}");
     }
 
     #[test]

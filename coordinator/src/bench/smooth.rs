@@ -116,7 +116,7 @@ pub fn run(
             report.no_path += 1;
             continue;
         };
-        let outcome = planner.smooth(obstacles, &path.cells, robot, track)?;
+        let outcome = planner.smooth(obstacles, &path.cells, robot, track, None)?;
         let s = &outcome.smooth;
         report.smoothed += 1;
         report.valid += usize::from(s.valid);

@@ -448,8 +448,9 @@ impl Planner for GroupPlanner {
         path: &[Cell],
         robot: &Robot,
         track: bool,
+        costs: Option<&CostLayer>,
     ) -> Result<Outcome, PlanError> {
-        self.unless_broken(|group| group.smooth_in_tracker(obstacles, path, robot, track))
+        self.unless_broken(|group| group.smooth_in_tracker(obstacles, path, robot, track, costs))
     }
 
     fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {

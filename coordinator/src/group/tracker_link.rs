@@ -7,6 +7,7 @@ use super::error::GroupError;
 use super::pairs::{MAX_TRACKER_DEATHS, STARTUP_TIMEOUT};
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::AllocationStrategy;
+use search::costs::CostLayer;
 use search::{Cell, Grid, NodeId};
 use shared::robot::Robot;
 use shared::*;
@@ -28,19 +29,29 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// Publishes the terrain of `obstacles`, the map of `version` (a running tracker takes it
-    /// at its next request, a new one from the history).
-    fn share_terrain(&mut self, obstacles: &Grid, version: u64) -> Result<(), IpcError> {
+    /// Publishes the terrain of `obstacles`, and the `costs` paths on it keep to, the map of
+    /// `version` (a running tracker takes it at its next request, a new one from the
+    /// history).
+    fn share_terrain(
+        &mut self,
+        obstacles: &Grid,
+        costs: Option<&CostLayer>,
+        version: u64,
+    ) -> Result<(), IpcError> {
         let header = MapHeader {
             width: obstacles.width(),
             height: obstacles.height(),
             // The tracker prepares no search.
             engine: search::Engine::Astar.code(),
             version,
-            cost_weight: 0.0,
+            // For the tracker, a flag: above 0 when the payload ends with each cell's cost.
+            cost_weight: if costs.is_some() { 1.0 } else { 0.0 },
         };
-        self.terrain
-            .publish_slice(header, &obstacles.terrain_codes())?;
+        let mut payload = obstacles.terrain_codes();
+        if let Some(costs) = costs {
+            payload.extend_from_slice(costs.cells());
+        }
+        self.terrain.publish_slice(header, &payload)?;
         self.terrain_version = version;
         Ok(())
     }
@@ -63,6 +74,7 @@ impl GroupPlanner {
         path: &[Cell],
         robot: &Robot,
         track: bool,
+        costs: Option<&CostLayer>,
     ) -> Result<Outcome, GroupError> {
         let nodes: Vec<NodeId> = path.iter().map(|&c| obstacles.node(c)).collect();
         // The link is taken out while it is used, so that the waits can supervise the
@@ -70,10 +82,11 @@ impl GroupPlanner {
         let mut link = self.tracker.take();
         let tracker = match &mut link {
             Some(tracker) => tracker,
-            None => link.insert(self.tracker_services(obstacles)?),
+            None => link.insert(self.tracker_services(obstacles, costs)?),
         };
+        // Costs change only with the map's version: they are shared with its terrain.
         if tracker.terrain_version != self.map_version {
-            tracker.share_terrain(obstacles, self.map_version)?;
+            tracker.share_terrain(obstacles, costs, self.map_version)?;
         }
         let result = self.smooth_with(tracker, &nodes, robot, track);
         self.tracker = link;
@@ -132,7 +145,11 @@ impl GroupPlanner {
     }
 
     /// The tracker's services, with the terrain already sent (into the service's history).
-    fn tracker_services(&self, obstacles: &Grid) -> Result<Tracker, GroupError> {
+    fn tracker_services(
+        &self,
+        obstacles: &Grid,
+        costs: Option<&CostLayer>,
+    ) -> Result<Tracker, GroupError> {
         let access = Access::Create { pairs: 1 };
         let node = &self.node;
         let wake = wake_service(node, names::TRACKER_WAKE, access)?;
@@ -144,7 +161,8 @@ impl GroupPlanner {
         let terrain = Sender::new(
             terrain_service(node, access)?
                 .publisher_builder()
-                .initial_max_slice_len(obstacles.width() as usize * obstacles.height() as usize)
+                // The terrain, and the costs when there are any.
+                .initial_max_slice_len(2 * obstacles.width() as usize * obstacles.height() as usize)
                 .create()
                 .map_err(ipc_err("publish the terrain"))?,
             vec![notifier()?],
@@ -172,7 +190,7 @@ impl GroupPlanner {
             greeted: None,
             next_request: 0,
         };
-        tracker.share_terrain(obstacles, self.map_version)?;
+        tracker.share_terrain(obstacles, costs, self.map_version)?;
         Ok(tracker)
     }
 

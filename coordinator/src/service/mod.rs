@@ -21,6 +21,7 @@ use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
+use search::costs::CostLayer;
 use shared::robot::Robot;
 use smoothing::SmoothJob;
 use std::collections::{HashMap, VecDeque};
@@ -73,11 +74,13 @@ pub enum ServeError {
 }
 
 /// Serves `planner`, whose map is `obstacles` (grown by the robot's radius when the options
-/// name a robot) lying at `frame`, until Ctrl-C or SIGTERM (then `Ok`) or until the planner
-/// fails; every request taken is answered, a failure with its reason.
+/// name a robot) lying at `frame`, weighted by `costs` when the options give costs, until
+/// Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every request taken is
+/// answered, a failure with its reason.
 pub fn serve(
     planner: &mut dyn Planner,
     mut obstacles: Grid,
+    mut costs: Option<CostLayer>,
     frame: MapFrame,
     options: &ServeOptions,
 ) -> Result<Served, ServeError> {
@@ -104,6 +107,7 @@ pub fn serve(
             waiting: &mut waiting,
             frame: &frame,
             obstacles: &obstacles,
+            costs: costs.as_ref(),
             options,
             map_version: status.map_version,
             in_flight: HashMap::new(),
@@ -141,11 +145,12 @@ pub fn serve(
                 frame.resolution,
             )
             .map_err(ServeError::Inflation)?;
-            let costs = map
+            let weighted = map
                 .costs
                 .as_ref()
                 .zip(options.costs.as_ref().map(|c| c.weight));
-            planner.replace_map(map.grid, options.defaults.engine, costs)?;
+            planner.replace_map(map.grid, options.defaults.engine, weighted)?;
+            costs = map.costs;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {
@@ -176,6 +181,8 @@ struct ServiceFeed<'a> {
     frame: &'a MapFrame,
     /// The map the robot's body must clear (the planner's is grown by its radius).
     obstacles: &'a Grid,
+    /// The traversal costs the planner weighs, which smooth paths keep to.
+    costs: Option<&'a CostLayer>,
     options: &'a ServeOptions,
     map_version: u64,
     in_flight: HashMap<usize, InFlight>,
@@ -280,8 +287,12 @@ impl Feed for ServiceFeed<'_> {
         if let Some(smooth) = &job.smooth
             && !cells.is_empty()
         {
-            let (obstacles, frame) = (self.obstacles, self.frame);
-            smoothing::smooth_into(&mut header, &mut points, obstacles, cells, smooth, frame);
+            let map = smoothing::Map {
+                obstacles: self.obstacles,
+                costs: self.costs,
+                frame: self.frame,
+            };
+            smoothing::smooth_into(&mut header, &mut points, &map, cells, smooth);
         }
         header.server_us = job.taken.elapsed().as_secs_f64() * 1e6;
         self.send(&job.request, job.client, header, &points);

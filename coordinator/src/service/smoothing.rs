@@ -2,8 +2,10 @@
 //! map, its results turned from cell units into the map frame.
 
 use maps::rosmap::MapFrame;
+use search::costs::CostLayer;
 use search::{Cell, Grid};
 use shared::robot::Robot;
+use tracker::costs::{CostAware, DEFAULT_TOLERANCE};
 use twinstar_api::{PlanAnswer, PlanQuery, Point, SmoothChoice, Smoothing};
 
 /// What a query asks beyond its path.
@@ -41,18 +43,30 @@ pub fn job(query: &PlanQuery, robot: Option<&Robot>) -> Result<Option<SmoothJob>
     Ok(Some(SmoothJob { robot, track }))
 }
 
-/// Smooths `cells` (planned on the map grown by the robot's radius) against `obstacles`,
-/// writes the figures into `header` and appends the key points and the samples to
-/// `points`, all in the map frame.
+/// What paths are smoothed against: the obstacles, the costs the planner weighs, and where
+/// the map lies.
+pub struct Map<'a> {
+    pub obstacles: &'a Grid,
+    pub costs: Option<&'a CostLayer>,
+    pub frame: &'a MapFrame,
+}
+
+/// Smooths `cells` (planned on the map grown by the robot's radius) against `map`, writes
+/// the figures into `header` and appends the key points and the samples to `points`, all in
+/// the map frame.
 pub fn smooth_into(
     header: &mut PlanAnswer,
     points: &mut Vec<Point>,
-    obstacles: &Grid,
+    map: &Map<'_>,
     cells: &[Cell],
     job: &SmoothJob,
-    frame: &MapFrame,
 ) {
-    let outcome = tracker::pipeline::run(obstacles, cells, &job.robot, job.track);
+    let costs = map.costs.map(|layer| CostAware {
+        layer,
+        tolerance: DEFAULT_TOLERANCE,
+    });
+    let outcome = tracker::pipeline::run(map.obstacles, cells, &job.robot, job.track, costs);
+    let frame = map.frame;
     let metres = frame.resolution;
     let yaw = frame.origin[2];
     let world = |x: f64, y: f64| {

@@ -6,6 +6,7 @@
 use anyhow::Context;
 use base64::Engine;
 use coordinator::Explored;
+use search::costs::CostLayer;
 use search::grid::Terrain;
 use search::{Cell, Grid};
 use shared::robot::Robot;
@@ -26,6 +27,9 @@ pub struct Scene<'a> {
     pub explored: Option<&'a Explored>,
     pub smooth: Option<&'a Outcome>,
     pub robot: Option<&'a Robot>,
+    /// The traversal costs the path was planned on, drawn as a gradient under it (in place
+    /// of the explored cells, which would hide it).
+    pub costs: Option<&'a CostLayer>,
 }
 
 const MAP_BOX: (f64, f64) = (760.0, 600.0);
@@ -49,6 +53,20 @@ const RUN_POLYLINE: &str = "#ff9f1c";
 const KEY: &str = "#111111";
 const MEET: &str = "#c000c0";
 
+/// The colours of the cost gradient, from cost 0 to 252, evenly spaced.
+const COST_STOPS: [[u8; 3]; 4] = [FREE, [255, 214, 120], [240, 110, 50], [150, 20, 60]];
+
+/// The colour of a traversal cost.
+fn cost_colour(cost: u8) -> [u8; 3] {
+    let t = f64::from(cost) / f64::from(search::costs::MAX_COST) * (COST_STOPS.len() - 1) as f64;
+    let i = (t.floor() as usize).min(COST_STOPS.len() - 2);
+    let f = t - i as f64;
+    std::array::from_fn(|k| {
+        let (a, b) = (f64::from(COST_STOPS[i][k]), f64::from(COST_STOPS[i + 1][k]));
+        (a + (b - a) * f).round() as u8
+    })
+}
+
 fn hex(rgb: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", rgb[0], rgb[1], rgb[2])
 }
@@ -63,14 +81,14 @@ fn map_raster(scene: &Scene<'_>) -> anyhow::Result<Vec<u8>> {
             let cell = Cell::new(x, y);
             let colour = match grid.terrain(cell) {
                 Terrain::Ground if scene.grown.is_some_and(|g| !g.is_passable(cell)) => MARGIN_CELL,
-                Terrain::Ground => FREE,
+                Terrain::Ground => scene.costs.map_or(FREE, |c| cost_colour(c.cost(cell))),
                 Terrain::Blocked => BLOCKED,
                 _ => OTHER_TERRAIN,
             };
             image.put_pixel(x, y, image::Rgb(colour));
         }
     }
-    if let Some(explored) = scene.explored {
+    if let Some(explored) = scene.explored.filter(|_| scene.costs.is_none()) {
         let mut seen = vec![0u8; w as usize * h as usize];
         for (bit, cells) in [(1u8, &explored.forward), (2u8, &explored.backward)] {
             for c in cells.iter().filter(|c| c.x < w && c.y < h) {
@@ -419,7 +437,11 @@ fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
     if scene.grown.is_some() {
         items.push((hex(MARGIN_CELL), "too close for the robot's centre"));
     }
-    if let Some(explored) = scene.explored {
+    if scene.costs.is_some() {
+        items.push((hex(cost_colour(63)), "traversal cost 63"));
+        items.push((hex(cost_colour(189)), "traversal cost 189 (of 252)"));
+    }
+    if let Some(explored) = scene.explored.filter(|_| scene.costs.is_none()) {
         items.push((hex(FORWARD), "closed by the forward search"));
         if !explored.backward.is_empty() {
             items.push((hex(BACKWARD), "closed by the backward search"));
@@ -519,6 +541,16 @@ pub fn write_png(path: &Path, scene: &Scene<'_>) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn costs_run_from_white_to_dark_red() {
+        assert_eq!(cost_colour(0), FREE);
+        assert_eq!(cost_colour(252), [150, 20, 60]);
+        assert_eq!(cost_colour(84), [255, 214, 120]);
+        // Each channel moves one way between two stops.
+        let (a, b, c) = (cost_colour(90), cost_colour(120), cost_colour(160));
+        assert!(a[1] > b[1] && b[1] > c[1], "{a:?} {b:?} {c:?}");
+    }
 
     #[test]
     fn ticks_are_round_numbers_with_clean_labels() {

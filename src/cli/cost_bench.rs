@@ -1,6 +1,5 @@
 //! `twinstar cost-bench`.
 
-use super::Queries;
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
@@ -43,6 +42,9 @@ pub struct CostBenchArgs {
     /// warehouse).
     #[arg(long, value_name = "N", default_value_t = 200)]
     queries: usize,
+    /// The engine of the unweighted runs (weight 0); weighted ones run A*.
+    #[arg(long, value_enum, default_value_t = super::EngineArg::JpsPlus)]
+    engine: super::EngineArg,
     /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
     #[arg(long, value_name = "FRACTION", default_value_t = tracker::costs::DEFAULT_TOLERANCE)]
     shortcut_tolerance: f64,
@@ -92,7 +94,7 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
         weights: args.weights.clone(),
         settings: Settings {
             heuristic: Heuristic::Octile,
-            engine: Queries::Many.default_engine(),
+            engine: args.engine.into(),
         },
         shortcut_tolerance: args.shortcut_tolerance,
     };

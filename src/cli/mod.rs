@@ -3,6 +3,7 @@
 mod bench;
 mod client;
 mod client_bench;
+mod convert;
 mod cost_bench;
 mod gen_map;
 mod paper_table;
@@ -58,6 +59,8 @@ enum Command {
     /// robot, on the embedded warehouse and converted Moving AI maps (clearance, length,
     /// cost integral, time per query).
     CostBench(cost_bench::CostBenchArgs),
+    /// Write a map as a map_server map (YAML and PGM), resampled to a finer scale if asked.
+    Convert(convert::ConvertArgs),
     /// Write a random obstacle map in Moving AI format.
     GenMap(gen_map::GenMapArgs),
     /// Redo the paper's Table 1: random grids of several sizes, A* against the group with
@@ -90,6 +93,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Bench(args) => bench::run(args),
         Command::ServiceBench(args) => service_bench::run(args),
         Command::CostBench(args) => cost_bench::run(args),
+        Command::Convert(args) => convert::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),

@@ -329,7 +329,8 @@ fn execute(
         goal,
         heuristic,
         engine,
-        explored: picture.wanted(),
+        // Under costs a picture shows the cost gradient instead of the explored cells.
+        explored: picture.wanted() && costs.is_none(),
     })?;
     let smoothed = match (&outcome.path, smoothing) {
         (Some(path), true) => {
@@ -403,13 +404,14 @@ fn execute(
         picture.write(&Scene {
             title,
             obstacles: &obstacles,
-            grown: smoothing.then(|| planner.grid()),
+            grown: for_robot.then(|| planner.grid()),
             start,
             goal,
             path,
             explored: outcome.explored.as_ref(),
             smooth: smoothed.as_ref(),
             robot: smoothing.then_some(&robot),
+            costs: costs.map(|(layer, _)| layer),
         })?;
     }
     if let Some(smoothed) = &smoothed

@@ -240,6 +240,15 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
         answer.cost
     );
     assert_eq!(answer.engine, EngineChoice::Astar);
+    // The weighted cost is more than the length, which the answer gives in metres.
+    let cells: Vec<Cell> = answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect();
+    let length = search::moves::path_length(&cells) * 0.05;
+    assert!(
+        (answer.length_m - length).abs() < 1e-9,
+        "{}",
+        answer.length_m
+    );
+    assert!(answer.cost_m > answer.length_m + 1e-6);
     // A block in the middle of the map moves the costs with it.
     let block = MapPatch {
         version: 1,

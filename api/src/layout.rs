@@ -93,6 +93,7 @@ pub fn layout() -> Layout {
                     map_version,
                     cost,
                     cost_m,
+                    length_m,
                     expansions,
                     server_us,
                     smooth_length_m,

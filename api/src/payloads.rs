@@ -97,9 +97,12 @@ pub struct PlanAnswer {
     /// The map version the query was planned on ([`MapPatch::version`]; 0 is the map the
     /// server started with).
     pub map_version: u64,
-    /// Path length in cells and in metres; NaN without a path.
+    /// Path cost in cells and in metres (its length, unless the server weighs traversal
+    /// costs: [`ServerStatus::cost_weight`]); NaN without a path.
     pub cost: f64,
     pub cost_m: f64,
+    /// The path's length in metres, weighted or not; NaN without a path.
+    pub length_m: f64,
     /// Nodes expanded over all searches of the query.
     pub expansions: u64,
     /// Time the server spent on the query, from taking the request to sending the answer.
@@ -139,6 +142,7 @@ impl Default for PlanAnswer {
             map_version: 0,
             cost: f64::NAN,
             cost_m: f64::NAN,
+            length_m: f64::NAN,
             expansions: 0,
             server_us: 0.0,
             smooth_length_m: f64::NAN,

@@ -305,6 +305,7 @@ fn answer(header: PlanAnswer, payload: &[Point]) -> Result<Answer, ClientError> 
         map_version: header.map_version,
         cost: header.cost,
         cost_m: header.cost_m,
+        length_m: header.length_m,
         optimal: header.optimal == 1,
         engine: header.engine()?,
         answered_by: header.answered_by()?,

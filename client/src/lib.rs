@@ -124,9 +124,12 @@ pub struct Answer {
     pub status: Status,
     /// The map version it was planned on.
     pub map_version: u64,
-    /// Path length in cells and in metres; NaN without a path.
+    /// Path cost in cells and in metres (its length, unless the server weighs traversal
+    /// costs); NaN without a path.
     pub cost: f64,
     pub cost_m: f64,
+    /// The path's length in metres, weighted or not; NaN without a path.
+    pub length_m: f64,
     /// The cost is provably the optimum on that map version.
     pub optimal: bool,
     /// The path's cells, start first; empty without a path.

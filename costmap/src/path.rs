@@ -27,13 +27,15 @@ pub fn path_costs(
 ) -> PathCosts {
     let width = layer.width() as usize;
     let clearance = |c: &Cell| distances[c.y as usize * width + c.x as usize] * resolution;
-    let (mut length_m, mut cost_integral) = (0.0, 0.0);
-    for pair in cells.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let length = f64::from(a.x.abs_diff(b.x)).hypot(f64::from(a.y.abs_diff(b.y))) * resolution;
-        length_m += length;
-        cost_integral += length * 0.5 * (f64::from(layer.cost(a)) + f64::from(layer.cost(b)));
-    }
+    let length_m = search::moves::path_length(cells) * resolution;
+    let cost_integral: f64 = cells
+        .windows(2)
+        .map(|pair| {
+            let (a, b) = (pair[0], pair[1]);
+            let length = search::moves::path_length(pair) * resolution;
+            length * 0.5 * (f64::from(layer.cost(a)) + f64::from(layer.cost(b)))
+        })
+        .sum();
     let min_clearance_m = cells.iter().map(clearance).fold(f64::INFINITY, f64::min);
     let mean_clearance_m = cells.iter().map(clearance).sum::<f64>() / cells.len().max(1) as f64;
     PathCosts {

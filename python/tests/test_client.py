@@ -97,6 +97,8 @@ def test_plans_through_a_running_server(server):
     assert answer.found and answer.optimal and answer.map_version == 0
     assert answer.cost == pytest.approx(reference_cost((2, 2), (60, 38)), abs=1e-9)
     assert answer.cost_m == pytest.approx(answer.cost * status.resolution)
+    # Without traversal costs the cost is the length.
+    assert answer.length_m == pytest.approx(answer.cost_m)
     assert answer.path[0] == (2, 2) and answer.path[-1] == (60, 38)
     for (x0, y0), (x1, y1) in zip(answer.path, answer.path[1:]):
         assert max(abs(x1 - x0), abs(y1 - y0)) == 1

@@ -110,6 +110,8 @@ class Answer:
     # Path length in cells and metres; None without a path.
     cost: Optional[float]
     cost_m: Optional[float]
+    # The path's length in metres (``cost_m`` is the weighted cost on a server with costs).
+    length_m: Optional[float]
     optimal: bool
     # The path's cells (column, row), start first; empty without a path.
     path: List[Tuple[int, int]]
@@ -351,6 +353,7 @@ def _answer(header, points) -> Answer:
         map_version=header.map_version,
         cost=header.cost if found else None,
         cost_m=header.cost_m if found else None,
+        length_m=header.length_m if found else None,
         optimal=header.optimal == 1,
         path=[(int(x), int(y)) for x, y in cells],
         engine=wire.name_of("engine", header.engine),

@@ -49,6 +49,7 @@ class PlanAnswer(_Payload):
         ("map_version", ctypes.c_uint64),
         ("cost", ctypes.c_double),
         ("cost_m", ctypes.c_double),
+        ("length_m", ctypes.c_double),
         ("expansions", ctypes.c_uint64),
         ("server_us", ctypes.c_double),
         ("smooth_length_m", ctypes.c_double),

@@ -276,6 +276,15 @@ impl<'a> GraphView<'a> {
 ///
 /// This is the rule [`Graph`] tabulates, written independently of the table so that paths can
 /// be checked against the map itself.
+/// The geometric length of a path through `cells` (cell units): the sum of the distances
+/// between consecutive cell centres.
+pub fn path_length(cells: &[Cell]) -> f64 {
+    cells
+        .windows(2)
+        .map(|m| f64::from(m[0].x.abs_diff(m[1].x)).hypot(f64::from(m[0].y.abs_diff(m[1].y))))
+        .sum()
+}
+
 pub fn is_move_allowed(grid: &Grid, rules: MoveRules, from: Cell, to: Cell) -> bool {
     let terrain = grid.terrain(from);
     let same =

@@ -120,6 +120,8 @@ struct AnswerJson<'a> {
     found: bool,
     cost: Option<f64>,
     cost_m: Option<f64>,
+    /// The path's length in metres (the cost is weighted on a server with costs).
+    length_m: Option<f64>,
     optimal: bool,
     map_version: u64,
     engine: &'static str,
@@ -211,6 +213,7 @@ fn answer_json(answer: &Answer) -> AnswerJson<'_> {
         found,
         cost: found.then_some(answer.cost),
         cost_m: found.then_some(answer.cost_m),
+        length_m: found.then_some(answer.length_m),
         optimal: answer.optimal,
         map_version: answer.map_version,
         engine: answer.engine.name(),

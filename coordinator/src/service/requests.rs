@@ -84,10 +84,15 @@ pub fn answer(
         }
     };
     let cost = outcome.path.as_ref().map_or(f64::NAN, |path| path.cost);
+    let length = outcome
+        .path
+        .as_ref()
+        .map_or(f64::NAN, |path| search::moves::path_length(&path.cells));
     let header = PlanAnswer {
         map_version,
         cost,
         cost_m: cost * resolution,
+        length_m: length * resolution,
         expansions: outcome.expansions,
         status: match outcome.path {
             Some(_) => Status::Found,

@@ -2,7 +2,6 @@
 
 mod cli;
 mod exit;
-mod picture;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -108,6 +108,9 @@ pub struct LoadedMap {
     pub frame: MapFrame,
     /// The traversal costs the file gives its free cells (a `mode: scale` map), if any.
     pub costs: Option<CostLayer>,
+    /// Which cells are of unknown occupancy, row by row from the top left (maps that can
+    /// say so: map_server maps and images), whatever the planner takes them for.
+    pub unknown: Option<Vec<bool>>,
 }
 
 /// The fields of a map_server YAML file.
@@ -139,7 +142,7 @@ enum Flag {
 pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadError> {
     let text = crate::text::read_text(path, "map_server YAML file", crate::text::YAML_FILE_LIMIT)?;
     let meta = parse_ros_yaml(&text, path)?;
-    let (grid, costs) = read_image_grid(&meta.image, meta.thresholds, unknown)?;
+    let (grid, costs, unknown) = read_image_grid(&meta.image, meta.thresholds, unknown)?;
     Ok(LoadedMap {
         frame: MapFrame {
             resolution: meta.resolution,
@@ -149,6 +152,7 @@ pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadErro
         },
         grid,
         costs: meta.thresholds.scale.then_some(costs),
+        unknown: Some(unknown),
     })
 }
 
@@ -261,21 +265,26 @@ pub fn read_image_map(
     resolution: f64,
     unknown: Unknown,
 ) -> Result<LoadedMap, LoadError> {
-    let (grid, _) = read_image_grid(path, Thresholds::default(), unknown)?;
+    let (grid, _, unknown) = read_image_grid(path, Thresholds::default(), unknown)?;
     Ok(LoadedMap {
         frame: MapFrame::at_origin(&grid, resolution),
         grid,
         costs: None,
+        unknown: Some(unknown),
     })
 }
 
+/// A map image's pixels classified: the grid, the costs of graded pixels (`mode: scale`),
+/// and which pixels are of unknown occupancy.
+type Classified = (Grid, CostLayer, Vec<bool>);
+
 /// Decodes an image file (refusing sizes the planner would refuse, before decoding them)
-/// and classifies its pixels: the grid, and the costs of graded pixels (`mode: scale`).
+/// and classifies its pixels.
 fn read_image_grid(
     path: &Path,
     thresholds: Thresholds,
     unknown: Unknown,
-) -> Result<(Grid, CostLayer), LoadError> {
+) -> Result<Classified, LoadError> {
     let image = read_image(path)?;
     classify_pixels(&image, path, thresholds, unknown)
 }
@@ -334,25 +343,29 @@ fn decode_image<R: std::io::BufRead + std::io::Seek>(
     Ok(image.to_rgba8())
 }
 
-/// The grid of an image's pixels, and the costs of its graded ones.
+/// The grid of an image's pixels, the costs of its graded ones, and its unknown ones.
 fn classify_pixels(
     image: &image::RgbaImage,
     path: &Path,
     thresholds: Thresholds,
     unknown: Unknown,
-) -> Result<(Grid, CostLayer), LoadError> {
+) -> Result<Classified, LoadError> {
     let (width, height) = image.dimensions();
     let mut grid = Grid::new(width, height).map_err(|e| LoadError::Image {
         path: path.to_path_buf(),
         problem: e.into(),
     })?;
     let mut costs = CostLayer::new(width, height);
+    let mut unknown_cells = vec![false; width as usize * height as usize];
     for (x, y, pixel) in image.enumerate_pixels() {
         let cell = Cell::new(x, y);
         let free = match classify(gray_of(pixel.0), pixel.0[3], thresholds) {
             Occupancy::Free => true,
             Occupancy::Occupied => false,
-            Occupancy::Unknown => unknown == Unknown::Free,
+            Occupancy::Unknown => {
+                unknown_cells[y as usize * width as usize + x as usize] = true;
+                unknown == Unknown::Free
+            }
             Occupancy::Graded(occupancy) => {
                 let cost = (u32::from(occupancy) * 254 / 100) as u8;
                 costs.set(cell, cost.min(MAX_COST)).expect("clamped");
@@ -361,7 +374,7 @@ fn classify_pixels(
         };
         grid.set_passable(cell, free);
     }
-    Ok((grid, costs))
+    Ok((grid, costs, unknown_cells))
 }
 
 /// A pixel's gray level: the mean of its colour channels.
@@ -460,6 +473,7 @@ pub fn load_map(
                 frame: MapFrame::at_origin(&grid, resolution),
                 grid,
                 costs: None,
+                unknown: None,
             })
         }
     }

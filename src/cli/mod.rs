@@ -424,6 +424,14 @@ struct PictureArgs {
     /// The same picture as PNG.
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
+    /// Pixels of the map drawing's longer side.
+    #[arg(long, value_name = "PX", default_value_t = picture::DEFAULT_SIZE,
+          value_parser = clap::value_parser!(u32).range(100..=8000))]
+    picture_size: u32,
+    /// Draw the whole map; by default a picture shows the cells of known occupancy (free or
+    /// occupied) and the query, with a margin.
+    #[arg(long)]
+    whole_map: bool,
 }
 
 impl PictureArgs {
@@ -431,12 +439,16 @@ impl PictureArgs {
         self.svg.is_some() || self.png.is_some()
     }
 
-    fn write(&self, scene: &crate::picture::Scene<'_>) -> anyhow::Result<()> {
+    fn write(&self, scene: &picture::Scene<'_>) -> anyhow::Result<()> {
+        let options = picture::Options {
+            size: self.picture_size,
+            whole_map: self.whole_map,
+        };
         if let Some(path) = &self.svg {
-            crate::picture::write_svg(path, scene)?;
+            picture::write_svg(path, scene, options)?;
         }
         if let Some(path) = &self.png {
-            crate::picture::write_png(path, scene)?;
+            picture::write_png(path, scene, options)?;
         }
         Ok(())
     }

@@ -5,7 +5,6 @@ use super::{
     load_map, parse_cell, parse_point,
 };
 use crate::exit::Exit;
-use crate::picture::Scene;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
 use coordinator::bench::Settings;
@@ -153,6 +152,7 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
                 grid,
                 frame,
                 costs: None,
+                unknown: None,
             },
             costmap: None,
             map_name: DEFAULT_MAP_NAME.to_string(),
@@ -211,6 +211,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
                 grid: split.obstacles.clone(),
                 frame: saved.frame,
                 costs: None,
+                unknown: None,
             };
             costmap = Some(split);
             (map, path.display().to_string())
@@ -223,6 +224,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
                 grid,
                 frame,
                 costs: None,
+                unknown: None,
             };
             (map, DEFAULT_MAP_NAME.to_string())
         }
@@ -276,6 +278,7 @@ fn execute(
         grid: obstacles,
         frame,
         costs: map_costs,
+        unknown,
     } = map;
     let Settings { heuristic, engine } = search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it.
@@ -401,9 +404,11 @@ fn execute(
             ),
             None => format!("{name}: {start} to {goal}, no path"),
         };
-        picture.write(&Scene {
+        picture.write(&picture::Scene {
             title,
             obstacles: &obstacles,
+            frame: &frame,
+            unknown: unknown.as_deref(),
             grown: for_robot.then(|| planner.grid()),
             start,
             goal,

@@ -40,7 +40,7 @@ pub struct CostBenchArgs {
     cost_scaling_factor: f64,
     /// Queries a map, spread evenly over its scenario file (or drawn at random on the
     /// warehouse).
-    #[arg(long, value_name = "N", default_value_t = 200)]
+    #[arg(long, value_name = "N", default_value_t = 100)]
     queries: usize,
     /// The engine of the unweighted runs (weight 0); weighted ones run A*.
     #[arg(long, value_enum, default_value_t = super::EngineArg::JpsPlus)]

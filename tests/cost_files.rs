@@ -100,18 +100,15 @@ fn smooth_paths_keep_to_the_costs_in_the_tracker_process() {
     let costs = &group["smooth"]["costs"];
     assert!(costs["smooth"].is_f64(), "{group}");
     assert_eq!(costs, &alone["smooth"]["costs"]);
-    // Crossing the band costs 10 cells x 232. The key points keep off it; the curve round
-    // the band's corner cuts into it by about a cell (curves are fitted to the obstacles,
-    // not to the costs: measured 302).
+    // Crossing the band costs 10 cells x 232. The key points keep off it, and so does the
+    // curve round its corner (it is shrunk until it does: 302 before it was held to the
+    // costs), so no sample of the smooth path enters the band.
     assert_eq!(costs["key_points"], 0.0);
-    let smooth_cost = costs["smooth"].as_f64().unwrap();
-    assert!(smooth_cost < 0.2 * 2320.0, "{costs}");
-    let in_band = |sample: &serde_json::Value| {
+    assert_eq!(costs["smooth"], 0.0, "{costs}");
+    for sample in group["smooth"]["smooth"]["samples"].as_array().unwrap() {
         let (x, y) = (sample[0].as_f64().unwrap(), sample[1].as_f64().unwrap());
-        (25.0..35.0).contains(&x) && y < 18.0
-    };
-    let samples = group["smooth"]["smooth"]["samples"].as_array().unwrap();
-    assert!(samples.iter().filter(|s| in_band(s)).count() < samples.len() / 20);
+        assert!(!((25.0..35.0).contains(&x) && y < 18.0), "{sample}");
+    }
 }
 
 #[test]

@@ -10,9 +10,9 @@ use search::costs::CostLayer;
 /// How far apart a segment's cost is sampled, cells.
 const STEP: f64 = 0.25;
 
-/// The cost layer key points keep to: a shortcut is taken only where the cost integral along
-/// it is at most `1 + tolerance` times that of the cells it replaces (an infinite tolerance
-/// takes every shortcut, and only measures).
+/// The cost layer key points and corners keep to: a shortcut (or a corner's curve) is taken
+/// only where the cost integral along it is at most `1 + tolerance` times that of the cells
+/// (or the corner) it replaces (an infinite tolerance takes every one, and only measures).
 #[derive(Debug, Clone, Copy)]
 pub struct CostAware<'a> {
     pub layer: &'a CostLayer,
@@ -86,6 +86,14 @@ impl CostAware<'_> {
         points.windows(2).map(|p| self.segment(p[0], p[1])).sum()
     }
 
+    /// Whether a corner's curve through the points `curve` costs no more than the polyline
+    /// `replaced` it rounds, within the tolerance.
+    pub fn allows_curve(&self, curve: &[Point], replaced: &[Point]) -> bool {
+        self.tolerance == f64::INFINITY
+            || self.along(curve.iter().copied())
+                <= (1.0 + self.tolerance) * self.polyline(replaced) + 1e-9
+    }
+
     /// The cost integral of `cells` from the first to each, for [`Self::allows`].
     pub fn prefix(&self, cells: &[Cell]) -> Vec<f64> {
         let mut total = 0.0;
@@ -146,13 +154,13 @@ mod tests {
 
     #[test]
     fn smoothing_keeps_the_path_off_a_costly_corner() {
-        // A 20 x 20 floor with a costly block (cost 200) in its upper middle: the grid path
-        // goes round it, down the left side, along the bottom and up the right side, where
-        // costs are 0; a straight line from end to end would cross the block.
+        // A 20 x 20 floor with a costly block (cost 200) in its upper middle, a cell from the
+        // grid path, which goes round it (down the left side, along the bottom, up the right
+        // side) where costs are 0; a straight line from end to end would cross the block.
         let grid = search::Grid::new(20, 20).unwrap();
         let mut layer = CostLayer::new(20, 20);
-        for y in 0..12 {
-            for x in 5..15 {
+        for y in 0..16 {
+            for x in 3..17 {
                 layer.set(Cell::new(x, y), 200).unwrap();
             }
         }
@@ -177,8 +185,8 @@ mod tests {
         };
         let (checked, unchecked) = (run(DEFAULT_TOLERANCE), run(f64::INFINITY));
         assert_eq!(checked.grid_path, 0.0);
-        // A straight line crosses the block; the corners' curves, a few cells from it, do
-        // not reach it.
+        // A straight line crosses the block; the corners' curves, shrunk to keep to the
+        // costs, do not reach it, one cell from them.
         assert_eq!(checked.smooth, 0.0, "{checked:?}");
         assert!(unchecked.smooth > 1000.0, "{unchecked:?}");
     }

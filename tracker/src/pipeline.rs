@@ -6,7 +6,7 @@ use crate::costs::{CostAware, SmoothCosts};
 use crate::follow::{Tracking, follow};
 use crate::keypoints::key_points;
 use crate::repair::repair;
-use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth};
+use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth_on_costs};
 use search::{Cell, Grid};
 use shared::robot::Robot;
 
@@ -55,12 +55,12 @@ pub fn run(
     };
     let radii = [radius + KEY_POINT_MARGIN, radius];
     let mut keys = key_points(path, &obstacles, &radii, costs.as_ref());
-    let mut smoothed = smooth(&keys, &obstacles, limits);
+    let mut smoothed = smooth_on_costs(&keys, &obstacles, limits, costs.as_ref());
     // Most paths smooth as they are; the others get other key points where a corner has no
     // room, and are smoothed again.
     if smoothed.corners.iter().any(|c| c.kind == CornerKind::Sharp) {
         keys = repair(keys, &obstacles, limits);
-        smoothed = smooth(&keys, &obstacles, limits);
+        smoothed = smooth_on_costs(&keys, &obstacles, limits, costs.as_ref());
     }
     let (tracking, tracking_polyline) = if track {
         (

@@ -4,6 +4,7 @@
 
 use crate::clearance::{Obstacles, Point};
 use crate::corner::{Corner, Pose, Profile, unit_profile};
+use crate::costs::CostAware;
 
 /// Spacing of the samples handed out (cells).
 pub const SAMPLE_SPACING: f64 = 0.1;
@@ -115,10 +116,22 @@ impl Piece {
 
 /// Smooths the polyline through `keys`.
 pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoothed {
+    smooth_on_costs(keys, obstacles, limits, None)
+}
+
+/// [`smooth`], each corner's curve held to `costs` when given: of the curves that fit, the
+/// largest whose cost is no more than the corner it rounds (within the tolerance), or the
+/// largest that fits when none is.
+pub fn smooth_on_costs(
+    keys: &[Point],
+    obstacles: &Obstacles<'_>,
+    limits: Limits,
+    costs: Option<&CostAware<'_>>,
+) -> Smoothed {
     let Some(&first) = keys.first() else {
         return Smoothed::default();
     };
-    let corners = plan_corners(keys, obstacles, limits);
+    let corners = plan_corners(keys, obstacles, limits, costs);
     let mut pieces = Vec::new();
     let mut from = first;
     for (i, planned) in corners.iter().enumerate() {
@@ -196,7 +209,7 @@ pub fn smooth(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Smoo
 /// corner depends only on the two key points either side of it, so this may be asked of a
 /// window of a longer path.
 pub fn sharp_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Vec<bool> {
-    plan_corners(keys, obstacles, limits)
+    plan_corners(keys, obstacles, limits, None)
         .iter()
         .map(|p| {
             p.report
@@ -226,7 +239,12 @@ struct Planned {
 }
 
 /// The curve at each interior key point, where one fits.
-fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Vec<Planned> {
+fn plan_corners(
+    keys: &[Point],
+    obstacles: &Obstacles<'_>,
+    limits: Limits,
+    costs: Option<&CostAware<'_>>,
+) -> Vec<Planned> {
     let lengths: Vec<f64> = keys.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
     let deflections = corner_deflections(keys);
     let n = deflections.len();
@@ -286,7 +304,7 @@ fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Ve
                 Profile::Piecewise { beta, .. } => Some(beta),
                 Profile::Symmetric { .. } => None,
             };
-            let mut report = CornerReport {
+            let report = CornerReport {
                 at: [keys[i + 1].x, keys[i + 1].y],
                 deflection_deg: deflections[i].to_degrees(),
                 kind: CornerKind::Sharp,
@@ -300,10 +318,35 @@ fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Ve
                         .to_string(),
                 ),
             };
+            // The largest curve that fits and keeps to the costs; or the largest that fits.
+            let keeps_to_costs = |corner: &Corner| {
+                costs.is_none_or(|costs| {
+                    let curve: Vec<Point> = Piece::Curve(*corner)
+                        .poses(CHECK_SPACING)
+                        .iter()
+                        .map(|p| p.position)
+                        .collect();
+                    let t = corner.tangent_length();
+                    let at = keys[i + 1];
+                    costs.allows_curve(&curve, &[at - incoming * t, at, at + outgoing * t])
+                })
+            };
+            let mut fitting = None;
             while radius >= min_radius {
                 let corner = Corner::new(keys[i + 1], incoming, outgoing, unit.with_radius(radius));
                 if collision_free(&[Piece::Curve(corner)], obstacles, limits.radius) {
-                    report = CornerReport {
+                    if keeps_to_costs(&corner) {
+                        fitting = Some((corner, radius));
+                        break;
+                    }
+                    fitting.get_or_insert((corner, radius));
+                }
+                radius *= SHRINK;
+            }
+            match fitting {
+                Some((corner, radius)) => Planned {
+                    curve: Some(corner),
+                    report: Some(CornerReport {
                         kind: if beta.is_some() {
                             CornerKind::Piecewise
                         } else {
@@ -315,17 +358,12 @@ fn plan_corners(keys: &[Point], obstacles: &Obstacles<'_>, limits: Limits) -> Ve
                         peak_curvature: Some(unit_peaks[i] / radius),
                         problem: None,
                         ..report
-                    };
-                    return Planned {
-                        curve: Some(corner),
-                        report: Some(report),
-                    };
-                }
-                radius *= SHRINK;
-            }
-            Planned {
-                curve: None,
-                report: Some(report),
+                    }),
+                },
+                None => Planned {
+                    curve: None,
+                    report: Some(report),
+                },
             }
         })
         .collect()

@@ -115,11 +115,9 @@ fn axis(svg: &str, class: &str) -> ([f64; 2], f64) {
     (gradient, v0 - gradient[0] * a0[0] - gradient[1] * a0[1])
 }
 
-#[test]
-fn a_robot_map_is_cropped_to_what_is_known_and_drawn_in_metres() {
-    let dir = tempfile::tempdir().unwrap();
-    let map = write_map(dir.path());
-    let svg_path = dir.path().join("arena.svg");
+/// Draws the test's query on `map` as SVG, with `extra` options, and returns the SVG text.
+fn draw(map: &Path, extra: &[&str]) -> String {
+    let svg_path = map.with_extension("svg");
     let mut args = vec![
         "plan",
         "--map",
@@ -128,22 +126,27 @@ fn a_robot_map_is_cropped_to_what_is_known_and_drawn_in_metres() {
         "-1.4,-0.6",
         "--goal-m",
         "1.4,0.9",
-        "--smooth",
-        "--track",
-        "--robot-radius",
-        "0.105",
         "--mode",
         "inproc",
         "--svg",
         svg_path.to_str().unwrap(),
     ];
-    let readme = std::env::var("TWINSTAR_PICTURE_OUT").ok();
-    if let Some(png) = &readme {
-        args.extend(["--png", png]);
-    }
+    args.extend_from_slice(extra);
     let output = twinstar(&args);
     assert_eq!(code(&output), 0, "{}", stderr(&output));
-    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    std::fs::read_to_string(&svg_path).unwrap()
+}
+
+#[test]
+fn a_robot_map_is_cropped_to_what_is_known_and_drawn_in_metres() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write_map(dir.path());
+    let mut extra = vec!["--smooth", "--track", "--robot-radius", "0.105"];
+    let readme = std::env::var("TWINSTAR_PICTURE_OUT").ok();
+    if let Some(png) = &readme {
+        extra.extend(["--png", png]);
+    }
+    let svg = draw(&map, &extra);
 
     // Picture coordinates to metres, from the grid lines alone.
     let (gx, bx) = axis(&svg, "metric-x");
@@ -226,24 +229,7 @@ fn the_whole_map_is_drawn_when_asked() {
     let dir = tempfile::tempdir().unwrap();
     let map = write_map(dir.path());
     let picture = |extra: &[&str]| {
-        let svg_path = dir.path().join("p.svg");
-        let mut args = vec![
-            "plan",
-            "--map",
-            map.to_str().unwrap(),
-            "--start-m",
-            "-1.4,-0.6",
-            "--goal-m",
-            "1.4,0.9",
-            "--mode",
-            "inproc",
-            "--svg",
-            svg_path.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let output = twinstar(&args);
-        assert_eq!(code(&output), 0, "{}", stderr(&output));
-        let svg = std::fs::read_to_string(&svg_path).unwrap();
+        let svg = draw(&map, extra);
         let (gx, _) = axis(&svg, "metric-x");
         let frame = svg
             .split('<')

@@ -471,9 +471,14 @@ impl Planner for GroupPlanner {
         );
         check_same_size(self.local.grid(), &grid)?;
         self.unless_broken(|group| {
-            let weighted = group.local.costs().is_some();
-            assert_eq!(weighted, costs.is_some(), "the shared map keeps its layout");
-            group.local = InProcessPlanner::new(grid, group.local.rules()).weighted_by(costs);
+            // Weighted or not as the planner decides it (a weight of 0 weighs nothing).
+            let local = InProcessPlanner::new(grid, group.local.rules()).weighted_by(costs);
+            assert_eq!(
+                local.costs().is_some(),
+                group.local.costs().is_some(),
+                "the shared map keeps its layout"
+            );
+            group.local = local;
             group.map_version += 1;
             // The tracker takes the new terrain with the next path to smooth.
             group.share_map(engine)

@@ -4,7 +4,7 @@
 mod common;
 
 use common::movingai_files;
-use common::server::{Server, client_process, optimum};
+use common::server::{Server, bench_process, client_process, optimum};
 use search::{Cell, Grid, MoveRules};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
@@ -282,6 +282,31 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
     server.stop();
 }
 
+/// Weight 0 weighs nothing: the group plans unweighted, and a patch keeps it so (the group
+/// once compared the costs given with the planner's and stopped on the patch).
+#[test]
+fn a_server_at_cost_weight_0_takes_patches() {
+    let server = Server::start("weight0", &["--cost-weight", "0"]);
+    let mut client = server.client();
+    let block = MapPatch {
+        version: 1,
+        publisher: 0,
+        x: 28,
+        y: 18,
+        width: 6,
+        height: 6,
+    };
+    client
+        .patch_map(block, &[CellState::Blocked.code() as u8; 36])
+        .unwrap();
+    let query = Query::cells([2, 2], [60, 38]);
+    let answer = client.plan(query).unwrap();
+    assert_eq!(answer.map_version, 1);
+    // Unweighted: the cost is the length.
+    assert!((answer.cost_m - answer.length_m).abs() < 1e-9, "{answer:?}");
+    server.stop();
+}
+
 #[test]
 fn a_call_without_a_server_fails_at_once_and_names_it() {
     let started = Instant::now();
@@ -307,22 +332,7 @@ fn eight_clients_at_once_get_every_answer_optimal() {
     };
     let server = Server::start("eight", &["--map", map.to_str().unwrap(), "--pairs", "2"]);
     let clients: Vec<_> = (0..8)
-        .map(|_| {
-            client_process(&[
-                "bench",
-                "--name",
-                &server.name,
-                "--scen",
-                scen.to_str().unwrap(),
-                "--queries",
-                "1000",
-                "--json",
-                "--timeout-ms",
-                "60000",
-            ])
-            .spawn()
-            .unwrap()
-        })
+        .map(|_| bench_process(&server, &scen, 1000).spawn().unwrap())
         .collect();
     for client in clients {
         let output = client.wait_with_output().unwrap();

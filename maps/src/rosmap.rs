@@ -88,11 +88,26 @@ impl MapFrame {
         self.to_world(f64::from(cell.x) + 0.5, f64::from(cell.y) + 0.5)
     }
 
-    /// The cell a world point lies in, if it is on the map.
-    pub fn cell_at(&self, world: [f64; 2]) -> Option<Cell> {
+    /// A world point in cell units (x right, y down from the top): [`Self::to_world`]
+    /// undone.
+    pub fn to_cells(&self, world: [f64; 2]) -> [f64; 2] {
+        let [lx, ly] = self.local(world);
+        [
+            lx / self.resolution,
+            f64::from(self.height) - ly / self.resolution,
+        ]
+    }
+
+    /// A world point in metres from the lower-left corner, along the map's own axes.
+    fn local(&self, world: [f64; 2]) -> [f64; 2] {
         let (dx, dy) = (world[0] - self.origin[0], world[1] - self.origin[1]);
         let (sin, cos) = self.origin[2].sin_cos();
-        let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+        [cos * dx + sin * dy, -sin * dx + cos * dy]
+    }
+
+    /// The cell a world point lies in, if it is on the map.
+    pub fn cell_at(&self, world: [f64; 2]) -> Option<Cell> {
+        let [lx, ly] = self.local(world);
         let column = (lx / self.resolution).floor();
         let row = f64::from(self.height) - (ly / self.resolution).floor() - 1.0;
         let inside = (0.0..f64::from(self.width)).contains(&column)

@@ -211,3 +211,17 @@ fn broken_and_absurd_images_are_refused_before_decoding() {
     // Not an image.
     check(b"hello", "");
 }
+
+/// `to_cells` undoes `to_world` on a turned frame.
+#[test]
+fn cells_and_the_world_go_back_and_forth() {
+    let frame = maps::rosmap::MapFrame {
+        resolution: 0.05,
+        origin: [-3.0, 2.0, 0.4],
+        height: 100,
+        width: 200,
+    };
+    let (x, y) = (37.25, 81.5);
+    let [bx, by] = frame.to_cells(frame.to_world(x, y));
+    assert!((bx - x).abs() < 1e-9 && (by - y).abs() < 1e-9, "{bx} {by}");
+}

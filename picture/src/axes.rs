@@ -8,18 +8,6 @@ use crate::view::View;
 use maps::rosmap::MapFrame;
 use std::fmt::Write as _;
 
-/// Cell units (x right, y down from the top) of a world point: [`MapFrame::to_world`]
-/// undone.
-fn to_cells(frame: &MapFrame, world: [f64; 2]) -> (f64, f64) {
-    let (dx, dy) = (world[0] - frame.origin[0], world[1] - frame.origin[1]);
-    let (sin, cos) = frame.origin[2].sin_cos();
-    let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
-    (
-        lx / frame.resolution,
-        f64::from(frame.height) - ly / frame.resolution,
-    )
-}
-
 /// The part of the segment from `a` to `b` inside `[0, w] x [0, h]` (Liang-Barsky).
 fn clip(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<((f64, f64), (f64, f64))> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
@@ -63,7 +51,7 @@ pub fn metric_grid(svg: &mut String, frame: &MapFrame, view: &View, at: (f64, f6
     let step = tick_step(span, 6);
     let lines = |k: usize| ticks_every(low(k), high(k), step);
     let pixel = |world: [f64; 2]| {
-        let (x, y) = to_cells(frame, world);
+        let [x, y] = frame.to_cells(world);
         view.at(x, y)
     };
     for (k, name) in [(0, "x"), (1, "y")] {
@@ -139,19 +127,6 @@ fn scale_bar(svg: &mut String, frame: &MapFrame, view: &View, at: (f64, f64), le
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn cells_and_the_world_go_back_and_forth() {
-        let frame = MapFrame {
-            resolution: 0.05,
-            origin: [-3.0, 2.0, 0.4],
-            height: 100,
-            width: 200,
-        };
-        let (x, y) = (37.25, 81.5);
-        let (bx, by) = to_cells(&frame, frame.to_world(x, y));
-        assert!((bx - x).abs() < 1e-9 && (by - y).abs() < 1e-9, "{bx} {by}");
-    }
 
     #[test]
     fn segments_are_clipped_to_the_drawing() {

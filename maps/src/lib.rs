@@ -8,6 +8,7 @@ pub mod error;
 pub mod map_saver;
 pub mod movingai;
 pub mod queries;
+pub mod resample;
 pub mod rosmap;
 pub mod text;
 

@@ -4,13 +4,14 @@ use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
 use coordinator::bench::Settings;
-use coordinator::bench::costs::{self, CostCase, CostReport, CostSetup, upsample};
+use coordinator::bench::costs::{self, CostCase, CostReport, CostSetup};
 use maps::default_map::default_map;
 use maps::map_saver::write_ros_map;
 use maps::movingai::{read_map, read_scenarios};
+use maps::resample::{crop, upsample};
 use maps::rosmap::{MapFrame, Unknown, read_ros_map};
 use search::random::random_queries;
-use search::{Cell, Grid, Heuristic, range::RESOLUTION};
+use search::{Heuristic, range::RESOLUTION};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -184,17 +185,6 @@ fn converted_case(
         resolution: loaded.frame.resolution,
         queries,
     })
-}
-
-/// The top-left `width` x `height` cells of `grid`.
-fn crop(grid: &Grid, width: u32, height: u32) -> Result<Grid, search::GridError> {
-    let mut part = Grid::new(width, height)?;
-    for y in 0..height {
-        for x in 0..width {
-            part.set_terrain(Cell::new(x, y), grid.terrain(Cell::new(x, y)));
-        }
-    }
-    Ok(part)
 }
 
 fn print_report(report: &CostReport) {

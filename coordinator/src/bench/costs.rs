@@ -286,19 +286,6 @@ fn weight_row(
     }
 }
 
-/// `grid` with every cell made a `factor` x `factor` block: a map drawn at a coarse scale,
-/// resampled to a robot's costmap scale.
-pub fn upsample(grid: &Grid, factor: u32) -> Result<Grid, search::GridError> {
-    let mut fine = Grid::new(grid.width() * factor, grid.height() * factor)?;
-    for y in 0..fine.height() {
-        for x in 0..fine.width() {
-            let coarse = grid.terrain(Cell::new(x / factor, y / factor));
-            fine.set_terrain(Cell::new(x, y), coarse);
-        }
-    }
-    Ok(fine)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -353,14 +340,5 @@ mod tests {
         // The weighted path leaves the wall and comes back: its smooth path costs no more
         // than twice the grid path's.
         assert!(weighted.smoothing.cost_ratio < 2.0, "{weighted:?}");
-    }
-
-    #[test]
-    fn upsampling_makes_blocks() {
-        let mut grid = Grid::new(2, 1).unwrap();
-        grid.set_passable(Cell::new(1, 0), false);
-        let fine = upsample(&grid, 3).unwrap();
-        assert_eq!((fine.width(), fine.height()), (6, 3));
-        assert!(fine.is_passable(Cell::new(2, 2)) && !fine.is_passable(Cell::new(3, 0)));
     }
 }

@@ -2,7 +2,7 @@
 //! writes it, each written by the test pixel by pixel; and costmaps that make no sense.
 
 use maps::LoadError;
-use maps::costmap_image::{cost_of_occupancy, read_costmap};
+use maps::costmap_image::read_costmap;
 use maps::rosmap::{Unknown, read_ros_map};
 use search::Cell;
 use std::path::{Path, PathBuf};
@@ -90,12 +90,23 @@ fn a_saved_costmap_reads_back_its_costs() {
     let saved = read_costmap(&path).unwrap();
     assert_eq!((saved.frame.width, saved.frame.height), (102, 1));
     assert_eq!(saved.frame.origin, [1.0, -2.0, 0.0]);
-    let expected: Vec<u8> = occupancies
-        .iter()
-        .map(|&v| cost_of_occupancy(v))
-        .chain([255])
-        .collect();
-    assert_eq!(saved.values, expected);
+    // Each value read publishes as the occupancy it was saved from, by costmap_2d's own
+    // table (written out here, not taken from the reader).
+    let published = |c: u8| match c {
+        0 => 0,
+        253 => 99,
+        254 => 100,
+        c => (1 + 97 * (u32::from(c) - 1) / 251) as u8,
+    };
+    assert_eq!(saved.values.len(), occupancies.len() + 1);
+    for (&v, &cost) in occupancies.iter().zip(&saved.values) {
+        assert!(cost <= 254, "occupancy {v} read as {cost}");
+        assert_eq!(published(cost), v, "occupancy {v} read as cost {cost}");
+        // The smallest such cost.
+        if (2..=252).contains(&cost) {
+            assert!(published(cost - 1) < v, "occupancy {v} read as cost {cost}");
+        }
+    }
     assert_eq!(&saved.values[98..], [252, 253, 254, 255]);
 }
 

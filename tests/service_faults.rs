@@ -4,7 +4,7 @@
 mod common;
 
 use common::movingai_files;
-use common::server::{Server, client_process, optimum};
+use common::server::{Server, bench_process, client_process, optimum};
 use search::Cell;
 use std::time::{Duration, Instant};
 use twinstar_client::{Client, ClientError, EngineChoice, HeuristicChoice, Query};
@@ -17,20 +17,7 @@ fn clients_killed_in_the_middle_of_a_request_disturb_nobody() {
         return;
     };
     let server = Server::start("killed-clients", &["--map", map.to_str().unwrap()]);
-    let steady = client_process(&[
-        "bench",
-        "--name",
-        &server.name,
-        "--scen",
-        scen.to_str().unwrap(),
-        "--queries",
-        "300",
-        "--json",
-        "--timeout-ms",
-        "60000",
-    ])
-    .spawn()
-    .unwrap();
+    let steady = bench_process(&server, &scen, 300).spawn().unwrap();
     // A long query each (Dijkstra across the maze), killed while it runs or waits.
     let slow = [
         "plan",

@@ -92,7 +92,8 @@ code_enum! {
 code_enum! {
     /// How an answer came out.
     pub enum Status as "status" {
-        /// A path; `cost` is its length in cells.
+        /// A path; `cost` is its cost in cells (its length, unless the server weighs traversal
+        /// costs).
         Found = 1, "found";
         /// The goal cannot be reached from the start on this map version.
         NoPath = 2, "no path";

@@ -59,6 +59,25 @@ pub fn client_process(args: &[&str]) -> Command {
     command
 }
 
+/// `twinstar client bench` against `server` with the first `queries` scenarios of `scen`
+/// (each answer checked against the published optimum), JSON out, a minute's patience.
+pub fn bench_process(server: &Server, scen: &std::path::Path, queries: usize) -> Command {
+    let queries = queries.to_string();
+    let scen = scen.to_str().expect("a UTF-8 path");
+    client_process(&[
+        "bench",
+        "--name",
+        &server.name,
+        "--scen",
+        scen,
+        "--queries",
+        &queries,
+        "--json",
+        "--timeout-ms",
+        "60000",
+    ])
+}
+
 /// The optimal cost from `start` to `goal` on `grid` (infinite when unreachable).
 pub fn optimum(grid: &Grid, start: Cell, goal: Cell) -> f64 {
     let distances = dijkstra(grid, MoveRules::default(), start);

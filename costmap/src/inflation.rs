@@ -82,12 +82,30 @@ pub fn inflation_layer(
     resolution: f64,
     inflation: &Inflation,
 ) -> Result<CostLayer, InflationError> {
-    inflation.check()?;
     let distances = obstacle_distances(grid);
-    let mut layer = CostLayer::new(grid.width(), grid.height());
-    for y in 0..grid.height() {
-        for x in 0..grid.width() {
-            let d = distances[(y * grid.width() + x) as usize] * resolution;
+    inflation_of_distances(
+        &distances,
+        grid.width(),
+        grid.height(),
+        resolution,
+        inflation,
+    )
+}
+
+/// [`inflation_layer`] from the distances to obstacles already computed
+/// ([`obstacle_distances`], cells row by row), for callers that need them too.
+pub fn inflation_of_distances(
+    distances: &[f64],
+    width: u32,
+    height: u32,
+    resolution: f64,
+    inflation: &Inflation,
+) -> Result<CostLayer, InflationError> {
+    inflation.check()?;
+    let mut layer = CostLayer::new(width, height);
+    for y in 0..height {
+        for x in 0..width {
+            let d = distances[(y * width + x) as usize] * resolution;
             let cost = inflation.cost_at(d).min(MAX_TRAVERSAL);
             layer
                 .set(Cell::new(x, y), cost)

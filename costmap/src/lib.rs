@@ -24,7 +24,7 @@ mod path;
 
 pub use cost_grid::{CostGrid, split_costmap};
 pub use distance::obstacle_distances;
-pub use inflation::{Inflation, InflationError, inflation_layer};
+pub use inflation::{Inflation, InflationError, inflation_layer, inflation_of_distances};
 pub use path::{PathCosts, path_costs};
 
 /// nav2's cost values.

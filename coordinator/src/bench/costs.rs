@@ -5,7 +5,7 @@
 
 use crate::planner::InProcessPlanner;
 use crate::{PlanError, PlanRequest, Planner};
-use costmap::{Inflation, InflationError, PathCosts, inflation_layer, obstacle_distances};
+use costmap::{Inflation, InflationError, PathCosts, inflation_of_distances, obstacle_distances};
 use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Path};
 use shared::robot::Robot;
@@ -120,8 +120,9 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         inflation_radius: setup.inflation_radius,
         cost_scaling_factor: setup.cost_scaling_factor,
     };
-    let layer = inflation_layer(&case.obstacles, case.resolution, &inflation)?;
     let distances = obstacle_distances(&case.obstacles);
+    let (width, height) = (case.obstacles.width(), case.obstacles.height());
+    let layer = inflation_of_distances(&distances, width, height, case.resolution, &inflation)?;
     let robot = Robot {
         radius: setup.robot_radius,
         resolution: case.resolution,

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::weighted_dijkstra;
 use coordinator::{InProcessPlanner, PlanRequest, Planner};
+use oracle::weighted_dijkstra;
 use proptest::prelude::*;
 use search::costs::CostLayer;
 use search::random::random_grid;

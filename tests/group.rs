@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use maps::movingai::format_map;
+use oracle::dijkstra;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 use search::random::random_grid;

@@ -2,9 +2,9 @@
 
 mod common;
 
-use common::dijkstra;
 use common::leftovers;
 use common::server::Server;
+use oracle::dijkstra;
 use search::{Cell, Grid, MoveRules};
 use std::collections::HashMap;
 use twinstar_client::{CellState, Client, MapPatch, Query, Status};

@@ -8,7 +8,7 @@ pub use worker::{WorkerArgs, WorkerError};
 /// The backward side: rooted at the goal.
 pub struct Backward;
 
-impl worker::Direction for Backward {
+impl protocol::worker::Direction for Backward {
     const SIDE: shared::Side = shared::Side::Backward;
 
     fn root_and_target(

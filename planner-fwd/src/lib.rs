@@ -7,7 +7,7 @@ pub use worker::{WorkerArgs, WorkerError};
 /// The forward side: rooted at the start.
 pub struct Forward;
 
-impl worker::Direction for Forward {
+impl protocol::worker::Direction for Forward {
     const SIDE: shared::Side = shared::Side::Forward;
 
     fn root_and_target(

@@ -10,48 +10,16 @@ use search::{
     Cell, Connectivity, Engine, Graph, Grid, Heuristic, Jps, JumpMap, JumpTable, MoveRules, Search,
     SearchSpec, Status, astar, jps,
 };
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 
-/// Exact distances from `source` to every reachable cell.
+/// Exact distances from `source` to every reachable cell, by the independent Dijkstra.
 fn reference_distances(grid: &Grid, rules: MoveRules, source: Cell) -> HashMap<Cell, f64> {
-    #[derive(PartialEq)]
-    struct Key(f64);
-    impl Eq for Key {}
-    impl Ord for Key {
-        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-            self.0.total_cmp(&other.0)
-        }
-    }
-    impl PartialOrd for Key {
-        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    let mut dist = HashMap::from([(source, 0.0)]);
-    let mut heap = BinaryHeap::from([Reverse((Key(0.0), source.x, source.y))]);
-    while let Some(Reverse((Key(d), x, y))) = heap.pop() {
-        let cell = Cell::new(x, y);
-        if d > dist[&cell] {
-            continue;
-        }
-        for (&(dx, dy), &cost) in DELTAS.iter().zip(&COSTS) {
-            let (nx, ny) = (x as i64 + dx as i64, y as i64 + dy as i64);
-            if nx < 0 || ny < 0 {
-                continue;
-            }
-            let next = Cell::new(nx as u32, ny as u32);
-            if !is_move_allowed(grid, rules, cell, next) {
-                continue;
-            }
-            let nd = d + cost;
-            if dist.get(&next).is_none_or(|&old| nd < old - 1e-12) {
-                dist.insert(next, nd);
-                heap.push(Reverse((Key(nd), next.x, next.y)));
-            }
-        }
-    }
-    dist
+    let dist = oracle::dijkstra(grid, rules, source);
+    (0..grid.height())
+        .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
+        .map(|cell| (cell, dist[oracle::index(grid, cell)]))
+        .filter(|(_, d)| d.is_finite())
+        .collect()
 }
 
 fn rules_strategy() -> impl Strategy<Value = MoveRules> {

@@ -1,7 +1,8 @@
 //! A planning server for the tests: `twinstar serve --name NAME` started and stopped as a
 //! user runs it, and its clients.
 
-use super::{Run, dijkstra};
+use super::Run;
+use oracle::dijkstra;
 use search::{Cell, Grid, MoveRules};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};

@@ -1,41 +1,28 @@
-//! One side of one pair of the process group: an A* search that streams the nodes it closes
-//! to the other side, mirrors the other side's closed nodes, detects connections, and reports
-//! its frontier to the coordinator. The forward and the backward worker run this same loop;
-//! what makes them differ is a [`Direction`], which each of their crates defines.
-//!
-//! A connection is looked for at three moments: when a batch brings a node this side has
-//! reached (open or closed), when this side closes (or prunes) a node the mirror holds, and
-//! when it closes its target. The first alone already finds every connection between the two
-//! closed sets that the coordinator's stopping rule relies on (ARCHITECTURE.md, "The stopping
-//! rule, and why it is safe with delayed messages").
+//! The worker process of one side of one pair of the process group: the thin loop around
+//! the protocol's [`protocol::worker::Worker`] state machine. It owns the iceoryx2 ports,
+//! hands the machine every command and batch that arrives, lets it step, sleeps when it is
+//! idle, takes each new map, and watches its parent. The forward and the backward worker run
+//! this same loop; what makes them differ is a [`Direction`], which each of their crates
+//! defines.
 
-mod engine;
 mod ports;
-mod query;
 
-use engine::SharedMap;
+use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2::waitset::{WaitSet, WaitSetRunResult};
 use iceoryx2_bb_posix::signal::SignalHandler;
 use ports::Ports;
-use query::{Carry, Step, Worker};
+pub use protocol::worker::Direction;
+use protocol::worker::{Carry, Commands, SharedMap, Step, Worker};
 use search::costs::{CostView, Factors};
 use search::grid::check_size;
-use search::{Engine, GraphView, GridError, NodeId};
+use search::{Engine, GraphView, GridError};
 use shared::parent::{die_with_parent, parent_alive};
-use shared::{GroupId, Ipc, IpcError, MapHeader, Side, drain, ipc_err};
-use std::time::Duration;
+use shared::{GroupId, Ipc, IpcError, MapHeader, drain, ipc_err};
+use std::time::{Duration, Instant};
 
 /// How long an idle worker sleeps before it checks on its parent again.
 const IDLE_CHECK: Duration = Duration::from_millis(100);
-
-/// What makes a worker the forward or the backward one.
-pub trait Direction {
-    const SIDE: Side;
-
-    /// This side's root and target, from the query's start and goal.
-    fn root_and_target(start: NodeId, goal: NodeId) -> (NodeId, NodeId);
-}
 
 /// Where a worker belongs.
 #[derive(Debug, Clone)]
@@ -88,38 +75,19 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
         return Err(WorkerError::Orphaned(args.parent));
     }
     let node = args.group.node(&format!("{}-{}", side.name(), args.pair))?;
-    let ports = Ports::open(&node, args.pair, side)?;
+    let (mut ports, wake) = Ports::open(&node, args.pair, side)?;
     let waitset = WaitSetBuilder::new()
         .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
         .create::<Ipc>()
         .map_err(ipc_err("create a waitset"))?;
     let _guard = waitset
-        .attach_notification(&ports.wake)
+        .attach_notification(&wake)
         .map_err(ipc_err("attach the wake listener"))?;
-    // Sleeps until a message arrives; false on a termination request. It polls first only
-    // when it was busy until now (its next message is then usually imminent): a worker that
-    // wakes to check on its parent and finds nothing goes straight back to sleep, so that an
-    // idle group uses no CPU.
-    let mut busy = true;
-    let mut idle = || -> Result<bool, WorkerError> {
-        if !parent_alive(args.parent) {
-            return Err(WorkerError::Orphaned(args.parent));
-        }
-        if std::mem::take(&mut busy) && ports.spin_for_input()? {
-            busy = true;
-            return Ok(true);
-        }
-        let result = waitset
-            .wait_and_process_once_with_timeout(
-                |_| {
-                    busy = true;
-                    CallbackProgression::Stop
-                },
-                IDLE_CHECK,
-            )
-            .map_err(ipc_err("wait for work"))?;
-        drain(&ports.wake)?;
-        Ok(result != WaitSetRunResult::TerminationRequest)
+    let mut sleeper = Sleeper {
+        waitset: &waitset,
+        wake: &wake,
+        parent: args.parent,
+        busy: true,
     };
 
     ports.send_ready(args.pair, side)?;
@@ -134,7 +102,7 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
             if let Some(version) = carry.wanted_version() {
                 return Err(WorkerError::MapMissing(version));
             }
-            if !idle()? {
+            if !sleeper.idle(&ports)? {
                 return Ok(());
             }
         };
@@ -153,18 +121,86 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
             if SignalHandler::termination_requested() {
                 return Ok(());
             }
-            match worker.step(&ports)? {
-                Step::Busy => {}
-                Step::Idle => {
-                    if !idle()? {
-                        return Ok(());
-                    }
-                }
-                Step::Shutdown => return Ok(()),
-                Step::NewMap => break worker.into_carry(),
+            match take_input(&mut worker, &mut ports)? {
+                Commands::Continue => {}
+                Commands::Shutdown => return Ok(()),
+                Commands::NewMap => break worker.into_carry(),
+            }
+            if worker.step(Instant::now(), &mut ports)? == Step::Idle && !sleeper.idle(&ports)? {
+                return Ok(());
             }
         };
         // The old map's sample goes back here, before the new one is taken.
+    }
+}
+
+/// Hands the worker every command that has arrived, up to a shutdown or a start on a newer
+/// map, then every batch of the other side.
+fn take_input(worker: &mut Worker<'_>, ports: &mut Ports) -> Result<Commands, IpcError> {
+    let started = Instant::now();
+    loop {
+        let command = match worker.take_waiting_start() {
+            Some(command) => command,
+            None => match ports
+                .commands
+                .receive()
+                .map_err(ipc_err("receive a command"))?
+            {
+                Some(sample) => *sample.payload(),
+                None => break,
+            },
+        };
+        match worker.on_command(command, Instant::now(), ports)? {
+            Commands::Continue => {}
+            other => return Ok(other),
+        }
+    }
+    while let Some(sample) = ports
+        .closed_in
+        .receive()
+        .map_err(ipc_err("receive a batch"))?
+    {
+        worker.on_batch(*sample.user_header(), sample.payload());
+    }
+    worker.add_messaging_time(started.elapsed());
+    Ok(Commands::Continue)
+}
+
+/// How an idle worker waits for its next message.
+struct Sleeper<'w> {
+    waitset: &'w WaitSet<Ipc>,
+    wake: &'w Listener<Ipc>,
+    parent: u32,
+    /// The worker was busy until now: its next message is then usually imminent.
+    busy: bool,
+}
+
+impl Sleeper<'_> {
+    /// Sleeps until a message arrives; false on a termination request. It polls first only
+    /// when it was busy until now: a worker that wakes to check on its parent and finds
+    /// nothing goes straight back to sleep, so that an idle group uses no CPU.
+    fn idle(&mut self, ports: &Ports) -> Result<bool, WorkerError> {
+        if !parent_alive(self.parent) {
+            return Err(WorkerError::Orphaned(self.parent));
+        }
+        if std::mem::take(&mut self.busy) && ports.spin_for_input()? {
+            self.busy = true;
+            return Ok(true);
+        }
+        let mut woken = false;
+        let result = self
+            .waitset
+            .wait_and_process_once_with_timeout(
+                |_| {
+                    woken = true;
+                    CallbackProgression::Stop
+                },
+                IDLE_CHECK,
+            )
+            .map_err(ipc_err("wait for work"))?;
+        self.busy = woken;
+        drain(self.wake)?;
+        Ok(result != WaitSetRunResult::TerminationRequest)
     }
 }
 

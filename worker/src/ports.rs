@@ -4,6 +4,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use protocol::worker::Outbox;
 use search::NodeId;
 use shared::*;
 use std::time::Duration;
@@ -17,14 +18,15 @@ pub struct Ports {
     pub map: Subscriber<Ipc, [u8], MapHeader>,
     pub commands: Subscriber<Ipc, Command, ()>,
     pub closed_in: Subscriber<Ipc, [ClosedNode], BatchHeader>,
-    pub wake: Listener<Ipc>,
     closed_out: Sender<[ClosedNode], BatchHeader>,
     reports: Sender<Report, ()>,
     halves: Sender<[NodeId], HalfHeader>,
 }
 
 impl Ports {
-    pub fn open(node: &IpcNode, pair: u32, side: Side) -> Result<Self, IpcError> {
+    /// The ports, and the listener the worker sleeps on (apart: a waitset borrows it while
+    /// the ports send).
+    pub fn open(node: &IpcNode, pair: u32, side: Side) -> Result<(Self, Listener<Ipc>), IpcError> {
         let growing = AllocationStrategy::PowerOfTwo;
         let notifier = |name: &str| -> Result<Notifier<Ipc>, IpcError> {
             wake_service(node, name, Access::Open)?
@@ -32,7 +34,11 @@ impl Ports {
                 .create()
                 .map_err(ipc_err(format!("notify {name}")))
         };
-        Ok(Self {
+        let wake = wake_service(node, &names::wake(pair, side), Access::Open)?
+            .listener_builder()
+            .create()
+            .map_err(ipc_err("listen for wake-ups"))?;
+        let ports = Self {
             map: map_service(node, Access::Open)?
                 .subscriber_builder()
                 .create()
@@ -45,10 +51,6 @@ impl Ports {
                 .subscriber_builder()
                 .create()
                 .map_err(ipc_err("subscribe to the other side's closed nodes"))?,
-            wake: wake_service(node, &names::wake(pair, side), Access::Open)?
-                .listener_builder()
-                .create()
-                .map_err(ipc_err("listen for wake-ups"))?,
             closed_out: Sender::new(
                 closed_service(node, pair, side, Access::Open)?
                     .publisher_builder()
@@ -81,7 +83,8 @@ impl Ports {
                 vec![notifier(names::COORDINATOR_WAKE)?],
                 "a half path",
             ),
-        })
+        };
+        Ok((ports, wake))
     }
 
     /// Polls for a command or a batch for a short while before the worker blocks: an idle
@@ -100,15 +103,19 @@ impl Ports {
     }
 
     /// Tells the coordinator this worker is up and connected.
-    pub fn send_ready(&self, pair: u32, side: Side) -> Result<(), IpcError> {
-        self.send_report(&Report::state_only(pair, side, 0, WorkerState::Ready))
+    pub fn send_ready(&mut self, pair: u32, side: Side) -> Result<(), IpcError> {
+        self.report(&Report::state_only(pair, side, 0, WorkerState::Ready))
     }
+}
+
+impl Outbox for Ports {
+    type Error = IpcError;
 
     /// Publishes a report, and wakes the coordinator when the report can end the query.
     /// Until some connection is known and while the side searches, no rule can stop, so the
     /// coordinator sleeps on (it reads those reports later, for the g test's history): a
     /// wake-up per batch cost a context switch on a core the workers need.
-    pub fn send_report(&self, report: &Report) -> Result<(), IpcError> {
+    fn report(&mut self, report: &Report) -> Result<(), IpcError> {
         self.reports.publish(*report)?;
         let decisive = report.state != WorkerState::Searching.code()
             || report.cost.is_finite()
@@ -121,11 +128,11 @@ impl Ports {
 
     /// Publishes one batch; false when the other side's buffer is full (or it is not
     /// connected yet) and the batch must be offered again later.
-    pub fn send_batch(&self, header: BatchHeader, nodes: &[ClosedNode]) -> Result<bool, IpcError> {
+    fn batch(&mut self, header: BatchHeader, nodes: &[ClosedNode]) -> Result<bool, IpcError> {
         Ok(self.closed_out.publish_slice(header, nodes)? > 0)
     }
 
-    pub fn send_half(&self, header: HalfHeader, path: &[NodeId]) -> Result<(), IpcError> {
+    fn half(&mut self, header: HalfHeader, path: &[NodeId]) -> Result<(), IpcError> {
         if self.halves.send_slice(header, path)? == 0 {
             return Err(IpcError::Undelivered {
                 context: "send a half path",

@@ -15,7 +15,6 @@ mod ports;
 mod query;
 mod router;
 mod stale;
-pub mod stopping;
 mod tracker_link;
 
 use crate::feed::{Feed, Next};
@@ -24,11 +23,12 @@ use crate::planner::{
 };
 use children::Children;
 pub use children::WorkerExit;
-pub use error::{GroupError, PairFault, ProtocolError};
+pub use error::{GroupError, PairFault};
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
 use ports::Ports;
+pub use protocol::ProtocolError;
 use query::{Active, Pending, Routed};
 use router::{Route, Router, Took};
 use search::costs::{CostLayer, MoveCosts};

@@ -91,7 +91,7 @@ impl GroupPlanner {
         if let Some(active) = self.pairs[pair].take().filter(|a| !a.abandoned) {
             if active.attempts + 1 >= MAX_FAILURES {
                 return Err(GroupError::QueryKeepsFailing {
-                    query: active.query,
+                    query: active.query(),
                     attempts: MAX_FAILURES,
                     last: fault,
                 });

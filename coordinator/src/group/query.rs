@@ -1,33 +1,24 @@
-//! The query protocol: a start command to a free pair, the stopping rule on the pair's
-//! reports, the stop command, and the two half paths joined into the answer. Every message
-//! from a worker is checked; one that breaks the protocol is a [`ProtocolError`], and the
-//! pair that sent it is replaced and its query run again.
+//! The queries on the pairs: each is a [`protocol::exchange::Exchange`] (the start command,
+//! the stopping rule on the pair's reports, the stop command, the half paths joined into
+//! the answer); this file routes the pairs' messages to them, sends what they ask for, and
+//! watches the time: a pair that breaks the protocol or falls silent is replaced and its
+//! query run again, and a router's try that runs past its time is given up on.
 
 use super::GroupPlanner;
-use super::error::{GroupError, ProtocolError};
+use super::error::GroupError;
 use super::router::{self, Route, Took};
-use super::stopping::{Decision, Frontiers};
 use crate::feed::Feed;
 use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
-use search::meeting::Connection;
-use search::{Cell, Engine, NodeId, Path};
+use protocol::ProtocolError;
+use protocol::exchange::{Exchange, Filed, Heard};
+use search::Engine;
 use shared::*;
 use std::time::{Duration, Instant};
-
-/// A half path as a worker sent it.
-#[derive(Debug)]
-pub struct Half {
-    header: HalfHeader,
-    nodes: Vec<NodeId>,
-    /// The nodes the side closed, when the query asked for them.
-    explored: Vec<NodeId>,
-}
 
 /// A query a pair is working on.
 #[derive(Debug)]
 pub struct Active {
     pub index: usize,
-    pub query: u64,
     pub request: PlanRequest,
     /// The engine both sides run.
     engine: Engine,
@@ -44,18 +35,15 @@ pub struct Active {
     pub abandoned: bool,
     /// When the pair last showed progress: the dispatch, then each report of the query.
     heard: Instant,
-    frontiers: Frontiers,
-    /// Set once the stop command is out.
-    stop: Option<Stop>,
-    reports: u64,
-    halves: [Option<Half>; 2],
+    /// When the stop command went out.
+    stopped_at: Option<Instant>,
+    pub exchange: Exchange,
 }
 
-/// The stop command of a query: where the halves meet, and when it went out.
-#[derive(Debug, Clone, Copy)]
-struct Stop {
-    meet: Connection,
-    at: Instant,
+impl Active {
+    pub fn query(&self) -> u64 {
+        self.exchange.query()
+    }
 }
 
 /// How long a pair may go without a report while it searches, or without its half paths
@@ -146,15 +134,15 @@ impl GroupPlanner {
                 .map(|at| at.saturating_duration_since(Instant::now())),
             map_version: self.map_version,
         };
-        self.ports.command(pair, Command::start(query, job))?;
         let distance = {
             let dx = f64::from(request.start.x) - f64::from(request.goal.x);
             let dy = f64::from(request.start.y) - f64::from(request.goal.y);
             dx.hypot(dy)
         };
+        let exchange = Exchange::new(query, job, distance);
+        self.ports.command(pair, exchange.start_command())?;
         self.pairs[pair] = Some(Active {
             index,
-            query,
             request,
             engine,
             attempts,
@@ -163,10 +151,8 @@ impl GroupPlanner {
             out_of_time: false,
             abandoned: false,
             heard: Instant::now(),
-            frontiers: Frontiers::new(self.options.meet, distance),
-            stop: None,
-            reports: 0,
-            halves: [None, None],
+            stopped_at: None,
+            exchange,
         });
         Ok(())
     }
@@ -207,59 +193,30 @@ impl GroupPlanner {
             tracing::debug!(?report, "ignored a report of a pair without a query");
             return Ok(None);
         };
-        if active.query != report.query || active.stop.is_some() {
-            return Ok(None); // late news of a query that has ended or is ending
+        if active.query() != report.query {
+            return Ok(None); // late news of a query that has ended
         }
-        let state = match state {
-            Ok(WorkerState::Rejected) => {
-                return Ok(Some(ProtocolError::Rejected {
-                    query: report.query,
-                    side,
-                }));
-            }
-            Ok(WorkerState::OutOfTime) => {
-                // Given up on in this round ([`GroupPlanner::give_up_late_tries`]).
-                if active.routed.is_some_and(|r| r.give_up_at.is_some()) {
-                    active.out_of_time = true;
-                    return Ok(None);
-                }
-                return Ok(Some(ProtocolError::OutOfTime {
-                    query: report.query,
-                    side,
-                }));
-            }
-            Ok(state) => state,
-            Err(code) => {
-                return Ok(Some(ProtocolError::Code {
-                    query: report.query,
-                    side,
-                    what: "report",
-                    code,
-                }));
-            }
+        let heard = match active.exchange.on_report(side, report) {
+            Ok(heard) => heard,
+            Err(violation) => return Ok(Some(violation)),
         };
-        active.reports += 1;
         active.heard = Instant::now();
-        match active.frontiers.add(side, state, report) {
-            Ok(Decision::Continue) => Ok(None),
-            Ok(Decision::Stop(meet)) => {
-                tracing::debug!(query = active.query, pair, ?meet, "stop");
-                active.stop = Some(Stop {
-                    meet,
-                    at: Instant::now(),
-                });
-                let stop = Command::stop(active.query, meet.node);
+        match heard {
+            Heard::Continue => {}
+            // Given up on in this round ([`GroupPlanner::give_up_late_tries`]).
+            Heard::OutOfTime => active.out_of_time = true,
+            Heard::Stop(stop) => {
+                active.stopped_at = Some(Instant::now());
                 self.ports.command(pair, stop)?;
-                Ok(None)
             }
-            Err(violation) => Ok(Some(violation)),
         }
+        Ok(None)
     }
 
     /// When the coordinator must next give up on a pair's try ([`Routed::give_up_at`]).
     pub(super) fn next_give_up(&self) -> Option<Instant> {
         (self.pairs.iter().flatten())
-            .filter(|active| active.stop.is_none())
+            .filter(|active| !active.exchange.stopped())
             .filter_map(|active| active.routed.and_then(|r| r.give_up_at))
             .min()
     }
@@ -278,19 +235,15 @@ impl GroupPlanner {
                 continue;
             };
             let due = active.out_of_time || routed.give_up_at.is_some_and(|at| now >= at);
-            if active.stop.is_some() || !due {
+            if active.exchange.stopped() || !due {
                 continue;
             }
             let late = routed.give_up_at.map(|at| now - at);
-            tracing::debug!(query = active.query, pair, ?late, "gave up on a try");
-            active.stop = Some(Stop {
-                meet: Connection::NONE,
-                at: now,
-            });
+            tracing::debug!(query = active.query(), pair, ?late, "gave up on a try");
+            active.stopped_at = Some(now);
             active.abandoned = true;
             let (index, request, asked) = (active.index, active.request, active.asked);
-            self.ports
-                .command(pair, Command::stop(active.query, NO_NODE))?;
+            self.ports.command(pair, active.exchange.abandon())?;
             let answer = self.local.plan(request).map(|outcome| PlanOutcome {
                 elapsed: asked.elapsed(),
                 answered_by: AnsweredBy::Coordinator,
@@ -344,23 +297,18 @@ impl GroupPlanner {
             };
             // A half of a query cut short, or already answered by the other side's whole
             // path (its stop crossed the news that the path was out).
-            let Some(active) = slot.as_mut().filter(|a| a.query == header.query) else {
+            let Some(active) = slot.as_mut().filter(|a| a.query() == header.query) else {
                 continue;
             };
-            let payload = sample.payload();
-            match take_half(active, side, header, payload) {
-                Ok(true) if active.stop.is_none() => {
-                    // A whole path before the stop: the other side is still searching.
-                    active.stop = Some(Stop {
-                        meet: Connection::NONE,
-                        at: Instant::now(),
-                    });
-                    self.ports
-                        .post(pair, Command::stop(active.query, NO_NODE))?;
+            match active.exchange.on_half(side, header, sample.payload()) {
+                Ok(Filed::Pending) => {}
+                Ok(Filed::Complete(stop_other)) => {
+                    if let Some(stop) = stop_other {
+                        active.stopped_at = Some(Instant::now());
+                        self.ports.post(pair, stop)?;
+                    }
                     complete.push(pair);
                 }
-                Ok(true) => complete.push(pair),
-                Ok(false) => {}
                 Err(violation) => self.replace_pair(pair, violation.into())?,
             }
         }
@@ -374,11 +322,9 @@ impl GroupPlanner {
             let Some(active) = &self.pairs[pair] else {
                 continue;
             };
-            let (query, waited) = (active.query, QUIET_TIMEOUT);
-            let silence = match active.stop {
-                Some(stop) if stop.at.elapsed() > waited => {
-                    ProtocolError::NoHalves { query, waited }
-                }
+            let (query, waited) = (active.query(), QUIET_TIMEOUT);
+            let silence = match active.stopped_at {
+                Some(at) if at.elapsed() > waited => ProtocolError::NoHalves { query, waited },
                 None if active.heard.elapsed() > waited => {
                     ProtocolError::NoReports { query, waited }
                 }
@@ -389,138 +335,30 @@ impl GroupPlanner {
         Ok(())
     }
 
-    /// Joins the halves of a finished query into the answer. A whole path that a side sent
-    /// when it reached its target joins the one-node half of the other side's root (whose
-    /// counters are not waited for: they count as zero).
+    /// The answer of a finished query: its halves joined and checked on the coordinator's
+    /// move table.
     pub(super) fn finish(&self, active: &Active) -> Result<PlanOutcome, ProtocolError> {
-        let query = active.query;
-        let whole = Side::BOTH.into_iter().find(|side| {
-            active.halves[side.index()]
-                .as_ref()
-                .is_some_and(|h| h.header.whole == 1)
-        });
-        let root_only = |cell: Cell| Half {
-            header: HalfHeader {
-                found: 1,
-                ..HalfHeader::default()
-            },
-            nodes: vec![self.local.grid().node(cell)],
-            explored: Vec::new(),
-        };
-        let (start, goal) = (active.request.start, active.request.goal);
-        let (fwd_root, bwd_root);
-        let (fwd, bwd, meet) = match (whole, &active.halves, active.stop) {
-            (Some(Side::Forward), [Some(fwd), _], _) => {
-                bwd_root = root_only(goal);
-                (fwd, &bwd_root, Some(self.local.grid().node(goal)))
-            }
-            (Some(Side::Backward), [_, Some(bwd)], _) => {
-                fwd_root = root_only(start);
-                (&fwd_root, bwd, Some(self.local.grid().node(start)))
-            }
-            (None, [Some(fwd), Some(bwd)], Some(Stop { meet, .. })) => {
-                (fwd, bwd, meet.exists().then_some(meet.node))
-            }
-            _ => return Err(ProtocolError::HalvesDoNotJoin { query }),
-        };
-        let path = match meet {
-            Some(meet) => Some(self.join(active, meet, fwd, bwd)?),
-            None => None,
-        };
-        let stats = GroupStats::from_halves(&fwd.header, &bwd.header, active.reports);
-        let explored = active.request.explored.then(|| {
-            let cells = |half: &Half| {
-                half.explored
-                    .iter()
-                    .filter(|&&n| self.local.grid().is_map_node(n))
-                    .map(|&n| self.local.grid().cell(n))
-                    .collect()
-            };
+        let joined = active.exchange.finish(self.local.view())?;
+        let [fwd, bwd] = &joined.headers;
+        let grid = self.local.grid();
+        let explored = joined.explored.map(|[forward, backward]| {
+            let cells = |nodes: Vec<_>| nodes.into_iter().map(|n| grid.cell(n)).collect();
             Explored {
-                forward: cells(fwd),
-                backward: cells(bwd),
-                meet: meet.map(|node| self.local.grid().cell(node)),
+                forward: cells(forward),
+                backward: cells(backward),
+                meet: joined.meet.map(|node| grid.cell(node)),
             }
         });
         Ok(PlanOutcome {
             explored,
-            path,
+            path: joined.path,
             engine: active.engine,
-            expansions: fwd.header.expansions + bwd.header.expansions,
+            expansions: fwd.expansions + bwd.expansions,
             elapsed: active.asked.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.local.rules()),
             answered_by: AnsweredBy::Pair,
-            group: Some(stats),
+            group: Some(GroupStats::from_halves(fwd, bwd, joined.reports)),
         })
     }
-
-    fn join(
-        &self,
-        active: &Active,
-        meet: NodeId,
-        fwd: &Half,
-        bwd: &Half,
-    ) -> Result<Path, ProtocolError> {
-        let query = active.query;
-        let start = self.local.grid().node(active.request.start);
-        let goal = self.local.grid().node(active.request.goal);
-        let joins = |half: &Half, root: NodeId| {
-            half.header.found == 1
-                && half.nodes.first() == Some(&root)
-                && half.nodes.last() == Some(&meet)
-                && half.nodes.iter().all(|&n| self.local.grid().is_map_node(n))
-        };
-        if !joins(fwd, start) || !joins(bwd, goal) {
-            return Err(ProtocolError::HalvesDoNotJoin { query });
-        }
-        let nodes: Vec<NodeId> = fwd
-            .nodes
-            .iter()
-            .chain(bwd.nodes.iter().rev().skip(1))
-            .copied()
-            .collect();
-        // The start was checked with the query: the move table checks the rest.
-        let cost = self
-            .local
-            .view()
-            .path_cost(&nodes)
-            .map_err(|source| ProtocolError::InvalidPath { query, source })?;
-        let cells = nodes.iter().map(|&n| self.local.grid().cell(n)).collect();
-        Ok(Path { cells, cost })
-    }
-}
-
-/// Files one half path with its query; true when the query has its answer: both halves, or
-/// a whole path. A half path is the answer to a stop command: one that comes before it
-/// (unless it is the whole path of a side that reached its target), or twice, breaks the
-/// protocol.
-fn take_half(
-    active: &mut Active,
-    side: Side,
-    header: HalfHeader,
-    payload: &[NodeId],
-) -> Result<bool, ProtocolError> {
-    let query = active.query;
-    let whole = header.whole == 1;
-    if active.stop.is_none() && !whole {
-        return Err(ProtocolError::EarlyHalf { query, side });
-    }
-    let slot = &mut active.halves[side.index()];
-    if slot.is_some() {
-        return Err(ProtocolError::DuplicateHalf { query, side });
-    }
-    let split = payload.len().checked_sub(header.explored as usize).ok_or(
-        ProtocolError::ExploredCount {
-            query,
-            explored: header.explored,
-            len: payload.len(),
-        },
-    )?;
-    *slot = Some(Half {
-        header,
-        nodes: payload[..split].to_vec(),
-        explored: payload[split..].to_vec(),
-    });
-    Ok(whole || active.halves.iter().all(Option::is_some))
 }

@@ -10,7 +10,7 @@
 //! `paper`: the paper's steps 4-6: keep searching while d1 + d2 < d, then stop at the best
 //! node closed on both sides, if there is one. Not optimal; kept for comparison.
 
-use super::error::ProtocolError;
+use crate::ProtocolError;
 use search::astar::F_TOLERANCE;
 use search::meeting::Connection;
 use shared::{MeetRule, Report, Side, WorkerState};

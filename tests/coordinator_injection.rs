@@ -2,10 +2,11 @@
 //! `GroupPlanner`) and starts its workers from this very test binary, which, started as
 //! `planner-fwd`, runs a hostile node of its own in place of the real forward worker (or,
 //! for noise, beside it) that sends what a broken or malicious worker might: a half path
-//! before the query was stopped, reports out of order, a bad state code, silence after the
-//! stop, and noise (reports and halves of other queries, of a pair that does not exist, with
-//! an unknown side). The coordinator must never panic: a violation of the running query replaces the pair and runs the query again,
-//! noise is ignored, and every answer is the optimum.
+//! before the query was stopped, silence after the stop, and noise (reports and halves of
+//! other queries, of a pair that does not exist, with an unknown side). The coordinator must
+//! never panic: a violation of the running query replaces the pair and runs the query again,
+//! noise is ignored, and every answer is the optimum. Every other violation is a unit test
+//! of the coordinator's state machine (`protocol::exchange`), which this coordinator runs.
 //!
 //! A custom harness (`harness = false`): libtest would read a worker's command line as test
 //! filters. It prints libtest's summary line.
@@ -33,10 +34,8 @@ fn main() {
     {
         std::process::exit(run_worker(role, &args[2..]));
     }
-    let cases: [(&str, bool); 5] = [
+    let cases: [(&str, bool); 3] = [
         ("early-half", true),
-        ("reports-out-of-order", true),
-        ("bad-state", true),
         // Alive but silent (its partner, whose batches it never takes, stalls too): replaced
         // after the coordinator's wait.
         ("silent", true),
@@ -265,18 +264,6 @@ impl Hostile {
             // not rooted at the start cannot be joined.
             "early-half" => {
                 halves.send_slice(half(query, pair), &[start.goal]).unwrap();
-            }
-            "reports-out-of-order" => {
-                reports.send(report(query, 1000, 1000)).unwrap();
-                reports.send(report(query, 1, 0)).unwrap();
-            }
-            "bad-state" => {
-                reports
-                    .send(Report {
-                        state: 99,
-                        ..report(query, 0, 0)
-                    })
-                    .unwrap();
             }
             "silent" => {}
             "noise" => {

@@ -1,8 +1,10 @@
-//! Hostile messages into a running worker. The test plays the coordinator and the backward
-//! worker of pair 0 around a real `twinstar planner-fwd` process, and publishes what a
-//! broken or malicious peer might: a job with an end off the map, batches out of order, with
-//! node ids outside the map, with a NaN cost, and for queries that are not running. The
-//! worker must log each rejection, stay up, and still answer the real query correctly.
+//! Hostile messages into a running worker, over the wire. The test plays the coordinator and
+//! the backward worker of pair 0 around a real `twinstar planner-fwd` process, and publishes
+//! what a broken or malicious peer might: a job with an end off the map, batches out of
+//! order, with node ids outside the map, with a NaN cost, and for queries that are not
+//! running. The worker must log each rejection, stay up, and still answer the real query
+//! correctly. Every other hostile case is a unit test of the worker's state machine
+//! (`protocol::worker`), which this process runs.
 
 mod common;
 
@@ -221,78 +223,6 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
     let cost = search::moves::check_path(&grid, MoveRules::default(), &cells).unwrap();
     let optimum = 38.0 * std::f64::consts::SQRT_2 + 10.0;
     assert!((cost - optimum).abs() < 1e-9, "{cost} vs {optimum}");
-
-    // A connection cheaper than the target (the other side claims the start at cost 0, sent
-    // before the start command): the worker still closes its target, but its path is not the
-    // best connection, so it must not send it as the answer; it reports and waits for the
-    // stop, and answers it with the half through the connection.
-    batch(
-        4,
-        1,
-        &[ClosedNode {
-            node: s,
-            parent: s,
-            g: 0.0,
-        }],
-    );
-    send(start(4, s, g));
-    let reached = wait_for!(reports, drain_all, report_state(WorkerState::Reached, 4));
-    assert_eq!((reached.meet, reached.cost), (s, 0.0));
-    send(Command::stop(4, s));
-    let half = wait_for!(
-        halves,
-        drain_all,
-        |nodes: &[NodeId], header: &HalfHeader| {
-            (header.query == 4).then(|| (*header, nodes.to_vec()))
-        }
-    );
-    assert_eq!((half.0.whole, half.0.found), (0, 1), "{half:?}");
-    assert_eq!(half.1, vec![s]);
-
-    // The other side says it has sent query 5's whole path: the worker drops query 5
-    // without searching it, so the first half path it sends after that is query 6's. Were
-    // the notice ignored, query 5's whole path would come first. (The pauses let the worker
-    // take the three messages in separate steps; should it take the two starts in one step
-    // under load, the second replaces the first and the check passes without proving
-    // anything, but it never fails a working worker: the notice is taken, early or in the
-    // step of the start, before any expansion.)
-    let answered = BatchHeader {
-        query: 5,
-        seq: 1,
-        fmin: f64::INFINITY,
-        best: 0.0,
-        best_node: s,
-        answered: 1,
-    };
-    to_worker.send_slice(answered, &[]).unwrap();
-    std::thread::sleep(Duration::from_millis(20));
-    send(start(5, s, g));
-    std::thread::sleep(Duration::from_millis(20));
-    send(start(6, s, g));
-    let first = wait_for!(halves, drain_all, |_: &[NodeId], header: &HalfHeader| {
-        (header.query >= 5).then_some(header.query)
-    });
-    assert_eq!(
-        first, 6,
-        "the worker searched a query the other side had answered"
-    );
-
-    // A job with a time limit that runs out: the worker stops and says so (its first step
-    // of at most 16 expansions cannot reach the goal, and by its second the microsecond is
-    // over), then answers the stop with an empty half.
-    send(Command::start(
-        7,
-        Job {
-            time_limit: Some(Duration::from_micros(1)),
-            ..start(7, s, g).job().unwrap()
-        },
-    ));
-    wait_for!(reports, drain_all, report_state(WorkerState::OutOfTime, 7));
-    send(Command::stop(7, NO_NODE));
-    let half = wait_for!(halves, drain_all, |_: &[NodeId], header: &HalfHeader| {
-        (header.query == 7).then_some(*header)
-    });
-    assert_eq!((half.whole, half.found), (0, 0), "{half:?}");
 
     assert!(worker.try_wait().unwrap().is_none(), "the worker died");
     send(Command::shutdown());

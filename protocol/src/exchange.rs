@@ -265,3 +265,166 @@ impl Exchange {
         Ok(Path { cells, cost })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use search::{Cell, Engine, Graph, Grid, Heuristic, MoveRules};
+
+    /// A 10 x 10 open map and the query (1, 1) -> (4, 1).
+    struct Bench {
+        grid: Grid,
+        graph: Graph,
+    }
+
+    impl Bench {
+        fn new() -> Self {
+            let grid = Grid::new(10, 10).unwrap();
+            let graph = Graph::new(&grid, MoveRules::default());
+            Self { grid, graph }
+        }
+
+        fn node(&self, x: u32) -> NodeId {
+            self.grid.node(Cell::new(x, 1))
+        }
+
+        fn exchange(&self) -> Exchange {
+            let job = Job {
+                start: self.node(1),
+                goal: self.node(4),
+                heuristic: Heuristic::Octile,
+                meet_rule: MeetRule::Optimal,
+                engine: Engine::Astar,
+                batch: 16,
+                prune: false,
+                explored: false,
+                time_limit: None,
+                map_version: 0,
+            };
+            Exchange::new(9, job, 3.0)
+        }
+    }
+
+    fn report(state: WorkerState, sent: u64, cost: f64, meet: NodeId) -> Report {
+        Report {
+            query: 9,
+            meet,
+            sent,
+            cost,
+            fmin: 1.0,
+            ..Report::state_only(0, Side::Forward, 9, state)
+        }
+    }
+
+    fn half(found: bool, whole: bool, explored: u32) -> HalfHeader {
+        HalfHeader {
+            query: 9,
+            found: u32::from(found),
+            whole: u32::from(whole),
+            explored,
+            ..HalfHeader::default()
+        }
+    }
+
+    /// Stops the exchange at the connection through `meet` of cost `cost`.
+    fn stopped(bench: &Bench, cost: f64, meet: NodeId) -> Exchange {
+        let mut exchange = bench.exchange();
+        let reached = report(WorkerState::Reached, 1, cost, meet);
+        let heard = exchange.on_report(Side::Forward, reached).unwrap();
+        assert!(matches!(heard, Heard::Stop(stop) if stop.meet == meet));
+        exchange
+    }
+
+    #[test]
+    fn the_halves_through_the_meeting_node_are_the_answer() {
+        let bench = Bench::new();
+        let (s, m, g) = (bench.node(1), bench.node(2), bench.node(4));
+        let mut exchange = stopped(&bench, 3.0, m);
+        let filed = exchange.on_half(Side::Forward, half(true, false, 0), &[s, m]);
+        assert!(matches!(filed, Ok(Filed::Pending)));
+        let back = [g, bench.node(3), m];
+        let filed = exchange.on_half(Side::Backward, half(true, false, 0), &back);
+        assert!(matches!(filed, Ok(Filed::Complete(None))));
+        let joined = exchange.finish(bench.graph.view()).unwrap();
+        let path = joined.path.unwrap();
+        assert_eq!((path.cells.len(), path.cost), (4, 3.0));
+        assert_eq!(joined.meet, Some(m));
+        // Reports after the stop are late news.
+        let late = report(WorkerState::Searching, 2, 1.0, m);
+        assert!(matches!(
+            exchange.on_report(Side::Backward, late),
+            Ok(Heard::Continue)
+        ));
+    }
+
+    #[test]
+    fn a_whole_path_before_the_stop_answers_and_stops_the_other_side() {
+        let bench = Bench::new();
+        let (s, g) = (bench.node(1), bench.node(4));
+        let mut exchange = bench.exchange();
+        let whole = [s, bench.node(2), bench.node(3), g];
+        let filed = exchange.on_half(Side::Forward, half(true, true, 0), &whole);
+        let Ok(Filed::Complete(Some(stop))) = filed else {
+            panic!("{filed:?}");
+        };
+        assert_eq!((stop.kind(), stop.meet), (Ok(CommandKind::Stop), NO_NODE));
+        let joined = exchange.finish(bench.graph.view()).unwrap();
+        assert_eq!(joined.path.unwrap().cost, 3.0);
+    }
+
+    #[test]
+    fn messages_that_break_the_protocol_are_named() {
+        let bench = Bench::new();
+        let (s, m, g) = (bench.node(1), bench.node(2), bench.node(4));
+        let mut exchange = bench.exchange();
+        let early = exchange.on_half(Side::Forward, half(true, false, 0), &[s, m]);
+        assert!(matches!(early, Err(ProtocolError::EarlyHalf { .. })));
+
+        let searching = report(WorkerState::Searching, 3, f64::INFINITY, NO_NODE);
+        exchange.on_report(Side::Forward, searching).unwrap();
+        let older = report(WorkerState::Searching, 2, f64::INFINITY, NO_NODE);
+        let out_of_order = exchange.on_report(Side::Forward, older);
+        assert!(matches!(
+            out_of_order,
+            Err(ProtocolError::ReportOutOfOrder { .. })
+        ));
+        let bad_state = Report {
+            state: 77,
+            ..searching
+        };
+        let code = exchange.on_report(Side::Forward, bad_state);
+        assert!(matches!(code, Err(ProtocolError::Code { .. })));
+        let rejected = report(WorkerState::Rejected, 0, f64::INFINITY, NO_NODE);
+        let rejected = exchange.on_report(Side::Backward, rejected);
+        assert!(matches!(rejected, Err(ProtocolError::Rejected { .. })));
+        let unasked = report(WorkerState::OutOfTime, 4, f64::INFINITY, NO_NODE);
+        let unasked = exchange.on_report(Side::Forward, unasked);
+        assert!(matches!(unasked, Err(ProtocolError::OutOfTime { .. })));
+
+        let mut exchange = stopped(&bench, 3.0, m);
+        let too_many = exchange.on_half(Side::Forward, half(true, false, 5), &[s, m]);
+        assert!(matches!(too_many, Err(ProtocolError::ExploredCount { .. })));
+        exchange
+            .on_half(Side::Forward, half(true, false, 0), &[s, m])
+            .unwrap();
+        let twice = exchange.on_half(Side::Forward, half(true, false, 0), &[s, m]);
+        assert!(matches!(twice, Err(ProtocolError::DuplicateHalf { .. })));
+        // A backward half that does not end at the meeting node.
+        exchange
+            .on_half(Side::Backward, half(true, false, 0), &[g, bench.node(3)])
+            .unwrap();
+        let apart = exchange.finish(bench.graph.view());
+        assert!(matches!(apart, Err(ProtocolError::HalvesDoNotJoin { .. })));
+
+        // Halves that join but jump a cell.
+        let mut exchange = stopped(&bench, 3.0, m);
+        exchange
+            .on_half(Side::Forward, half(true, false, 0), &[s, m])
+            .unwrap();
+        exchange
+            .on_half(Side::Backward, half(true, false, 0), &[g, m])
+            .unwrap();
+        let jump = exchange.finish(bench.graph.view());
+        assert!(matches!(jump, Err(ProtocolError::InvalidPath { .. })));
+    }
+}

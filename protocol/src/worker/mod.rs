@@ -12,6 +12,8 @@
 
 mod searcher;
 mod step;
+#[cfg(test)]
+mod tests;
 
 use search::grid::Terrain;
 use search::meeting::{Connection, Mirror};
@@ -59,9 +61,6 @@ pub enum Step {
     Busy,
     /// Nothing to do until a message arrives.
     Idle,
-    Shutdown,
-    /// A start command names a newer map: the worker takes it ([`Worker::into_carry`]).
-    NewMap,
 }
 
 /// What a worker hands to the one that replaces it on a newer map.
@@ -85,6 +84,8 @@ impl Carry {
 pub enum Commands {
     Continue,
     Shutdown,
+    /// A start command names a newer map: the loop maps it and makes a worker on it from
+    /// [`Worker::into_carry`].
     NewMap,
 }
 

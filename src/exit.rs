@@ -1,10 +1,10 @@
 //! Exit codes, one per kind of outcome, so that scripts can tell them apart.
 
-use coordinator::PlanError;
 use coordinator::bench::BenchError;
 use coordinator::group::GroupError;
 use coordinator::service::ServeError;
 use maps::LoadError;
+use planner::PlanError;
 use search::{GridError, QueryError};
 use std::process::ExitCode;
 use twinstar_client::ClientError;
@@ -47,7 +47,7 @@ impl From<Exit> for ExitCode {
 #[derive(Debug, thiserror::Error)]
 pub enum Usage {
     #[error(transparent)]
-    Robot(#[from] shared::robot::RobotError),
+    Robot(#[from] smoothing::robot::RobotError),
     #[error("--resolution {given} contradicts {}, which sets {set} m per cell", map.display())]
     Resolution {
         given: f64,
@@ -85,17 +85,18 @@ pub fn classify(error: &anyhow::Error) -> Exit {
                 _ => None,
             }
         });
-        let group = match plan {
+        match plan {
             Some(PlanError::Query(_)) => return Exit::BadQuery,
             Some(PlanError::MapChange(_)) => return Exit::BadInput,
-            Some(PlanError::Group(group)) => Some(group),
-            None => cause.downcast_ref::<GroupError>(),
-        };
-        if let Some(group) = group {
-            return match group {
-                GroupError::Interrupted => Exit::Interrupted,
-                _ => Exit::GroupFailure,
-            };
+            Some(PlanError::Interrupted) => return Exit::Interrupted,
+            // Only the process group fails as a planner.
+            Some(PlanError::Failed(_)) => return Exit::GroupFailure,
+            None => {}
+        }
+        match cause.downcast_ref::<GroupError>() {
+            Some(GroupError::Interrupted) => return Exit::Interrupted,
+            Some(_) => return Exit::GroupFailure,
+            None => {}
         }
         if let Some(BenchError::MapSize { .. }) = cause.downcast_ref::<BenchError>() {
             return Exit::BadInput;

@@ -14,8 +14,8 @@
 mod common;
 
 use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
-use coordinator::{InProcessPlanner, PlanRequest, Planner};
 use iceoryx2::port::subscriber::Subscriber;
+use planner::{InProcessPlanner, PlanRequest, Planner};
 use search::random::random_grid;
 use search::{Cell, Heuristic, MoveRules, NodeId};
 use shared::roles::{PLANNER_BWD, PLANNER_FWD, flags};
@@ -94,7 +94,7 @@ fn case(fault: &str, replaces: bool) {
         executable: std::env::current_exe().unwrap(),
     };
     let mut group = GroupPlanner::start(
-        coordinator::InProcessPlanner::new(grid, MoveRules::default()),
+        planner::InProcessPlanner::new(grid, MoveRules::default()),
         options,
         search::Engine::Astar,
     )

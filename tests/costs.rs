@@ -4,8 +4,8 @@
 
 mod common;
 
-use coordinator::{InProcessPlanner, PlanRequest, Planner};
 use oracle::weighted_dijkstra;
+use planner::{InProcessPlanner, PlanRequest, Planner};
 use proptest::prelude::*;
 use search::costs::CostLayer;
 use search::random::random_grid;

@@ -213,20 +213,20 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
     // What the server should plan: nav2's inflation for the default robot (0.05 m) on the
     // map grown by its radius, at weight 4.
     let expected = |obstacles: &Grid| {
-        let robot = shared::robot::Robot::default();
+        let robot = smoothing::robot::Robot::default();
         let inflation = costmap::Inflation::nav2_defaults(robot.radius);
         let layer = costmap::inflation_layer(obstacles, 0.05, &inflation).unwrap();
-        let grown = tracker::clearance::inflate_for(obstacles, &robot);
+        let grown = smoothing::clearance::inflate_for(obstacles, &robot);
         let mut planner =
-            coordinator::InProcessPlanner::new(grown, MoveRules::default()).with_costs(&layer, 4.0);
-        let request = coordinator::PlanRequest {
+            planner::InProcessPlanner::new(grown, MoveRules::default()).with_costs(&layer, 4.0);
+        let request = planner::PlanRequest {
             start,
             goal,
             heuristic: search::Heuristic::Octile,
             engine: search::Engine::Astar,
             explored: false,
         };
-        coordinator::Planner::plan(&mut planner, request)
+        planner::Planner::plan(&mut planner, request)
             .unwrap()
             .path
             .unwrap()

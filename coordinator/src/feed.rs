@@ -1,8 +1,8 @@
 //! Where a serving planner takes its requests from and gives its answers to: a list known
 //! from the start (a benchmark file) or a service whose clients ask as they go.
 
-use crate::planner::{PlanError, PlanOutcome, PlanRequest};
 use iceoryx2::port::listener::Listener;
+use planner::{PlanError, PlanOutcome, PlanRequest};
 use shared::Ipc;
 
 /// What a feed has for the planner.

@@ -1,17 +1,12 @@
-//! The coordinator: serves planning queries and runs benchmark scenario files.
-//!
-//! Queries are answered either by the single-process A* ([`InProcessPlanner`]) or by the
-//! process group of forward and backward workers ([`group::GroupPlanner`]), behind the same
-//! [`Planner`] trait.
+//! The coordinator: the process group of forward and backward workers ([`group`]), behind
+//! the same [`planner::Planner`] trait as the search in this process; serving planners
+//! ([`serve`]) fed by a list or by the service ([`feed`], [`service`]); and running
+//! benchmark scenario files ([`bench`]).
 
 pub mod bench;
 pub mod feed;
 pub mod group;
-mod planner;
-pub mod robot_map;
+pub mod serve;
 pub mod service;
 
-pub use planner::{
-    AnsweredBy, Explored, GroupStats, InProcessPlanner, Mode, PlanError, PlanOutcome, PlanRequest,
-    Planner, start_planner,
-};
+pub use serve::{Mode, Serve, start_planner};

@@ -8,7 +8,8 @@
 //! grid.set_passable(Cell::new(1, 1), false);
 //! let dist = oracle::dijkstra(&grid, MoveRules::default(), Cell::new(0, 0));
 //! assert_eq!(dist[oracle::index(&grid, Cell::new(2, 0))], 2.0);
-//! assert!((dist[oracle::index(&grid, Cell::new(2, 2))] - (2.0 + 2f64.sqrt())).abs() < 1e-9);
+//! // Round the pillar: no diagonal move passes a blocked cell.
+//! assert_eq!(dist[oracle::index(&grid, Cell::new(2, 2))], 4.0);
 //! ```
 
 use search::moves::{COSTS, DELTAS, is_move_allowed};

@@ -14,15 +14,15 @@ pub use view::{DEFAULT_SIZE, Options, View};
 
 use base64::Engine;
 use colours::*;
-use coordinator::Explored;
 use maps::rosmap::MapFrame;
+use planner::Explored;
 use plot::{PLOT, Series, plot};
 use search::costs::CostLayer;
 use search::{Cell, Grid};
-use shared::robot::Robot;
+use smoothing::pipeline::Outcome;
+use smoothing::robot::Robot;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tracker::pipeline::Outcome;
 
 /// What a picture shows.
 pub struct Scene<'a> {
@@ -239,7 +239,7 @@ fn plots(svg: &mut String, at: (f64, f64), outcome: &Outcome, robot: &Robot) {
             limit_line("", -1.0),
         ],
     );
-    let error_series = |label, colour, run: &Option<tracker::follow::Tracking>| {
+    let error_series = |label, colour, run: &Option<smoothing::follow::Tracking>| {
         run.as_ref().map(|run| Series {
             label,
             colour,

@@ -1,7 +1,6 @@
 //! What every process of a group shares: the wire. The messages and their codes, the
 //! iceoryx2 services with their quality of service, the one send primitive, the group's
-//! identity and files, the children's roles and command lines, and the robot description
-//! (plain data that travels to the tracker as it is).
+//! identity and files, the children's roles and command lines.
 //!
 //! No search and no map formats live here: those are `search` and `maps`, which build
 //! without iceoryx2.
@@ -11,7 +10,6 @@ pub mod group;
 pub mod messages;
 pub mod parent;
 pub mod port;
-pub mod robot;
 pub mod roles;
 pub mod services;
 pub mod spin;

@@ -5,10 +5,10 @@
 //! ([`twinstar_api::code_enum!`]); messages are built and read through them, so no raw code leaves this file.
 
 use crate::error::UnknownCode;
-use crate::robot::Robot;
 use iceoryx2::prelude::ZeroCopySend;
 pub use search::NO_NODE;
 use search::{Engine, Heuristic, NodeId};
+use smoothing::Robot;
 use std::time::Duration;
 
 twinstar_api::code_enum! {
@@ -235,13 +235,28 @@ pub struct HalfHeader {
 pub struct TrackRequest {
     /// 1 and up; 0 asks the tracker to leave.
     pub query: u64,
-    pub robot: Robot,
+    pub robot: RobotOnWire,
     /// 1: also simulate the robot.
     pub track: u32,
     pub reserved: u32,
     /// The terrain the path is to be smoothed against ([`MapHeader::version`]): a tracker
     /// on an older one takes the newer terrain first.
     pub map_version: u64,
+}
+
+/// The robot as it travels in a [`TrackRequest`]. [`Robot`] is `#[repr(C)]` plain data, sent
+/// as it is; the smoothing maths that own it do not depend on iceoryx2, so the wire vouches
+/// for it here.
+#[repr(transparent)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RobotOnWire(pub Robot);
+
+// SAFETY: `Robot` is `#[repr(C)]` and holds only `f64`s (a test below checks its size): no
+// pointers, references or handles, the same layout in every process of the executable.
+unsafe impl ZeroCopySend for RobotOnWire {
+    unsafe fn type_name() -> &'static str {
+        "twinstar::Robot"
+    }
 }
 
 /// Header of the tracker's answer. The payload is the result as JSON: one message per query,
@@ -410,5 +425,18 @@ mod tests {
         assert_eq!(command.kind(), Ok(CommandKind::Stop));
         command.meet_rule = 7;
         assert!(command.job().is_err());
+    }
+
+    /// The robot on the wire is seven `f64`s and nothing else.
+    #[test]
+    fn the_robot_is_plain_numbers() {
+        assert_eq!(
+            std::mem::size_of::<RobotOnWire>(),
+            7 * std::mem::size_of::<f64>()
+        );
+        assert_eq!(
+            std::mem::align_of::<RobotOnWire>(),
+            std::mem::align_of::<f64>()
+        );
     }
 }

@@ -3,12 +3,12 @@
 use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
-use coordinator::InProcessPlanner;
-use coordinator::bench::Settings;
 use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;
+use planner::InProcessPlanner;
+use planner::Settings;
 use search::{Engine, Grid};
 use std::path::PathBuf;
 
@@ -309,7 +309,7 @@ fn smooth_bench(
 ) -> anyhow::Result<Exit> {
     let robot = args.robot.robot(resolution)?;
     let mut planner = args.search.planner(
-        tracker::clearance::inflate_for(&grid, &robot),
+        smoothing::clearance::inflate_for(&grid, &robot),
         Queries::Many,
     )?;
     let scenarios = bench::select(file, args.limit);

@@ -3,13 +3,13 @@
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use coordinator::bench::Settings;
 use coordinator::bench::costs::{self, CostCase, CostReport, CostSetup};
 use maps::default_map::default_map;
 use maps::map_saver::write_ros_map;
 use maps::movingai::{read_map, read_scenarios};
 use maps::resample::{crop, upsample};
 use maps::rosmap::{MapFrame, Unknown, read_ros_map};
+use planner::Settings;
 use search::random::random_queries;
 use search::{Heuristic, range::RESOLUTION};
 use std::path::{Path, PathBuf};
@@ -47,7 +47,7 @@ pub struct CostBenchArgs {
     #[arg(long, value_enum, default_value_t = super::EngineArg::JpsPlus)]
     engine: super::EngineArg,
     /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
-    #[arg(long, value_name = "FRACTION", default_value_t = tracker::costs::DEFAULT_TOLERANCE)]
+    #[arg(long, value_name = "FRACTION", default_value_t = smoothing::costs::DEFAULT_TOLERANCE)]
     shortcut_tolerance: f64,
     /// Print the reports as JSON.
     #[arg(long)]

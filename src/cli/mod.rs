@@ -15,16 +15,16 @@ mod worker;
 use crate::exit::{Exit, Usage};
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use coordinator::Planner;
-use coordinator::bench::Settings;
+use coordinator::Serve;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
+use planner::Settings;
 use search::costs::CostLayer;
 use search::range::{COORDINATE, RESOLUTION, Range};
 use search::{Cell, Connectivity, Engine, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
-use shared::robot::{self, Robot};
 use shared::roles;
+use smoothing::robot::{self, Robot};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Parser)]
@@ -171,7 +171,7 @@ impl SearchArgs {
 
     /// The planner these options ask for, on `grid`, ready for the engine `queries` default
     /// to.
-    fn planner(&self, grid: Grid, queries: Queries) -> anyhow::Result<Box<dyn Planner>> {
+    fn planner(&self, grid: Grid, queries: Queries) -> anyhow::Result<Box<dyn Serve>> {
         self.planner_on_costs(grid, queries, None)
     }
 
@@ -181,7 +181,7 @@ impl SearchArgs {
         grid: Grid,
         queries: Queries,
         costs: Option<(&CostLayer, f64)>,
-    ) -> anyhow::Result<Box<dyn Planner>> {
+    ) -> anyhow::Result<Box<dyn Serve>> {
         if self.mode == Mode::Group && coordinator::group::interrupted() {
             return Err(coordinator::group::GroupError::Interrupted.into());
         }
@@ -317,7 +317,7 @@ enum MeetArg {
 }
 
 /// The robot, for `--smooth` and `--track` (metres, seconds; defaults documented in the README).
-/// Each value's accepted range is [`shared::robot`]'s, shown in the help and checked here.
+/// Each value's accepted range is [`smoothing::robot`]'s, shown in the help and checked here.
 #[derive(Debug, Clone, Args)]
 struct RobotArgs {
     #[arg(long, value_name = "METRES", default_value_t = Robot::default().radius,

@@ -7,17 +7,17 @@ use super::{
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::{ArgGroup, Args};
-use coordinator::bench::Settings;
-use coordinator::robot_map::{CostSources, RobotMap, robot_map};
-use coordinator::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
 use costmap::{CostGrid, split_costmap};
 use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
+use planner::Settings;
+use planner::robot_map::{CostSources, RobotMap, robot_map};
+use planner::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
 use search::{Cell, Engine, Heuristic, MoveRules, QueryError};
-use shared::robot::Robot;
+use smoothing::pipeline::Outcome;
+use smoothing::robot::Robot;
 use std::path::{Path, PathBuf};
-use tracker::pipeline::Outcome;
 
 #[derive(Debug, Args)]
 #[command(group(ArgGroup::new("start_any").args(["start", "start_m"])))]

@@ -10,14 +10,14 @@
 use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
-use coordinator::bench::Settings;
-use coordinator::robot_map::{CostSources, robot_map};
 use coordinator::service::{CostOptions, ServeOptions};
-use coordinator::{AnsweredBy, PlanError, PlanRequest, Planner};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
+use planner::Settings;
+use planner::robot_map::{CostSources, robot_map};
+use planner::{AnsweredBy, PlanError, PlanRequest, Planner};
 use search::Cell;
 use std::io::Write;
 use std::path::PathBuf;

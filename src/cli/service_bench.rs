@@ -7,9 +7,9 @@ use super::{Queries, SearchArgs};
 use crate::exit::Exit;
 use anyhow::Context;
 use clap::Args;
-use coordinator::PlanRequest;
 use coordinator::bench::select;
 use maps::movingai::read_scenarios;
+use planner::PlanRequest;
 use search::{Cell, Grid};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -127,8 +127,8 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
     };
     let in_process = {
         let mut planner =
-            coordinator::InProcessPlanner::prepared(grid.clone(), search.rules(), settings.engine);
-        work.time(|s, g| Ok(coordinator::Planner::plan(&mut planner, request(s, g)).map(drop)?))?
+            planner::InProcessPlanner::prepared(grid.clone(), search.rules(), settings.engine);
+        work.time(|s, g| Ok(planner::Planner::plan(&mut planner, request(s, g)).map(drop)?))?
     };
     let group_in_process = {
         let mut planner = search.planner(grid.clone(), Queries::Many)?;

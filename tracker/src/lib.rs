@@ -1,12 +1,5 @@
-//! Path smoothing and tracking: key points, polar-polynomial corners, and a simulated robot
-//! following the result.
+//! The `twinstar tracker` process of a group: it gets the map's terrain once, then each grid
+//! path with the robot, and answers with the smooth path and the simulated runs, computed by
+//! [`smoothing`].
 
-pub mod clearance;
-pub mod corner;
-pub mod costs;
-pub mod follow;
-pub mod keypoints;
-pub mod pipeline;
 pub mod process;
-pub mod repair;
-pub mod smooth;

@@ -1,8 +1,6 @@
 //! `twinstar tracker`: the group's tracker process. It receives the map's terrain once, then
 //! grid paths with a robot, and answers each with the smooth path and the simulated runs.
 
-use crate::costs::{CostAware, DEFAULT_TOLERANCE};
-use crate::pipeline;
 use crossbeam_channel::RecvTimeoutError;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2::port::subscriber::Subscriber;
@@ -11,6 +9,8 @@ use search::costs::CostLayer;
 use search::{Grid, NodeId};
 use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
+use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
+use smoothing::pipeline;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -257,7 +257,7 @@ fn answer(
     header: &TrackRequest,
     nodes: &[NodeId],
 ) -> Result<String, String> {
-    let robot = header.robot;
+    let robot = header.robot.0;
     robot.validate().map_err(|e| e.to_string())?;
     let cells = nodes
         .iter()

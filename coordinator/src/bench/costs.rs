@@ -3,15 +3,15 @@
 //! measured on the same cost layer and the same distances to obstacles: clearance, length,
 //! cost integral and time per query, each weight against the first (the baseline, 0).
 
-use crate::planner::InProcessPlanner;
-use crate::{PlanError, PlanRequest, Planner};
 use costmap::{Inflation, InflationError, PathCosts, inflation_of_distances, obstacle_distances};
+use planner::InProcessPlanner;
+use planner::{PlanError, PlanRequest, Planner};
 use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Path};
-use shared::robot::Robot;
-use tracker::costs::CostAware;
+use smoothing::costs::CostAware;
+use smoothing::robot::Robot;
 
-use super::Settings;
+use planner::Settings;
 
 /// A map to measure: its obstacles (at `resolution` metres a cell) and queries in cells.
 #[derive(Debug, Clone)]
@@ -128,7 +128,7 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         resolution: case.resolution,
         ..Robot::default()
     };
-    let grid = tracker::clearance::inflate_for(&case.obstacles, &robot);
+    let grid = smoothing::clearance::inflate_for(&case.obstacles, &robot);
     let fitting: Vec<(Cell, Cell)> = case
         .queries
         .iter()
@@ -232,7 +232,8 @@ fn smoothing_row(
         let (mut grid_path, mut smooth, mut keys) = (0.0, 0.0, 0);
         for path in cells {
             let aware = CostAware { layer, tolerance };
-            let outcome = tracker::pipeline::run(&case.obstacles, path, robot, false, Some(aware));
+            let outcome =
+                smoothing::pipeline::run(&case.obstacles, path, robot, false, Some(aware));
             let costs = outcome.costs.expect("smoothed on costs");
             (grid_path, smooth) = (grid_path + costs.grid_path, smooth + costs.smooth);
             keys += outcome.key_points.len();

@@ -1,7 +1,7 @@
 //! Running a Moving AI scenario file through a planner and checking every answer.
 
-use crate::{AnsweredBy, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use maps::movingai::{Scenario, ScenarioFile};
+use planner::{AnsweredBy, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner, Settings};
 use search::moves::check_path;
 use search::{Cell, Engine, Grid, Heuristic, MoveRules, Path};
 use std::path::PathBuf;
@@ -130,14 +130,6 @@ pub fn select(file: &ScenarioFile, limit: Option<usize>) -> Vec<&Scenario> {
         Some(n) if n < all.len() => (0..n).map(|i| &all[i * all.len() / n]).collect(),
         _ => all.iter().collect(),
     }
-}
-
-/// How every query of a run is asked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Settings {
-    pub heuristic: Heuristic,
-    /// The engine asked for (A* runs where jump point search does not apply).
-    pub engine: Engine,
 }
 
 /// The queries of `scenarios`.
@@ -466,8 +458,8 @@ pub fn percentile(sorted: &[f64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::InProcessPlanner;
     use maps::movingai::parse_scenarios;
+    use planner::InProcessPlanner;
     use search::{Grid, MoveRules};
     use std::path::Path;
 

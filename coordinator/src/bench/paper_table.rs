@@ -5,7 +5,7 @@
 
 use super::percentile;
 use crate::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
-use crate::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
+use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::random::random_grid;
 use search::range::Range;
 use search::{Cell, Engine, GridError, Heuristic, MoveRules};

@@ -5,12 +5,12 @@
 
 use super::percentile;
 use crate::group::GroupError;
-use crate::{PlanError, Planner};
 use maps::movingai::Scenario;
+use planner::{PlanError, Planner};
 use search::Grid;
-use shared::robot::Robot;
+use smoothing::pipeline;
+use smoothing::robot::Robot;
 use std::path::PathBuf;
-use tracker::pipeline;
 
 /// `bench --smooth`: what smoothing (and tracking) made of every path of a scenario file.
 #[derive(Debug, Default, serde::Serialize)]
@@ -81,7 +81,7 @@ pub fn run(
     obstacles: &Grid,
     scen: PathBuf,
     scenarios: &[&Scenario],
-    settings: super::Settings,
+    settings: planner::Settings,
     robot: &Robot,
     track: bool,
 ) -> Result<SmoothReport, PlanError> {
@@ -123,12 +123,12 @@ pub fn run(
         let sharp = s
             .corners
             .iter()
-            .any(|c| c.kind == tracker::smooth::CornerKind::Sharp);
+            .any(|c| c.kind == smoothing::smooth::CornerKind::Sharp);
         report.with_sharp_corners += usize::from(sharp);
         let curved_peak = s
             .corners
             .iter()
-            .filter(|c| c.kind != tracker::smooth::CornerKind::Sharp)
+            .filter(|c| c.kind != smoothing::smooth::CornerKind::Sharp)
             .filter_map(|c| c.peak_curvature)
             .fold(s.peak_curvature, f64::max);
         report.over_curvature_limit += usize::from(curved_peak > limit * (1.0 + 1e-9));
@@ -136,7 +136,7 @@ pub fn run(
             report.peak_curvature_over_limit.max(curved_peak / limit);
         report.max_curvature_jump = report.max_curvature_jump.max(s.max_curvature_jump);
         report.heading_breaks +=
-            usize::from(!sharp && s.max_heading_jump > tracker::smooth::HEADING_TOLERANCE);
+            usize::from(!sharp && s.max_heading_jump > smoothing::smooth::HEADING_TOLERANCE);
         report.min_clearance = report.min_clearance.min(s.min_clearance);
         report.collisions += usize::from(s.min_clearance < robot.radius_cells());
         if path.cost > 0.0 {
@@ -174,7 +174,7 @@ pub fn run(
         let sweep = |samples: &dyn Fn(&pipeline::Outcome) -> Vec<[f64; 4]>| {
             let mut speeds: Vec<f64> = picked
                 .iter()
-                .map(|o| tracker::follow::fastest_within(&samples(o), robot, tenth))
+                .map(|o| smoothing::follow::fastest_within(&samples(o), robot, tenth))
                 .collect();
             speeds.sort_by(f64::total_cmp);
             (percentile(&speeds, 0.5), percentile(&speeds, 0.0))
@@ -186,7 +186,7 @@ pub fn run(
             let keys: Vec<_> = o
                 .key_points
                 .iter()
-                .map(|k| tracker::clearance::Point::new(k[0], k[1]))
+                .map(|k| smoothing::clearance::Point::new(k[0], k[1]))
                 .collect();
             pipeline::polyline_samples(&keys)
         });

@@ -17,28 +17,29 @@ mod router;
 mod stale;
 mod tracker_link;
 
-use crate::feed::{Feed, Next};
-use crate::planner::{
-    AnsweredBy, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner, check_same_size,
-};
+use crate::feed::{Feed, ListFeed, Next};
+use crate::serve::Serve;
 use children::Children;
 pub use children::WorkerExit;
 pub use error::{GroupError, PairFault};
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::Starting;
+use planner::{
+    AnsweredBy, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner, check_same_size,
+};
 use ports::Ports;
 pub use protocol::ProtocolError;
 use query::{Active, Pending, Routed};
 use router::{Route, Router, Took};
 use search::costs::{CostLayer, MoveCosts};
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
-use shared::robot::Robot;
 use shared::*;
+use smoothing::pipeline::Outcome;
+use smoothing::robot::Robot;
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tracker::pipeline::Outcome;
 use tracker_link::Tracker;
 
 /// How long the coordinator sleeps at most before it checks on its workers.
@@ -453,8 +454,13 @@ impl Planner for GroupPlanner {
         self.unless_broken(|group| group.smooth_in_tracker(obstacles, path, robot, track, costs))
     }
 
-    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
-        self.unless_broken(|group| group.serve(feed))
+    /// Every pair at once, and the coordinator on what the pairs leave.
+    fn plan_all(
+        &mut self,
+        requests: &[PlanRequest],
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), PlanError> {
+        Serve::serve(self, &mut ListFeed::new(requests, done))
     }
 
     /// The workers take the new map between two queries, in place: each finds the new version
@@ -483,6 +489,22 @@ impl Planner for GroupPlanner {
             // The tracker takes the new terrain with the next path to smooth.
             group.share_map(engine)
         })
+    }
+}
+
+impl Serve for GroupPlanner {
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
+        self.unless_broken(|group| group.serve(feed))
+    }
+}
+
+/// A group that failed fails the query; Ctrl-C is an interruption, whoever it reaches.
+impl From<GroupError> for PlanError {
+    fn from(error: GroupError) -> Self {
+        match error {
+            GroupError::Interrupted => PlanError::Interrupted,
+            error => PlanError::Failed(Box::new(error)),
+        }
     }
 }
 

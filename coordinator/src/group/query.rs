@@ -8,7 +8,7 @@ use super::GroupPlanner;
 use super::error::GroupError;
 use super::router::{self, Route, Took};
 use crate::feed::Feed;
-use crate::planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
+use planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
 use protocol::ProtocolError;
 use protocol::exchange::{Exchange, Filed, Heard};
 use search::Engine;
@@ -358,7 +358,22 @@ impl GroupPlanner {
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.local.rules()),
             answered_by: AnsweredBy::Pair,
-            group: Some(GroupStats::from_halves(fwd, bwd, joined.reports)),
+            group: Some(group_stats(fwd, bwd, joined.reports)),
         })
+    }
+}
+
+/// How the two sides of a pair shared a query, from their half paths' counters.
+fn group_stats(fwd: &HalfHeader, bwd: &HalfHeader, reports_received: u64) -> GroupStats {
+    let batches = fwd.batches_sent + bwd.batches_sent;
+    GroupStats {
+        expansions_fwd: fwd.expansions,
+        expansions_bwd: bwd.expansions,
+        batches,
+        nodes_streamed: fwd.nodes_sent + bwd.nodes_sent,
+        reports: reports_received,
+        messages: 4 + batches + fwd.reports_sent + bwd.reports_sent + 2,
+        messaging_ns: fwd.messaging_ns + bwd.messaging_ns,
+        search_ns: fwd.search_ns + bwd.search_ns,
     }
 }

@@ -9,11 +9,11 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::AllocationStrategy;
 use search::costs::CostLayer;
 use search::{Cell, Grid, NodeId};
-use shared::robot::Robot;
 use shared::*;
+use smoothing::pipeline::Outcome;
+use smoothing::robot::Robot;
 use std::sync::Arc;
 use std::time::Instant;
-use tracker::pipeline::Outcome;
 
 /// The tracker's services, and the process that answers on them.
 pub struct Tracker {
@@ -207,7 +207,7 @@ impl GroupPlanner {
         let query = tracker.next_request;
         let request = TrackRequest {
             query,
-            robot: *robot,
+            robot: RobotOnWire(*robot),
             track: u32::from(track),
             reserved: 0,
             map_version: tracker.terrain_version,

@@ -12,17 +12,17 @@ mod ports;
 mod requests;
 mod smoothing;
 
-use crate::bench::Settings;
 use crate::feed::{Feed, Next};
-use crate::group::GroupError;
-use crate::planner::{PlanError, PlanOutcome, Planner};
-use crate::robot_map::robot_map;
+use crate::serve::Serve;
+use ::smoothing::Robot;
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
+use planner::Settings;
+use planner::robot_map::robot_map;
+use planner::{PlanError, PlanOutcome};
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
 use search::costs::CostLayer;
-use shared::robot::Robot;
 use smoothing::SmoothJob;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
@@ -51,7 +51,7 @@ pub struct ServeOptions {
 /// A server's traversal costs.
 #[derive(Debug, Clone)]
 pub struct CostOptions {
-    pub sources: crate::robot_map::CostSources,
+    pub sources: planner::robot_map::CostSources,
     pub weight: f64,
 }
 
@@ -78,7 +78,7 @@ pub enum ServeError {
 /// Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every request taken is
 /// answered, a failure with its reason.
 pub fn serve(
-    planner: &mut dyn Planner,
+    planner: &mut dyn Serve,
     mut obstacles: Grid,
     mut costs: Option<CostLayer>,
     frame: MapFrame,
@@ -121,7 +121,7 @@ pub fn serve(
         let broken = feed.broken.take();
         match result {
             Ok(()) => {}
-            Err(PlanError::Group(GroupError::Interrupted)) => {
+            Err(PlanError::Interrupted) => {
                 feed.fail_all("the server is stopping");
                 return Ok(served);
             }

@@ -1,9 +1,9 @@
 //! From the wire to a plan request and from an outcome back: the service's queries in the
 //! planner's terms, each refusal with its reason.
 
-use crate::bench::Settings;
-use crate::planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest};
 use maps::rosmap::MapFrame;
+use planner::Settings;
+use planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest};
 use search::{Cell, Engine, Heuristic};
 use twinstar_api::{
     Answerer, EngineChoice, HeuristicChoice, PlanAnswer, PlanQuery, Point, Status, Units,

@@ -169,7 +169,7 @@ mod tests {
             .chain((2..19).map(|x| Cell::new(x, 17)))
             .chain((1..17).rev().map(|y| Cell::new(18, y)))
             .collect();
-        let robot = shared::robot::Robot {
+        let robot = crate::Robot {
             radius: 0.05,
             resolution: 0.05,
             ..Default::default()

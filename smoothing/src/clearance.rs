@@ -73,7 +73,7 @@ impl<'a> Obstacles<'a> {
 }
 
 /// The map `robot`'s centre plans on: [`inflate`] by its radius.
-pub fn inflate_for(grid: &Grid, robot: &shared::robot::Robot) -> Grid {
+pub fn inflate_for(grid: &Grid, robot: &crate::Robot) -> Grid {
     inflate(grid, robot.radius_cells())
 }
 

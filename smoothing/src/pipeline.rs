@@ -1,6 +1,7 @@
 //! From a grid path to a smooth path and a simulated run along it: what `twinstar plan
 //! --smooth --track` and `twinstar bench --smooth` do with every path.
 
+use crate::Robot;
 use crate::clearance::{Obstacles, Point};
 use crate::costs::{CostAware, SmoothCosts};
 use crate::follow::{Tracking, follow};
@@ -8,7 +9,6 @@ use crate::keypoints::key_points;
 use crate::repair::repair;
 use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth_on_costs};
 use search::{Cell, Grid};
-use shared::robot::Robot;
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
 /// rounding a corner, which cuts inside it, has room. Where no segment longer than one step

@@ -5,7 +5,7 @@
 use costmap::{Inflation, InflationError, inflation_layer};
 use search::Grid;
 use search::costs::CostLayer;
-use shared::robot::Robot;
+use smoothing::Robot;
 
 /// Where a planner's traversal costs come from.
 #[derive(Debug, Clone)]
@@ -45,7 +45,7 @@ pub fn robot_map(
         .transpose()?;
     let grid = match robot {
         // The robot's centre must keep its radius from every obstacle.
-        Some(robot) => tracker::clearance::inflate_for(obstacles, robot),
+        Some(robot) => smoothing::clearance::inflate_for(obstacles, robot),
         None => obstacles.clone(),
     };
     Ok(RobotMap { grid, costs })

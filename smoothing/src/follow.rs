@@ -8,7 +8,7 @@
 //! limited by the robot's angular speed and angular acceleration, and held for one control
 //! period; the motion over the period is integrated exactly (a circular arc).
 
-use shared::robot::Robot;
+use crate::Robot;
 use std::f64::consts::PI;
 
 /// `L` of the controller, in cells.

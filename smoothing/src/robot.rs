@@ -1,16 +1,15 @@
 //! The robot being planned for, in metres and seconds, and the map's scale.
 
-use iceoryx2::prelude::ZeroCopySend;
 pub use search::range::RESOLUTION;
 use search::range::{OutOfRange, Range};
 
 /// A differential-drive robot. Defaults: the paper's speed (30 mm/s) and control period
 /// (100 ms); a robot of one cell's radius at the default resolution.
 ///
-/// Plain data, so that it also travels in the tracker's requests as it is.
+/// Plain data (`#[repr(C)]`, numbers only), so that it also travels in the tracker's
+/// requests as it is (`shared::RobotOnWire`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, ZeroCopySend)]
-#[type_name("twinstar::Robot")]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Robot {
     /// Radius of the disc the robot occupies, metres.
     pub radius: f64,
@@ -99,7 +98,7 @@ pub const RADIUS: Range = Range::new("robot radius", 1e-3, 10.0, "m");
 /// Turning radii from a kilometre down to a millimetre.
 pub const MAX_CURVATURE: Range = Range::new("max curvature", 1e-3, 1000.0, "1/m");
 /// A millimetre a second to 36 km/h; the simulation's steps are bounded besides
-/// (`tracker::follow::MAX_STEPS`).
+/// ([`crate::follow::MAX_STEPS`]).
 pub const SPEED: Range = Range::new("speed", 1e-3, 10.0, "m/s");
 pub const MAX_ANGULAR_SPEED: Range = Range::new("max angular speed", 1e-3, 100.0, "rad/s");
 pub const MAX_ANGULAR_ACCEL: Range =

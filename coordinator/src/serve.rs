@@ -1,0 +1,82 @@
+//! Serving planners: where queries are answered ([`Mode`]), the planner a mode starts, and
+//! how a planner answers a [`Feed`] whose requests come as they come.
+
+use crate::feed::{Feed, Next};
+use crate::group::{GroupError, GroupOptions, GroupPlanner, interrupted};
+use iceoryx2::port::listener::ListenerWaitError;
+use planner::{InProcessPlanner, PlanError, Planner};
+use search::costs::CostLayer;
+use search::{Engine, Grid, MoveRules};
+use shared::ipc_err;
+use std::time::Duration;
+
+/// How long a planner waiting for requests goes at most without looking after itself.
+pub const IDLE_CHECK: Duration = Duration::from_millis(100);
+
+/// A planner that answers the requests of a feed.
+pub trait Serve: Planner {
+    /// Answers the requests of `feed` as they come, until it pauses and nothing is left in
+    /// flight.
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError>;
+}
+
+/// One at a time, sleeping on the feed's listener when it is empty and looking after the
+/// planner ([`Planner::tend`]) at least every [`IDLE_CHECK`].
+impl Serve for InProcessPlanner {
+    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
+        loop {
+            match feed.next() {
+                Next::Request(ticket, request) => match self.plan(request) {
+                    Err(e @ (PlanError::Failed(_) | PlanError::Interrupted)) => return Err(e),
+                    outcome => feed.answer(ticket, outcome),
+                },
+                Next::Pause => return Ok(()),
+                Next::Empty => {
+                    if interrupted() {
+                        return Err(PlanError::Interrupted);
+                    }
+                    if let Some(listener) = feed.listener() {
+                        match listener.timed_wait(|_| {}, IDLE_CHECK) {
+                            // A signal cut the wait short: seen at the next turn.
+                            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                            Err(e) => {
+                                let error = GroupError::from(ipc_err("wait for requests")(e));
+                                return Err(error.into());
+                            }
+                        }
+                    }
+                    self.tend()?;
+                }
+            }
+        }
+    }
+}
+
+/// Where queries are answered.
+#[derive(Debug, Clone)]
+pub enum Mode {
+    /// One search in this process.
+    InProcess,
+    /// The process group.
+    Group(GroupOptions),
+}
+
+/// The planner `mode` asks for, on `grid` (a group's workers are started and up), prepared
+/// for queries with `engine` ([`InProcessPlanner::prepare`]), its moves weighted by `costs`
+/// (a cost layer and its weight) when given.
+pub fn start_planner(
+    grid: Grid,
+    rules: MoveRules,
+    mode: Mode,
+    engine: Engine,
+    costs: Option<(&CostLayer, f64)>,
+) -> Result<Box<dyn Serve>, GroupError> {
+    let mut local = InProcessPlanner::new(grid, rules).weighted_by(costs);
+    Ok(match mode {
+        Mode::InProcess => {
+            local.prepare(engine);
+            Box::new(local)
+        }
+        Mode::Group(options) => Box::new(GroupPlanner::start(local, options, engine)?),
+    })
+}

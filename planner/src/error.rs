@@ -1,0 +1,39 @@
+//! Why a query could not be answered.
+
+use search::{Grid, QueryError};
+
+/// Why a query could not be answered.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    Query(#[from] QueryError),
+    #[error(transparent)]
+    MapChange(#[from] MapChange),
+    /// Ctrl-C or SIGTERM arrived while the planner worked.
+    #[error("interrupted")]
+    Interrupted,
+    /// The planner itself failed (a process group: its error is the source); every later
+    /// query fails too.
+    #[error("the planner failed")]
+    Failed(#[source] Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// A new map must have the size of the one it replaces: queries and clients hold cells.
+pub fn check_same_size(old: &Grid, new: &Grid) -> Result<(), MapChange> {
+    if (old.width(), old.height()) == (new.width(), new.height()) {
+        Ok(())
+    } else {
+        Err(MapChange {
+            old: (old.width(), old.height()),
+            new: (new.width(), new.height()),
+        })
+    }
+}
+
+/// A map replaced by one of another size.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("a {}x{} map cannot replace the {}x{} one", new.0, new.1, old.0, old.1)]
+pub struct MapChange {
+    old: (u32, u32),
+    new: (u32, u32),
+}

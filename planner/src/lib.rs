@@ -1,0 +1,15 @@
+//! Planning on one map, with no I/O: a query and its answer ([`PlanRequest`],
+//! [`PlanOutcome`]), the narrow [`Planner`] trait every mode answers through, the search in
+//! this process ([`InProcessPlanner`]), and the map a robot plans on ([`robot_map`]). The
+//! process group (`coordinator`) is another `Planner`.
+
+mod error;
+mod in_process;
+mod planner;
+mod request;
+pub mod robot_map;
+
+pub use error::{MapChange, PlanError, check_same_size};
+pub use in_process::InProcessPlanner;
+pub use planner::Planner;
+pub use request::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Settings};

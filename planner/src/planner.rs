@@ -1,0 +1,81 @@
+//! What answers planning queries: one search in this process, or a process group.
+
+use crate::{PlanError, PlanOutcome, PlanRequest};
+use search::costs::CostLayer;
+use search::{Cell, Engine, Grid, MoveRules};
+use smoothing::Robot;
+use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
+use smoothing::pipeline::Outcome;
+
+/// Something that answers planning queries on one map.
+pub trait Planner {
+    fn grid(&self) -> &Grid;
+    fn rules(&self) -> MoveRules;
+    fn mode(&self) -> &'static str;
+    fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
+
+    /// Forward/backward pairs the planner runs (0 for one process).
+    fn pairs(&self) -> usize {
+        0
+    }
+
+    /// Pairs of workers replaced after a crash (their queries were run again).
+    fn restarts(&self) -> u64 {
+        0
+    }
+
+    /// Looks after the planner between queries (the group replaces workers that died).
+    fn tend(&mut self) -> Result<(), PlanError> {
+        Ok(())
+    }
+
+    /// Smooths a path planned by this planner against the real obstacles `obstacles` (the
+    /// planner's own grid is grown by the robot's radius), keeping to the traversal `costs`
+    /// it was planned on when given, and simulates the robot when `track` is set. In process
+    /// by default; the group hands it to its tracker process.
+    fn smooth(
+        &mut self,
+        obstacles: &Grid,
+        path: &[Cell],
+        robot: &Robot,
+        track: bool,
+        costs: Option<&CostLayer>,
+    ) -> Result<Outcome, PlanError> {
+        let costs = costs.map(|layer| CostAware {
+            layer,
+            tolerance: DEFAULT_TOLERANCE,
+        });
+        Ok(smoothing::pipeline::run(
+            obstacles, path, robot, track, costs,
+        ))
+    }
+
+    /// Plans on `grid`, of the same size as the map it replaces, from now on, its moves
+    /// weighted by `costs` when given (as they were or were not before: the layout of a
+    /// group's shared map does not change), prepared for queries with `engine`. Called
+    /// between queries (none is in flight).
+    fn replace_map(
+        &mut self,
+        grid: Grid,
+        engine: Engine,
+        costs: Option<(&CostLayer, f64)>,
+    ) -> Result<(), PlanError>;
+
+    /// Answers many queries, calling `done` with each request's index as its answer is
+    /// ready (not necessarily in order: a planner may work on several at once). Errors of
+    /// one query go to `done`; an error that stops the planner itself is returned. One
+    /// after another by default.
+    fn plan_all(
+        &mut self,
+        requests: &[PlanRequest],
+        done: &mut dyn FnMut(usize, Result<PlanOutcome, PlanError>),
+    ) -> Result<(), PlanError> {
+        for (index, request) in requests.iter().enumerate() {
+            match self.plan(*request) {
+                Err(e @ (PlanError::Failed(_) | PlanError::Interrupted)) => return Err(e),
+                outcome => done(index, outcome),
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,11 +1,11 @@
 //! Exit codes, one per kind of outcome, so that scripts can tell them apart.
 
-use coordinator::bench::BenchError;
+use bench::BenchError;
 use coordinator::group::GroupError;
-use coordinator::service::ServeError;
 use maps::LoadError;
 use planner::PlanError;
 use search::{GridError, QueryError};
+use server::ServeError;
 use std::process::ExitCode;
 use twinstar_client::ClientError;
 

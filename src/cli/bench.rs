@@ -2,8 +2,8 @@
 
 use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
+use bench::{self, BenchReport, Mismatch};
 use clap::Args;
-use coordinator::bench::{self, BenchReport, Mismatch};
 use indicatif::{ProgressBar, ProgressStyle};
 use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;

@@ -3,8 +3,8 @@
 
 use super::client::Server;
 use crate::exit::Exit;
+use bench::{Verdict, judge, percentile, select};
 use clap::Args;
-use coordinator::bench::{Verdict, judge, percentile, select};
 use maps::movingai::read_scenarios;
 use search::{Cell, MoveRules, Path};
 use std::path::PathBuf;

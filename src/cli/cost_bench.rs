@@ -2,8 +2,8 @@
 
 use crate::exit::Exit;
 use anyhow::Context;
+use bench::costs::{self, CostCase, CostReport, CostSetup};
 use clap::Args;
-use coordinator::bench::costs::{self, CostCase, CostReport, CostSetup};
 use maps::default_map::default_map;
 use maps::map_saver::write_ros_map;
 use maps::movingai::{read_map, read_scenarios};
@@ -174,7 +174,7 @@ fn converted_case(
         random_queries(&loaded.grid, count, 1)
     } else {
         let file = read_scenarios(&PathBuf::from(format!("{}.scen", map.display())))?;
-        coordinator::bench::select(&file, Some(count))
+        bench::select(&file, Some(count))
             .into_iter()
             .map(|s| (s.start, s.goal))
             .collect()

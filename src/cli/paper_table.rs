@@ -1,10 +1,10 @@
-//! `twinstar paper-table`: the paper's Table 1 experiment ([`coordinator::bench::paper_table`]),
+//! `twinstar paper-table`: the paper's Table 1 experiment ([`bench::paper_table`]),
 //! printed as a table and written as CSV.
 
 use crate::exit::Exit;
 use anyhow::Context;
+use bench::paper_table::{self, DENSITY, Experiment, METHODS, Row};
 use clap::Args;
-use coordinator::bench::paper_table::{self, DENSITY, Experiment, METHODS, Row};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -10,7 +10,6 @@
 use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
-use coordinator::service::{CostOptions, ServeOptions};
 use crossbeam_channel::RecvTimeoutError;
 use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
@@ -19,6 +18,7 @@ use planner::Settings;
 use planner::robot_map::{CostSources, robot_map};
 use planner::{AnsweredBy, PlanError, PlanRequest, Planner};
 use search::Cell;
+use server::{CostOptions, ServeOptions};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -139,8 +139,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             robot,
             costs,
         };
-        let served =
-            coordinator::service::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
+        let served = server::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         return Ok(Exit::Success);
     }

@@ -10,11 +10,10 @@
 mod patches;
 mod ports;
 mod requests;
-mod smoothing;
+mod smoothed;
 
-use crate::feed::{Feed, Next};
-use crate::serve::Serve;
-use ::smoothing::Robot;
+use coordinator::Serve;
+use coordinator::feed::{Feed, Next};
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use planner::Settings;
@@ -23,7 +22,8 @@ use planner::{PlanError, PlanOutcome};
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
 use search::costs::CostLayer;
-use smoothing::SmoothJob;
+use smoothed::SmoothJob;
+use smoothing::Robot;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 use twinstar_api::{Ipc, PlanAnswer, Point, ServerStatus, ServiceError, Status};
@@ -241,7 +241,7 @@ impl ServiceFeed<'_> {
             }
             let query = *request.payload();
             let asked = requests::request(&query, self.frame, self.options.defaults)
-                .and_then(|plan| Ok((plan, smoothing::job(&query, self.options.robot.as_ref())?)));
+                .and_then(|plan| Ok((plan, smoothed::job(&query, self.options.robot.as_ref())?)));
             match asked {
                 Ok((plan, smooth)) => {
                     let ticket = self.next_ticket;
@@ -287,12 +287,12 @@ impl Feed for ServiceFeed<'_> {
         if let Some(smooth) = &job.smooth
             && !cells.is_empty()
         {
-            let map = smoothing::Map {
+            let map = smoothed::Map {
                 obstacles: self.obstacles,
                 costs: self.costs,
                 frame: self.frame,
             };
-            smoothing::smooth_into(&mut header, &mut points, &map, cells, smooth);
+            smoothed::smooth_into(&mut header, &mut points, &map, cells, smooth);
         }
         header.server_us = job.taken.elapsed().as_secs_f64() * 1e6;
         self.send(&job.request, job.client, header, &points);

@@ -3,8 +3,8 @@
 //! the one-direction A* in process, the process group with the paper's stopping rule, and the
 //! group with twinstar's optimal rule.
 
-use super::percentile;
-use crate::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
+use crate::percentile;
+use coordinator::group::{DEFAULT_BATCH, GroupOptions, GroupPlanner};
 use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::random::random_grid;
 use search::range::Range;

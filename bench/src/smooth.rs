@@ -3,8 +3,8 @@
 //! curvature-limit breaks, heading jumps; with tracking, how closely the simulated robot
 //! follows and how fast it could go.
 
-use super::percentile;
-use crate::group::GroupError;
+use crate::percentile;
+use coordinator::group::GroupError;
 use maps::movingai::Scenario;
 use planner::{PlanError, Planner};
 use search::Grid;
@@ -96,7 +96,7 @@ pub fn run(
         .iter()
         .filter(|s| planner.grid().check_query(s.start, s.goal).is_ok())
         .collect();
-    let requests = super::requests(fitting.iter().map(|s| **s), settings);
+    let requests = crate::requests(fitting.iter().map(|s| **s), settings);
     report.robot_does_not_fit = scenarios.len() - requests.len();
     let mut paths = vec![None; requests.len()];
     planner.plan_all(&requests, &mut |i, outcome| {
@@ -109,7 +109,7 @@ pub fn run(
     let limit = robot.max_curvature_cells();
     let mut sweep_candidates = Vec::new();
     for (path, scenario) in paths.iter().zip(&fitting) {
-        if crate::group::interrupted() {
+        if coordinator::group::interrupted() {
             return Err(GroupError::Interrupted.into());
         }
         let Some(path) = path else {

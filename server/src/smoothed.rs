@@ -1,11 +1,11 @@
 //! Smooth paths for the service's answers: the tracker's pipeline on the server's obstacle
 //! map, its results turned from cell units into the map frame.
 
-use ::smoothing::Robot;
-use ::smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
 use maps::rosmap::MapFrame;
 use search::costs::CostLayer;
 use search::{Cell, Grid};
+use smoothing::Robot;
+use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
 use twinstar_api::{PlanAnswer, PlanQuery, Point, SmoothChoice, Smoothing};
 
 /// What a query asks beyond its path.
@@ -65,7 +65,7 @@ pub fn smooth_into(
         layer,
         tolerance: DEFAULT_TOLERANCE,
     });
-    let outcome = ::smoothing::pipeline::run(map.obstacles, cells, &job.robot, job.track, costs);
+    let outcome = smoothing::pipeline::run(map.obstacles, cells, &job.robot, job.track, costs);
     let frame = map.frame;
     let metres = frame.resolution;
     let yaw = frame.origin[2];

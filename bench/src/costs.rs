@@ -3,8 +3,9 @@
 //! measured on the same cost layer and the same distances to obstacles: clearance, length,
 //! cost integral and time per query, each weight against the first (the baseline, 0).
 
-use costmap::{Inflation, InflationError, PathCosts, inflation_of_distances, obstacle_distances};
+use costmap::{Inflation, InflationError, PathCosts, obstacle_distances};
 use planner::InProcessPlanner;
+use planner::planning_map::{CostSources, Costs, MapSpec};
 use planner::{PlanError, PlanRequest, Planner};
 use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Path};
@@ -120,15 +121,25 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         inflation_radius: setup.inflation_radius,
         cost_scaling_factor: setup.cost_scaling_factor,
     };
-    let distances = obstacle_distances(&case.obstacles);
-    let (width, height) = (case.obstacles.width(), case.obstacles.height());
-    let layer = inflation_of_distances(&distances, width, height, case.resolution, &inflation)?;
     let robot = Robot {
         radius: setup.robot_radius,
         resolution: case.resolution,
         ..Robot::default()
     };
-    let grid = smoothing::clearance::inflate_for(&case.obstacles, &robot);
+    // The map for the robot on nav2's inflation (the layer does not depend on the weight:
+    // each weight below is a planner of its own).
+    let sources = CostSources {
+        inflation,
+        map_costs: None,
+    };
+    let costs = Costs {
+        sources,
+        weight: 0.0,
+    };
+    let spec = MapSpec::for_robot(robot, Some(costs), case.resolution);
+    let distances = obstacle_distances(&case.obstacles);
+    let map = spec.build_on_distances(&case.obstacles, &distances)?;
+    let (grid, layer) = (map.grid, map.costs.expect("the spec has costs"));
     let fitting: Vec<(Cell, Cell)> = case
         .queries
         .iter()

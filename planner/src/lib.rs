@@ -1,13 +1,13 @@
 //! Planning on one map, with no I/O: a query and its answer ([`PlanRequest`],
 //! [`PlanOutcome`]), the narrow [`Planner`] trait every mode answers through, the search in
-//! this process ([`InProcessPlanner`]), and the map a robot plans on ([`robot_map`]). The
+//! this process ([`InProcessPlanner`]), and the map it plans on, made one way everywhere ([`planning_map`]). The
 //! process group (`coordinator`) is another `Planner`.
 
 mod error;
 mod in_process;
 mod planner;
+pub mod planning_map;
 mod request;
-pub mod robot_map;
 
 pub use error::{MapChange, PlanError, check_same_size};
 pub use in_process::InProcessPlanner;

@@ -17,13 +17,12 @@ use coordinator::feed::{Feed, Next};
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use planner::Settings;
-use planner::robot_map::robot_map;
+use planner::planning_map::MapSpec;
 use planner::{PlanError, PlanOutcome};
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
 use search::costs::CostLayer;
 use smoothed::SmoothJob;
-use smoothing::Robot;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
 use twinstar_api::{Ipc, PlanAnswer, Point, ServerStatus, ServiceError, Status};
@@ -40,19 +39,10 @@ pub struct ServeOptions {
     pub defaults: Settings,
     /// Pairs of the planner's group (0 in process), for the status.
     pub pairs: u32,
-    /// The robot the server plans for: its planner's map is the obstacle map grown by the
-    /// robot's radius, and queries may ask for smooth paths. `None`: the map as it is.
-    pub robot: Option<Robot>,
-    /// Traversal costs the planner's moves are weighted by (it was started with them): the
-    /// inflation of the obstacle map, computed again after every patch, and its weight.
-    pub costs: Option<CostOptions>,
-}
-
-/// A server's traversal costs.
-#[derive(Debug, Clone)]
-pub struct CostOptions {
-    pub sources: planner::robot_map::CostSources,
-    pub weight: f64,
+    /// How its planner's map is made from the obstacles, at the start and after every
+    /// patch: grown by the robot's radius when it plans for a robot (queries may then ask
+    /// for smooth paths), weighted by the inflation's costs when it has costs.
+    pub spec: MapSpec,
 }
 
 /// What the server did, for its last log line.
@@ -73,8 +63,8 @@ pub enum ServeError {
     Inflation(costmap::InflationError),
 }
 
-/// Serves `planner`, whose map is `obstacles` (grown by the robot's radius when the options
-/// name a robot) lying at `frame`, weighted by `costs` when the options give costs, until
+/// Serves `planner`, whose map was made from `obstacles` lying at `frame` by the options'
+/// [`MapSpec`], with the traversal `costs` it made when it has costs, until
 /// Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every request taken is
 /// answered, a failure with its reason.
 pub fn serve(
@@ -90,8 +80,8 @@ pub fn serve(
         patches_applied: 0,
         resolution: frame.resolution,
         origin: frame.origin,
-        robot_radius: options.robot.map_or(0.0, |robot| robot.radius),
-        cost_weight: options.costs.as_ref().map_or(0.0, |costs| costs.weight),
+        robot_radius: options.spec.robot.map_or(0.0, |robot| robot.radius),
+        cost_weight: options.spec.weight(),
         pid: std::process::id(),
         width: obstacles.width(),
         height: obstacles.height(),
@@ -137,18 +127,11 @@ pub fn serve(
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if taken.applied > 0 {
-            let sources = options.costs.as_ref().map(|c| &c.sources);
-            let map = robot_map(
-                &obstacles,
-                options.robot.as_ref(),
-                sources,
-                frame.resolution,
-            )
-            .map_err(ServeError::Inflation)?;
-            let weighted = map
-                .costs
-                .as_ref()
-                .zip(options.costs.as_ref().map(|c| c.weight));
+            let map = options
+                .spec
+                .build(&obstacles)
+                .map_err(ServeError::Inflation)?;
+            let weighted = map.costs.as_ref().zip(map.weight);
             planner.replace_map(map.grid, options.defaults.engine, weighted)?;
             costs = map.costs;
         }
@@ -240,8 +223,13 @@ impl ServiceFeed<'_> {
                 continue; // its client is gone
             }
             let query = *request.payload();
-            let asked = requests::request(&query, self.frame, self.options.defaults)
-                .and_then(|plan| Ok((plan, smoothed::job(&query, self.options.robot.as_ref())?)));
+            let asked =
+                requests::request(&query, self.frame, self.options.defaults).and_then(|plan| {
+                    Ok((
+                        plan,
+                        smoothed::job(&query, self.options.spec.robot.as_ref())?,
+                    ))
+                });
             match asked {
                 Ok((plan, smooth)) => {
                     let ticket = self.next_ticket;

@@ -9,6 +9,7 @@ use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;
 use planner::InProcessPlanner;
 use planner::Settings;
+use planner::planning_map::MapSpec;
 use search::{Engine, Grid};
 use std::path::PathBuf;
 
@@ -308,10 +309,8 @@ fn smooth_bench(
     resolution: f64,
 ) -> anyhow::Result<Exit> {
     let robot = args.robot.robot(resolution)?;
-    let mut planner = args.search.planner(
-        smoothing::clearance::inflate_for(&grid, &robot),
-        Queries::Many,
-    )?;
+    let map = MapSpec::for_robot(robot, None, resolution).build(&grid)?;
+    let mut planner = args.search.planner(map.grid, Queries::Many)?;
     let scenarios = bench::select(file, args.limit);
     let report = bench::smooth::run(
         &mut *planner,

@@ -19,6 +19,7 @@ use coordinator::Serve;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::{LoadedMap, Unknown};
 use planner::Settings;
+use planner::planning_map::{CostSources, Costs, MapSpec};
 use search::costs::CostLayer;
 use search::range::{COORDINATE, RESOLUTION, Range};
 use search::{Cell, Connectivity, Engine, Grid, Heuristic, MoveRules};
@@ -384,6 +385,34 @@ impl CostArgs {
         inflation.check().map_err(Usage::from)?;
         Ok(inflation)
     }
+}
+
+/// How the planning map is made for these options, on a map of `resolution` metres a cell
+/// whose file gives `map_costs`: for the robot when its path is smoothed or costs are asked
+/// for (both plan for its footprint), on nav2's inflation of the obstacles for it (raised to
+/// the map's own costs) when costs are asked for, on the obstacles as they are otherwise.
+fn map_spec(
+    robot: &RobotArgs,
+    smooth: bool,
+    costs: &CostArgs,
+    map_costs: Option<CostLayer>,
+    resolution: f64,
+) -> anyhow::Result<MapSpec> {
+    if !smooth && costs.cost_weight.is_none() {
+        return Ok(MapSpec::point(resolution));
+    }
+    let robot = robot.robot(resolution)?;
+    let costs = match costs.cost_weight {
+        Some(weight) => Some(Costs {
+            sources: CostSources {
+                inflation: costs.inflation(robot.radius)?,
+                map_costs,
+            },
+            weight,
+        }),
+        None => None,
+    };
+    Ok(MapSpec::for_robot(robot, costs, resolution))
 }
 
 /// `--resolution`, for maps that carry no scale.

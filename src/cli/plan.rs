@@ -12,7 +12,7 @@ use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START, default_map};
 use maps::rosmap::{DEFAULT_RESOLUTION, LoadedMap, MapFrame};
 use planner::Settings;
-use planner::robot_map::{CostSources, RobotMap, robot_map};
+use planner::planning_map::PlanningMap;
 use planner::{AnsweredBy, GroupStats, PlanOutcome, PlanRequest, Planner};
 use search::{Cell, Engine, Heuristic, MoveRules, QueryError};
 use smoothing::pipeline::Outcome;
@@ -284,38 +284,25 @@ fn execute(
     // A bad query is refused before any worker is started for it.
     obstacles.check_query(start, goal)?;
     let robot = robot_args.robot(frame.resolution)?;
-    let (map, weight, inflation) = match costmap {
+    let (map, inflation) = match costmap {
         Some(split) => {
-            let map = RobotMap {
-                grid: split.planning,
-                costs: Some(split.costs),
-            };
             let weight = cost_args.cost_weight.unwrap_or(DEFAULT_COST_WEIGHT);
-            (map, Some(weight), None)
+            let map = PlanningMap::saved_costmap(split.planning, split.costs, weight);
+            (map, None)
         }
         None => {
-            // Costs are nav2's inflation of the obstacles for the robot (raised to the map's
-            // own), planned on the map grown by its radius.
-            let sources = match cost_args.cost_weight {
-                Some(_) => Some(CostSources {
-                    inflation: cost_args.inflation(robot.radius)?,
-                    map_costs,
-                }),
-                None => None,
-            };
-            let for_robot = smoothing || sources.is_some();
-            let map = robot_map(
-                &obstacles,
-                for_robot.then_some(&robot),
-                sources.as_ref(),
+            let spec = super::map_spec(
+                robot_args,
+                smoothing,
+                cost_args,
+                map_costs,
                 frame.resolution,
-            )
-            .map_err(crate::exit::Usage::from)?;
-            let inflation = sources.map(|s| s.inflation);
-            (map, cost_args.cost_weight, inflation)
+            )?;
+            let map = spec.build(&obstacles).map_err(crate::exit::Usage::from)?;
+            (map, spec.costs.map(|costs| costs.sources.inflation))
         }
     };
-    let for_robot = smoothing || weight.is_some();
+    let for_robot = smoothing || map.weight.is_some();
     if for_robot {
         map.grid.check_query(start, goal).with_context(|| {
             format!(
@@ -325,7 +312,7 @@ fn execute(
             )
         })?;
     }
-    let costs = map.costs.as_ref().zip(weight);
+    let costs = map.costs.as_ref().zip(map.weight);
     let mut planner = search.planner_on_costs(map.grid, Queries::One, costs)?;
     let outcome = planner.plan(PlanRequest {
         start,

@@ -15,10 +15,9 @@ use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
 use planner::Settings;
-use planner::robot_map::{CostSources, robot_map};
 use planner::{AnsweredBy, PlanError, PlanRequest, Planner};
 use search::Cell;
-use server::{CostOptions, ServeOptions};
+use server::ServeOptions;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -107,26 +106,16 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             (grid, frame, None)
         }
     };
-    // Costs, like smoothing, plan for the robot: on the map grown by its radius.
-    let robot = match args.smooth || args.costs.cost_weight.is_some() {
-        true => Some(args.robot.robot(frame.resolution)?),
-        false => None,
-    };
-    let costs = match (args.costs.cost_weight, &robot) {
-        (Some(weight), Some(robot)) => Some(CostOptions {
-            sources: CostSources {
-                inflation: args.costs.inflation(robot.radius)?,
-                map_costs,
-            },
-            weight,
-        }),
-        _ => None,
-    };
+    let spec = super::map_spec(
+        &args.robot,
+        args.smooth,
+        &args.costs,
+        map_costs,
+        frame.resolution,
+    )?;
     let obstacles = grid;
-    let sources = costs.as_ref().map(|c| &c.sources);
-    let map = robot_map(&obstacles, robot.as_ref(), sources, frame.resolution)
-        .map_err(crate::exit::Usage::from)?;
-    let weighted = map.costs.as_ref().zip(costs.as_ref().map(|c| c.weight));
+    let map = spec.build(&obstacles).map_err(crate::exit::Usage::from)?;
+    let weighted = map.costs.as_ref().zip(map.weight);
     let mut planner = args
         .search
         .planner_on_costs(map.grid, Queries::Many, weighted)?;
@@ -136,8 +125,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             name,
             defaults: settings,
             pairs: planner.pairs() as u32,
-            robot,
-            costs,
+            spec,
         };
         let served = server::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");

@@ -8,8 +8,10 @@ mod in_process;
 mod planner;
 pub mod planning_map;
 mod request;
+mod robot_plan;
 
 pub use error::{MapChange, PlanError, check_same_size};
 pub use in_process::InProcessPlanner;
 pub use planner::Planner;
 pub use request::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Settings};
+pub use robot_plan::{Finish, RobotPlan, plan_for_robot};

@@ -8,6 +8,7 @@ mod cost_bench;
 mod gen_map;
 mod paper_table;
 mod plan;
+mod plan_report;
 mod serve;
 mod service_bench;
 mod worker;
@@ -413,6 +414,20 @@ fn map_spec(
         None => None,
     };
     Ok(MapSpec::for_robot(robot, costs, resolution))
+}
+
+/// The embedded warehouse map, at `--resolution` (default 0.05 m a cell), its origin at
+/// the bottom left corner.
+fn embedded_map(scale: &ScaleArg) -> LoadedMap {
+    let grid = maps::default_map::default_map();
+    let resolution = scale.resolution.unwrap_or(maps::rosmap::DEFAULT_RESOLUTION);
+    let frame = maps::rosmap::MapFrame::at_origin(&grid, resolution);
+    LoadedMap {
+        grid,
+        frame,
+        costs: None,
+        unknown: None,
+    }
 }
 
 /// `--resolution`, for maps that carry no scale.

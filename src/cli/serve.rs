@@ -11,9 +11,8 @@ use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
 use clap::Args;
 use crossbeam_channel::RecvTimeoutError;
-use maps::default_map::default_map;
 use maps::queries::{self as lines, Line, LineError};
-use maps::rosmap::{DEFAULT_RESOLUTION, MapFrame};
+use maps::rosmap::MapFrame;
 use planner::Settings;
 use planner::{AnsweredBy, PlanError, PlanRequest, Planner};
 use search::Cell;
@@ -92,20 +91,11 @@ enum Answer {
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
-    let (grid, frame, map_costs) = match &args.map {
-        Some(path) => {
-            let map = load_map(path, args.unknown, args.robot.scale.resolution)?;
-            (map.grid, map.frame, map.costs)
-        }
-        None => {
-            let grid = default_map();
-            let frame = MapFrame::at_origin(
-                &grid,
-                args.robot.scale.resolution.unwrap_or(DEFAULT_RESOLUTION),
-            );
-            (grid, frame, None)
-        }
+    let map = match &args.map {
+        Some(path) => load_map(path, args.unknown, args.robot.scale.resolution)?,
+        None => super::embedded_map(&args.robot.scale),
     };
+    let (grid, frame, map_costs) = (map.grid, map.frame, map.costs);
     let spec = super::map_spec(
         &args.robot,
         args.smooth,

@@ -11,7 +11,7 @@ use planner::InProcessPlanner;
 use planner::Settings;
 use planner::planning_map::MapSpec;
 use search::{Engine, Grid};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -117,59 +117,30 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         return smooth_bench(&args, &file, grid, map.frame.resolution);
     }
     let settings = args.search.settings(Queries::Many)?;
-    let rules = args.search.rules();
-    // The baseline (A* in process), and jump point search in process (with scans and with
-    // the table) where it applies, unless one of them is the chosen run.
-    let heuristic = settings.heuristic;
-    let chosen = settings.engine.resolve(rules, heuristic);
-    let engines: Vec<Engine> = [Engine::Astar, Engine::Jps, Engine::JpsPlus]
-        .into_iter()
-        .filter(|&engine| args.compare && engine.resolve(rules, heuristic) == engine)
-        .filter(|&engine| engine == Engine::Astar || args.search.in_group() || engine != chosen)
-        .collect();
-    let mut in_process: Vec<(InProcessPlanner, Settings)> = engines
-        .iter()
-        .map(|&engine| {
-            let planner = InProcessPlanner::prepared(grid.clone(), rules, engine);
-            (planner, Settings { heuristic, engine })
-        })
-        .collect();
+    let mut in_process = match args.compare {
+        true => baselines(&args, &grid, settings),
+        false => Vec::new(),
+    };
     let mut planner = args.search.planner(grid, Queries::Many)?;
     let scenarios = bench::select(&file, args.limit);
-    let bar = ProgressBar::new(scenarios.len() as u64).with_style(
-        ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
-            .expect("valid progress template"),
-    );
-    bar.set_prefix(
-        args.scen
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    );
+    let bar = progress_bar(&args.scen, scenarios.len());
     let mut progress = || bar.inc(1);
     let summary = if args.compare {
-        let mut contenders: Vec<bench::Contender> = in_process
-            .iter_mut()
+        let mut contenders: Vec<bench::Contender> = (in_process.iter_mut())
             .map(|(planner, settings)| bench::Contender {
                 planner,
                 settings: *settings,
             })
             .collect();
-        contenders.push(bench::Contender {
-            planner: &mut *planner,
-            settings,
-        });
-        let reports = bench::compare(
-            &mut contenders,
-            &file,
-            &scenarios,
-            COMPARE_CHUNK,
-            &mut progress,
-        )?;
+        let planner = &mut *planner;
+        contenders.push(bench::Contender { planner, settings });
+        let chunk = COMPARE_CHUNK;
+        let reports = bench::compare(&mut contenders, &file, &scenarios, chunk, &mut progress)?;
         Summary::Compared(Comparison::new(reports))
     } else {
+        let planner = &mut *planner;
         Summary::Single(bench::run(
-            &mut *planner,
+            planner,
             &file,
             &scenarios,
             settings,
@@ -181,9 +152,49 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         Summary::Compared(c) => c.mismatched(),
         Summary::Single(report) => report.mismatched,
     };
+    print_summary(&summary, args.json)?;
+    Ok(if mismatched == 0 {
+        Exit::Success
+    } else {
+        Exit::Mismatch
+    })
+}
+
+/// What `--compare` measures the chosen run against: the baseline (A* in process), and jump
+/// point search in process (with scans and with the table) where it applies, unless one of
+/// them is the chosen run.
+fn baselines(
+    args: &BenchArgs,
+    grid: &Grid,
+    settings: Settings,
+) -> Vec<(InProcessPlanner, Settings)> {
+    let (rules, heuristic) = (args.search.rules(), settings.heuristic);
+    let chosen = settings.engine.resolve(rules, heuristic);
+    [Engine::Astar, Engine::Jps, Engine::JpsPlus]
+        .into_iter()
+        .filter(|&engine| engine.resolve(rules, heuristic) == engine)
+        .filter(|&engine| engine == Engine::Astar || args.search.in_group() || engine != chosen)
+        .map(|engine| {
+            let planner = InProcessPlanner::prepared(grid.clone(), rules, engine);
+            (planner, Settings { heuristic, engine })
+        })
+        .collect()
+}
+
+/// A bar of `len` scenarios of the file `scen`.
+fn progress_bar(scen: &Path, len: usize) -> ProgressBar {
+    let style = ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
+        .expect("valid progress template");
+    let bar = ProgressBar::new(len as u64).with_style(style);
+    let name = scen.file_name().map(|n| n.to_string_lossy().into_owned());
+    bar.set_prefix(name.unwrap_or_default());
+    bar
+}
+
+fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     match summary {
-        Summary::Compared(comparison) if args.json => {
-            println!("{}", serde_json::to_string_pretty(&comparison)?)
+        Summary::Compared(comparison) if json => {
+            println!("{}", serde_json::to_string_pretty(comparison)?)
         }
         Summary::Compared(comparison) => {
             print_text(&comparison.baseline);
@@ -205,16 +216,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
                 );
             }
         }
-        Summary::Single(report) if args.json => {
-            println!("{}", serde_json::to_string_pretty(&report)?)
-        }
-        Summary::Single(report) => print_text(&report),
+        Summary::Single(report) if json => println!("{}", serde_json::to_string_pretty(report)?),
+        Summary::Single(report) => print_text(report),
     }
-    Ok(if mismatched == 0 {
-        Exit::Success
-    } else {
-        Exit::Mismatch
-    })
+    Ok(())
 }
 
 fn print_listed(listed: &[Mismatch], total: usize) {
@@ -278,28 +283,33 @@ fn print_text(report: &BenchReport) {
         report.expansions_per_s / 1e6
     );
     if let Some(g) = &report.group {
-        let astar = if report.engine.is_jump_point_search() {
-            format!(" ({} of them with A*)", g.answered_by_astar_pairs)
-        } else {
-            String::new()
-        };
-        println!(
-            "answered    {} by the coordinator itself (within --inline, or kept by the router), {} by a pair{astar}",
-            g.answered_by_coordinator,
-            report.scenarios as u64 - g.answered_by_coordinator
-        );
-        println!(
-            "sides       forward {} / backward {} expansions; per query {:.1} messages \
-             ({:.1} batches, {:.1} reports, {:.0} nodes streamed); messaging {:.1} % of worker time",
-            g.expansions_fwd,
-            g.expansions_bwd,
-            g.messages_per_query,
-            g.batches_per_query,
-            g.reports_per_query,
-            g.nodes_streamed_per_query,
-            g.messaging_share * 100.0
-        );
+        print_group(report, g);
     }
+}
+
+/// How the process group shared the run.
+fn print_group(report: &BenchReport, g: &bench::GroupSummary) {
+    let astar = if report.engine.is_jump_point_search() {
+        format!(" ({} of them with A*)", g.answered_by_astar_pairs)
+    } else {
+        String::new()
+    };
+    println!(
+        "answered    {} by the coordinator itself (within --inline, or kept by the router), {} by a pair{astar}",
+        g.answered_by_coordinator,
+        report.scenarios as u64 - g.answered_by_coordinator
+    );
+    println!(
+        "sides       forward {} / backward {} expansions; per query {:.1} messages \
+         ({:.1} batches, {:.1} reports, {:.0} nodes streamed); messaging {:.1} % of worker time",
+        g.expansions_fwd,
+        g.expansions_bwd,
+        g.messages_per_query,
+        g.batches_per_query,
+        g.reports_per_query,
+        g.nodes_streamed_per_query,
+        g.messaging_share * 100.0
+    );
 }
 
 fn smooth_bench(
@@ -321,65 +331,68 @@ fn smooth_bench(
         &robot,
         args.track,
     )?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        println!(
-            "{}: {} scenarios; robot radius {} m, curvature limit {} /m",
-            report.scen.display(),
-            report.scenarios,
-            robot.radius,
-            robot.max_curvature
-        );
-        println!(
-            "planned     {} (robot does not fit at start or goal: {}, no path: {})",
-            report.smoothed, report.robot_does_not_fit, report.no_path
-        );
-        println!(
-            "valid       {} of {}; with sharp corners {}; collisions {}; over the curvature limit {}; \
-             heading breaks {}",
-            report.valid,
-            report.smoothed,
-            report.with_sharp_corners,
-            report.collisions,
-            report.over_curvature_limit,
-            report.heading_breaks
-        );
-        println!(
-            "curvature   peak/limit {:.3}; largest joint jump {:.2e} /cell; min clearance {:.3} cells",
-            report.peak_curvature_over_limit, report.max_curvature_jump, report.min_clearance
-        );
-        let r = report.length_ratio;
-        println!(
-            "length      smooth / optimal grid: min {:.4}, p10 {:.4}, median {:.4}, p90 {:.4}, max {:.4}",
-            r[0], r[1], r[2], r[3], r[4]
-        );
-        if let Some(t) = &report.tracking {
-            println!(
-                "tracking    smooth RMS {:.5} m, max {:.5} m ({:.5} m on valid paths); polyline RMS \
-                 {:.5} m, max {:.5} m; max below radius/10: smooth {} / polyline {} of {}",
-                t.smooth_rms,
-                t.smooth_max,
-                t.smooth_max_valid,
-                t.polyline_rms,
-                t.polyline_max,
-                t.smooth_within_tenth_radius,
-                t.polyline_within_tenth_radius,
-                t.runs
-            );
-            println!(
-                "fastest     error below radius/10 up to (median, min over {} paths): smooth {:.3} / {:.3} m/s, polyline {:.3} / {:.3} m/s",
-                t.speed_sweep_paths,
-                t.fastest_smooth_median,
-                t.fastest_smooth_min,
-                t.fastest_polyline_median,
-                t.fastest_polyline_min
-            );
-        }
+    match args.json {
+        true => println!("{}", serde_json::to_string_pretty(&report)?),
+        false => print_smooth_report(&report, &robot),
     }
     Ok(if report.passed() {
         Exit::Success
     } else {
         Exit::Mismatch
     })
+}
+
+fn print_smooth_report(report: &bench::smooth::SmoothReport, robot: &smoothing::Robot) {
+    println!(
+        "{}: {} scenarios; robot radius {} m, curvature limit {} /m",
+        report.scen.display(),
+        report.scenarios,
+        robot.radius,
+        robot.max_curvature
+    );
+    println!(
+        "planned     {} (robot does not fit at start or goal: {}, no path: {})",
+        report.smoothed, report.robot_does_not_fit, report.no_path
+    );
+    println!(
+        "valid       {} of {}; with sharp corners {}; collisions {}; over the curvature limit {}; \
+         heading breaks {}",
+        report.valid,
+        report.smoothed,
+        report.with_sharp_corners,
+        report.collisions,
+        report.over_curvature_limit,
+        report.heading_breaks
+    );
+    println!(
+        "curvature   peak/limit {:.3}; largest joint jump {:.2e} /cell; min clearance {:.3} cells",
+        report.peak_curvature_over_limit, report.max_curvature_jump, report.min_clearance
+    );
+    let r = report.length_ratio;
+    println!(
+        "length      smooth / optimal grid: min {:.4}, p10 {:.4}, median {:.4}, p90 {:.4}, max {:.4}",
+        r[0], r[1], r[2], r[3], r[4]
+    );
+    if let Some(t) = &report.tracking {
+        println!(
+            "tracking    smooth RMS {:.5} m, max {:.5} m ({:.5} m on valid paths); polyline RMS \
+             {:.5} m, max {:.5} m; max below radius/10: smooth {} / polyline {} of {}",
+            t.smooth_rms,
+            t.smooth_max,
+            t.smooth_max_valid,
+            t.polyline_rms,
+            t.polyline_max,
+            t.smooth_within_tenth_radius,
+            t.polyline_within_tenth_radius,
+            t.runs
+        );
+        println!(
+            "fastest     error below radius/10 up to (median, min over {} paths): smooth {:.3} / {:.3} m/s, polyline {:.3} / {:.3} m/s",
+            t.speed_sweep_paths,
+            t.fastest_smooth_median,
+            t.fastest_smooth_min,
+            t.fastest_polyline_median,
+            t.fastest_polyline_min
+        );
+    }
 }

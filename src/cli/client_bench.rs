@@ -5,11 +5,11 @@ use super::client::Server;
 use crate::exit::Exit;
 use bench::{Verdict, judge, percentile, select};
 use clap::Args;
-use maps::movingai::read_scenarios;
-use search::{Cell, MoveRules, Path};
+use maps::movingai::{Scenario, ScenarioFile, read_scenarios};
+use search::{Cell, Grid, MoveRules, Path};
 use std::path::PathBuf;
 use std::time::Instant;
-use twinstar_client::{Query, Status};
+use twinstar_client::{Answer, Query, Status};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -88,20 +88,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         let answer = client.plan(query)?;
         latency.push(asked.elapsed().as_secs_f64() * 1e6);
         server.push(answer.server_time.as_secs_f64() * 1e6);
-        let path = (answer.status == Status::Found).then(|| Path {
-            cells: answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect(),
-            cost: answer.cost,
-        });
-        let verdict = judge(&grid, MoveRules::default(), &file, scenario, path.as_ref());
-        if let Verdict::Mismatch(problem) = verdict {
+        if let Some(problem) = mismatch(&grid, &file, scenario, &answer) {
             mismatches += 1;
-            eprintln!(
-                "{} line {}: {problem} (cost {:.6}, published {:.6})",
-                args.scen.display(),
-                scenario.line,
-                answer.cost,
-                scenario.optimal_length
-            );
+            let (line, published) = (scenario.line, scenario.optimal_length);
+            let (scen, cost) = (args.scen.display(), answer.cost);
+            eprintln!("{scen} line {line}: {problem} (cost {cost:.6}, published {published:.6})");
         }
     }
     let elapsed = started.elapsed().as_secs_f64();
@@ -114,8 +105,34 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         server_us: Latency::of(server),
         queries_per_second: scenarios.len() as f64 / elapsed.max(1e-9),
     };
-    if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+    print_report(&report, args.json)?;
+    Ok(if mismatches > 0 {
+        Exit::Mismatch
+    } else {
+        Exit::Success
+    })
+}
+
+/// What is wrong with the service's `answer` to `scenario`, if anything.
+fn mismatch(
+    grid: &Grid,
+    file: &ScenarioFile,
+    scenario: &Scenario,
+    answer: &Answer,
+) -> Option<String> {
+    let path = (answer.status == Status::Found).then(|| Path {
+        cells: answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect(),
+        cost: answer.cost,
+    });
+    match judge(grid, MoveRules::default(), file, scenario, path.as_ref()) {
+        Verdict::Mismatch(problem) => Some(problem),
+        Verdict::Matched | Verdict::ShorterThanPublished => None,
+    }
+}
+
+fn print_report(report: &Report, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(report)?);
     } else {
         println!(
             "{}: {} queries, {} matched, {} mismatches; latency p50 {:.1} us, p99 {:.1} us \
@@ -130,9 +147,5 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
             report.queries_per_second
         );
     }
-    Ok(if mismatches > 0 {
-        Exit::Mismatch
-    } else {
-        Exit::Success
-    })
+    Ok(())
 }

@@ -74,20 +74,7 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
         for (method, name) in METHODS.iter().enumerate() {
             let n = of(method).count().max(1) as f64;
             let mean = |f: &dyn Fn(&Row) -> f64| of(method).map(f).sum::<f64>() / n;
-            // Excess over the optimum of the same map (the A* answer).
-            let excess = mean(&|r| {
-                let optimum = rows
-                    .iter()
-                    .find(|o| o.scale == r.scale && o.seed == r.seed && o.method == 0)
-                    .map_or(r.cost, |o| o.cost);
-                let excess = if optimum > 0.0 {
-                    100.0 * (r.cost / optimum - 1.0)
-                } else {
-                    0.0
-                };
-                // Rounding only: never print -0.00.
-                if excess.abs() < 1e-9 { 0.0 } else { excess }
-            });
+            let excess = mean(&|r| excess_percent(rows, r));
             let _ = writeln!(
                 out,
                 "{:>6} {:>6} | {:<20} {:<6} {:>8.1} {:>10.2} {:>10.2} {:>10.0} {:>9.3}",
@@ -112,6 +99,18 @@ fn table(args: &PaperTableArgs, rows: &[Row]) -> String {
         }
     }
     out
+}
+
+/// How far `row`'s cost lies over the optimum of the same map (the A* answer), per cent.
+fn excess_percent(rows: &[Row], row: &Row) -> f64 {
+    let same_map = |o: &&Row| o.scale == row.scale && o.seed == row.seed && o.method == 0;
+    let optimum = rows.iter().find(same_map).map_or(row.cost, |o| o.cost);
+    let excess = match optimum > 0.0 {
+        true => 100.0 * (row.cost / optimum - 1.0),
+        false => 0.0,
+    };
+    // Rounding only: never print -0.00.
+    if excess.abs() < 1e-9 { 0.0 } else { excess }
 }
 
 fn csv(args: &PaperTableArgs, rows: &[Row]) -> String {

@@ -13,8 +13,9 @@ use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START};
 use maps::rosmap::{LoadedMap, MapFrame};
 use planner::planning_map::PlanningMap;
-use planner::{Finish, PlanRequest, Settings, plan_for_robot};
-use search::{Cell, QueryError};
+use planner::{Finish, PlanRequest, RobotPlan, Settings, plan_for_robot};
+use search::{Cell, Grid, QueryError};
+use smoothing::Robot;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -129,36 +130,7 @@ struct Job {
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
-    let mut costmap = None;
-    let (map, map_name) = match (&args.map, &args.costmap) {
-        (Some(path), _) => (
-            load_map(path, args.unknown, args.robot.scale.resolution)?,
-            path.display().to_string(),
-        ),
-        (None, Some(path)) => {
-            let saved = read_costmap(path)?;
-            let (width, height) = (saved.frame.width, saved.frame.height);
-            let split = split_costmap(
-                width,
-                height,
-                &saved.values,
-                matches!(args.unknown, UnknownArg::Free),
-            )
-            .with_context(|| path.display().to_string())?;
-            let map = LoadedMap {
-                grid: split.obstacles.clone(),
-                frame: saved.frame,
-                costs: None,
-                unknown: None,
-            };
-            costmap = Some(split);
-            (map, path.display().to_string())
-        }
-        (None, None) => (
-            embedded_map(&args.robot.scale),
-            DEFAULT_MAP_NAME.to_string(),
-        ),
-    };
+    let (map, costmap, map_name) = read_plan_map(&args)?;
     let embedded = args.map.is_none() && args.costmap.is_none();
     let start = query_cell(
         &map.frame,
@@ -193,6 +165,56 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     execute(job, options)
 }
 
+/// Refuses a query the robot does not fit at (`grid` is the map grown by its radius).
+fn check_fits(grid: &Grid, robot: &Robot, start: Cell, goal: Cell) -> anyhow::Result<()> {
+    grid.check_query(start, goal).with_context(|| {
+        let (radius, cells) = (robot.radius, robot.radius_cells());
+        format!(
+            "the robot (radius {radius} m, {cells:.2} cells) does not fit at the start or the goal"
+        )
+    })
+}
+
+/// Warns when the smooth path is not one the robot can follow.
+fn warn_if_invalid(plan: &RobotPlan) {
+    if plan.smoothed.as_ref().is_some_and(|s| !s.smooth.valid) {
+        eprintln!(
+            "twinstar: warning: the smooth path breaks a limit or collides at a corner \
+             (see the corners marked sharp); follow the key-point path instead"
+        );
+    }
+}
+
+/// The map `plan` is given: a map file, a saved costmap (its lethal cells as the obstacles,
+/// and the costmap itself), or the embedded map; with its name.
+fn read_plan_map(args: &PlanArgs) -> anyhow::Result<(LoadedMap, Option<CostGrid>, String)> {
+    let Some(path) = args.costmap.as_ref() else {
+        return Ok(match &args.map {
+            Some(path) => {
+                let map = load_map(path, args.unknown, args.robot.scale.resolution)?;
+                (map, None, path.display().to_string())
+            }
+            None => (
+                embedded_map(&args.robot.scale),
+                None,
+                DEFAULT_MAP_NAME.to_string(),
+            ),
+        });
+    };
+    let saved = read_costmap(path)?;
+    let (width, height) = (saved.frame.width, saved.frame.height);
+    let unknown_free = matches!(args.unknown, UnknownArg::Free);
+    let split = split_costmap(width, height, &saved.values, unknown_free)
+        .with_context(|| path.display().to_string())?;
+    let map = LoadedMap {
+        grid: split.obstacles.clone(),
+        frame: saved.frame,
+        costs: None,
+        unknown: None,
+    };
+    Ok((map, Some(split), path.display().to_string()))
+}
+
 /// The options every plan is made with.
 #[derive(Clone, Copy)]
 struct Options<'a> {
@@ -212,11 +234,7 @@ fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let (map, inflation) = planning_map(&job, options)?;
     let for_robot = job.smoothing || map.weight.is_some();
     if for_robot {
-        map.grid.check_query(start, goal).with_context(|| {
-            let cells = robot.radius_cells();
-            let radius = robot.radius;
-            format!("the robot (radius {radius} m, {cells:.2} cells) does not fit at the start or the goal")
-        })?;
+        check_fits(&map.grid, &robot, start, goal)?;
     }
     let (layer, weight) = (map.costs, map.weight);
     let costs = layer.as_ref().zip(weight);
@@ -258,12 +276,7 @@ fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
         );
         report.draw(options.picture, obstacles, unknown, grown, layer.as_ref())?;
     }
-    if plan.smoothed.as_ref().is_some_and(|s| !s.smooth.valid) {
-        eprintln!(
-            "twinstar: warning: the smooth path breaks a limit or collides at a corner \
-             (see the corners marked sharp); follow the key-point path instead"
-        );
-    }
+    warn_if_invalid(&plan);
     Ok(match plan.outcome.path {
         Some(_) => Exit::Success,
         None => Exit::NoPath,

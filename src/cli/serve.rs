@@ -95,15 +95,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         Some(path) => load_map(path, args.unknown, args.robot.scale.resolution)?,
         None => super::embedded_map(&args.robot.scale),
     };
-    let (grid, frame, map_costs) = (map.grid, map.frame, map.costs);
-    let spec = super::map_spec(
-        &args.robot,
-        args.smooth,
-        &args.costs,
-        map_costs,
-        frame.resolution,
-    )?;
-    let obstacles = grid;
+    let (obstacles, frame, map_costs) = (map.grid, map.frame, map.costs);
+    let resolution = frame.resolution;
+    let spec = super::map_spec(&args.robot, args.smooth, &args.costs, map_costs, resolution)?;
     let map = spec.build(&obstacles).map_err(crate::exit::Usage::from)?;
     let weighted = map.costs.as_ref().zip(map.weight);
     let mut planner = args
@@ -121,38 +115,19 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         return Ok(Exit::Success);
     }
-    // Lines come from a thread, so that between queries the group is still watched (a
-    // worker that dies is replaced at once) and Ctrl-C is still heard. Each line is read
-    // with a bound on its length.
-    // The lines already read in travel as one message: a message per line woke the reader
-    // once per query, taking a core from the group's workers (measured: 12.6 against 8 us
-    // per query back to back).
-    let (lines, input) = crossbeam_channel::bounded(4);
-    std::thread::spawn(move || {
-        let mut stdin = std::io::BufReader::with_capacity(1 << 16, std::io::stdin());
-        let mut ended = false;
-        while !ended {
-            let mut batch = Vec::new();
-            while batch.len() < LINE_BATCH {
-                match lines::read_line(&mut stdin).transpose() {
-                    Some(line) => batch.push(line),
-                    None => {
-                        ended = true;
-                        break;
-                    }
-                }
-                if stdin.buffer().is_empty() {
-                    break;
-                }
-            }
-            if !batch.is_empty() && lines.send(batch).is_err() {
-                break;
-            }
-        }
-    });
+    serve_stdin(&mut *planner, settings, &frame, args.paths)
+}
+
+/// Answers the queries of standard input, a line each, until it ends.
+fn serve_stdin(
+    planner: &mut dyn Planner,
+    settings: Settings,
+    frame: &MapFrame,
+    paths: bool,
+) -> anyhow::Result<Exit> {
+    let input = read_lines();
     let mut stdout = std::io::stdout().lock();
-    let mut answered = 0u64;
-    let mut number = 0;
+    let (mut answered, mut number) = (0u64, 0);
     loop {
         let batch = match input.recv_timeout(IDLE_CHECK) {
             Ok(batch) => batch,
@@ -177,7 +152,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
                 Line::NotText => Err(LineError::NotText),
                 Line::TooLong => Err(LineError::TooLong),
             };
-            let answer = answer(&mut *planner, number, query, settings, &frame, args.paths)?;
+            let answer = answer(planner, number, query, settings, frame, paths)?;
             serde_json::to_writer(&mut stdout, &answer)?;
             stdout.write_all(b"\n")?;
             stdout.flush()?;
@@ -186,6 +161,38 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     }
     tracing::info!(answered, restarts = planner.restarts(), "input ended");
     Ok(Exit::Success)
+}
+
+/// The lines of standard input, from a thread, so that between queries the group is still
+/// watched (a worker that dies is replaced at once) and Ctrl-C is still heard. Each line is
+/// read with a bound on its length. The lines already read in travel as one message: a
+/// message per line woke the reader once per query, taking a core from the group's workers
+/// (measured: 12.6 against 8 us per query back to back).
+fn read_lines() -> crossbeam_channel::Receiver<Vec<Result<Line, std::io::Error>>> {
+    let (lines, input) = crossbeam_channel::bounded(4);
+    std::thread::spawn(move || {
+        let mut stdin = std::io::BufReader::with_capacity(1 << 16, std::io::stdin());
+        let mut ended = false;
+        while !ended {
+            let mut batch = Vec::new();
+            while batch.len() < LINE_BATCH {
+                match lines::read_line(&mut stdin).transpose() {
+                    Some(line) => batch.push(line),
+                    None => {
+                        ended = true;
+                        break;
+                    }
+                }
+                if stdin.buffer().is_empty() {
+                    break;
+                }
+            }
+            if !batch.is_empty() && lines.send(batch).is_err() {
+                break;
+            }
+        }
+    });
+    input
 }
 
 /// The answer to input line `number`, whose query is `query`; an error only when the

@@ -8,7 +8,7 @@ use crate::exit::Exit;
 use anyhow::Context;
 use bench::select;
 use clap::Args;
-use maps::movingai::read_scenarios;
+use maps::movingai::{ScenarioFile, read_scenarios};
 use planner::PlanRequest;
 use search::{Cell, Grid};
 use std::io::{BufRead, BufReader, Write};
@@ -92,6 +92,22 @@ impl Workload {
     }
 }
 
+impl Workload {
+    /// The trivial query at the first scenario's start, and the scenarios of `file`.
+    fn of(file: &ScenarioFile, grid: &Grid, args: &ServiceBenchArgs) -> anyhow::Result<Self> {
+        let typical: Vec<_> = (select(file, Some(args.queries)).into_iter())
+            .map(|s| (s.start, s.goal))
+            .collect();
+        let trivial = trivial_query(grid, typical[0].0)
+            .context("the first scenario's start has no free neighbour")?;
+        Ok(Workload {
+            trivial,
+            trivial_count: args.trivial,
+            typical,
+        })
+    }
+}
+
 /// `serve`'s search options, all at their defaults: every way of asking plans the same way.
 #[derive(Debug, clap::Parser)]
 struct Defaults {
@@ -106,17 +122,7 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         anyhow::bail!("{} has no scenarios", args.scen.display());
     };
     let grid = maps::movingai::read_map(&map)?;
-    let typical: Vec<_> = select(&file, Some(args.queries))
-        .into_iter()
-        .map(|s| (s.start, s.goal))
-        .collect();
-    let trivial = trivial_query(&grid, typical[0].0)
-        .context("the first scenario's start has no free neighbour")?;
-    let work = Workload {
-        trivial,
-        trivial_count: args.trivial,
-        typical,
-    };
+    let work = Workload::of(&file, &grid, &args)?;
     let settings = search.settings(Queries::Many)?;
     let request = |start, goal| PlanRequest {
         start,
@@ -141,23 +147,7 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         serve.stop()?;
         way
     };
-    let name = format!("service-bench-{}", std::process::id());
-    let mut server = start_server(&me, &name, &map)?;
-    let result = (|| -> anyhow::Result<(Way, Vec<(usize, f64)>)> {
-        let mut client = Client::new(&name)?.with_timeout(Duration::from_secs(60));
-        let service = work.time(|s, g| {
-            client.plan(Query::cells([s.x, s.y], [g.x, g.y]))?;
-            Ok(())
-        })?;
-        drop(client);
-        let throughput = [1, 2, 4, 8]
-            .into_iter()
-            .map(|k| Ok((k, throughput(&me, &name, &args.scen, k, args.per_client)?)))
-            .collect::<anyhow::Result<_>>()?;
-        Ok((service, throughput))
-    })();
-    stop(&mut server)?;
-    let (service, throughput) = result?;
+    let (service, throughput) = through_the_service(&me, &map, &work, &args)?;
     let report = Report {
         scen: args.scen.clone(),
         service_added_p50_us: Added {
@@ -176,6 +166,33 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         print_report(&report);
     }
     Ok(Exit::Success)
+}
+
+/// The workload through a server of this executable on `map`, from one client; then the
+/// throughput with 1 to 8 client processes.
+fn through_the_service(
+    me: &Path,
+    map: &Path,
+    work: &Workload,
+    args: &ServiceBenchArgs,
+) -> anyhow::Result<(Way, Vec<(usize, f64)>)> {
+    let name = format!("service-bench-{}", std::process::id());
+    let mut server = start_server(me, &name, map)?;
+    let result = (|| -> anyhow::Result<(Way, Vec<(usize, f64)>)> {
+        let mut client = Client::new(&name)?.with_timeout(Duration::from_secs(60));
+        let service = work.time(|s, g| {
+            client.plan(Query::cells([s.x, s.y], [g.x, g.y]))?;
+            Ok(())
+        })?;
+        drop(client);
+        let throughput = [1, 2, 4, 8]
+            .into_iter()
+            .map(|k| Ok((k, throughput(me, &name, &args.scen, k, args.per_client)?)))
+            .collect::<anyhow::Result<_>>()?;
+        Ok((service, throughput))
+    })();
+    stop(&mut server)?;
+    result
 }
 
 fn print_report(r: &Report) {

@@ -169,7 +169,7 @@ fn run_worker(role: &str, args: &[String]) -> i32 {
             let ready = Report::state_only(args.pair, Side::Forward, 0, WorkerState::Ready);
             hostile.reports.send(ready).unwrap();
             hostile.inject(fault);
-            while shared::parent::parent_alive(args.parent) {
+            while transport::parent::parent_alive(args.parent) {
                 std::thread::sleep(Duration::from_millis(10));
             }
             0

@@ -353,7 +353,7 @@ fn only_the_user_who_started_the_server_can_reach_it() {
     let mut client = server.client();
     client.plan(Query::cells([2, 2], [60, 38])).unwrap();
     let uid = unsafe { libc::geteuid() };
-    let root = twinstar_api::folder::root_dir();
+    let root = transport::folder::root_dir();
     assert_eq!(std::fs::metadata(&root).unwrap().mode() & 0o777, 0o700);
     let prefix = format!("iox2_twinstar{uid}_");
     let mut files = Vec::new();

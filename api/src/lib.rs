@@ -16,12 +16,11 @@
 //! codes travel as `u32` and are read through the enums here, which refuse unknown values.
 
 mod codes;
-pub mod folder;
 pub mod layout;
 mod payloads;
-pub mod process;
 pub mod services;
 
 pub use codes::*;
 pub use payloads::*;
-pub use services::{Ipc, ServiceError, names};
+pub use services::{Ipc, names};
+pub use transport::{IpcError, UnknownCode};

@@ -3,9 +3,9 @@
 
 use crate::codes::{
     Answerer, CellState, EngineChoice, HeuristicChoice, SmoothChoice, Smoothing, Status, Units,
-    UnknownCode,
 };
 use iceoryx2::prelude::ZeroCopySend;
+use transport::UnknownCode;
 
 /// Longest reason text an answer or the status carries, in bytes (UTF-8, cut at a character
 /// boundary).

@@ -2,10 +2,11 @@
 //! of service, defined once so that the server, which creates them, and the clients, which
 //! open them, always agree; and the iceoryx2 configuration every participant uses.
 
-use crate::folder::{FolderError, ensure_private_dir, euid, root_dir};
 use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe, request_response};
+use transport::folder::{ensure_private_dir, euid, root_dir};
+use transport::{IpcError, ipc_err};
 
 /// The iceoryx2 service flavour: shared memory between processes.
 pub type Ipc = iceoryx2::service::ipc::Service;
@@ -25,36 +26,11 @@ pub const MAX_MAP_PUBLISHERS: usize = 8;
 /// told so (it is never dropped in silence).
 pub const MAP_QUEUE: usize = 64;
 
-/// A failed iceoryx2 operation: what was being done, and the cause.
-#[derive(Debug, thiserror::Error)]
-pub enum ServiceError {
-    #[error("{context}")]
-    Failed {
-        context: String,
-        #[source]
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    #[error(transparent)]
-    Folder(#[from] FolderError),
-    #[error("`{0}` is not a server name (1-32 letters, digits, `-` and `_`)")]
-    BadName(String),
-}
-
-/// Maps an iceoryx2 error into a [`ServiceError`] that says what was being done.
-pub fn failed<E: std::error::Error + Send + Sync + 'static>(
-    context: impl Into<String>,
-) -> impl FnOnce(E) -> ServiceError {
-    move |source| ServiceError::Failed {
-        context: context.into(),
-        source: Box::new(source),
-    }
-}
-
 /// The names of a server's services.
 pub mod names {
     /// Checks a server name: short, and made of characters every file system and service
     /// name takes.
-    pub fn check(name: &str) -> Result<(), super::ServiceError> {
+    pub fn check(name: &str) -> Result<(), transport::IpcError> {
         let valid = !name.is_empty()
             && name.len() <= 32
             && name
@@ -63,7 +39,7 @@ pub mod names {
         if valid {
             Ok(())
         } else {
-            Err(super::ServiceError::BadName(name.to_string()))
+            Err(transport::IpcError::BadName(name.to_string()))
         }
     }
 
@@ -103,13 +79,13 @@ pub fn file_prefix() -> String {
 /// iceoryx2 configuration for the service: the defaults (no config file is read, so no
 /// host-wide file changes it) with this user's folder and prefix. A Python client sets the
 /// same two values.
-pub fn config() -> Result<Config, ServiceError> {
+pub fn config() -> Result<Config, IpcError> {
     let mut config = Config::default();
     config.global.prefix =
-        FileName::new(file_prefix().as_bytes()).map_err(failed("service file prefix"))?;
+        FileName::new(file_prefix().as_bytes()).map_err(ipc_err("service file prefix"))?;
     let root = root_dir();
     config.global.set_root_path(
-        &Path::new(root.to_string_lossy().as_bytes()).map_err(failed("iceoryx2 root folder"))?,
+        &Path::new(root.to_string_lossy().as_bytes()).map_err(ipc_err("iceoryx2 root folder"))?,
     );
     Ok(config)
 }
@@ -117,23 +93,23 @@ pub fn config() -> Result<Config, ServiceError> {
 /// A node of this user's service participants, in a root folder checked to be private. A
 /// server lets iceoryx2 catch Ctrl-C and SIGTERM (its waits end on them); a client library
 /// leaves the signals to its program (`SignalHandlingMode::Disabled`).
-pub fn node(name: &str, signals: SignalHandlingMode) -> Result<Node<Ipc>, ServiceError> {
+pub fn node(name: &str, signals: SignalHandlingMode) -> Result<Node<Ipc>, IpcError> {
     ensure_private_dir(&root_dir())?;
-    let name = NodeName::new(name).map_err(failed("node name"))?;
+    let name = NodeName::new(name).map_err(ipc_err("node name"))?;
     let node = NodeBuilder::new()
         .name(&name)
         .config(&config()?)
         .signal_handling_mode(signals)
         .create::<Ipc>()
-        .map_err(failed("create an iceoryx2 node"))?;
+        .map_err(ipc_err("create an iceoryx2 node"))?;
     // The first node of the prefix made its counter segment, world-writable.
-    crate::folder::make_private(&file_prefix())
-        .map_err(failed("make the service's files private"))?;
+    transport::folder::make_private(&file_prefix())
+        .map_err(ipc_err("make the service's files private"))?;
     Ok(node)
 }
 
-fn service_name(name: &str) -> Result<ServiceName, ServiceError> {
-    ServiceName::new(name).map_err(failed(format!("service name {name}")))
+fn service_name(name: &str) -> Result<ServiceName, IpcError> {
+    ServiceName::new(name).map_err(ipc_err(format!("service name {name}")))
 }
 
 /// Whether to create the service if it is missing (the server; a restarted server finds the
@@ -148,7 +124,7 @@ pub fn plan_service(
     node: &Node<Ipc>,
     server: &str,
     access: Access,
-) -> Result<PlanService, ServiceError> {
+) -> Result<PlanService, IpcError> {
     let name = names::plan(server);
     let builder = node
         .service_builder(&service_name(&name)?)
@@ -161,16 +137,12 @@ pub fn plan_service(
         .max_nodes(MAX_CLIENTS + 2);
     let context = format!("open the service {name}");
     match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
-        Access::Open => builder.open().map_err(failed(context)),
+        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
+        Access::Open => builder.open().map_err(ipc_err(context)),
     }
 }
 
-pub fn map_service(
-    node: &Node<Ipc>,
-    server: &str,
-    access: Access,
-) -> Result<MapService, ServiceError> {
+pub fn map_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<MapService, IpcError> {
     let name = names::map(server);
     let builder = node
         .service_builder(&service_name(&name)?)
@@ -184,18 +156,14 @@ pub fn map_service(
         .max_nodes(MAX_MAP_PUBLISHERS + 3);
     let context = format!("open the service {name}");
     match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
-        Access::Open => builder.open().map_err(failed(context)),
+        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
+        Access::Open => builder.open().map_err(ipc_err(context)),
     }
 }
 
 /// The server's word on each patch. A publisher that reads its acks late loses the oldest
 /// (the server never waits for one).
-pub fn ack_service(
-    node: &Node<Ipc>,
-    server: &str,
-    access: Access,
-) -> Result<AckService, ServiceError> {
+pub fn ack_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<AckService, IpcError> {
     let name = names::map_acks(server);
     let builder = node
         .service_builder(&service_name(&name)?)
@@ -208,8 +176,8 @@ pub fn ack_service(
         .max_nodes(MAX_MAP_PUBLISHERS + 3);
     let context = format!("open the service {name}");
     match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
-        Access::Open => builder.open().map_err(failed(context)),
+        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
+        Access::Open => builder.open().map_err(ipc_err(context)),
     }
 }
 
@@ -217,7 +185,7 @@ pub fn status_service(
     node: &Node<Ipc>,
     server: &str,
     access: Access,
-) -> Result<StatusService, ServiceError> {
+) -> Result<StatusService, IpcError> {
     let name = names::status(server);
     let builder = node
         .service_builder(&service_name(&name)?)
@@ -230,8 +198,8 @@ pub fn status_service(
         .max_nodes(MAX_CLIENTS + MAX_MAP_PUBLISHERS + 3);
     let context = format!("open the service {name}");
     match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
-        Access::Open => builder.open().map_err(failed(context)),
+        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
+        Access::Open => builder.open().map_err(ipc_err(context)),
     }
 }
 
@@ -240,7 +208,7 @@ pub fn wake_service(
     node: &Node<Ipc>,
     server: &str,
     access: Access,
-) -> Result<WakeService, ServiceError> {
+) -> Result<WakeService, IpcError> {
     event_service(
         node,
         &names::wake(server),
@@ -256,7 +224,7 @@ pub fn client_wake_service(
     server: &str,
     client: u64,
     access: Access,
-) -> Result<WakeService, ServiceError> {
+) -> Result<WakeService, IpcError> {
     event_service(node, &names::client_wake(server, client), access, 2, 1)
 }
 
@@ -266,7 +234,7 @@ fn event_service(
     access: Access,
     notifiers: usize,
     listeners: usize,
-) -> Result<WakeService, ServiceError> {
+) -> Result<WakeService, IpcError> {
     let builder = node
         .service_builder(&service_name(name)?)
         .event()
@@ -275,7 +243,7 @@ fn event_service(
         .max_nodes(notifiers + listeners + 1);
     let context = format!("open the service {name}");
     match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(failed(context)),
-        Access::Open => builder.open().map_err(failed(context)),
+        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
+        Access::Open => builder.open().map_err(ipc_err(context)),
     }
 }

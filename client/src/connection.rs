@@ -8,8 +8,9 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use twinstar_api::process::process_alive;
-use twinstar_api::services::{self, Access, failed};
+use transport::ipc_err;
+use transport::process::process_alive;
+use twinstar_api::services::{self, Access};
 use twinstar_api::{
     Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, Smoothing, Status,
 };
@@ -61,13 +62,13 @@ impl Connection {
         let status = status_service
             .subscriber_builder()
             .create()
-            .map_err(failed("subscribe to the server's status"))?;
+            .map_err(ipc_err("subscribe to the server's status"))?;
         // The server hands its status to new subscribers within a few milliseconds (once
         // the query it may be busy with is answered).
         let server = loop {
             if let Some(sample) = status
                 .receive()
-                .map_err(failed("receive the server's status"))?
+                .map_err(ipc_err("receive the server's status"))?
             {
                 break *sample.payload();
             }
@@ -79,24 +80,24 @@ impl Connection {
         if !process_alive(server.pid) {
             return Err(no_server()); // the status a crashed server left
         }
-        let open = |e: services::ServiceError| match e {
-            services::ServiceError::Failed { .. } => no_server(),
+        let open = |e: transport::IpcError| match e {
+            transport::IpcError::Failed { .. } => no_server(),
             other => ClientError::Service(other),
         };
         let plan = services::plan_service(&node, name, Access::Open)
             .map_err(open)?
             .client_builder()
             .create()
-            .map_err(failed("create a plan client"))?;
+            .map_err(ipc_err("create a plan client"))?;
         let wake_server = services::wake_service(&node, name, Access::Open)
             .map_err(open)?
             .notifier_builder()
             .create()
-            .map_err(failed("notify the server"))?;
+            .map_err(ipc_err("notify the server"))?;
         let woken = services::client_wake_service(&node, name, client, Access::OpenOrCreate)?
             .listener_builder()
             .create()
-            .map_err(failed("listen for answers"))?;
+            .map_err(ipc_err("listen for answers"))?;
         Ok(Self {
             client,
             name: name.to_string(),
@@ -117,16 +118,19 @@ impl Connection {
     }
 
     pub fn plan(&mut self, query: PlanQuery, deadline: Instant) -> Result<Answer, ClientError> {
-        let pending = self.plan.send_copy(query).map_err(failed("send a query"))?;
+        let pending = self
+            .plan
+            .send_copy(query)
+            .map_err(ipc_err("send a query"))?;
         self.wake_server
             .notify()
-            .map_err(failed("notify the server"))?;
+            .map_err(ipc_err("notify the server"))?;
         let spin_until = Instant::now() + SPIN;
         loop {
-            if let Some(response) = pending.receive().map_err(failed("receive an answer"))? {
+            if let Some(response) = pending.receive().map_err(ipc_err("receive an answer"))? {
                 self.woken
                     .try_wait(|_| {})
-                    .map_err(failed("take wake-ups"))?;
+                    .map_err(ipc_err("take wake-ups"))?;
                 let header = *response.user_header();
                 let payload = response.payload();
                 if header.payload_len() != payload.len() {
@@ -167,14 +171,14 @@ impl Connection {
             let acks = services::ack_service(&self.node, &self.name, Access::Open)?
                 .subscriber_builder()
                 .create()
-                .map_err(failed("subscribe to map patch acks"))?;
+                .map_err(ipc_err("subscribe to map patch acks"))?;
             let patches = services::map_service(&self.node, &self.name, Access::Open)?
                 .publisher_builder()
                 .initial_max_slice_len(cells.len().max(1))
                 .allocation_strategy(AllocationStrategy::PowerOfTwo)
                 .backpressure_strategy(BackpressureStrategy::DiscardData)
                 .create()
-                .map_err(failed("publish map patches"))?;
+                .map_err(ipc_err("publish map patches"))?;
             self.maps = Some(MapPorts { patches, acks });
         }
         let maps = self.maps.as_ref().expect("created just now");
@@ -185,18 +189,18 @@ impl Connection {
         let mut sample = maps
             .patches
             .loan_slice_uninit(cells.len())
-            .map_err(failed("loan a map patch"))?;
+            .map_err(ipc_err("loan a map patch"))?;
         *sample.user_header_mut() = patch;
         let delivered = sample
             .write_from_slice(cells)
             .send()
-            .map_err(failed("send a map patch"))?;
+            .map_err(ipc_err("send a map patch"))?;
         if delivered == 0 {
             return Err(ClientError::PatchQueueFull);
         }
         self.wake_server
             .notify()
-            .map_err(failed("notify the server"))?;
+            .map_err(ipc_err("notify the server"))?;
         loop {
             while let Some(ack) = self
                 .maps
@@ -204,7 +208,7 @@ impl Connection {
                 .expect("created above")
                 .acks
                 .receive()
-                .map_err(failed("receive a map patch ack"))?
+                .map_err(ipc_err("receive a map patch ack"))?
             {
                 let ack = *ack.payload();
                 if (ack.publisher, ack.version) != (self.client, patch.version) {
@@ -232,7 +236,7 @@ impl Connection {
             .min(LIVENESS_CHECK);
         self.woken
             .timed_wait(|_| {}, wait)
-            .map_err(failed("wait for the server"))?;
+            .map_err(ipc_err("wait for the server"))?;
         Ok(())
     }
 
@@ -240,7 +244,7 @@ impl Connection {
         while let Some(sample) = self
             .status
             .receive()
-            .map_err(failed("receive the server's status"))?
+            .map_err(ipc_err("receive the server's status"))?
         {
             self.server = *sample.payload();
         }

@@ -1,7 +1,7 @@
 //! What can go wrong with a call.
 
 use std::time::Duration;
-use twinstar_api::{ServiceError, UnknownCode};
+use twinstar_api::{IpcError, UnknownCode};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ClientError {
@@ -42,7 +42,7 @@ pub enum ClientError {
     #[error("the server's answer says {said} points and holds {sent}")]
     PathLength { said: usize, sent: usize },
     #[error(transparent)]
-    Service(#[from] ServiceError),
+    Service(#[from] IpcError),
 }
 
 impl ClientError {

@@ -25,7 +25,7 @@ use search::costs::CostLayer;
 use smoothed::SmoothJob;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
-use twinstar_api::{Ipc, PlanAnswer, Point, ServerStatus, ServiceError, Status};
+use twinstar_api::{Ipc, IpcError, PlanAnswer, Point, ServerStatus, Status};
 
 /// How often the server hands its status to clients that subscribed since (they wait for
 /// it to know the server is up).
@@ -56,7 +56,7 @@ pub struct Served {
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
     #[error(transparent)]
-    Service(#[from] ServiceError),
+    Service(#[from] IpcError),
     #[error(transparent)]
     Plan(#[from] PlanError),
     #[error(transparent)]
@@ -173,7 +173,7 @@ struct ServiceFeed<'a> {
     greeted: Instant,
     answered: u64,
     /// A failure of the service itself, seen where it could not be returned.
-    broken: Option<ServiceError>,
+    broken: Option<IpcError>,
 }
 
 impl ServiceFeed<'_> {
@@ -199,7 +199,7 @@ impl ServiceFeed<'_> {
         }
     }
 
-    fn receive(&mut self) -> Result<Next, ServiceError> {
+    fn receive(&mut self) -> Result<Next, IpcError> {
         if self.greeted.elapsed() >= GREET_PERIOD {
             self.ports.greet_new_clients()?;
             self.greeted = Instant::now();
@@ -208,7 +208,7 @@ impl ServiceFeed<'_> {
             .ports
             .plan
             .receive()
-            .map_err(twinstar_api::services::failed("receive a request"))?
+            .map_err(transport::ipc_err("receive a request"))?
         {
             self.waiting.push_back(request);
         }

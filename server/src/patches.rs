@@ -3,15 +3,15 @@
 
 use super::ports::ServicePorts;
 use search::{Cell, Grid};
-use twinstar_api::services::failed;
-use twinstar_api::{CellState, MapPatch, PatchAck, ServerStatus, ServiceError};
+use transport::ipc_err;
+use twinstar_api::{CellState, IpcError, MapPatch, PatchAck, ServerStatus};
 
 /// Whether a patch is waiting.
-pub fn waiting(ports: &ServicePorts) -> Result<bool, ServiceError> {
+pub fn waiting(ports: &ServicePorts) -> Result<bool, IpcError> {
     ports
         .maps
         .has_samples()
-        .map_err(failed("look for map patches"))
+        .map_err(ipc_err("look for map patches"))
 }
 
 /// Patches applied and refused by one [`take`], and what to tell their publishers once the
@@ -28,12 +28,12 @@ pub fn take(
     ports: &mut ServicePorts,
     grid: &mut Grid,
     status: &mut ServerStatus,
-) -> Result<Taken, ServiceError> {
+) -> Result<Taken, IpcError> {
     let mut taken = Taken::default();
     while let Some(sample) = ports
         .maps
         .receive()
-        .map_err(failed("receive a map patch"))?
+        .map_err(ipc_err("receive a map patch"))?
     {
         let patch = *sample.user_header();
         let ack = match check(&patch, sample.payload(), grid, status.map_version) {

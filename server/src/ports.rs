@@ -9,10 +9,9 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use std::collections::HashMap;
-use twinstar_api::services::{self, Access, failed};
-use twinstar_api::{
-    Ipc, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus, ServiceError,
-};
+use transport::ipc_err;
+use twinstar_api::services::{self, Access};
+use twinstar_api::{Ipc, IpcError, MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus};
 
 pub type PlanServer = Server<Ipc, PlanQuery, (), [Point], PlanAnswer>;
 pub type Request = ActiveRequest<Ipc, PlanQuery, (), [Point], PlanAnswer>;
@@ -37,7 +36,7 @@ pub struct ServicePorts {
 impl ServicePorts {
     /// Opens (or creates) the services of the server `name`. A second live server of the
     /// same name is refused by the plan service (it takes one server).
-    pub fn open(name: &str) -> Result<Self, ServiceError> {
+    pub fn open(name: &str) -> Result<Self, IpcError> {
         services::names::check(name)?;
         let node = services::node(
             &format!("server-{name}"),
@@ -49,7 +48,7 @@ impl ServicePorts {
             .initial_max_slice_len(INITIAL_PATH_LEN)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .create()
-            .map_err(failed(format!(
+            .map_err(ipc_err(format!(
                 "serve `{name}` (is another server of that name running?)"
             )))?;
         Ok(Self {
@@ -58,45 +57,45 @@ impl ServicePorts {
             maps: services::map_service(&node, name, access)?
                 .subscriber_builder()
                 .create()
-                .map_err(failed("subscribe to map patches"))?,
+                .map_err(ipc_err("subscribe to map patches"))?,
             acks: services::ack_service(&node, name, access)?
                 .publisher_builder()
                 .create()
-                .map_err(failed("publish map patch acks"))?,
+                .map_err(ipc_err("publish map patch acks"))?,
             status: services::status_service(&node, name, access)?
                 .publisher_builder()
                 .create()
-                .map_err(failed("publish the status"))?,
+                .map_err(ipc_err("publish the status"))?,
             wake: services::wake_service(&node, name, access)?
                 .listener_builder()
                 .create()
-                .map_err(failed("listen for requests"))?,
+                .map_err(ipc_err("listen for requests"))?,
             clients: HashMap::new(),
             node,
         })
     }
 
     /// Publishes the status, which clients read to know the server is up.
-    pub fn publish_status(&self, status: ServerStatus) -> Result<(), ServiceError> {
+    pub fn publish_status(&self, status: ServerStatus) -> Result<(), IpcError> {
         self.status
             .send_copy(status)
-            .map_err(failed("publish the status"))?;
+            .map_err(ipc_err("publish the status"))?;
         Ok(())
     }
 
     /// Tells a patch's publisher what became of it.
-    pub fn acknowledge(&self, ack: &PatchAck) -> Result<(), ServiceError> {
+    pub fn acknowledge(&self, ack: &PatchAck) -> Result<(), IpcError> {
         self.acks
             .send_copy(*ack)
-            .map_err(failed("acknowledge a map patch"))?;
+            .map_err(ipc_err("acknowledge a map patch"))?;
         Ok(())
     }
 
     /// Hands the status to subscribers that came since the last publication.
-    pub fn greet_new_clients(&self) -> Result<(), ServiceError> {
+    pub fn greet_new_clients(&self) -> Result<(), IpcError> {
         self.status
             .update_connections()
-            .map_err(failed("update the status's subscribers"))
+            .map_err(ipc_err("update the status's subscribers"))
     }
 
     /// Wakes the client `client` (it waits for its answer). A client that is gone is
@@ -119,26 +118,22 @@ impl ServicePorts {
         }
     }
 
-    fn open_client(&self, client: u64) -> Result<Notifier<Ipc>, ServiceError> {
+    fn open_client(&self, client: u64) -> Result<Notifier<Ipc>, IpcError> {
         services::client_wake_service(&self.node, &self.name, client, Access::Open)?
             .notifier_builder()
             .create()
-            .map_err(failed("notify a client"))
+            .map_err(ipc_err("notify a client"))
     }
 }
 
 /// Answers `request` with `header` and its payload `points` (the sections the header counts).
-pub fn respond(
-    request: &Request,
-    header: PlanAnswer,
-    points: &[Point],
-) -> Result<(), ServiceError> {
+pub fn respond(request: &Request, header: PlanAnswer, points: &[Point]) -> Result<(), IpcError> {
     debug_assert_eq!(header.payload_len(), points.len());
     let mut response = request
         .loan_slice_uninit(points.len())
-        .map_err(failed("loan an answer"))?;
+        .map_err(ipc_err("loan an answer"))?;
     *response.user_header_mut() = header;
     let response = response.write_from_fn(|i| points[i]);
-    response.send().map_err(failed("send an answer"))?;
+    response.send().map_err(ipc_err("send an answer"))?;
     Ok(())
 }

@@ -2,11 +2,11 @@
 //! prefix, so two groups on one host never see each other's services and a group's
 //! leftovers (after a crash) can be told apart.
 
-use crate::error::{IpcError, ipc_err};
 use crate::services::{Ipc, IpcNode};
 use iceoryx2::prelude::*;
-pub use twinstar_api::folder::root_dir;
-use twinstar_api::folder::{ensure_private_dir, make_private};
+pub use transport::folder::root_dir;
+use transport::folder::{ensure_private_dir, make_private};
+use transport::{IpcError, ipc_err};
 
 /// A process group's identity: lowercase letters and digits, short enough for file names.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -54,7 +54,7 @@ impl GroupId {
     /// was killed and could not); called by each child as it leaves, after its own node is
     /// gone. A sibling still leaving keeps what it has mapped.
     pub fn remove_files_if_abandoned(&self, parent: u32) {
-        if crate::parent::parent_alive(parent) {
+        if transport::parent::parent_alive(parent) {
             return;
         }
         let prefix = self.file_prefix();

@@ -5,17 +5,16 @@
 //! No search and no map formats live here: those are `search` and `maps`, which build
 //! without iceoryx2.
 
-pub mod error;
+pub mod child;
 pub mod group;
 pub mod messages;
-pub mod parent;
 pub mod port;
 pub mod roles;
 pub mod services;
-pub mod spin;
 
-pub use error::{IpcError, UnknownCode, ipc_err};
+pub use child::{Child, Orphaned, run_child};
 pub use group::{GroupFiles, GroupId};
 pub use messages::*;
 pub use port::{Sender, drain};
 pub use services::*;
+pub use transport::{IpcError, UnknownCode, ipc_err};

@@ -2,16 +2,16 @@
 //! is written once into shared memory and read in place by the receiver. Kinds travel as
 //! `u32` codes, never as Rust enums: the bytes come from another process, and an enum with an
 //! unknown discriminant would be undefined behaviour. Each code has its enum here
-//! ([`twinstar_api::code_enum!`]); messages are built and read through them, so no raw code leaves this file.
+//! ([`transport::code_enum!`]); messages are built and read through them, so no raw code leaves this file.
 
-use crate::error::UnknownCode;
 use iceoryx2::prelude::ZeroCopySend;
 pub use search::NO_NODE;
 use search::{Engine, Heuristic, NodeId};
 use smoothing::Robot;
 use std::time::Duration;
+use transport::UnknownCode;
 
-twinstar_api::code_enum! {
+transport::code_enum! {
     /// Which half of the bidirectional search a worker runs.
     pub enum Side as "side" {
         /// From the start towards the goal.
@@ -37,7 +37,7 @@ impl Side {
     }
 }
 
-twinstar_api::code_enum! {
+transport::code_enum! {
     /// What a [`Command`] asks for.
     pub enum CommandKind as "command" {
         /// Start a query.
@@ -50,7 +50,7 @@ twinstar_api::code_enum! {
     }
 }
 
-twinstar_api::code_enum! {
+transport::code_enum! {
     /// When a query may stop.
     #[derive(Default, serde::Serialize)]
     #[serde(rename_all = "lowercase")]
@@ -64,7 +64,7 @@ twinstar_api::code_enum! {
     }
 }
 
-twinstar_api::code_enum! {
+transport::code_enum! {
     /// A worker's state in a [`Report`].
     pub enum WorkerState as "worker state" {
         /// Still expanding.

@@ -1,7 +1,6 @@
 //! The one send primitive: a publisher wrapped with the notifiers of its receivers, so that
 //! every message is loaned, filled, sent and followed by a wake-up in one place.
 
-use crate::error::{IpcError, ipc_err};
 use crate::services::Ipc;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -9,6 +8,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use std::fmt::Debug;
+use transport::{IpcError, ipc_err};
 
 /// A publisher and the wake-ups of the processes that read it.
 #[derive(Debug)]

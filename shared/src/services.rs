@@ -2,13 +2,13 @@
 //! of service, defined once here so that the coordinator, which creates every service, and
 //! the workers, which open them, always agree.
 
-use crate::error::{IpcError, ipc_err};
 use crate::messages::*;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::publish_subscribe::Builder;
 use iceoryx2::service::port_factory::{event, publish_subscribe as pubsub_factory};
 use search::NodeId;
 use std::fmt::Debug;
+use transport::{IpcError, ipc_err};
 
 /// The iceoryx2 service flavour: shared memory between processes.
 pub type Ipc = iceoryx2::service::ipc::Service;

@@ -7,7 +7,6 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use search::costs::CostLayer;
 use search::{Grid, NodeId};
-use shared::parent::{die_with_parent, parent_alive};
 use shared::*;
 use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
 use smoothing::pipeline;
@@ -23,8 +22,8 @@ const WATCH_PERIOD: Duration = Duration::from_millis(50);
 pub enum TrackerError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
-    #[error("the coordinator (pid {0}) is gone")]
-    Orphaned(u32),
+    #[error(transparent)]
+    Orphaned(#[from] Orphaned),
     #[error("a smoothing job failed (its thread panicked)")]
     JobFailed,
     #[error("the shared terrain is malformed ({width}x{height}, {len} bytes)")]
@@ -34,16 +33,10 @@ pub enum TrackerError {
 /// Runs the tracker until the coordinator goes away or a termination signal arrives. A
 /// tracker whose coordinator was killed removes the group's files as it leaves.
 pub fn run(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
-    let result = serve(group, parent);
-    group.remove_files_if_abandoned(parent);
-    result
+    run_child(group, parent, |child| serve(group, child))
 }
 
-fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
-    let _ = SignalHandler::termination_requested();
-    if !die_with_parent(parent) {
-        return Err(TrackerError::Orphaned(parent));
-    }
+fn serve(group: &GroupId, child: Child) -> Result<(), TrackerError> {
     let node = group.node("tracker")?;
     let terrain = terrain_service(&node, Access::Open)?
         .subscriber_builder()
@@ -77,7 +70,7 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
     results.send_slice(TrackResult::default(), &[])?;
 
     let sleep = || -> Result<bool, TrackerError> {
-        if !still_wanted(parent)? {
+        if !child.wanted()? {
             return Ok(false);
         }
         match wake_me.timed_wait(|_| {}, IDLE_CHECK) {
@@ -110,7 +103,7 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
                 map = newer;
             }
             let answer = if header.map_version == map.version {
-                smoother.run(parent, &map, header, request.payload())?
+                smoother.run(child, &map, header, request.payload())?
             } else {
                 let version = map.version;
                 Some(Err(format!(
@@ -139,14 +132,6 @@ fn serve(group: &GroupId, parent: u32) -> Result<(), TrackerError> {
             return Ok(());
         }
     }
-}
-
-/// False on a termination request; an error when the coordinator is gone.
-fn still_wanted(parent: u32) -> Result<bool, TrackerError> {
-    if !parent_alive(parent) {
-        return Err(TrackerError::Orphaned(parent));
-    }
-    Ok(!SignalHandler::termination_requested())
 }
 
 /// The terrain of one map version.
@@ -225,7 +210,7 @@ impl Smoother {
     /// with the process).
     fn run(
         &self,
-        parent: u32,
+        child: Child,
         terrain: &Terrain,
         header: TrackRequest,
         nodes: &[NodeId],
@@ -243,7 +228,7 @@ impl Smoother {
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => return Err(TrackerError::JobFailed),
             }
-            if !still_wanted(parent)? {
+            if !child.wanted()? {
                 return Ok(None);
             }
         }

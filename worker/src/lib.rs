@@ -17,8 +17,7 @@ use protocol::worker::{Carry, Commands, SharedMap, Step, Worker};
 use search::costs::{CostView, Factors};
 use search::grid::check_size;
 use search::{Engine, GraphView, GridError};
-use shared::parent::{die_with_parent, parent_alive};
-use shared::{GroupId, Ipc, IpcError, MapHeader, drain, ipc_err};
+use shared::{Child, GroupId, Ipc, IpcError, MapHeader, Orphaned, drain, ipc_err, run_child};
 use std::time::{Duration, Instant};
 
 /// How long an idle worker sleeps before it checks on its parent again.
@@ -37,8 +36,8 @@ pub struct WorkerArgs {
 pub enum WorkerError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
-    #[error("the coordinator (pid {0}) is gone")]
-    Orphaned(u32),
+    #[error(transparent)]
+    Orphaned(#[from] Orphaned),
     #[error(
         "the shared map is malformed: {width}x{height} needs {expected} bytes (masks, terrain and any costs), got {found}"
     )]
@@ -61,19 +60,11 @@ pub enum WorkerError {
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
 /// arrives. A worker whose coordinator was killed removes the group's files as it leaves.
 pub fn run<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
-    let result = serve::<D>(args);
-    args.group.remove_files_if_abandoned(args.parent);
-    result
+    run_child(&args.group, args.parent, |child| serve::<D>(args, child))
 }
 
-fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
+fn serve<D: Direction>(args: &WorkerArgs, child: Child) -> Result<(), WorkerError> {
     let side = D::SIDE;
-    // Install iceoryx2's SIGINT/SIGTERM handlers first, then ask for SIGTERM when the parent
-    // dies, then check that it has not died already (the race prctl leaves open).
-    let _ = SignalHandler::termination_requested();
-    if !die_with_parent(args.parent) {
-        return Err(WorkerError::Orphaned(args.parent));
-    }
     let node = args.group.node(&format!("{}-{}", side.name(), args.pair))?;
     let (mut ports, wake) = Ports::open(&node, args.pair, side)?;
     let waitset = WaitSetBuilder::new()
@@ -86,7 +77,7 @@ fn serve<D: Direction>(args: &WorkerArgs) -> Result<(), WorkerError> {
     let mut sleeper = Sleeper {
         waitset: &waitset,
         wake: &wake,
-        parent: args.parent,
+        child,
         busy: true,
     };
 
@@ -170,7 +161,7 @@ fn take_input(worker: &mut Worker<'_>, ports: &mut Ports) -> Result<Commands, Ip
 struct Sleeper<'w> {
     waitset: &'w WaitSet<Ipc>,
     wake: &'w Listener<Ipc>,
-    parent: u32,
+    child: Child,
     /// The worker was busy until now: its next message is then usually imminent.
     busy: bool,
 }
@@ -180,8 +171,8 @@ impl Sleeper<'_> {
     /// when it was busy until now: a worker that wakes to check on its parent and finds
     /// nothing goes straight back to sleep, so that an idle group uses no CPU.
     fn idle(&mut self, ports: &Ports) -> Result<bool, WorkerError> {
-        if !parent_alive(self.parent) {
-            return Err(WorkerError::Orphaned(self.parent));
+        if !self.child.wanted()? {
+            return Ok(false);
         }
         if std::mem::take(&mut self.busy) && ports.spin_for_input()? {
             self.busy = true;

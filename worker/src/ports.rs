@@ -90,7 +90,7 @@ impl Ports {
     /// Polls for a command or a batch for a short while before the worker blocks: an idle
     /// worker is usually about to get its next command ([`shared::spin`]).
     pub fn spin_for_input(&self) -> Result<bool, IpcError> {
-        shared::spin::poll_for(IDLE_SPIN, || {
+        transport::spin::poll_for(IDLE_SPIN, || {
             Ok(self
                 .commands
                 .has_samples()

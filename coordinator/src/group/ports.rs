@@ -85,7 +85,7 @@ impl Ports {
         patience: Duration,
         elsewhere: impl Fn() -> bool,
     ) -> Result<bool, IpcError> {
-        shared::spin::poll_for(patience, || {
+        transport::spin::poll_for(patience, || {
             Ok(self
                 .reports
                 .has_samples()

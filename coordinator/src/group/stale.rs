@@ -4,7 +4,7 @@
 //! with that pid is alive.
 
 use shared::GroupId;
-use twinstar_api::process::process_alive;
+use transport::process::process_alive;
 
 /// Removes the files of every group whose coordinator is no longer running; returns how
 /// many files went.

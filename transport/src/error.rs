@@ -1,5 +1,6 @@
-//! Errors of the transport.
+//! The one error of the transport, for both wires.
 
+use crate::folder::FolderError;
 use std::error::Error;
 use std::sync::Arc;
 
@@ -15,7 +16,10 @@ pub enum IpcError {
     },
     /// iceoryx2's folder is not this user's alone.
     #[error(transparent)]
-    Folder(#[from] Arc<twinstar_api::folder::FolderError>),
+    Folder(#[from] Arc<FolderError>),
+    /// A name a service or node cannot take.
+    #[error("`{0}` is not a server name (1-32 letters, digits, `-` and `_`)")]
+    BadName(String),
     /// A message that must arrive reached no receiver: its buffer is full or it is gone.
     #[error("{context}: no receiver took it (its buffer is full or it is gone)")]
     Undelivered { context: &'static str },
@@ -23,7 +27,7 @@ pub enum IpcError {
 
 impl IpcError {
     /// The same error, saying which service it concerns.
-    pub(crate) fn within(self, service: &str) -> Self {
+    pub fn within(self, service: &str) -> Self {
         match self {
             IpcError::Failed { context, source } => IpcError::Failed {
                 context: format!("{context} ({service})"),
@@ -44,6 +48,8 @@ pub fn ipc_err<E: Error + Send + Sync + 'static>(
     }
 }
 
-/// A code on the wire that is none of its kind's values: the message came from a broken or
-/// hostile peer.
-pub use twinstar_api::UnknownCode;
+impl From<FolderError> for IpcError {
+    fn from(error: FolderError) -> Self {
+        IpcError::Folder(Arc::new(error))
+    }
+}

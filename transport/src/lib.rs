@@ -1,0 +1,14 @@
+//! The layer under both wires (the process group's, `shared`, and the planning service's,
+//! `twinstar-api`): the per-user iceoryx2 folder (`folder`), the one transport error
+//! ([`IpcError`]), codes on the wire ([`code_enum!`]), whether a process lives and whether a
+//! child's parent does (`process`, `parent`), and polling before blocking (`spin`).
+
+mod codes;
+mod error;
+pub mod folder;
+pub mod parent;
+pub mod process;
+pub mod spin;
+
+pub use codes::UnknownCode;
+pub use error::{IpcError, ipc_err};

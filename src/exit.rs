@@ -9,7 +9,7 @@ use server::ServeError;
 use std::process::ExitCode;
 use twinstar_client::ClientError;
 
-/// The exit codes of `twinstar` (documented in the README).
+/// The exit codes of `twinstar` (documented in docs/manual.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Exit {

@@ -1,7 +1,7 @@
 //! ROS map_server occupancy maps: a YAML description beside a PGM or PNG image, and plain
 //! images with a given resolution.
 //!
-//! Semantics (REFERENCES.md section 6, as nav2 reads them): a pixel's occupancy is
+//! Semantics (as nav2's map_server reads them): a pixel's occupancy is
 //! `p = (255 - gray) / 255`, or `gray / 255` with `negate`; `p >= occupied_thresh` is
 //! occupied, `p <= free_thresh` free (both inclusive), anything between unknown. Colour
 //! pixels are read as the mean of their channels, and a fully transparent pixel is unknown.

@@ -3,8 +3,9 @@
 //! A worker process owns one [`Search`] for its lifetime and runs many queries through it.
 //! Per-node state lives in one array indexed by [`NodeId`]; a generation stamp marks which
 //! entries belong to the current query, so starting a query costs nothing however large the
-//! map is. The open list is a binary heap with lazy deletion: an improved node is pushed again
-//! and its outdated entry is skipped when it surfaces.
+//! map is. The open list is a ring of small binary heaps, a bucket per sixteenth of a cell of
+//! `f` ([`crate::open_list`]), with lazy deletion: an improved node is pushed again and its
+//! outdated entry is skipped when it surfaces.
 //!
 //! On an undirected grid the backward search is the same search rooted at the goal, so one
 //! engine serves both directions.

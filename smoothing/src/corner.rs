@@ -326,7 +326,7 @@ mod tests {
     }
 
     /// Peak curvature of eq. (9) is about 1.5/R for small deflections and 1.36/R at 90°
-    /// (REFERENCES.md section 5), and scales as 1/R.
+    /// (computed from eq. 9 for Nelson's polar polynomials, ICRA 1989), and scales as 1/R.
     #[test]
     fn symmetric_peak_curvature_is_about_one_and_a_half_over_r() {
         let small = Profile::Symmetric {
@@ -433,7 +433,7 @@ mod tests {
         }
     }
 
-    /// Length: 0.1-4.7 % above the circular arc R Φ for eq. (9) (REFERENCES.md).
+    /// Length: 0.1-4.7 % above the circular arc R Φ for eq. (9) (computed from it).
     #[test]
     fn symmetric_length_is_close_to_the_arc() {
         for deg in [20.0, 60.0, 90.0] {

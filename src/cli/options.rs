@@ -215,7 +215,8 @@ pub(super) enum MeetArg {
     Paper,
 }
 
-/// The robot, for `--smooth` and `--track` (metres, seconds; defaults documented in the README).
+/// The robot, for `--smooth` and `--track` (metres, seconds; defaults documented in
+/// docs/manual.md).
 /// Each value's accepted range is [`smoothing::robot`]'s, shown in the help and checked here.
 #[derive(Debug, Clone, Args)]
 pub(super) struct RobotArgs {

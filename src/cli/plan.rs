@@ -63,7 +63,7 @@ pub struct PlanArgs {
     costs: CostArgs,
     #[command(flatten)]
     picture: PictureArgs,
-    /// Print the result as JSON (schema in the README).
+    /// Print the result as JSON (schema in docs/manual.md).
     #[arg(long)]
     json: bool,
 }

@@ -171,7 +171,7 @@ impl<'a> Report<'a> {
         })
     }
 
-    /// The JSON form (schema in the README).
+    /// The JSON form (schema in docs/manual.md).
     fn json(&self) -> PlanJson<'a> {
         let Report {
             planner,

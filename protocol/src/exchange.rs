@@ -269,7 +269,8 @@ impl Exchange {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use search::{Cell, Engine, Graph, Grid, Heuristic, MoveRules};
+    use crate::testing::job;
+    use search::{Cell, Graph, Grid, MoveRules};
 
     /// A 10 x 10 open map and the query (1, 1) -> (4, 1).
     struct Bench {
@@ -289,19 +290,7 @@ mod tests {
         }
 
         fn exchange(&self) -> Exchange {
-            let job = Job {
-                start: self.node(1),
-                goal: self.node(4),
-                heuristic: Heuristic::Octile,
-                meet_rule: MeetRule::Optimal,
-                engine: Engine::Astar,
-                batch: 16,
-                prune: false,
-                explored: false,
-                time_limit: None,
-                map_version: 0,
-            };
-            Exchange::new(9, job, 3.0)
+            Exchange::new(9, job(self.node(1), self.node(4)), 3.0)
         }
     }
 

@@ -13,6 +13,8 @@
 mod error;
 pub mod exchange;
 pub mod stopping;
+#[cfg(test)]
+mod testing;
 pub mod worker;
 
 pub use error::ProtocolError;

@@ -3,7 +3,8 @@
 //! the coordinator and the backward side; every message the worker sends is recorded.
 
 use super::*;
-use search::{Graph, Grid, Heuristic, MoveRules};
+use crate::testing::job;
+use search::{Graph, Grid, MoveRules};
 use std::convert::Infallible;
 
 struct Forward;
@@ -76,21 +77,6 @@ impl Bench {
     fn start(&self, query: u64) -> Command {
         let (start, goal) = self.ends();
         Command::start(query, job(start, goal))
-    }
-}
-
-fn job(start: NodeId, goal: NodeId) -> Job {
-    Job {
-        start,
-        goal,
-        heuristic: Heuristic::Octile,
-        meet_rule: MeetRule::Optimal,
-        engine: Engine::Astar,
-        batch: 16,
-        prune: false,
-        explored: false,
-        time_limit: None,
-        map_version: 0,
     }
 }
 

@@ -4,17 +4,19 @@
 
 use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, ServerStatus};
 use iceoryx2::prelude::*;
-use iceoryx2::service::port_factory::{event, publish_subscribe, request_response};
-use transport::folder::{ensure_private_dir, euid, root_dir};
+use iceoryx2::service::port_factory::request_response;
+use transport::folder::euid;
+pub use transport::service::Ipc;
+use transport::service::{
+    Access as Reach, EventService, PubSub, Qos, event, pub_sub, service_name,
+};
 use transport::{IpcError, ipc_err};
 
-/// The iceoryx2 service flavour: shared memory between processes.
-pub type Ipc = iceoryx2::service::ipc::Service;
 pub type PlanService = request_response::PortFactory<Ipc, PlanQuery, (), [Point], PlanAnswer>;
-pub type MapService = publish_subscribe::PortFactory<Ipc, [u8], MapPatch>;
-pub type StatusService = publish_subscribe::PortFactory<Ipc, ServerStatus, ()>;
-pub type AckService = publish_subscribe::PortFactory<Ipc, PatchAck, ()>;
-pub type WakeService = event::PortFactory<Ipc>;
+pub type MapService = PubSub<[u8], MapPatch>;
+pub type StatusService = PubSub<ServerStatus, ()>;
+pub type AckService = PubSub<PatchAck, ()>;
+pub type WakeService = EventService;
 
 /// Client processes a server takes at once.
 pub const MAX_CLIENTS: usize = 64;
@@ -76,40 +78,17 @@ pub fn file_prefix() -> String {
     format!("iox2_twinstar{}_", euid())
 }
 
-/// iceoryx2 configuration for the service: the defaults (no config file is read, so no
-/// host-wide file changes it) with this user's folder and prefix. A Python client sets the
-/// same two values.
+/// iceoryx2 configuration for the service: the defaults with this user's folder and prefix.
+/// A Python client sets the same two values.
 pub fn config() -> Result<Config, IpcError> {
-    let mut config = Config::default();
-    config.global.prefix =
-        FileName::new(file_prefix().as_bytes()).map_err(ipc_err("service file prefix"))?;
-    let root = root_dir();
-    config.global.set_root_path(
-        &Path::new(root.to_string_lossy().as_bytes()).map_err(ipc_err("iceoryx2 root folder"))?,
-    );
-    Ok(config)
+    transport::service::config(&file_prefix())
 }
 
 /// A node of this user's service participants, in a root folder checked to be private. A
 /// server lets iceoryx2 catch Ctrl-C and SIGTERM (its waits end on them); a client library
 /// leaves the signals to its program (`SignalHandlingMode::Disabled`).
 pub fn node(name: &str, signals: SignalHandlingMode) -> Result<Node<Ipc>, IpcError> {
-    ensure_private_dir(&root_dir())?;
-    let name = NodeName::new(name).map_err(ipc_err("node name"))?;
-    let node = NodeBuilder::new()
-        .name(&name)
-        .config(&config()?)
-        .signal_handling_mode(signals)
-        .create::<Ipc>()
-        .map_err(ipc_err("create an iceoryx2 node"))?;
-    // The first node of the prefix made its counter segment, world-writable.
-    transport::folder::make_private(&file_prefix())
-        .map_err(ipc_err("make the service's files private"))?;
-    Ok(node)
-}
-
-fn service_name(name: &str) -> Result<ServiceName, IpcError> {
-    ServiceName::new(name).map_err(ipc_err(format!("service name {name}")))
+    transport::service::node(&file_prefix(), name, signals)
 }
 
 /// Whether to create the service if it is missing (the server; a restarted server finds the
@@ -118,6 +97,15 @@ fn service_name(name: &str) -> Result<ServiceName, IpcError> {
 pub enum Access {
     OpenOrCreate,
     Open,
+}
+
+impl Access {
+    fn reach(self) -> Reach {
+        match self {
+            Access::OpenOrCreate => Reach::OpenOrCreate,
+            Access::Open => Reach::Open,
+        }
+    }
 }
 
 pub fn plan_service(
@@ -142,65 +130,40 @@ pub fn plan_service(
     }
 }
 
+/// Map patches: never overwritten, a publisher whose patch finds the queue full is told so.
 pub fn map_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<MapService, IpcError> {
-    let name = names::map(server);
-    let builder = node
-        .service_builder(&service_name(&name)?)
-        .publish_subscribe::<[u8]>()
-        .user_header::<MapPatch>()
-        .enable_safe_overflow(false)
-        .subscriber_max_buffer_size(MAP_QUEUE)
-        .history_size(0)
-        .max_publishers(MAX_MAP_PUBLISHERS)
-        .max_subscribers(2)
-        .max_nodes(MAX_MAP_PUBLISHERS + 3);
-    let context = format!("open the service {name}");
-    match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
-        Access::Open => builder.open().map_err(ipc_err(context)),
-    }
+    let qos = Qos {
+        nodes: MAX_MAP_PUBLISHERS + 3,
+        ..Qos::queue(MAP_QUEUE, MAX_MAP_PUBLISHERS, 2)
+    };
+    pub_sub(node, &names::map(server), access.reach(), qos)
 }
 
 /// The server's word on each patch. A publisher that reads its acks late loses the oldest
 /// (the server never waits for one).
 pub fn ack_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<AckService, IpcError> {
-    let name = names::map_acks(server);
-    let builder = node
-        .service_builder(&service_name(&name)?)
-        .publish_subscribe::<PatchAck>()
-        .enable_safe_overflow(true)
-        .subscriber_max_buffer_size(MAP_QUEUE)
-        .history_size(0)
-        .max_publishers(2)
-        .max_subscribers(MAX_MAP_PUBLISHERS + 2)
-        .max_nodes(MAX_MAP_PUBLISHERS + 3);
-    let context = format!("open the service {name}");
-    match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
-        Access::Open => builder.open().map_err(ipc_err(context)),
-    }
+    let qos = Qos {
+        overwrite: true,
+        nodes: MAX_MAP_PUBLISHERS + 3,
+        ..Qos::queue(MAP_QUEUE, 2, MAX_MAP_PUBLISHERS + 2)
+    };
+    pub_sub(node, &names::map_acks(server), access.reach(), qos)
 }
 
+/// The server's status, the latest kept for clients that connect later.
 pub fn status_service(
     node: &Node<Ipc>,
     server: &str,
     access: Access,
 ) -> Result<StatusService, IpcError> {
-    let name = names::status(server);
-    let builder = node
-        .service_builder(&service_name(&name)?)
-        .publish_subscribe::<ServerStatus>()
-        .enable_safe_overflow(true)
-        .subscriber_max_buffer_size(1)
-        .history_size(1)
-        .max_publishers(2)
-        .max_subscribers(MAX_CLIENTS + MAX_MAP_PUBLISHERS + 2)
-        .max_nodes(MAX_CLIENTS + MAX_MAP_PUBLISHERS + 3);
-    let context = format!("open the service {name}");
-    match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
-        Access::Open => builder.open().map_err(ipc_err(context)),
-    }
+    let subscribers = MAX_CLIENTS + MAX_MAP_PUBLISHERS + 2;
+    let qos = Qos {
+        nodes: MAX_CLIENTS + MAX_MAP_PUBLISHERS + 3,
+        // Clients may hold the status as long as they like.
+        borrowed: None,
+        ..Qos::latest(2, subscribers)
+    };
+    pub_sub(node, &names::status(server), access.reach(), qos)
 }
 
 /// The server's wake-up: every client and map publisher may notify it.
@@ -209,13 +172,9 @@ pub fn wake_service(
     server: &str,
     access: Access,
 ) -> Result<WakeService, IpcError> {
-    event_service(
-        node,
-        &names::wake(server),
-        access,
-        MAX_CLIENTS + MAX_MAP_PUBLISHERS,
-        2,
-    )
+    let notifiers = MAX_CLIENTS + MAX_MAP_PUBLISHERS;
+    let ports = (notifiers, 2, notifiers + 3);
+    event(node, &names::wake(server), access.reach(), ports)
 }
 
 /// A client's wake-up, which the client creates and the server notifies.
@@ -225,25 +184,10 @@ pub fn client_wake_service(
     client: u64,
     access: Access,
 ) -> Result<WakeService, IpcError> {
-    event_service(node, &names::client_wake(server, client), access, 2, 1)
-}
-
-fn event_service(
-    node: &Node<Ipc>,
-    name: &str,
-    access: Access,
-    notifiers: usize,
-    listeners: usize,
-) -> Result<WakeService, IpcError> {
-    let builder = node
-        .service_builder(&service_name(name)?)
-        .event()
-        .max_notifiers(notifiers)
-        .max_listeners(listeners)
-        .max_nodes(notifiers + listeners + 1);
-    let context = format!("open the service {name}");
-    match access {
-        Access::OpenOrCreate => builder.open_or_create().map_err(ipc_err(context)),
-        Access::Open => builder.open().map_err(ipc_err(context)),
-    }
+    event(
+        node,
+        &names::client_wake(server, client),
+        access.reach(),
+        (2, 1, 4),
+    )
 }

@@ -4,9 +4,8 @@
 
 use crate::services::{Ipc, IpcNode};
 use iceoryx2::prelude::*;
+use transport::IpcError;
 pub use transport::folder::root_dir;
-use transport::folder::{ensure_private_dir, make_private};
-use transport::{IpcError, ipc_err};
 
 /// A process group's identity: lowercase letters and digits, short enough for file names.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -72,31 +71,16 @@ impl GroupId {
         format!("iox2_ts{}_", self.0)
     }
 
-    /// iceoryx2 configuration for this group: the defaults (no config file is read, so no
-    /// host-wide file changes a group's behaviour) with the group's prefix.
+    /// iceoryx2 configuration for this group: the defaults with the group's prefix.
     pub fn config(&self) -> Result<Config, IpcError> {
-        let mut config = Config::default();
-        config.global.prefix =
-            FileName::new(self.file_prefix().as_bytes()).map_err(ipc_err("group file prefix"))?;
-        let root = root_dir();
-        config.global.set_root_path(
-            &iceoryx2::prelude::Path::new(root.to_string_lossy().as_bytes())
-                .map_err(ipc_err("iceoryx2 root folder"))?,
-        );
-        Ok(config)
+        transport::service::config(&self.file_prefix())
     }
 
-    /// A node of this group (one per process), in a root folder checked to be private.
+    /// A node of this group (one per process), in a root folder checked to be private. It
+    /// lets iceoryx2 catch Ctrl-C and SIGTERM: every process of a group ends on them.
     pub fn node(&self, name: &str) -> Result<IpcNode, IpcError> {
-        ensure_private_dir(&root_dir()).map_err(|e| IpcError::Folder(std::sync::Arc::new(e)))?;
-        let config = self.config()?;
-        let name = NodeName::new(name).map_err(ipc_err("node name"))?;
-        NodeBuilder::new()
-            .name(&name)
-            .config(&config)
-            .signal_handling_mode(SignalHandlingMode::HandleTerminationRequests)
-            .create::<Ipc>()
-            .map_err(ipc_err("create iceoryx2 node"))
+        let signals = SignalHandlingMode::HandleTerminationRequests;
+        transport::service::node(&self.file_prefix(), name, signals)
     }
 }
 
@@ -151,14 +135,6 @@ impl GroupFiles {
             config: group.config()?,
             prefix: group.file_prefix(),
         })
-    }
-
-    /// Takes group and other permissions off the group's shared-memory files. iceoryx2
-    /// creates every segment owner-only except its node-counter segment (`global_mgmt`),
-    /// which it makes world-writable; the coordinator calls this right after its node
-    /// exists, before any worker starts.
-    pub fn make_private(&self) -> Result<(), IpcError> {
-        make_private(&self.prefix).map_err(ipc_err("make the group's files private"))
     }
 }
 

@@ -5,21 +5,17 @@
 use crate::messages::*;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::publish_subscribe::Builder;
-use iceoryx2::service::port_factory::{event, publish_subscribe as pubsub_factory};
 use search::NodeId;
 use std::fmt::Debug;
-use transport::{IpcError, ipc_err};
-
-/// The iceoryx2 service flavour: shared memory between processes.
-pub type Ipc = iceoryx2::service::ipc::Service;
-pub type IpcNode = Node<Ipc>;
-pub type PubSub<P, H> = pubsub_factory::PortFactory<Ipc, P, H>;
+use transport::IpcError;
+use transport::service::{self, Access as Reach, PubSub, Qos, Shape};
+pub use transport::service::{Ipc, IpcNode};
 pub type MapService = PubSub<[u8], MapHeader>;
 pub type CommandService = PubSub<Command, ()>;
 pub type ClosedService = PubSub<[ClosedNode], BatchHeader>;
 pub type ReportService = PubSub<Report, ()>;
 pub type HalfService = PubSub<[NodeId], HalfHeader>;
-pub type WakeService = event::PortFactory<Ipc>;
+pub type WakeService = service::EventService;
 pub type TerrainService = PubSub<[u8], MapHeader>;
 pub type TrackRequestService = PubSub<[NodeId], TrackRequest>;
 pub type TrackResultService = PubSub<[u8], TrackResult>;
@@ -69,80 +65,9 @@ pub mod names {
     }
 }
 
-fn service_name(path: &str) -> Result<ServiceName, IpcError> {
-    ServiceName::new(&format!("twinstar/{path}")).map_err(ipc_err(format!("service name {path}")))
-}
-
-/// Quality of service of a publish-subscribe service, set by the coordinator that creates it
-/// (the workers open it as it is). Every service gets [`SPARE_PORTS`] more ports than it needs.
-#[derive(Debug, Clone, Copy)]
-struct Qos {
-    /// Overwrite the oldest sample when a subscriber's buffer is full (else the send fails).
-    overwrite: bool,
-    buffer: usize,
-    /// Samples kept for a subscriber that connects late (the map: 1).
-    history: usize,
-    publishers: usize,
-    subscribers: usize,
-}
-
-impl Qos {
-    /// Never overwritten, no history: commands, batches, half paths, tracker traffic.
-    const fn queue(buffer: usize, publishers: usize, subscribers: usize) -> Self {
-        Self {
-            overwrite: false,
-            buffer,
-            history: 0,
-            publishers,
-            subscribers,
-        }
-    }
-
-    /// One sample, kept for whoever connects later: the map and the terrain.
-    const fn latest(subscribers: usize) -> Self {
-        Self {
-            overwrite: true,
-            buffer: 1,
-            history: 1,
-            publishers: 1,
-            subscribers,
-        }
-    }
-}
-
-/// The two shapes of payload (one value, or a slice of them), which iceoryx2 creates and
-/// opens through different methods.
-trait Shape<P: Debug + IceoryxSend + ?Sized, H: Debug + ZeroCopySend> {
-    fn create_service(self) -> Result<PubSub<P, H>, IpcError>;
-    fn open_service(self) -> Result<PubSub<P, H>, IpcError>;
-}
-
-impl<P: Debug + ZeroCopySend + IceoryxSend, H: Debug + ZeroCopySend> Shape<P, H>
-    for Builder<P, H, Ipc>
-{
-    fn create_service(self) -> Result<PubSub<P, H>, IpcError> {
-        self.create().map_err(ipc_err("create a service"))
-    }
-
-    fn open_service(self) -> Result<PubSub<P, H>, IpcError> {
-        self.open().map_err(ipc_err("open a service"))
-    }
-}
-
-impl<T: Debug + ZeroCopySend + IceoryxSend, H: Debug + ZeroCopySend> Shape<[T], H>
-    for Builder<[T], H, Ipc>
-{
-    fn create_service(self) -> Result<PubSub<[T], H>, IpcError> {
-        self.create().map_err(ipc_err("create a service"))
-    }
-
-    fn open_service(self) -> Result<PubSub<[T], H>, IpcError> {
-        self.open().map_err(ipc_err("open a service"))
-    }
-}
-
 /// Creates (with `qos`, for a group of `pairs` pairs) or opens the service `name`: the one
-/// constructor of every publish-subscribe service of the group.
+/// constructor of every publish-subscribe service of the group. Every service gets
+/// [`SPARE_PORTS`] more ports than it needs.
 fn pubsub<P, H>(
     node: &IpcNode,
     name: &str,
@@ -154,38 +79,25 @@ where
     H: Debug + ZeroCopySend,
     Builder<P, H, Ipc>: Shape<P, H>,
 {
-    let builder = node
-        .service_builder(&service_name(name)?)
-        .publish_subscribe::<P>()
-        .user_header::<H>();
-    let result = match access {
+    let name = format!("twinstar/{name}");
+    match access {
         Access::Create { pairs } => {
             let qos = qos(pairs);
-            let builder = builder
-                .enable_safe_overflow(qos.overwrite)
-                .subscriber_max_buffer_size(qos.buffer.max(1))
-                .history_size(qos.history);
-            // A latest-value service has one sample that its subscribers hold for good.
-            let builder = if qos.history > 0 {
-                builder.subscriber_max_borrowed_samples(1)
-            } else {
-                builder
+            let qos = Qos {
+                publishers: qos.publishers + SPARE_PORTS,
+                subscribers: qos.subscribers + SPARE_PORTS,
+                nodes: qos.nodes + SPARE_PORTS,
+                ..qos
             };
-            builder
-                .max_publishers(qos.publishers + SPARE_PORTS)
-                .max_subscribers(qos.subscribers + SPARE_PORTS)
-                // Every port's node, and the coordinator's, which creates the service.
-                .max_nodes(qos.publishers + qos.subscribers + 1 + SPARE_PORTS)
-                .create_service()
+            service::pub_sub(node, &name, Reach::Create, qos)
         }
-        Access::Open => builder.open_service(),
-    };
-    result.map_err(|e| e.within(name))
+        Access::Open => service::pub_sub(node, &name, Reach::Open, Qos::queue(0, 0, 0)),
+    }
 }
 
 /// The map: one sample, kept in history for every worker that connects.
 pub fn map_service(node: &IpcNode, access: Access) -> Result<MapService, IpcError> {
-    pubsub(node, names::MAP, access, |pairs| Qos::latest(2 * pairs))
+    pubsub(node, names::MAP, access, |pairs| Qos::latest(1, 2 * pairs))
 }
 
 /// Commands from the coordinator to one pair.
@@ -230,7 +142,7 @@ pub fn half_service(node: &IpcNode, access: Access) -> Result<HalfService, IpcEr
 
 /// The map's terrain for the tracker (which needs obstacles, not moves), shared once.
 pub fn terrain_service(node: &IpcNode, access: Access) -> Result<TerrainService, IpcError> {
-    pubsub(node, names::TERRAIN, access, |_| Qos::latest(1))
+    pubsub(node, names::TERRAIN, access, |_| Qos::latest(1, 1))
 }
 
 /// Paths to smooth, from the coordinator to the tracker.
@@ -256,17 +168,15 @@ pub fn track_result_service(
 /// The event a process sleeps on. Every message is followed by a notification of its
 /// receiver, so that a process with nothing to do blocks instead of polling.
 pub fn wake_service(node: &IpcNode, name: &str, access: Access) -> Result<WakeService, IpcError> {
-    let builder = node.service_builder(&service_name(name)?).event();
-    let result = match access {
+    let name = format!("twinstar/{name}");
+    match access {
         // Every process of the group (2 per pair, the tracker, the coordinator) may wake a
         // receiver through up to two senders of its own.
-        Access::Create { pairs } => builder
-            .max_listeners(1 + SPARE_PORTS)
-            .max_notifiers(2 * (2 * pairs + 2) + SPARE_PORTS)
-            .max_nodes(2 * pairs + 1 + SPARE_PORTS)
-            .create()
-            .map_err(ipc_err("create a wake-up service")),
-        Access::Open => builder.open().map_err(ipc_err("open a wake-up service")),
-    };
-    result.map_err(|e| e.within(name))
+        Access::Create { pairs } => {
+            let notifiers = 2 * (2 * pairs + 2) + SPARE_PORTS;
+            let ports = (notifiers, 1 + SPARE_PORTS, 2 * pairs + 1 + SPARE_PORTS);
+            service::event(node, &name, Reach::Create, ports)
+        }
+        Access::Open => service::event(node, &name, Reach::Open, (0, 0, 0)),
+    }
 }

@@ -141,8 +141,8 @@ impl GroupPlanner {
         let pairs = options.pairs.max(1);
         let group = GroupId::fresh();
         let files = GroupFiles::new(&group)?;
+        // The node makes the group's counter segment private before any worker starts.
         let node = group.node("coordinator")?;
-        files.make_private()?;
         // Move masks, terrain and, with costs, each node's cost.
         let layers = if local.costs().is_some() { 3 } else { 2 };
         let map_len = layers * local.graph().view().masks().len();

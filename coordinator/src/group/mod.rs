@@ -24,11 +24,11 @@ use children::Children;
 pub use children::WorkerExit;
 pub use error::{GroupError, PairFault};
 use iceoryx2_bb_posix::signal::SignalHandler;
-use pairs::Starting;
+use pairs::{PairSlot, Starting};
 use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner, check_same_size};
 use ports::Ports;
 pub use protocol::ProtocolError;
-use query::{Active, Pending};
+use query::Pending;
 use router::Router;
 use search::costs::{CostLayer, MoveCosts};
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
@@ -95,10 +95,7 @@ pub struct GroupPlanner {
     options: GroupOptions,
     group: GroupId,
     /// Per pair, the query it works on.
-    pairs: Vec<Option<Active>>,
-    /// Pairs whose workers are (re)starting: which of the two have reported ready, and since
-    /// when. A starting pair takes no queries.
-    starting: Vec<Option<Starting>>,
+    pairs: Vec<PairSlot>,
     /// Queries taken from a pair that was replaced, to be run again.
     retry: VecDeque<Pending>,
     /// Pairs replaced over the planner's life.
@@ -152,8 +149,9 @@ impl GroupPlanner {
             local,
             options: GroupOptions { pairs, ..options },
             group,
-            pairs: (0..pairs).map(|_| None).collect(),
-            starting: vec![Some(Starting::new(0)); pairs],
+            pairs: (0..pairs)
+                .map(|_| PairSlot::Starting(Starting::new(0)))
+                .collect(),
             retry: VecDeque::new(),
             restarts: 0,
             router: Router::default(),
@@ -290,7 +288,7 @@ impl Planner for GroupPlanner {
         costs: Option<(&CostLayer, f64)>,
     ) -> Result<(), PlanError> {
         assert!(
-            self.pairs.iter().all(Option::is_none) && self.retry.is_empty(),
+            self.pairs.iter().all(|slot| slot.active().is_none()) && self.retry.is_empty(),
             "the map changes only between queries"
         );
         check_same_size(self.local.grid(), &grid)?;

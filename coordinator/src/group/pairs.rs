@@ -3,7 +3,7 @@
 
 use super::GroupPlanner;
 use super::error::{GroupError, PairFault};
-use super::query::Pending;
+use super::query::{Active, Pending};
 use shared::Side;
 use std::time::{Duration, Instant};
 
@@ -38,11 +38,63 @@ impl Starting {
     }
 }
 
+/// One pair of the group: coming up, free, or working on a query.
+#[derive(Debug)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "one slot per pair, a handful in all: boxing the query would allocate per query"
+)]
+pub enum PairSlot {
+    /// Its workers are (re)starting; it takes no query.
+    Starting(Starting),
+    /// Up, and waiting for a query.
+    Free,
+    Busy(Active),
+}
+
+impl PairSlot {
+    pub fn active(&self) -> Option<&Active> {
+        match self {
+            PairSlot::Busy(active) => Some(active),
+            _ => None,
+        }
+    }
+
+    pub fn active_mut(&mut self) -> Option<&mut Active> {
+        match self {
+            PairSlot::Busy(active) => Some(active),
+            _ => None,
+        }
+    }
+
+    /// The query the pair works on, leaving it free (a starting pair stays starting).
+    pub fn take_active(&mut self) -> Option<Active> {
+        match std::mem::replace(self, PairSlot::Free) {
+            PairSlot::Busy(active) => Some(active),
+            other => {
+                *self = other;
+                None
+            }
+        }
+    }
+
+    pub fn is_free(&self) -> bool {
+        matches!(self, PairSlot::Free)
+    }
+
+    fn starting(&self) -> Option<&Starting> {
+        match self {
+            PairSlot::Starting(starting) => Some(starting),
+            _ => None,
+        }
+    }
+}
+
 impl GroupPlanner {
     /// Waits until every pair has come up (a worker that dies meanwhile is replaced, a few
     /// times at most: see [`Self::supervise`]).
     pub(super) fn await_workers(&mut self) -> Result<(), GroupError> {
-        while self.starting.iter().any(Option::is_some) {
+        while self.pairs.iter().any(|slot| slot.starting().is_some()) {
             self.check_startup()?;
             self.sleep(None)?;
             self.take_reports()?;
@@ -52,10 +104,9 @@ impl GroupPlanner {
 
     /// A pair that has not come up within [`STARTUP_TIMEOUT`] fails the group.
     pub(super) fn check_startup(&self) -> Result<(), GroupError> {
-        if self
-            .starting
-            .iter()
-            .flatten()
+        let starting = self.pairs.iter().filter_map(PairSlot::starting);
+        if starting
+            .into_iter()
             .any(|s| s.since.elapsed() > STARTUP_TIMEOUT)
         {
             return Err(GroupError::StartupTimeout(STARTUP_TIMEOUT));
@@ -88,7 +139,8 @@ impl GroupPlanner {
     /// failing its workers, or a pair that keeps dying before it is ready, fails the group.
     pub(super) fn replace_pair(&mut self, pair: usize, fault: PairFault) -> Result<(), GroupError> {
         // A query the coordinator gave up on and answered is not run again.
-        if let Some(active) = self.pairs[pair].take().filter(|a| !a.abandoned) {
+        let starting = self.pairs[pair].starting().copied();
+        if let Some(active) = self.pairs[pair].take_active().filter(|a| !a.abandoned) {
             if active.attempts + 1 >= MAX_FAILURES {
                 return Err(GroupError::QueryKeepsFailing {
                     query: active.query(),
@@ -106,7 +158,7 @@ impl GroupPlanner {
         }
         // A pair that keeps dying before it is ready (a broken executable, say) is not
         // started for ever.
-        let failed = self.starting[pair].map_or(0, |s| s.failed + 1);
+        let failed = starting.map_or(0, |s| s.failed + 1);
         if failed >= MAX_FAILURES {
             return Err(GroupError::PairKeepsDying {
                 pair,
@@ -124,7 +176,7 @@ impl GroupPlanner {
             "removed the dead workers' iceoryx2 resources"
         );
         self.children.spawn_pair(pair)?;
-        self.starting[pair] = Some(Starting::new(failed));
+        self.pairs[pair] = PairSlot::Starting(Starting::new(failed));
         self.restarts += 1;
         Ok(())
     }
@@ -145,7 +197,7 @@ impl GroupPlanner {
             tracing::debug!(pair, pid, "ignored a ready report from a replaced worker");
             return Ok(());
         }
-        let Some(Some(starting)) = self.starting.get_mut(pair) else {
+        let Some(PairSlot::Starting(starting)) = self.pairs.get_mut(pair) else {
             tracing::error!(
                 pair,
                 "rejected a ready report from a pair that is not starting"
@@ -154,7 +206,7 @@ impl GroupPlanner {
         };
         starting.ready[side.index()] = true;
         if starting.ready == [true, true] {
-            self.starting[pair] = None;
+            self.pairs[pair] = PairSlot::Free;
             self.ports.map.update_connections()?;
             self.ports.commands[pair].wake()?;
         }

@@ -6,6 +6,7 @@
 
 use super::GroupPlanner;
 use super::error::GroupError;
+use super::pairs::PairSlot;
 use super::router::{self, Route, Took};
 use crate::feed::Feed;
 use planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
@@ -141,7 +142,7 @@ impl GroupPlanner {
         };
         let exchange = Exchange::new(query, job, distance);
         self.ports.command(pair, exchange.start_command())?;
-        self.pairs[pair] = Some(Active {
+        self.pairs[pair] = PairSlot::Busy(Active {
             index,
             request,
             engine,
@@ -189,7 +190,7 @@ impl GroupPlanner {
             self.worker_ready(pair, side, report.pid)?;
             return Ok(None);
         }
-        let Some(Some(active)) = self.pairs.get_mut(pair) else {
+        let Some(active) = self.pairs.get_mut(pair).and_then(PairSlot::active_mut) else {
             tracing::debug!(?report, "ignored a report of a pair without a query");
             return Ok(None);
         };
@@ -215,7 +216,7 @@ impl GroupPlanner {
 
     /// When the coordinator must next give up on a pair's try ([`Routed::give_up_at`]).
     pub(super) fn next_give_up(&self) -> Option<Instant> {
-        (self.pairs.iter().flatten())
+        (self.pairs.iter().filter_map(PairSlot::active))
             .filter(|active| !active.exchange.stopped())
             .filter_map(|active| active.routed.and_then(|r| r.give_up_at))
             .min()
@@ -228,7 +229,7 @@ impl GroupPlanner {
     pub(super) fn give_up_late_tries(&mut self, feed: &mut dyn Feed) -> Result<(), GroupError> {
         let now = Instant::now();
         for pair in 0..self.pairs.len() {
-            let Some(active) = &mut self.pairs[pair] else {
+            let Some(active) = self.pairs[pair].active_mut() else {
                 continue;
             };
             let Some(routed) = active.routed else {
@@ -297,7 +298,7 @@ impl GroupPlanner {
             };
             // A half of a query cut short, or already answered by the other side's whole
             // path (its stop crossed the news that the path was out).
-            let Some(active) = slot.as_mut().filter(|a| a.query() == header.query) else {
+            let Some(active) = slot.active_mut().filter(|a| a.query() == header.query) else {
                 continue;
             };
             match active.exchange.on_half(side, header, sample.payload()) {
@@ -319,7 +320,7 @@ impl GroupPlanner {
     /// no half paths after the stop.
     pub(super) fn replace_silent_pairs(&mut self) -> Result<(), GroupError> {
         for pair in 0..self.pairs.len() {
-            let Some(active) = &self.pairs[pair] else {
+            let Some(active) = self.pairs[pair].active() else {
                 continue;
             };
             let (query, waited) = (active.query(), QUIET_TIMEOUT);

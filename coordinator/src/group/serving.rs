@@ -2,6 +2,7 @@
 //! within the inline budget, hands the rest to a pair (or keeps them, as the router says),
 //! sleeps until there is news, and turns the pairs' reports and half paths into answers.
 
+use super::pairs::PairSlot;
 use super::query::{Pending, Routed};
 use super::router::{self, Route, Took};
 use super::{BUSY_SUPERVISION_PERIOD, GroupError, GroupPlanner, NEWS_SPIN, SUPERVISION_PERIOD};
@@ -78,7 +79,8 @@ impl GroupPlanner {
                 };
                 self.dispatch(pair, job)?;
             }
-            if paused && self.retry.is_empty() && self.pairs.iter().all(Option::is_none) {
+            let idle = self.pairs.iter().all(|slot| slot.active().is_none());
+            if paused && self.retry.is_empty() && idle {
                 return Ok(());
             }
             // New requests matter only while a pair can take them.
@@ -86,7 +88,7 @@ impl GroupPlanner {
             self.sleep(waiting_on_feed.then_some(&*feed))?;
             self.take_reports()?;
             for pair in self.take_halves()? {
-                let Some(active) = self.pairs[pair].take() else {
+                let Some(active) = self.pairs[pair].take_active() else {
                     continue;
                 };
                 if active.abandoned {
@@ -101,7 +103,7 @@ impl GroupPlanner {
                         feed.answer(active.index, Ok(outcome))
                     }
                     Err(violation) => {
-                        self.pairs[pair] = Some(active);
+                        self.pairs[pair] = PairSlot::Busy(active);
                         self.replace_pair(pair, violation.into())?;
                     }
                 }
@@ -174,7 +176,7 @@ impl GroupPlanner {
     }
 
     fn free_pair(&self) -> Option<usize> {
-        (0..self.pairs.len()).find(|&k| self.pairs[k].is_none() && self.starting[k].is_none())
+        (0..self.pairs.len()).find(|&k| self.pairs[k].is_free())
     }
 }
 

@@ -20,7 +20,7 @@ pub enum Engine {
 
 impl Engine {
     /// In the order of their codes.
-    pub const ALL: [Engine; 3] = [Engine::Jps, Engine::Astar, Engine::JpsPlus];
+    pub const ALL: [Engine; 3] = [Engine::Astar, Engine::Jps, Engine::JpsPlus];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -35,13 +35,23 @@ impl Engine {
         matches!(self, Engine::Jps | Engine::JpsPlus)
     }
 
-    /// The code carried in messages.
+    /// The code carried in messages: from 1, as the service's wire carries it
+    /// (`twinstar_api::EngineChoice`, whose 0 is "the server's").
     pub fn code(self) -> u32 {
-        self as u32
+        match self {
+            Engine::Astar => 1,
+            Engine::Jps => 2,
+            Engine::JpsPlus => 3,
+        }
     }
 
     pub fn from_code(code: u32) -> Option<Engine> {
-        Self::ALL.get(code as usize).copied()
+        Self::ALL.get(code.checked_sub(1)? as usize).copied()
+    }
+
+    /// The engine called `name` ([`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Engine> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
     }
 
     /// The engine that runs when this one is asked for: jump point search gives A*'s answers
@@ -107,6 +117,7 @@ mod tests {
         for engine in Engine::ALL {
             assert_eq!(Engine::from_code(engine.code()), Some(engine));
         }
-        assert_eq!(Engine::from_code(3), None);
+        assert_eq!(Engine::from_code(0), None);
+        assert_eq!(Engine::from_code(4), None);
     }
 }

@@ -43,13 +43,19 @@ impl Heuristic {
         }
     }
 
-    /// The code carried in messages between processes.
+    /// The code carried in messages between processes: from 1, as the service's wire
+    /// carries it (`twinstar_api::HeuristicChoice`, whose 0 is "the server's").
     pub fn code(self) -> u32 {
-        self as u32
+        self as u32 + 1
     }
 
     pub fn from_code(code: u32) -> Option<Heuristic> {
-        Self::ALL.get(code as usize).copied()
+        Self::ALL.get(code.checked_sub(1)? as usize).copied()
+    }
+
+    /// The heuristic called `name` ([`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Heuristic> {
+        Self::ALL.into_iter().find(|h| h.name() == name)
     }
 
     /// Never overestimates under these move rules, so A* returns optimal paths.
@@ -132,7 +138,8 @@ mod tests {
         for h in Heuristic::ALL {
             assert_eq!(Heuristic::from_code(h.code()), Some(h));
         }
-        assert_eq!(Heuristic::from_code(5), None);
+        assert_eq!(Heuristic::from_code(0), None);
+        assert_eq!(Heuristic::from_code(6), None);
     }
 
     #[test]

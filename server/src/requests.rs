@@ -16,19 +16,14 @@ pub fn request(
     defaults: Settings,
 ) -> Result<PlanRequest, String> {
     let units = query.units().map_err(|e| e.to_string())?;
+    // The wire's codes are the engines' and the heuristics' own, with 0 for the server's.
     let engine = match query.engine().map_err(|e| e.to_string())? {
         EngineChoice::Server => defaults.engine,
-        EngineChoice::Astar => Engine::Astar,
-        EngineChoice::Jps => Engine::Jps,
-        EngineChoice::JpsPlus => Engine::JpsPlus,
+        choice => Engine::from_code(choice.code()).ok_or(format!("no engine {choice}"))?,
     };
     let heuristic = match query.heuristic().map_err(|e| e.to_string())? {
         HeuristicChoice::Server => defaults.heuristic,
-        HeuristicChoice::Octile => Heuristic::Octile,
-        HeuristicChoice::Euclidean => Heuristic::Euclidean,
-        HeuristicChoice::Chebyshev => Heuristic::Chebyshev,
-        HeuristicChoice::Manhattan => Heuristic::Manhattan,
-        HeuristicChoice::Zero => Heuristic::Zero,
+        choice => Heuristic::from_code(choice.code()).ok_or(format!("no heuristic {choice}"))?,
     };
     Ok(PlanRequest {
         start: cell("start", query.start, units, frame)?,
@@ -105,12 +100,7 @@ pub fn answer(
             AnsweredBy::Pair => Answerer::Pair,
         }
         .code(),
-        engine: match outcome.engine {
-            Engine::Astar => EngineChoice::Astar,
-            Engine::Jps => EngineChoice::Jps,
-            Engine::JpsPlus => EngineChoice::JpsPlus,
-        }
-        .code(),
+        engine: outcome.engine.code(),
         optimal: u32::from(outcome.optimal),
         ..PlanAnswer::default()
     };
@@ -144,6 +134,21 @@ fn chain(error: &dyn std::error::Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both wires carry an engine or a heuristic by the same code and name.
+    #[test]
+    fn the_service_carries_the_engines_and_heuristics_codes() {
+        for engine in Engine::ALL {
+            let choice = EngineChoice::from_code(engine.code()).unwrap();
+            assert_eq!(choice.name(), engine.name());
+        }
+        for heuristic in Heuristic::ALL {
+            let choice = HeuristicChoice::from_code(heuristic.code()).unwrap();
+            assert_eq!(choice.name(), heuristic.name());
+        }
+        assert_eq!(EngineChoice::ALL.len(), Engine::ALL.len() + 1);
+        assert_eq!(HeuristicChoice::ALL.len(), Heuristic::ALL.len() + 1);
+    }
     use search::Grid;
 
     fn frame() -> MapFrame {

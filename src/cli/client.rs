@@ -60,34 +60,17 @@ struct PlanArgs {
     #[arg(long)]
     metres: bool,
     /// The engine; the server's without it.
-    #[arg(long, value_enum)]
-    engine: Option<EngineName>,
+    #[arg(long, value_parser = super::engine_arg())]
+    engine: Option<search::Engine>,
     /// The heuristic; the server's without it.
-    #[arg(long, value_enum)]
-    heuristic: Option<HeuristicName>,
+    #[arg(long, value_parser = super::heuristic_arg())]
+    heuristic: Option<search::Heuristic>,
     /// Also the smooth path (a server started with `serve --smooth`), in the map frame.
     #[arg(long)]
     smooth: bool,
     /// Also the robot's simulated run along the smooth path (implies --smooth).
     #[arg(long)]
     track: bool,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum EngineName {
-    Astar,
-    Jps,
-    #[value(name = "jps+")]
-    JpsPlus,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum HeuristicName {
-    Octile,
-    Euclidean,
-    Chebyshev,
-    Manhattan,
-    Zero,
 }
 
 #[derive(Debug, Args)]
@@ -180,21 +163,12 @@ fn plan(args: PlanArgs) -> anyhow::Result<Exit> {
         }
         Query::cells(cell(args.start), cell(args.goal))
     };
+    // The service carries the engines' and the heuristics' own codes.
     if let Some(engine) = args.engine {
-        query = query.engine(match engine {
-            EngineName::Astar => EngineChoice::Astar,
-            EngineName::Jps => EngineChoice::Jps,
-            EngineName::JpsPlus => EngineChoice::JpsPlus,
-        });
+        query = query.engine(EngineChoice::from_code(engine.code())?);
     }
     if let Some(heuristic) = args.heuristic {
-        query = query.heuristic(match heuristic {
-            HeuristicName::Octile => HeuristicChoice::Octile,
-            HeuristicName::Euclidean => HeuristicChoice::Euclidean,
-            HeuristicName::Chebyshev => HeuristicChoice::Chebyshev,
-            HeuristicName::Manhattan => HeuristicChoice::Manhattan,
-            HeuristicName::Zero => HeuristicChoice::Zero,
-        });
+        query = query.heuristic(HeuristicChoice::from_code(heuristic.code())?);
     }
     if args.smooth || args.track {
         query = query.smooth(args.track);

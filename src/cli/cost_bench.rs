@@ -44,8 +44,8 @@ pub struct CostBenchArgs {
     #[arg(long, value_name = "N", default_value_t = 100)]
     queries: usize,
     /// The engine of the unweighted runs (weight 0); weighted ones run A*.
-    #[arg(long, value_enum, default_value_t = super::EngineArg::JpsPlus)]
-    engine: super::EngineArg,
+    #[arg(long, value_parser = super::engine_arg(), default_value = "jps+")]
+    engine: search::Engine,
     /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
     #[arg(long, value_name = "FRACTION", default_value_t = smoothing::costs::DEFAULT_TOLERANCE)]
     shortcut_tolerance: f64,
@@ -95,7 +95,7 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
         weights: args.weights.clone(),
         settings: Settings {
             heuristic: Heuristic::Octile,
-            engine: args.engine.into(),
+            engine: args.engine,
         },
         shortcut_tolerance: args.shortcut_tolerance,
     };

@@ -4,6 +4,7 @@
 
 use crate::exit::Usage;
 use anyhow::Context;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use coordinator::Serve;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
@@ -20,13 +21,13 @@ use smoothing::robot::{self, Robot};
 #[derive(Debug, Clone, Args)]
 pub(super) struct SearchArgs {
     /// Distance estimate guiding the search.
-    #[arg(long, value_enum, default_value_t = HeuristicArg::Octile)]
-    pub(super) heuristic: HeuristicArg,
+    #[arg(long, value_parser = heuristic_arg(), default_value = "octile")]
+    pub(super) heuristic: Heuristic,
     /// Search engine. `jps`, jump point search, is the default: it runs where it gives A*'s
     /// answers (8-connected moves without corner cutting; octile, euclidean or chebyshev
     /// heuristic; the optimal stopping rule) and A* runs elsewhere. `astar` always runs A*.
-    #[arg(long, value_enum)]
-    pub(super) engine: Option<EngineArg>,
+    #[arg(long, value_parser = engine_arg())]
+    pub(super) engine: Option<Engine>,
     /// 8-connected moves (diagonals cost sqrt 2) or 4-connected.
     #[arg(long, value_enum, default_value_t = ConnectivityArg::Eight)]
     pub(super) connectivity: ConnectivityArg,
@@ -114,12 +115,12 @@ impl SearchArgs {
     /// The engine asked for (an explicit `jps` with the paper's rule is refused).
     pub(super) fn engine(&self, queries: Queries) -> Result<Engine, Usage> {
         match (self.engine, self.meet) {
-            (Some(engine @ (EngineArg::Jps | EngineArg::JpsPlus)), MeetArg::Paper)
+            (Some(engine @ (Engine::Jps | Engine::JpsPlus)), MeetArg::Paper)
                 if self.mode == Mode::Group =>
             {
-                Err(Usage::JpsWithPaperRule(engine.into()))
+                Err(Usage::JpsWithPaperRule(engine))
             }
-            (engine, _) => Ok(engine.map_or(queries.default_engine(), Engine::from)),
+            (engine, _) => Ok(engine.unwrap_or(queries.default_engine())),
         }
     }
 
@@ -130,29 +131,22 @@ impl SearchArgs {
     /// How every query is asked.
     pub(super) fn settings(&self, queries: Queries) -> Result<Settings, Usage> {
         Ok(Settings {
-            heuristic: self.heuristic(),
+            heuristic: self.heuristic,
             engine: self.engine(queries)?,
         })
     }
-
-    pub(super) fn heuristic(&self) -> Heuristic {
-        match self.heuristic {
-            HeuristicArg::Octile => Heuristic::Octile,
-            HeuristicArg::Euclidean => Heuristic::Euclidean,
-            HeuristicArg::Chebyshev => Heuristic::Chebyshev,
-            HeuristicArg::Manhattan => Heuristic::Manhattan,
-            HeuristicArg::Zero => Heuristic::Zero,
-        }
-    }
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub(super) enum HeuristicArg {
-    Octile,
-    Euclidean,
-    Chebyshev,
-    Manhattan,
-    Zero,
+/// `--engine`: the engines by name.
+pub(super) fn engine_arg() -> impl TypedValueParser<Value = Engine> {
+    let names = PossibleValuesParser::new(Engine::ALL.map(Engine::name));
+    names.map(|name| Engine::from_name(&name).expect("one of the engines' names"))
+}
+
+/// `--heuristic`: the heuristics by name.
+pub(super) fn heuristic_arg() -> impl TypedValueParser<Value = Heuristic> {
+    let names = PossibleValuesParser::new(Heuristic::ALL.map(Heuristic::name));
+    names.map(|name| Heuristic::from_name(&name).expect("one of the heuristics' names"))
 }
 
 /// How many queries a command asks of one map, which sets the default engine.
@@ -170,24 +164,6 @@ impl Queries {
         match self {
             Queries::One => Engine::Jps,
             Queries::Many => Engine::JpsPlus,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(super) enum EngineArg {
-    Jps,
-    Astar,
-    #[value(name = "jps+")]
-    JpsPlus,
-}
-
-impl From<EngineArg> for Engine {
-    fn from(engine: EngineArg) -> Engine {
-        match engine {
-            EngineArg::Jps => Engine::Jps,
-            EngineArg::Astar => Engine::Astar,
-            EngineArg::JpsPlus => Engine::JpsPlus,
         }
     }
 }

@@ -25,8 +25,8 @@ pub struct PaperTableArgs {
     repeats: u32,
     /// Engine of the one-direction search and of the optimal group (the paper's rule runs
     /// A*: it is defined on the cells both sides closed).
-    #[arg(long, value_enum, default_value_t = super::EngineArg::Jps)]
-    engine: super::EngineArg,
+    #[arg(long, value_parser = super::engine_arg(), default_value = "jps")]
+    engine: search::Engine,
     /// Also write one row per map and method as CSV.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -38,7 +38,7 @@ pub fn run(args: PaperTableArgs) -> anyhow::Result<Exit> {
         density: args.density,
         seeds: args.seeds,
         repeats: args.repeats,
-        engine: args.engine.into(),
+        engine: args.engine,
         executable: std::env::current_exe()
             .context("cannot find the twinstar executable to start workers from")?,
     };

@@ -20,7 +20,7 @@
 //! let map = spec.build(&obstacles).unwrap();
 //! // Two cells of radius: the cell beside the pillar is out of the robot centre's reach.
 //! assert!(!map.grid.is_passable(Cell::new(11, 5)));
-//! assert_eq!(map.weighted().map(|(_, weight)| weight), Some(2.0));
+//! assert_eq!(map.weight, Some(2.0));
 //! ```
 
 use costmap::{Inflation, InflationError, inflation_of_distances, obstacle_distances};
@@ -141,10 +141,5 @@ impl PlanningMap {
             costs: Some(costs),
             weight: Some(weight),
         }
-    }
-
-    /// The cost layer and its weight, when the moves are weighted.
-    pub fn weighted(&self) -> Option<(&CostLayer, f64)> {
-        self.costs.as_ref().zip(self.weight)
     }
 }

@@ -95,9 +95,9 @@ impl Exchange {
         self.stop.is_some()
     }
 
-    /// Reports taken for this query.
-    pub fn reports(&self) -> u64 {
-        self.reports
+    /// The job both workers run.
+    pub fn job(&self) -> &Job {
+        &self.job
     }
 
     /// One report of this query from `side` (a ready report is the caller's).

@@ -26,11 +26,6 @@ impl Child {
         }
         Ok(!SignalHandler::termination_requested())
     }
-
-    /// Its coordinator's pid.
-    pub fn parent(&self) -> u32 {
-        self.parent
-    }
 }
 
 /// Runs `work` as a child of the coordinator `parent` of `group`, and removes the group's

@@ -21,8 +21,6 @@ use std::time::{Duration, Instant};
 pub struct Active {
     pub index: usize,
     pub request: PlanRequest,
-    /// The engine both sides run.
-    engine: Engine,
     /// Earlier runs of this request that a replaced pair cut short.
     pub attempts: u32,
     /// [`Pending::asked`].
@@ -145,7 +143,6 @@ impl GroupPlanner {
         self.pairs[pair] = PairSlot::Busy(Active {
             index,
             request,
-            engine,
             attempts,
             asked,
             routed,
@@ -353,7 +350,7 @@ impl GroupPlanner {
         Ok(PlanOutcome {
             explored,
             path: joined.path,
-            engine: active.engine,
+            engine: active.exchange.job().engine,
             expansions: fwd.expansions + bwd.expansions,
             elapsed: active.asked.elapsed(),
             optimal: self.options.meet == MeetRule::Optimal

@@ -8,7 +8,7 @@ use iceoryx2::service::port_factory::request_response;
 use transport::folder::euid;
 pub use transport::service::Ipc;
 use transport::service::{
-    Access as Reach, EventService, PubSub, Qos, event, pub_sub, service_name,
+    Access as Reach, EventPorts, EventService, PubSub, Qos, event, pub_sub, service_name,
 };
 use transport::{IpcError, ipc_err};
 
@@ -100,9 +100,10 @@ pub enum Access {
 }
 
 impl Access {
-    fn reach(self) -> Reach {
+    /// How to reach a service this server makes with `qos` if it is missing.
+    fn reach<Q>(self, qos: Q) -> Reach<Q> {
         match self {
-            Access::OpenOrCreate => Reach::OpenOrCreate,
+            Access::OpenOrCreate => Reach::OpenOrCreate(qos),
             Access::Open => Reach::Open,
         }
     }
@@ -136,7 +137,7 @@ pub fn map_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<Map
         nodes: MAX_MAP_PUBLISHERS + 3,
         ..Qos::queue(MAP_QUEUE, MAX_MAP_PUBLISHERS, 2)
     };
-    pub_sub(node, &names::map(server), access.reach(), qos)
+    pub_sub(node, &names::map(server), access.reach(qos))
 }
 
 /// The server's word on each patch. A publisher that reads its acks late loses the oldest
@@ -147,7 +148,7 @@ pub fn ack_service(node: &Node<Ipc>, server: &str, access: Access) -> Result<Ack
         nodes: MAX_MAP_PUBLISHERS + 3,
         ..Qos::queue(MAP_QUEUE, 2, MAX_MAP_PUBLISHERS + 2)
     };
-    pub_sub(node, &names::map_acks(server), access.reach(), qos)
+    pub_sub(node, &names::map_acks(server), access.reach(qos))
 }
 
 /// The server's status, the latest kept for clients that connect later.
@@ -163,7 +164,7 @@ pub fn status_service(
         borrowed: None,
         ..Qos::latest(2, subscribers)
     };
-    pub_sub(node, &names::status(server), access.reach(), qos)
+    pub_sub(node, &names::status(server), access.reach(qos))
 }
 
 /// The server's wake-up: every client and map publisher may notify it.
@@ -173,8 +174,12 @@ pub fn wake_service(
     access: Access,
 ) -> Result<WakeService, IpcError> {
     let notifiers = MAX_CLIENTS + MAX_MAP_PUBLISHERS;
-    let ports = (notifiers, 2, notifiers + 3);
-    event(node, &names::wake(server), access.reach(), ports)
+    let ports = EventPorts {
+        notifiers,
+        listeners: 2,
+        nodes: notifiers + 3,
+    };
+    event(node, &names::wake(server), access.reach(ports))
 }
 
 /// A client's wake-up, which the client creates and the server notifies.
@@ -184,10 +189,14 @@ pub fn client_wake_service(
     client: u64,
     access: Access,
 ) -> Result<WakeService, IpcError> {
+    let ports = EventPorts {
+        notifiers: 2,
+        listeners: 1,
+        nodes: 4,
+    };
     event(
         node,
         &names::client_wake(server, client),
-        access.reach(),
-        (2, 1, 4),
+        access.reach(ports),
     )
 }

@@ -8,7 +8,7 @@ use iceoryx2::service::builder::publish_subscribe::Builder;
 use search::NodeId;
 use std::fmt::Debug;
 use transport::IpcError;
-use transport::service::{self, Access as Reach, PubSub, Qos, Shape};
+use transport::service::{self, Access as Reach, EventPorts, PubSub, Qos, Shape};
 pub use transport::service::{Ipc, IpcNode};
 pub type MapService = PubSub<[u8], MapHeader>;
 pub type CommandService = PubSub<Command, ()>;
@@ -89,9 +89,9 @@ where
                 nodes: qos.nodes + SPARE_PORTS,
                 ..qos
             };
-            service::pub_sub(node, &name, Reach::Create, qos)
+            service::pub_sub(node, &name, Reach::Create(qos))
         }
-        Access::Open => service::pub_sub(node, &name, Reach::Open, Qos::queue(0, 0, 0)),
+        Access::Open => service::pub_sub(node, &name, Reach::Open),
     }
 }
 
@@ -173,10 +173,13 @@ pub fn wake_service(node: &IpcNode, name: &str, access: Access) -> Result<WakeSe
         // Every process of the group (2 per pair, the tracker, the coordinator) may wake a
         // receiver through up to two senders of its own.
         Access::Create { pairs } => {
-            let notifiers = 2 * (2 * pairs + 2) + SPARE_PORTS;
-            let ports = (notifiers, 1 + SPARE_PORTS, 2 * pairs + 1 + SPARE_PORTS);
-            service::event(node, &name, Reach::Create, ports)
+            let ports = EventPorts {
+                notifiers: 2 * (2 * pairs + 2) + SPARE_PORTS,
+                listeners: 1 + SPARE_PORTS,
+                nodes: 2 * pairs + 1 + SPARE_PORTS,
+            };
+            service::event(node, &name, Reach::Create(ports))
         }
-        Access::Open => service::event(node, &name, Reach::Open, (0, 0, 0)),
+        Access::Open => service::event(node, &name, Reach::Open),
     }
 }

@@ -43,15 +43,38 @@ pub fn node(prefix: &str, name: &str, signals: SignalHandlingMode) -> Result<Ipc
     Ok(node)
 }
 
-/// How a participant reaches a service.
+/// How a participant reaches a service, with the quality of service `Q` it makes it with.
+/// Opening asks nothing of the quality of service: the participant that made the service
+/// knew the numbers (how many pairs, how many clients).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Access {
-    /// Make it with its quality of service: the one participant that owns it.
-    Create,
+pub enum Access<Q> {
+    /// Make it: the one participant that owns it.
+    Create(Q),
     /// Make it if it is missing: a server, whose clients may have kept it across a restart.
-    OpenOrCreate,
+    OpenOrCreate(Q),
     /// Open it as its owner made it.
     Open,
+}
+
+impl<Q> Access<Q> {
+    /// The quality of service this participant makes the service with, and whether it must
+    /// be the one that makes it; `None` when it only opens it.
+    fn making(self) -> Option<(Q, bool)> {
+        match self {
+            Access::Create(qos) => Some((qos, true)),
+            Access::OpenOrCreate(qos) => Some((qos, false)),
+            Access::Open => None,
+        }
+    }
+}
+
+/// Ports of an event service (a wake-up).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EventPorts {
+    pub notifiers: usize,
+    pub listeners: usize,
+    /// Nodes that may hold one of them (and the owner's).
+    pub nodes: usize,
 }
 
 /// Quality of service of a publish-subscribe service.
@@ -145,14 +168,11 @@ pub fn service_name(name: &str) -> Result<ServiceName, IpcError> {
     ServiceName::new(name).map_err(ipc_err(format!("service name {name}")))
 }
 
-/// The publish-subscribe service `name`, reached with `access`; made with `qos` when this
-/// participant makes it. Opening asks nothing of the service's quality of service: the
-/// participant that made it knew the numbers (how many pairs, clients).
+/// The publish-subscribe service `name`, reached with `access`.
 pub fn pub_sub<P, H>(
     node: &IpcNode,
     name: &str,
-    access: Access,
-    qos: Qos,
+    access: Access<Qos>,
 ) -> Result<PubSub<P, H>, IpcError>
 where
     P: Debug + IceoryxSend + ?Sized,
@@ -163,9 +183,9 @@ where
         .service_builder(&service_name(name)?)
         .publish_subscribe::<P>()
         .user_header::<H>();
-    if access == Access::Open {
+    let Some((qos, create)) = access.making() else {
         return builder.open_service().map_err(|e| e.within(name));
-    }
+    };
     let builder = builder
         .enable_safe_overflow(qos.overwrite)
         .subscriber_max_buffer_size(qos.buffer.max(1))
@@ -177,37 +197,33 @@ where
         Some(borrowed) => builder.subscriber_max_borrowed_samples(borrowed),
         None => builder,
     };
-    let result = match access {
-        Access::Create => builder.create_service(),
-        Access::OpenOrCreate | Access::Open => builder.open_or_create_service(),
+    let result = match create {
+        true => builder.create_service(),
+        false => builder.open_or_create_service(),
     };
     result.map_err(|e| e.within(name))
 }
 
-/// The event service `name` (a wake-up), reached with `access`; made for `notifiers` and
-/// `listeners` on `nodes` nodes when this participant makes it.
+/// The event service `name` (a wake-up), reached with `access`.
 pub fn event(
     node: &IpcNode,
     name: &str,
-    access: Access,
-    (notifiers, listeners, nodes): (usize, usize, usize),
+    access: Access<EventPorts>,
 ) -> Result<EventService, IpcError> {
     let builder = node.service_builder(&service_name(name)?).event();
-    if access == Access::Open {
+    let Some((ports, create)) = access.making() else {
         let service = builder.open().map_err(ipc_err("open a wake-up service"));
         return service.map_err(|e| e.within(name));
-    }
+    };
     let builder = builder
-        .max_notifiers(notifiers)
-        .max_listeners(listeners)
-        .max_nodes(nodes);
-    let result = match access {
-        Access::Create => builder
+        .max_notifiers(ports.notifiers)
+        .max_listeners(ports.listeners)
+        .max_nodes(ports.nodes);
+    let result = match create {
+        true => builder
             .create()
             .map_err(ipc_err("create a wake-up service")),
-        Access::OpenOrCreate | Access::Open => builder
-            .open_or_create()
-            .map_err(ipc_err("open a wake-up service")),
+        false => (builder.open_or_create()).map_err(ipc_err("open a wake-up service")),
     };
     result.map_err(|e| e.within(name))
 }

@@ -14,4 +14,4 @@ pub use error::{MapChange, PlanError, check_same_size};
 pub use in_process::InProcessPlanner;
 pub use planner::Planner;
 pub use request::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Settings};
-pub use robot_plan::{Finish, RobotPlan, plan_for_robot};
+pub use robot_plan::{Finish, OnCosts, RobotPlan, plan_for_robot};

@@ -21,7 +21,16 @@ pub struct Finish<'a> {
     pub smooth: Option<(&'a Robot, bool)>,
     /// The traversal costs the planner's moves are weighted by: the smooth path keeps to
     /// them, and the path's figures are measured on them.
-    pub costs: Option<&'a CostLayer>,
+    pub costs: Option<OnCosts<'a>>,
+}
+
+/// A cost layer, and what the path's clearance is measured with.
+#[derive(Debug, Clone, Copy)]
+pub struct OnCosts<'a> {
+    pub layer: &'a CostLayer,
+    /// Each cell's distance to the nearest obstacle ([`costmap::obstacle_distances`] of
+    /// [`Finish::obstacles`], computed once for the inflation and the figures).
+    pub distances: &'a [f64],
 }
 
 /// The answer to one query for a robot.
@@ -50,14 +59,13 @@ pub fn plan_for_robot(
     };
     let smoothed = match finish.smooth {
         Some((robot, track)) => {
-            let (obstacles, costs) = (finish.obstacles, finish.costs);
-            Some(planner.smooth(obstacles, &path.cells, robot, track, costs)?)
+            let layer = finish.costs.map(|costs| costs.layer);
+            Some(planner.smooth(finish.obstacles, &path.cells, robot, track, layer)?)
         }
         None => None,
     };
-    let on_costs = finish.costs.map(|layer| {
-        let distances = costmap::obstacle_distances(finish.obstacles);
-        costmap::path_costs(&path.cells, layer, &distances, finish.resolution)
+    let on_costs = finish.costs.map(|costs| {
+        costmap::path_costs(&path.cells, costs.layer, costs.distances, finish.resolution)
     });
     Ok(RobotPlan {
         outcome,

@@ -13,7 +13,7 @@ use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START};
 use maps::rosmap::{LoadedMap, MapFrame};
 use planner::planning_map::PlanningMap;
-use planner::{Finish, PlanRequest, RobotPlan, Settings, plan_for_robot};
+use planner::{Finish, OnCosts, PlanRequest, RobotPlan, Settings, plan_for_robot};
 use search::{Cell, Grid, QueryError};
 use smoothing::Robot;
 use std::path::PathBuf;
@@ -224,23 +224,26 @@ struct Options<'a> {
     picture: &'a PictureArgs,
 }
 
-fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
-    let (obstacles, frame) = (&job.map.grid, &job.map.frame);
-    let (start, goal) = (job.start, job.goal);
+fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let Settings { heuristic, engine } = options.search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it.
-    obstacles.check_query(start, goal)?;
+    let (start, goal) = (job.start, job.goal);
+    job.map.grid.check_query(start, goal)?;
+    let JobMap {
+        planning: map,
+        inflation,
+        distances,
+    } = job_map(&mut job, options)?;
+    let (obstacles, frame) = (&job.map.grid, &job.map.frame);
     let robot = options.robot.robot(frame.resolution)?;
-    let (map, inflation) = planning_map(&job, options)?;
     let for_robot = job.smoothing || map.weight.is_some();
     if for_robot {
         check_fits(&map.grid, &robot, start, goal)?;
     }
     let (layer, weight) = (map.costs, map.weight);
-    let costs = layer.as_ref().zip(weight);
-    let mut planner = options
-        .search
-        .planner_on_costs(map.grid, Queries::One, costs)?;
+    let search = options.search;
+    let mut planner =
+        search.planner_on_costs(map.grid, Queries::One, layer.as_ref().zip(weight))?;
     // Under costs a picture shows the cost gradient instead of the explored cells.
     let explored = options.picture.wanted() && layer.is_none();
     let request = PlanRequest {
@@ -254,7 +257,8 @@ fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
         obstacles,
         resolution: frame.resolution,
         smooth: job.smoothing.then_some((&robot, job.track)),
-        costs: layer.as_ref(),
+        costs: (layer.as_ref().zip(distances.as_deref()))
+            .map(|(layer, distances)| OnCosts { layer, distances }),
     };
     let plan = plan_for_robot(&mut *planner, request, finish)?;
     let report = Report {
@@ -270,10 +274,8 @@ fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     };
     report.print(job.json)?;
     if options.picture.wanted() {
-        let (unknown, grown) = (
-            job.map.unknown.as_deref(),
-            for_robot.then(|| planner.grid()),
-        );
+        let grown = for_robot.then(|| planner.grid());
+        let unknown = job.map.unknown.as_deref();
         report.draw(options.picture, obstacles, unknown, grown, layer.as_ref())?;
     }
     warn_if_invalid(&plan);
@@ -283,19 +285,29 @@ fn execute(job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     })
 }
 
+/// What a job plans on.
+struct JobMap {
+    planning: PlanningMap,
+    /// The inflation its costs came from (none on a saved costmap).
+    inflation: Option<Inflation>,
+    /// With costs: each cell's distance to the obstacles, computed once for the inflation
+    /// and the path's clearance.
+    distances: Option<Vec<f64>>,
+}
+
 /// The map the job plans on: a saved costmap as it is, or the map the options make of the
-/// obstacles; with the inflation its costs came from.
-fn planning_map(
-    job: &Job,
-    options: Options<'_>,
-) -> anyhow::Result<(PlanningMap, Option<Inflation>)> {
-    if let Some(split) = &job.costmap {
+/// obstacles. The costmap and the map file's costs are taken out of the job.
+fn job_map(job: &mut Job, options: Options<'_>) -> anyhow::Result<JobMap> {
+    let obstacles = &job.map.grid;
+    if let Some(split) = job.costmap.take() {
         let weight = options.costs.cost_weight.unwrap_or(DEFAULT_COST_WEIGHT);
-        let (planning, costs) = (split.planning.clone(), split.costs.clone());
-        return Ok((PlanningMap::saved_costmap(planning, costs, weight), None));
+        return Ok(JobMap {
+            planning: PlanningMap::saved_costmap(split.planning, split.costs, weight),
+            inflation: None,
+            distances: Some(costmap::obstacle_distances(obstacles)),
+        });
     }
-    let map = &job.map;
-    let (map_costs, resolution) = (map.costs.clone(), map.frame.resolution);
+    let (map_costs, resolution) = (job.map.costs.take(), job.map.frame.resolution);
     let spec = super::map_spec(
         options.robot,
         job.smoothing,
@@ -303,8 +315,17 @@ fn planning_map(
         map_costs,
         resolution,
     )?;
-    let planning = spec.build(&map.grid).map_err(crate::exit::Usage::from)?;
-    Ok((planning, spec.costs.map(|costs| costs.sources.inflation)))
+    let distances = spec
+        .costs
+        .is_some()
+        .then(|| costmap::obstacle_distances(obstacles));
+    let on = distances.as_deref().unwrap_or_default();
+    let planning = spec.build_on_distances(obstacles, on);
+    Ok(JobMap {
+        planning: planning.map_err(crate::exit::Usage::from)?,
+        inflation: spec.costs.map(|costs| costs.sources.inflation),
+        distances,
+    })
 }
 
 /// The query cell from `--start`/`--goal` or their metric forms, or the embedded map's

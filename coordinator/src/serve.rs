@@ -27,7 +27,7 @@ impl Serve for InProcessPlanner {
         loop {
             match feed.next() {
                 Next::Request(ticket, request) => match self.plan(request) {
-                    Err(e @ (PlanError::Failed(_) | PlanError::Interrupted)) => return Err(e),
+                    Err(e) if e.ends_planner() => return Err(e),
                     outcome => feed.answer(ticket, outcome),
                 },
                 Next::Pause => return Ok(()),

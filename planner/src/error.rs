@@ -18,6 +18,14 @@ pub enum PlanError {
     Failed(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
+impl PlanError {
+    /// Whether the error ends the planner (every later query would fail too), rather than
+    /// this one query.
+    pub fn ends_planner(&self) -> bool {
+        matches!(self, PlanError::Failed(_) | PlanError::Interrupted)
+    }
+}
+
 /// A new map must have the size of the one it replaces: queries and clients hold cells.
 pub fn check_same_size(old: &Grid, new: &Grid) -> Result<(), MapChange> {
     if (old.width(), old.height()) == (new.width(), new.height()) {

@@ -72,7 +72,7 @@ pub trait Planner {
     ) -> Result<(), PlanError> {
         for (index, request) in requests.iter().enumerate() {
             match self.plan(*request) {
-                Err(e @ (PlanError::Failed(_) | PlanError::Interrupted)) => return Err(e),
+                Err(e) if e.ends_planner() => return Err(e),
                 outcome => done(index, outcome),
             }
         }

@@ -19,11 +19,13 @@ pub fn request(
     // The wire's codes are the engines' and the heuristics' own, with 0 for the server's.
     let engine = match query.engine().map_err(|e| e.to_string())? {
         EngineChoice::Server => defaults.engine,
-        choice => Engine::from_code(choice.code()).ok_or(format!("no engine {choice}"))?,
+        choice => Engine::from_code(choice.code()).ok_or_else(|| format!("no engine {choice}"))?,
     };
     let heuristic = match query.heuristic().map_err(|e| e.to_string())? {
         HeuristicChoice::Server => defaults.heuristic,
-        choice => Heuristic::from_code(choice.code()).ok_or(format!("no heuristic {choice}"))?,
+        choice => {
+            Heuristic::from_code(choice.code()).ok_or_else(|| format!("no heuristic {choice}"))?
+        }
     };
     Ok(PlanRequest {
         start: cell("start", query.start, units, frame)?,

@@ -208,6 +208,11 @@ impl GroupPlanner {
         &self.options
     }
 
+    /// No pair works on a query and none waits to be run again.
+    fn nothing_in_flight(&self) -> bool {
+        self.retry.is_empty() && self.pairs.iter().all(|slot| slot.active().is_none())
+    }
+
     /// Runs `work` unless an earlier group error broke the group; an error of `work` breaks
     /// it for every later call.
     fn unless_broken<T>(
@@ -288,7 +293,7 @@ impl Planner for GroupPlanner {
         costs: Option<(&CostLayer, f64)>,
     ) -> Result<(), PlanError> {
         assert!(
-            self.pairs.iter().all(|slot| slot.active().is_none()) && self.retry.is_empty(),
+            self.nothing_in_flight(),
             "the map changes only between queries"
         );
         check_same_size(self.local.grid(), &grid)?;

@@ -79,8 +79,7 @@ impl GroupPlanner {
                 };
                 self.dispatch(pair, job)?;
             }
-            let idle = self.pairs.iter().all(|slot| slot.active().is_none());
-            if paused && self.retry.is_empty() && idle {
+            if paused && self.nothing_in_flight() {
                 return Ok(());
             }
             // New requests matter only while a pair can take them.

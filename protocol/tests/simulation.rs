@@ -3,7 +3,8 @@
 //! thread, with every message delivered when a seeded scheduler says so. Each service is a
 //! queue per publisher, as iceoryx2 keeps them: the order within a queue holds, and nothing
 //! else does (a side runs many steps before the other hears of them; the coordinator takes
-//! reports and half paths of four publishers in any interleaving). Reports are overwritten
+//! reports and half paths of every worker in any interleaving, and routes each by the pair
+//! and side it names). Reports are overwritten
 //! oldest first when a queue is full, batches are refused when the other side's queue is
 //! full and offered again, and batch sizes vary from 1 expansion up.
 //!
@@ -19,7 +20,9 @@ use rand_chacha::ChaCha8Rng;
 use search::moves::check_path;
 use search::random::{random_grid, random_queries};
 use search::{Cell, Connectivity, Engine, Graph, Grid, Heuristic, MoveRules, NodeId};
-use shared::{BatchHeader, ClosedNode, Command, HalfHeader, Job, MeetRule, Report, Side};
+use shared::{
+    BatchHeader, ClosedNode, Command, HalfHeader, Job, MeetRule, Report, Side, UnknownCode,
+};
 use std::collections::VecDeque;
 use std::convert::Infallible;
 use std::time::Instant;
@@ -199,11 +202,7 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
                 let distance =
                     f64::from(start.x.abs_diff(goal.x)).hypot(f64::from(start.y.abs_diff(goal.y)));
                 let exchange = Exchange::new(next_query, job(case, (start, goal)), distance);
-                let start = exchange.start_command();
-                wires[pair]
-                    .commands
-                    .iter_mut()
-                    .for_each(|q| q.push_back(start));
+                send(&mut wires[pair], exchange.start_command());
                 *slot = Some(Running {
                     index: next,
                     exchange,
@@ -223,7 +222,7 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
             worker_turn(&mut workers[pair][turn], &mut out, rng, now)?;
             continue;
         }
-        let Some(finished) = coordinator_turn(&mut running[pair], &mut wires[pair], rng)? else {
+        let Some((pair, finished)) = coordinator_turn(&mut running, &mut wires, rng)? else {
             continue;
         };
         let joined = finished
@@ -243,7 +242,6 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
             }
         }
         answers[finished.index] = Some(joined.path.map(|p| p.cost));
-        running[pair] = None;
         done += 1;
     }
     Err(format!("no answer after {MAX_TURNS} turns"))
@@ -294,33 +292,42 @@ fn worker_turn(
     Ok(())
 }
 
-/// The coordinator takes what has arrived of the pair's reports and half paths, in an
-/// interleaving the scheduler picks; the query when it has its answer.
+/// The coordinator takes what has arrived of every worker's reports and half paths, in an
+/// interleaving the scheduler picks, and hands each to the query its own pair and side name
+/// (as the group routes them); the first query that has its answer, with its pair.
 fn coordinator_turn(
-    slot: &mut Option<Running>,
-    wires: &mut PairWires,
+    running: &mut [Option<Running>],
+    wires: &mut [PairWires],
     rng: &mut ChaCha8Rng,
-) -> Result<Option<Running>, String> {
-    let mut reports = [0, 1].map(|side| arrived(rng, wires.reports[side].len()));
-    let mut halves = [0, 1].map(|side| arrived(rng, wires.halves[side].len()));
-    while reports.iter().chain(&halves).any(|&n| n > 0) {
-        let side = rng.random_range(0..2);
-        let which = Side::BOTH[side];
-        if rng.random_bool(0.5) && reports[side] > 0 {
-            reports[side] -= 1;
-            let report = wires.reports[side].pop_front().unwrap();
+) -> Result<Option<(usize, Running)>, String> {
+    // Per worker (pair, side): how many of its reports and half paths have arrived.
+    let mut reports: Vec<[usize; 2]> = (wires.iter())
+        .map(|w| [0, 1].map(|side| arrived(rng, w.reports[side].len())))
+        .collect();
+    let mut halves: Vec<[usize; 2]> = (wires.iter())
+        .map(|w| [0, 1].map(|side| arrived(rng, w.halves[side].len())))
+        .collect();
+    while reports.iter().chain(&halves).flatten().any(|&n| n > 0) {
+        let (from, side) = (rng.random_range(0..wires.len()), rng.random_range(0..2));
+        if rng.random_bool(0.5) && reports[from][side] > 0 {
+            reports[from][side] -= 1;
+            let report = wires[from].reports[side].pop_front().unwrap();
+            let (pair, which) = route(report.pair, report.side(), from, side)?;
+            let slot = &mut running[pair];
             let Some(query) = slot.as_mut().filter(|q| q.exchange.query() == report.query) else {
                 continue; // late news of an earlier query
             };
             match query.exchange.on_report(which, report) {
                 Ok(Heard::Continue) => {}
-                Ok(Heard::Stop(stop)) => wires.commands.iter_mut().for_each(|q| q.push_back(stop)),
+                Ok(Heard::Stop(stop)) => send(&mut wires[pair], stop),
                 Ok(Heard::OutOfTime) => return Err("out of time without a time limit".into()),
                 Err(violation) => return Err(violation.to_string()),
             }
-        } else if halves[side] > 0 {
-            halves[side] -= 1;
-            let (header, payload) = wires.halves[side].pop_front().unwrap();
+        } else if halves[from][side] > 0 {
+            halves[from][side] -= 1;
+            let (header, payload) = wires[from].halves[side].pop_front().unwrap();
+            let (pair, which) = route(header.pair, header.side(), from, side)?;
+            let slot = &mut running[pair];
             let Some(query) = slot.as_mut().filter(|q| q.exchange.query() == header.query) else {
                 continue;
             };
@@ -328,14 +335,34 @@ fn coordinator_turn(
                 Ok(Filed::Pending) => {}
                 Ok(Filed::Complete(stop)) => {
                     stop.into_iter()
-                        .for_each(|stop| wires.commands.iter_mut().for_each(|q| q.push_back(stop)));
-                    return Ok(slot.take());
+                        .for_each(|stop| send(&mut wires[pair], stop));
+                    return Ok(slot.take().map(|query| (pair, query)));
                 }
                 Err(violation) => return Err(violation.to_string()),
             }
         }
     }
     Ok(None)
+}
+
+/// The pair and side a message names, checked against the worker that sent it.
+fn route(
+    pair: u32,
+    side: Result<Side, UnknownCode>,
+    from: usize,
+    sent_by: usize,
+) -> Result<(usize, Side), String> {
+    match side {
+        Ok(side) if pair as usize == from && side.index() == sent_by => Ok((from, side)),
+        named => Err(format!(
+            "worker {from}/{sent_by} sent a message that names pair {pair}, side {named:?}"
+        )),
+    }
+}
+
+/// A command to both workers of a pair.
+fn send(wires: &mut PairWires, command: Command) {
+    wires.commands.iter_mut().for_each(|q| q.push_back(command));
 }
 
 /// Runs one seeded case and checks its answers against Dijkstra's.

@@ -222,7 +222,7 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
             worker_turn(&mut workers[pair][turn], &mut out, rng, now)?;
             continue;
         }
-        let Some((pair, finished)) = coordinator_turn(&mut running, &mut wires, rng)? else {
+        let Some(finished) = coordinator_turn(&mut running, &mut wires, rng)? else {
             continue;
         };
         let joined = finished
@@ -294,12 +294,12 @@ fn worker_turn(
 
 /// The coordinator takes what has arrived of every worker's reports and half paths, in an
 /// interleaving the scheduler picks, and hands each to the query its own pair and side name
-/// (as the group routes them); the first query that has its answer, with its pair.
+/// (as the group routes them); the first query that has its answer, its pair left free.
 fn coordinator_turn(
     running: &mut [Option<Running>],
     wires: &mut [PairWires],
     rng: &mut ChaCha8Rng,
-) -> Result<Option<(usize, Running)>, String> {
+) -> Result<Option<Running>, String> {
     // Per worker (pair, side): how many of its reports and half paths have arrived.
     let mut reports: Vec<[usize; 2]> = (wires.iter())
         .map(|w| [0, 1].map(|side| arrived(rng, w.reports[side].len())))
@@ -336,7 +336,7 @@ fn coordinator_turn(
                 Ok(Filed::Complete(stop)) => {
                     stop.into_iter()
                         .for_each(|stop| send(&mut wires[pair], stop));
-                    return Ok(slot.take().map(|query| (pair, query)));
+                    return Ok(slot.take());
                 }
                 Err(violation) => return Err(violation.to_string()),
             }

@@ -230,6 +230,30 @@ fn corner_deflections(keys: &[Point]) -> Vec<f64> {
         .collect()
 }
 
+/// Tangent length a corner that needs `mine` may use on a segment of `length`: all of an
+/// end segment; of one it shares with a corner that needs `theirs` (`first`: this corner
+/// comes first, which breaks ties), half, unless one of the two needs more, in which case
+/// each gets its need and half the slack; where the two needs do not fit, the smaller is
+/// met and the other corner gets the rest. The two shares never overlap, and never exceed
+/// the segment: a curve is only ever tried where it fits, so the work of a corner is
+/// bounded by its segments whatever the curvature limit.
+fn segment_share(length: f64, mine: f64, other: Option<(f64, bool)>) -> f64 {
+    let Some((theirs, first)) = other else {
+        return length;
+    };
+    let slack = length - mine - theirs;
+    let share = if mine <= length / 2.0 && theirs <= length / 2.0 {
+        length / 2.0
+    } else if slack >= 0.0 {
+        mine + slack / 2.0
+    } else if mine < theirs || (mine == theirs && first) {
+        mine
+    } else {
+        length - theirs
+    };
+    share.clamp(0.0, length)
+}
+
 /// What became of one interior key point.
 struct Planned {
     /// The curve, if one fits.
@@ -260,26 +284,12 @@ fn plan_corners(
     let needed: Vec<f64> = (0..n)
         .map(|i| unit_peaks[i] / limits.max_curvature * (deflections[i] / 2.0).tan())
         .collect();
-    // Tangent length each corner may use on each of its two segments: all of an end
-    // segment; of a shared one, half, unless one of the two corners needs more, in which
-    // case each gets its need and half the slack; where the two needs do not fit, the
-    // smaller is met and the other corner gets the rest. The two shares never overlap.
-    let share = |segment: usize, me: usize, other: Option<usize>| -> f64 {
-        let length = lengths[segment];
-        let Some(o) = other else {
-            return length;
-        };
-        let (mine, theirs) = (needed[me], needed[o]);
-        let slack = length - mine - theirs;
-        if mine <= length / 2.0 && theirs <= length / 2.0 {
-            length / 2.0
-        } else if slack >= 0.0 {
-            mine + slack / 2.0
-        } else if mine < theirs || (mine == theirs && me < o) {
-            mine
-        } else {
-            length - theirs
-        }
+    let share = |segment: usize, me: usize, other: Option<usize>| {
+        segment_share(
+            lengths[segment],
+            needed[me],
+            other.map(|o| (needed[o], me < o)),
+        )
     };
     (0..n)
         .map(|i| {
@@ -462,6 +472,41 @@ mod tests {
         assert!(!s.valid);
         assert_eq!(s.corners[0].kind, CornerKind::Sharp);
         assert!(s.corners[0].problem.is_some());
+    }
+
+    /// Two corners on a segment too short for either (a jog): neither curve may take more
+    /// of the segment than it has. Taking more overlapped the curves and, with a tight
+    /// limit, sampled curves thousands of cells long (a minute on a 64 x 48 map).
+    #[test]
+    fn corners_on_a_short_segment_never_take_more_than_it_has() {
+        let keys = [
+            Point::new(5.5, 5.5),
+            Point::new(30.5, 5.5),
+            Point::new(30.5, 7.5),
+            Point::new(55.5, 7.5),
+        ];
+        for max_curvature in [0.5, 0.05, 5e-5] {
+            let s = smooth_on_open(60, &keys, max_curvature);
+            assert!(
+                s.length <= s.length_polyline + 1e-9,
+                "limit {max_curvature}: smooth {} > polyline {}",
+                s.length,
+                s.length_polyline
+            );
+            let short = (keys[2] - keys[1]).norm();
+            let taken: f64 = s
+                .corners
+                .iter()
+                .map(|c| c.radius * (c.deflection_deg.to_radians() / 2.0).tan())
+                .sum();
+            assert!(
+                taken <= short + 1e-9,
+                "limit {max_curvature}: corners take {taken} of {short}"
+            );
+        }
+        assert_eq!(segment_share(2.0, 40.0, Some((40.0, true))), 2.0);
+        assert_eq!(segment_share(2.0, 40.0, Some((1.0, true))), 1.0);
+        assert_eq!(segment_share(2.0, 0.5, None), 2.0);
     }
 
     /// An obstacle inside the turn makes the corner shrink until it clears it.

@@ -60,10 +60,23 @@ pub enum Usage {
          --engine astar)"
     )]
     JpsWithPaperRule(search::Engine),
+    #[error("{option} would do nothing here: {why}")]
+    Idle { option: String, why: &'static str },
     #[error("--start and --goal are cells (whole numbers from 0) unless --metres is given")]
     NotCells,
     #[error(transparent)]
     Inflation(#[from] costmap::InflationError),
+    #[error(
+        "--at {},{} --size {},{} does not lie on the server's {width}x{height} map (a \
+         rectangle of at least one cell, columns 0 to {} and rows 0 to {})",
+        at.x, at.y, size.x, size.y, width.saturating_sub(1), height.saturating_sub(1)
+    )]
+    PatchOffMap {
+        at: search::Cell,
+        size: search::Cell,
+        width: u32,
+        height: u32,
+    },
 }
 
 /// The exit code for an error, by what went wrong.
@@ -105,8 +118,11 @@ pub fn classify(error: &anyhow::Error) -> Exit {
             return match error {
                 ClientError::NoServer { .. }
                 | ClientError::ServerDied { .. }
-                | ClientError::Timeout { .. } => Exit::NoServer,
+                | ClientError::Timeout { .. }
+                | ClientError::Full { .. } => Exit::NoServer,
                 ClientError::Refused(_) => Exit::BadQuery,
+                // A server name the service cannot take, as `serve` says of it.
+                ClientError::Service(transport::IpcError::BadName(_)) => Exit::BadUsage,
                 ClientError::PatchRefused { .. } | ClientError::PatchSize { .. } => Exit::BadInput,
                 _ => Exit::Failure,
             };

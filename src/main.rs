@@ -3,13 +3,15 @@
 mod cli;
 mod exit;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     restore_sigpipe();
     init_logging();
-    let cli = cli::Cli::parse();
+    let matches = cli::Cli::command().get_matches();
+    let cli = cli::Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    cli::remember_given(&matches);
     match cli::run(cli) {
         Ok(code) => code.into(),
         Err(error) => {

@@ -90,7 +90,7 @@ fn the_rust_client_plans_through_a_running_server() {
         // A stale version is refused, with the reason.
         match client.patch_map(MapPatch { version: 1, ..wall }, &[0; 96]) {
             Err(ClientError::PatchRefused { version: 1, reason }) => {
-                assert!(reason.contains("not newer than the map's 1"), "{reason}")
+                assert!(reason.contains("not the map's next version, 2"), "{reason}")
             }
             other => panic!("{mode}: {other:?}"),
         }

@@ -43,28 +43,56 @@ pub struct Connection {
     node: Node<Ipc>,
 }
 
+/// When a call gives up, and the timeout it was given (which its error reports).
+#[derive(Debug, Clone, Copy)]
+pub struct Deadline {
+    pub at: Instant,
+    pub timeout: Duration,
+}
+
+impl Deadline {
+    pub fn after(timeout: Duration) -> Self {
+        Self {
+            at: Instant::now() + timeout,
+            timeout,
+        }
+    }
+
+    fn passed(&self) -> bool {
+        Instant::now() >= self.at
+    }
+}
+
 impl Connection {
     /// Connects to the server `name`, waiting until `deadline` for it to say it is up.
-    pub fn open(name: &str, client: u64, deadline: Instant) -> Result<Self, ClientError> {
+    pub fn open(name: &str, client: u64, deadline: Deadline) -> Result<Self, ClientError> {
         let no_server = || ClientError::NoServer {
             name: name.to_string(),
+        };
+        // Reaching a service that exists but is full is no sign the server is gone.
+        let reach = |e: transport::IpcError| match e {
+            e if e.is_full() => full(name, &e),
+            transport::IpcError::Failed { .. } => no_server(),
+            other => ClientError::Service(other),
         };
         let node = services::node(
             &format!("client-{}", std::process::id()),
             SignalHandlingMode::Disabled,
         )?;
-        let status_service =
-            services::status_service(&node, name, Access::Open).map_err(|_| no_server())?;
-        // A server that died left its services; creating this node removed its ports.
-        if status_service.dynamic_config().number_of_publishers() == 0 {
+        let status_service = services::status_service(&node, name, Access::Open).map_err(reach)?;
+        // A server that died left its services; creating this node removed its ports. The
+        // status's publisher names the server's process before the server has said a word.
+        let Some(pid) = publisher_pid(&status_service) else {
             return Err(no_server());
-        }
+        };
         let status = status_service
             .subscriber_builder()
             .create()
-            .map_err(ipc_err("subscribe to the server's status"))?;
-        // The server hands its status to new subscribers within a few milliseconds (once
-        // the query it may be busy with is answered).
+            .map_err(ipc_err("subscribe to the server's status"))
+            .map_err(reach)?;
+        // The server hands its status to new subscribers within a few milliseconds, once
+        // the query it may be busy with is answered: a server that lives and says nothing
+        // in time is busy (or stopped), not gone.
         let server = loop {
             if let Some(sample) = status
                 .receive()
@@ -72,28 +100,37 @@ impl Connection {
             {
                 break *sample.payload();
             }
-            if Instant::now() >= deadline {
+            if !process_alive(pid) {
                 return Err(no_server());
+            }
+            if deadline.passed() {
+                return Err(ClientError::Timeout {
+                    name: name.to_string(),
+                    pid,
+                    waited: deadline.timeout,
+                });
             }
             std::thread::sleep(Duration::from_millis(1));
         };
         if !process_alive(server.pid) {
             return Err(no_server()); // the status a crashed server left
         }
-        let open = |e: transport::IpcError| match e {
-            transport::IpcError::Failed { .. } => no_server(),
-            other => ClientError::Service(other),
-        };
         let plan = services::plan_service(&node, name, Access::Open)
-            .map_err(open)?
-            .client_builder()
-            .create()
-            .map_err(ipc_err("create a plan client"))?;
+            .and_then(|service| {
+                service
+                    .client_builder()
+                    .create()
+                    .map_err(ipc_err("create a plan client"))
+            })
+            .map_err(reach)?;
         let wake_server = services::wake_service(&node, name, Access::Open)
-            .map_err(open)?
-            .notifier_builder()
-            .create()
-            .map_err(ipc_err("notify the server"))?;
+            .and_then(|service| {
+                service
+                    .notifier_builder()
+                    .create()
+                    .map_err(ipc_err("notify the server"))
+            })
+            .map_err(reach)?;
         let woken = services::client_wake_service(&node, name, client, Access::OpenOrCreate)?
             .listener_builder()
             .create()
@@ -111,13 +148,15 @@ impl Connection {
         })
     }
 
-    /// The newest status, checked to come from a live server.
+    /// The newest status, checked to come from a live server: a dead server's last status
+    /// stays in the service until a new one comes.
     pub fn status(&mut self) -> Result<ServerStatus, ClientError> {
         self.refresh_status()?;
+        self.check_alive()?;
         Ok(self.server)
     }
 
-    pub fn plan(&mut self, query: PlanQuery, deadline: Instant) -> Result<Answer, ClientError> {
+    pub fn plan(&mut self, query: PlanQuery, deadline: Deadline) -> Result<Answer, ClientError> {
         let pending = self
             .plan
             .send_copy(query)
@@ -155,7 +194,7 @@ impl Connection {
         &mut self,
         patch: MapPatch,
         cells: &[u8],
-        deadline: Instant,
+        deadline: Deadline,
     ) -> Result<ServerStatus, ClientError> {
         let expected = u64::from(patch.width) * u64::from(patch.height);
         if cells.len() as u64 != expected {
@@ -168,17 +207,29 @@ impl Connection {
         }
         if self.maps.is_none() {
             // Subscribed before the first patch goes out, so that no ack is missed.
-            let acks = services::ack_service(&self.node, &self.name, Access::Open)?
-                .subscriber_builder()
-                .create()
-                .map_err(ipc_err("subscribe to map patch acks"))?;
-            let patches = services::map_service(&self.node, &self.name, Access::Open)?
-                .publisher_builder()
-                .initial_max_slice_len(cells.len().max(1))
-                .allocation_strategy(AllocationStrategy::PowerOfTwo)
-                .backpressure_strategy(BackpressureStrategy::DiscardData)
-                .create()
-                .map_err(ipc_err("publish map patches"))?;
+            let full = |e: transport::IpcError| match e {
+                e if e.is_full() => full(&self.name, &e),
+                other => ClientError::Service(other),
+            };
+            let acks = services::ack_service(&self.node, &self.name, Access::Open)
+                .and_then(|service| {
+                    service
+                        .subscriber_builder()
+                        .create()
+                        .map_err(ipc_err("subscribe to map patch acks"))
+                })
+                .map_err(full)?;
+            let patches = services::map_service(&self.node, &self.name, Access::Open)
+                .and_then(|service| {
+                    service
+                        .publisher_builder()
+                        .initial_max_slice_len(cells.len().max(1))
+                        .allocation_strategy(AllocationStrategy::PowerOfTwo)
+                        .backpressure_strategy(BackpressureStrategy::DiscardData)
+                        .create()
+                        .map_err(ipc_err("publish map patches"))
+                })
+                .map_err(full)?;
             self.maps = Some(MapPorts { patches, acks });
         }
         let maps = self.maps.as_ref().expect("created just now");
@@ -230,8 +281,9 @@ impl Connection {
 
     /// Blocks until the server wakes this client (its answer or its ack is out), for at most
     /// the next liveness check or `deadline`.
-    fn wait_for_server(&self, deadline: Instant) -> Result<(), ClientError> {
+    fn wait_for_server(&self, deadline: Deadline) -> Result<(), ClientError> {
         let wait = deadline
+            .at
             .saturating_duration_since(Instant::now())
             .min(LIVENESS_CHECK);
         self.woken
@@ -252,22 +304,57 @@ impl Connection {
     }
 
     /// Fails when the server died or `deadline` has passed.
-    fn check_server(&mut self, deadline: Instant) -> Result<(), ClientError> {
+    fn check_server(&mut self, deadline: Deadline) -> Result<(), ClientError> {
         self.refresh_status()?;
-        if !process_alive(self.server.pid) {
-            return Err(ClientError::ServerDied {
-                name: self.name.clone(),
-                pid: self.server.pid,
-            });
-        }
-        if Instant::now() >= deadline {
+        self.check_alive()?;
+        if deadline.passed() {
             return Err(ClientError::Timeout {
                 name: self.name.clone(),
-                waited: deadline.elapsed(),
+                pid: self.server.pid,
+                waited: deadline.timeout,
             });
         }
         Ok(())
     }
+
+    fn check_alive(&self) -> Result<(), ClientError> {
+        if process_alive(self.server.pid) {
+            Ok(())
+        } else {
+            Err(ClientError::ServerDied {
+                name: self.name.clone(),
+                pid: self.server.pid,
+            })
+        }
+    }
+}
+
+/// The server `name` takes no more participants of the kind `error` says.
+fn full(name: &str, error: &transport::IpcError) -> ClientError {
+    ClientError::Full {
+        name: name.to_string(),
+        context: error.to_string(),
+    }
+}
+
+/// The process of a live publisher of the server's status (the server's), if any.
+fn publisher_pid(service: &services::StatusService) -> Option<u32> {
+    let mut found = None;
+    service.dynamic_config().list_publishers(|details| {
+        let pid = details
+            .node_id
+            .pid::<Ipc>()
+            .ok()
+            .and_then(|pid| u32::try_from(pid.value()).ok());
+        match pid {
+            Some(pid) if process_alive(pid) => {
+                found = Some(pid);
+                CallbackProgression::Stop
+            }
+            _ => CallbackProgression::Continue,
+        }
+    });
+    found
 }
 
 /// The answer from its header and payload, or the error it says.

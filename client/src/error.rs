@@ -13,8 +13,25 @@ pub enum ClientError {
     /// The server died while the call waited for it.
     #[error("the twinstar server `{name}` (pid {pid}) died during the call")]
     ServerDied { name: String, pid: u32 },
-    #[error("the twinstar server `{name}` did not answer within {waited:?}")]
-    Timeout { name: String, waited: Duration },
+    /// The server lives but did not answer in time: it is busy (with a long query) or
+    /// stopped.
+    #[error(
+        "the twinstar server `{name}` (pid {pid}) is running but did not answer within \
+         {waited:?} (busy with a long query, or stopped)"
+    )]
+    Timeout {
+        name: String,
+        pid: u32,
+        waited: Duration,
+    },
+    /// The server takes as many clients (or map publishers) as are connected already.
+    #[error(
+        "the twinstar server `{name}` is full: it takes {} client processes and {} map \
+         publishers at once ({context})",
+        twinstar_api::services::MAX_CLIENTS,
+        twinstar_api::services::MAX_MAP_PUBLISHERS
+    )]
+    Full { name: String, context: String },
     /// The server refused the query: a cell off the map or blocked, a value out of range.
     #[error("query refused: {0}")]
     Refused(String),
@@ -52,6 +69,7 @@ impl ClientError {
             self,
             ClientError::NoServer { .. }
                 | ClientError::ServerDied { .. }
+                | ClientError::Full { .. }
                 | ClientError::Timeout { .. }
                 | ClientError::Service(_)
                 | ClientError::Malformed(_)

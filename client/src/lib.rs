@@ -14,10 +14,10 @@
 mod connection;
 mod error;
 
-use connection::Connection;
+use connection::{Connection, Deadline};
 pub use error::ClientError;
 use std::sync::atomic::{AtomicU32, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 pub use twinstar_api::{
     Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, ServerStatus, SmoothChoice,
     Smoothing, Status, Units,
@@ -205,14 +205,14 @@ impl Client {
 
     /// The server's status: it is up, on which map version.
     pub fn status(&mut self) -> Result<ServerStatus, ClientError> {
-        let deadline = Instant::now() + self.timeout;
+        let deadline = Deadline::after(self.timeout);
         let result = self.connected(deadline).and_then(|c| c.status());
         self.keep_if_ok(result)
     }
 
     /// Plans `query` and waits for the answer.
     pub fn plan(&mut self, query: Query) -> Result<Answer, ClientError> {
-        let deadline = Instant::now() + self.timeout;
+        let deadline = Deadline::after(self.timeout);
         let wire = query.wire(self.id);
         let result = self
             .connected(deadline)
@@ -228,14 +228,14 @@ impl Client {
         patch: MapPatch,
         cells: &[u8],
     ) -> Result<ServerStatus, ClientError> {
-        let deadline = Instant::now() + self.timeout;
+        let deadline = Deadline::after(self.timeout);
         let result = self
             .connected(deadline)
             .and_then(|c| c.patch_map(patch, cells, deadline));
         self.keep_if_ok(result)
     }
 
-    fn connected(&mut self, deadline: Instant) -> Result<&mut Connection, ClientError> {
+    fn connected(&mut self, deadline: Deadline) -> Result<&mut Connection, ClientError> {
         if self.connection.is_none() {
             self.connection = Some(Connection::open(&self.name, self.id, deadline)?);
         }

@@ -117,7 +117,7 @@ def test_plans_through_a_running_server(server):
     assert status.map_version == 1
     walled = client.plan((2, 2), (60, 38))
     assert not walled.found and walled.map_version == 1 and walled.path == []
-    with pytest.raises(PatchRefused, match="not newer than the map's 1"):
+    with pytest.raises(PatchRefused, match="not the map's next version, 2"):
         client.patch_map(1, 30, 0, [[0, 0]] * 48)
     client.patch_map(2, 30, 0, [[0, 0]] * 48)
     assert client.plan((2, 2), (60, 38)).map_version == 2

@@ -57,11 +57,19 @@ pub fn take(
 
 /// Why `patch` cannot apply to `grid` at version `current`.
 fn check(patch: &MapPatch, cells: &[u8], grid: &Grid, current: u64) -> Result<(), String> {
-    if patch.version <= current {
-        return Err(format!(
-            "patch version {} is not newer than the map's {current}",
-            patch.version
-        ));
+    // The map's versions count its patches: one that skipped ahead (to u64::MAX, say) would
+    // leave no version for the next, and a patch made on an older map would undo one made
+    // since. A patch names the version it makes, the map's next.
+    let next = current.checked_add(1);
+    if Some(patch.version) != next {
+        return Err(match next {
+            Some(next) => format!(
+                "patch version {} is not the map's next version, {next} (the map is at \
+                 {current}: read the status and patch again)",
+                patch.version
+            ),
+            None => format!("the map is at version {current}, which has no next"),
+        });
     }
     let (x_end, y_end) = (
         u64::from(patch.x) + u64::from(patch.width),
@@ -150,7 +158,11 @@ mod tests {
     fn bad_patches_are_refused_with_the_value() {
         let grid = Grid::new(4, 3).unwrap();
         let refused = |p: MapPatch, cells: &[u8]| check(&p, cells, &grid, 5).unwrap_err();
-        assert!(refused(patch(5, 0, 0, 1, 1), &[0]).contains("not newer than the map's 5"));
+        assert!(refused(patch(5, 0, 0, 1, 1), &[0]).contains("not the map's next version, 6"));
+        // Skipping ahead would leave the map no next version; so would u64::MAX.
+        assert!(refused(patch(7, 0, 0, 1, 1), &[0]).contains("the map is at 5"));
+        assert!(refused(patch(u64::MAX, 0, 0, 1, 1), &[0]).contains("next version, 6"));
+        assert!(check(&patch(1, 0, 0, 1, 1), &[0], &grid, u64::MAX).is_err());
         assert!(
             refused(patch(6, 3, 0, 2, 1), &[0, 0]).contains("(3, 0) to (4, 0) leave the 4x3 map")
         );

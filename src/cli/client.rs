@@ -78,15 +78,16 @@ struct MapArgs {
     #[command(flatten)]
     server: Server,
     /// The rectangle's top left cell X,Y.
-    #[arg(long, value_parser = super::parse_cell)]
+    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true)]
     at: search::Cell,
-    /// The rectangle's width and height in cells, W,H.
-    #[arg(long, value_parser = super::parse_cell)]
+    /// The rectangle's width and height in cells, W,H; it must lie on the server's map.
+    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true)]
     size: search::Cell,
     /// What its cells become.
     #[arg(long, value_enum)]
     set: StateName,
-    /// The map version the patch makes; the server's current one plus one without it.
+    /// The map version the patch makes: the map's next (its current one plus one, the
+    /// default); any other is refused, so that a patch made on an older map undoes nothing.
     #[arg(long)]
     version: Option<u64>,
 }
@@ -214,11 +215,35 @@ fn answer_json(answer: &Answer) -> AnswerJson<'_> {
 
 fn patch(args: MapArgs) -> anyhow::Result<Exit> {
     let mut client = args.server.client()?;
+    let status = client.status()?;
+    let (width, height) = (args.size.x, args.size.y);
+    // Checked against the server's map before a cell is allocated: the server would refuse
+    // it, after a patch of up to 2^64 cells had been built and sent.
+    let (x_end, y_end) = (
+        u64::from(args.at.x) + u64::from(width),
+        u64::from(args.at.y) + u64::from(height),
+    );
+    if width == 0
+        || height == 0
+        || x_end > u64::from(status.width)
+        || y_end > u64::from(status.height)
+    {
+        anyhow::bail!(crate::exit::Usage::PatchOffMap {
+            at: args.at,
+            size: args.size,
+            width: status.width,
+            height: status.height,
+        });
+    }
     let version = match args.version {
         Some(version) => version,
-        None => client.status()?.map_version + 1,
+        None => status.map_version.checked_add(1).ok_or_else(|| {
+            anyhow::anyhow!(
+                "the map is at version {}, which has no next",
+                status.map_version
+            )
+        })?,
     };
-    let (width, height) = (args.size.x, args.size.y);
     let state = match args.set {
         StateName::Free => CellState::Free,
         StateName::Blocked => CellState::Blocked,

@@ -19,14 +19,17 @@ pub struct BenchArgs {
     /// every path).
     #[arg(long)]
     scen: PathBuf,
-    /// Ask this many queries, taking the file's scenarios in turn (spread over the file
-    /// when fewer); all of them once without it.
-    #[arg(long)]
-    queries: Option<usize>,
+    /// Ask this many queries (1 to 1,000,000), taking the file's scenarios in turn (spread
+    /// over the file when fewer); all of them once without it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_QUERIES))]
+    queries: Option<u32>,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
 }
+
+/// Most queries one run asks: each keeps its two latencies for the percentiles.
+const MAX_QUERIES: i64 = 1_000_000;
 
 /// What a run through the service measured.
 #[derive(Debug, serde::Serialize)]
@@ -69,13 +72,28 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         anyhow::bail!("{} has no scenarios", args.scen.display());
     };
     let grid = maps::movingai::read_map(&map_path)?;
+    let mut client = args.server.client()?;
+    let status = client.status()?;
+    if (status.width, status.height) != (grid.width(), grid.height()) {
+        anyhow::bail!(
+            "the server `{}` plans on a {}x{} map, and {} is a {}x{} map's: start it with \
+             `twinstar serve --name {} --map {}`",
+            client.name(),
+            status.width,
+            status.height,
+            args.scen.display(),
+            grid.width(),
+            grid.height(),
+            client.name(),
+            map_path.display()
+        );
+    }
     let all = select(&file, None);
-    let scenarios = match args.queries {
+    let scenarios = match args.queries.map(|n| n as usize) {
         Some(n) if n < all.len() => select(&file, Some(n)),
         Some(n) => all.iter().copied().cycle().take(n).collect(),
         None => all,
     };
-    let mut client = args.server.client()?;
     let (mut latency, mut server) = (Vec::new(), Vec::new());
     let mut mismatches = 0;
     let started = Instant::now();

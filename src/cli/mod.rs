@@ -74,6 +74,29 @@ enum Command {
     Tracker(worker::ChildOf),
 }
 
+/// The options given on the command line (not defaulted), of the command that runs.
+static GIVEN: std::sync::OnceLock<std::collections::HashSet<String>> = std::sync::OnceLock::new();
+
+/// Remembers which options of the command that runs the user gave, so that one that would
+/// not act can be refused ([`options::refuse_idle`]).
+pub fn remember_given(matches: &clap::ArgMatches) {
+    let mut leaf = matches;
+    while let Some((_, sub)) = leaf.subcommand() {
+        leaf = sub;
+    }
+    let given = leaf
+        .ids()
+        .filter(|id| leaf.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
+        .map(|id| id.to_string())
+        .collect();
+    let _ = GIVEN.set(given);
+}
+
+/// Whether the user gave the option whose field is `id` (`robot_radius`).
+fn given(id: &str) -> bool {
+    GIVEN.get().is_some_and(|given| given.contains(id))
+}
+
 pub fn run(cli: Cli) -> anyhow::Result<Exit> {
     if cli.command.starts_groups() {
         // Take over SIGINT and SIGTERM now, not when the group starts: one that comes while

@@ -262,18 +262,83 @@ impl CostArgs {
     }
 }
 
+/// What a command does with the robot and cost options, which decides which of them act.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Acting {
+    /// The path is smoothed (for `serve`: queries may ask for it).
+    pub smooth: bool,
+    /// The robot's run along it is simulated (for `serve`: queries may ask for it).
+    pub track: bool,
+    /// It plans on inflation costs (`--cost-weight`).
+    pub costs: bool,
+    /// It plans on a saved costmap as it is (`plan --costmap`).
+    pub saved_costmap: bool,
+}
+
+impl Acting {
+    /// Whether the map is grown by the robot's radius: for a smooth path, on costs, or
+    /// because the radius was given (a robot of that size, not a point).
+    pub(super) fn footprint(&self) -> bool {
+        self.smooth || self.costs || super::given("robot_radius")
+    }
+}
+
+/// Refuses an option the user gave that would not act with the others, naming what it
+/// needs: an option either acts or is refused.
+pub(super) fn refuse_idle(acting: Acting) -> Result<(), Usage> {
+    let inflation = if acting.saved_costmap {
+        Some("a saved costmap (--costmap) carries its own inflation")
+    } else if !acting.costs {
+        Some("it shapes the inflation costs, which only --cost-weight plans on: add --cost-weight")
+    } else {
+        None
+    };
+    let rules: [(&str, Option<&str>); 8] = [
+        (
+            "robot_radius",
+            (acting.saved_costmap && !acting.smooth).then_some(
+                "a saved costmap is planned on as it is (its inscribed cells are closed \
+                 already); the radius acts there only with --smooth",
+            ),
+        ),
+        (
+            "max_curvature",
+            (!acting.smooth).then_some("it shapes the smooth path: add --smooth"),
+        ),
+        ("speed", (!acting.track).then_some(TRACKING)),
+        ("max_angular_speed", (!acting.track).then_some(TRACKING)),
+        ("max_angular_accel", (!acting.track).then_some(TRACKING)),
+        ("control_period", (!acting.track).then_some(TRACKING)),
+        ("inflation_radius", inflation),
+        ("cost_scaling_factor", inflation),
+    ];
+    match rules
+        .into_iter()
+        .find_map(|(id, why)| why.filter(|_| super::given(id)).map(|why| (id, why)))
+    {
+        Some((id, why)) => Err(Usage::Idle {
+            option: format!("--{}", id.replace('_', "-")),
+            why,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Why a limit of the robot's run does nothing without one.
+const TRACKING: &str = "it is a limit of the simulated robot's run: add --track";
+
 /// How the planning map is made for these options, on a map of `resolution` metres a cell
-/// whose file gives `map_costs`: for the robot when its path is smoothed or costs are asked
-/// for (both plan for its footprint), on nav2's inflation of the obstacles for it (raised to
+/// whose file gives `map_costs`: for the robot's `footprint` (a smooth path, costs, or a
+/// radius given), on nav2's inflation of the obstacles for it (raised to
 /// the map's own costs) when costs are asked for, on the obstacles as they are otherwise.
 pub(super) fn map_spec(
     robot: &RobotArgs,
-    smooth: bool,
+    footprint: bool,
     costs: &CostArgs,
     map_costs: Option<CostLayer>,
     resolution: f64,
 ) -> anyhow::Result<MapSpec> {
-    if !smooth && costs.cost_weight.is_none() {
+    if !footprint && costs.cost_weight.is_none() {
         return Ok(MapSpec::point(resolution));
     }
     let robot = robot.robot(resolution)?;

@@ -2,8 +2,8 @@
 
 use super::plan_report::Report;
 use super::{
-    CostArgs, DEFAULT_COST_WEIGHT, PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg,
-    embedded_map, load_map, parse_cell, parse_point,
+    Acting, CostArgs, DEFAULT_COST_WEIGHT, PictureArgs, Queries, RobotArgs, SearchArgs, UnknownArg,
+    embedded_map, load_map, parse_cell, parse_point, refuse_idle,
 };
 use crate::exit::Exit;
 use anyhow::Context;
@@ -89,6 +89,13 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
     if !picture.wanted() {
         picture.png = Some(PathBuf::from(DEMO_PICTURE));
     }
+    let acting = Acting {
+        smooth: true,
+        track: true,
+        costs: args.costs.cost_weight.is_some(),
+        saved_costmap: false,
+    };
+    refuse_idle(acting)?;
     let job = Job {
         map: embedded_map(&args.robot.scale),
         costmap: None,
@@ -97,6 +104,7 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
         goal: DEFAULT_GOAL,
         smoothing: true,
         track: true,
+        footprint: true,
         json: false,
     };
     let options = Options {
@@ -126,10 +134,19 @@ struct Job {
     goal: Cell,
     smoothing: bool,
     track: bool,
+    /// The map is grown by the robot's radius ([`Acting::footprint`]).
+    footprint: bool,
     json: bool,
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
+    let acting = Acting {
+        smooth: args.smooth || args.track,
+        track: args.track,
+        costs: args.costs.cost_weight.is_some() || args.costmap.is_some(),
+        saved_costmap: args.costmap.is_some(),
+    };
+    refuse_idle(acting)?;
     let (map, costmap, map_name) = read_plan_map(&args)?;
     let embedded = args.map.is_none() && args.costmap.is_none();
     let start = query_cell(
@@ -152,8 +169,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         map_name,
         start,
         goal,
-        smoothing: args.smooth || args.track,
-        track: args.track,
+        smoothing: acting.smooth,
+        track: acting.track,
+        footprint: acting.footprint(),
         json: args.json,
     };
     let options = Options {
@@ -236,7 +254,7 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     } = job_map(&mut job, options)?;
     let (obstacles, frame) = (&job.map.grid, &job.map.frame);
     let robot = options.robot.robot(frame.resolution)?;
-    let for_robot = job.smoothing || map.weight.is_some();
+    let for_robot = job.footprint || map.weight.is_some();
     if for_robot {
         check_fits(&map.grid, &robot, start, goal)?;
     }
@@ -269,7 +287,7 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
         goal,
         heuristic,
         plan: &plan,
-        robot: job.smoothing.then_some(&robot),
+        robot: job.footprint.then_some(&robot),
         costs: weight.map(|weight| (weight, inflation)),
     };
     report.print(job.json)?;
@@ -310,7 +328,7 @@ fn job_map(job: &mut Job, options: Options<'_>) -> anyhow::Result<JobMap> {
     let (map_costs, resolution) = (job.map.costs.take(), job.map.frame.resolution);
     let spec = super::map_spec(
         options.robot,
-        job.smoothing,
+        job.footprint,
         options.costs,
         map_costs,
         resolution,

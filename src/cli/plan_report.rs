@@ -49,9 +49,13 @@ struct PlanJson<'a> {
     /// Centres of the start and goal cells in metres.
     start_m: [f64; 2],
     goal_m: [f64; 2],
-    /// Path cost in cells, and in metres; `null` without a path.
+    /// Path cost in cells, and in metres; `null` without a path. With costs the cost is
+    /// weighted (each move's length times 1 + W × cost / 252), and `cost_m` is it times
+    /// the resolution: a weighted figure in metre units, not a length (`length_m` is).
     cost: Option<f64>,
     cost_m: Option<f64>,
+    /// The path's length in metres; `null` without a path.
+    length_m: Option<f64>,
     /// The cost is provably optimal (admissible heuristic).
     optimal: bool,
     path: Vec<[u32; 2]>,
@@ -137,9 +141,8 @@ impl<'a> Report<'a> {
         let path = outcome.path.as_ref().map_or(&[][..], |p| &p.cells[..]);
         let title = match &outcome.path {
             Some(p) => format!(
-                "{name}: {start} to {goal}, cost {:.3} cells ({:.3} m), {} nodes expanded",
-                p.cost,
-                p.cost * frame.resolution,
+                "{name}: {start} to {goal}, {}, {} nodes expanded",
+                cost_text(p, frame.resolution, self.costs.is_some()),
                 outcome.expansions
             ),
             None => format!("{name}: {start} to {goal}, no path"),
@@ -198,6 +201,10 @@ impl<'a> Report<'a> {
             start_m: frame.cell_centre(start),
             goal_m: frame.cell_centre(goal),
             cost_m: outcome.path.as_ref().map(|p| p.cost * frame.resolution),
+            length_m: outcome
+                .path
+                .as_ref()
+                .map(|p| search::moves::path_length(&p.cells) * frame.resolution),
             path_m,
             width: planner.grid().width(),
             height: planner.grid().height(),
@@ -223,6 +230,25 @@ impl<'a> Report<'a> {
     }
 }
 
+/// A path's cost: its length in cells and metres, or on costs the weighted cost (which is
+/// no length) and the path's length.
+fn cost_text(path: &search::Path, resolution: f64, weighted: bool) -> String {
+    if weighted {
+        let length = search::moves::path_length(&path.cells);
+        format!(
+            "{:.6} weighted (length {length:.3} cells, {:.4} m)",
+            path.cost,
+            length * resolution
+        )
+    } else {
+        format!(
+            "{:.6} cells ({:.4} m at {resolution} m per cell)",
+            path.cost,
+            path.cost * resolution
+        )
+    }
+}
+
 /// The grid path, how it was found, and how long it took.
 fn print_outcome(report: &Report<'_>) {
     let Report {
@@ -242,11 +268,10 @@ fn print_outcome(report: &Report<'_>) {
     println!("query       {start} -> {goal} (({sx:.3}, {sy:.3}) -> ({gx:.3}, {gy:.3}) m)");
     match &outcome.path {
         Some(path) => {
+            let weighted = report.costs.is_some();
             println!(
-                "cost        {:.6} cells ({:.4} m at {} m per cell)",
-                path.cost,
-                path.cost * frame.resolution,
-                frame.resolution
+                "cost        {}",
+                cost_text(path, frame.resolution, weighted)
             );
             println!("path        {} cells", path.cells.len());
         }

@@ -7,7 +7,7 @@
 //! error line naming it, and the planner goes on; a worker that crashes is replaced and the
 //! query run again.
 
-use super::{CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
+use super::{Acting, CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, refuse_idle};
 use crate::exit::Exit;
 use clap::Args;
 use crossbeam_channel::RecvTimeoutError;
@@ -97,7 +97,21 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     };
     let (obstacles, frame, map_costs) = (map.grid, map.frame, map.costs);
     let resolution = frame.resolution;
-    let spec = super::map_spec(&args.robot, args.smooth, &args.costs, map_costs, resolution)?;
+    // Queries may ask a server started with --smooth for the smooth path and the run.
+    let acting = Acting {
+        smooth: args.smooth,
+        track: args.smooth,
+        costs: args.costs.cost_weight.is_some(),
+        saved_costmap: false,
+    };
+    refuse_idle(acting)?;
+    let spec = super::map_spec(
+        &args.robot,
+        acting.footprint(),
+        &args.costs,
+        map_costs,
+        resolution,
+    )?;
     let map = spec.build(&obstacles).map_err(crate::exit::Usage::from)?;
     let weighted = map.costs.as_ref().zip(map.weight);
     let mut planner = args
@@ -113,7 +127,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         };
         let served = server::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
-        return Ok(Exit::Success);
+        // It serves until Ctrl-C or SIGTERM, and says so as `serve` on its input does.
+        return Ok(Exit::Interrupted);
     }
     serve_stdin(&mut *planner, settings, &frame, args.paths)
 }

@@ -39,11 +39,12 @@ impl Server {
             .with_timeout(Duration::from_secs(60))
     }
 
-    /// Stops the server as Ctrl-C does and checks it left no worker and no group file.
+    /// Stops the server as Ctrl-C does and checks it left no worker and no group file, and
+    /// that it says it was interrupted (exit 130).
     pub fn stop(self) -> Output {
         self.run.signal(libc::SIGINT);
         let output = self.run.finish();
-        assert_eq!(output.status.code(), Some(0), "{output:?}");
+        assert_eq!(output.status.code(), Some(130), "{output:?}");
         output
     }
 }

@@ -26,6 +26,48 @@ pub enum IpcError {
 }
 
 impl IpcError {
+    /// Whether a service or port could not be reached because as many participants as it
+    /// takes are there already (its nodes, clients, publishers, subscribers, notifiers or
+    /// listeners): it exists and is full, which is not "gone".
+    pub fn is_full(&self) -> bool {
+        use iceoryx2::port::listener::ListenerCreateError as Listener;
+        use iceoryx2::port::notifier::NotifierCreateError as Notifier;
+        use iceoryx2::port::publisher::PublisherCreateError as Publisher;
+        use iceoryx2::port::subscriber::SubscriberCreateError as Subscriber;
+        use iceoryx2::service::builder::event::EventOpenError as Event;
+        use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenError as PubSub;
+        use iceoryx2::service::builder::request_response::RequestResponseOpenError as ReqRes;
+        use iceoryx2::service::port_factory::client::ClientCreateError as Client;
+        let IpcError::Failed { source, .. } = self else {
+            return false;
+        };
+        matches!(
+            source.downcast_ref::<ReqRes>(),
+            Some(ReqRes::ExceedsMaxNumberOfNodes)
+        ) || matches!(
+            source.downcast_ref::<PubSub>(),
+            Some(PubSub::ExceedsMaxNumberOfNodes)
+        ) || matches!(
+            source.downcast_ref::<Event>(),
+            Some(Event::ExceedsMaxNumberOfNodes)
+        ) || matches!(
+            source.downcast_ref::<Client>(),
+            Some(Client::ExceedsMaxSupportedClients)
+        ) || matches!(
+            source.downcast_ref::<Publisher>(),
+            Some(Publisher::ExceedsMaxSupportedPublishers)
+        ) || matches!(
+            source.downcast_ref::<Subscriber>(),
+            Some(Subscriber::ExceedsMaxSupportedSubscribers)
+        ) || matches!(
+            source.downcast_ref::<Notifier>(),
+            Some(Notifier::ExceedsMaxSupportedNotifiers)
+        ) || matches!(
+            source.downcast_ref::<Listener>(),
+            Some(Listener::ExceedsMaxSupportedListeners)
+        )
+    }
+
     /// The same error, saying which service it concerns.
     pub fn within(self, service: &str) -> Self {
         match self {

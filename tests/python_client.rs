@@ -1,9 +1,10 @@
 //! The Python client's own tests (`python/tests`, pytest) against this build's executable:
-//! the payload layouts against the Rust side's table, and plans through a real server.
+//! plans through a real server, refusals, threads, servers that die or stop.
 //!
 //! The interpreter is `TWINSTAR_PYTHON` (`.ci/run` makes a virtual environment with the
-//! package installed), or one this test makes once under `target/python-venv` with the
-//! package's dependencies from the Python registry.
+//! package built and installed), or one this test makes under `target/python-venv`, where
+//! it installs the package from `python/` on every run (maturin builds the Rust module;
+//! cargo rebuilds only what changed), so that the tests run the code as it is.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -19,9 +20,6 @@ fn python() -> Result<PathBuf, String> {
     }
     let venv = repository().join("target/python-venv");
     let python = venv.join("bin/python");
-    if python.exists() {
-        return Ok(python);
-    }
     let run = |command: &mut Command| -> Result<(), String> {
         let output = command.output().map_err(|e| format!("{command:?}: {e}"))?;
         if output.status.success() {
@@ -33,19 +31,12 @@ fn python() -> Result<PathBuf, String> {
             ))
         }
     };
-    run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
-    let installed = run(Command::new(&python).args([
-        "-m",
-        "pip",
-        "install",
-        "--quiet",
-        "iceoryx2==0.10.0",
-        "pytest",
-    ]));
-    if let Err(e) = installed {
-        let _ = std::fs::remove_dir_all(&venv);
-        return Err(e);
+    if !python.exists() {
+        run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
     }
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet"])
+        .arg(format!("{}[test]", repository().join("python").display())))?;
     Ok(python)
 }
 
@@ -67,11 +58,14 @@ fn python_client_tests_pass() {
             "-q",
             "-p",
             "no:cacheprovider",
-            "python/tests",
+            repository()
+                .join("python/tests")
+                .to_str()
+                .expect("a UTF-8 path"),
         ])
-        .current_dir(repository())
-        // The package's source, ahead of any installed copy.
-        .env("PYTHONPATH", repository().join("python"))
+        // Not from the repository's folder: `python/twinstar_client` there has no built
+        // module, and the installed package must be the one imported.
+        .current_dir(repository().join("target"))
         .env("TWINSTAR_BIN", env!("CARGO_BIN_EXE_twinstar"))
         .output()
         .unwrap();

@@ -7,6 +7,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use search::frame::MapFrame;
 use std::time::{Duration, Instant};
 use transport::ipc_err;
 use transport::process::process_alive;
@@ -178,7 +179,7 @@ impl Connection {
                         sent: payload.len(),
                     });
                 }
-                return answer(header, payload);
+                return answer(header, payload, &self.server);
             }
             let now = Instant::now();
             if now < spin_until {
@@ -357,8 +358,13 @@ fn publisher_pid(service: &services::StatusService) -> Option<u32> {
     found
 }
 
-/// The answer from its header and payload, or the error it says.
-fn answer(header: PlanAnswer, payload: &[Point]) -> Result<Answer, ClientError> {
+/// The answer from its header and payload, or the error it says; `server`'s frame places
+/// the path's cells in metres.
+fn answer(
+    header: PlanAnswer,
+    payload: &[Point],
+    server: &ServerStatus,
+) -> Result<Answer, ClientError> {
     match header.status()? {
         Status::Refused => return Err(ClientError::Refused(header.reason().to_string())),
         Status::Failed => return Err(ClientError::Failed(header.reason().to_string())),
@@ -389,9 +395,20 @@ fn answer(header: PlanAnswer, payload: &[Point]) -> Result<Answer, ClientError> 
             }),
         }),
     };
+    let frame = MapFrame {
+        resolution: server.resolution,
+        origin: server.origin,
+        height: server.height,
+        width: server.width,
+    };
+    let path: Vec<[u32; 2]> = cells.iter().map(|p| [p.x as u32, p.y as u32]).collect();
     Ok(Answer {
         smooth,
-        path: cells.iter().map(|p| [p.x as u32, p.y as u32]).collect(),
+        path_m: path
+            .iter()
+            .map(|&[x, y]| frame.cell_centre(search::Cell::new(x, y)))
+            .collect(),
+        path,
         status: header.status()?,
         map_version: header.map_version,
         cost: header.cost,

@@ -134,6 +134,8 @@ pub struct Answer {
     pub optimal: bool,
     /// The path's cells, start first; empty without a path.
     pub path: Vec<[u32; 2]>,
+    /// The centres of the path's cells in the map frame, metres.
+    pub path_m: Vec<[f64; 2]>,
     pub engine: EngineChoice,
     pub answered_by: Answerer,
     pub expansions: u64,

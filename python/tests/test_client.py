@@ -1,10 +1,10 @@
-"""The Python client against the Rust side: the payload layouts, and a real server.
+"""The Python client (the Rust client bound with PyO3) against a real server: answers,
+refusals of values it cannot send, threads, and servers that die or stop.
 
 `TWINSTAR_BIN` names the twinstar executable (the Rust test that runs these sets it).
 """
 
 import contextlib
-import ctypes
 import json
 import os
 import signal
@@ -13,7 +13,9 @@ import time
 
 import pytest
 
-from twinstar_client import Client, NoServer, PatchRefused, Refused, ServerDied, wire
+import threading
+
+from twinstar_client import Client, NoServer, PatchRefused, Refused, ServerDied, Timeout
 
 BIN = os.environ.get("TWINSTAR_BIN") or os.path.join(
     os.path.dirname(__file__), "..", "..", "target", "release", "twinstar"
@@ -22,23 +24,6 @@ BIN = os.environ.get("TWINSTAR_BIN") or os.path.join(
 
 def twinstar(*args):
     return subprocess.run([BIN, *args], capture_output=True, text=True, check=True).stdout
-
-
-def test_payload_layouts_and_codes_match_the_rust_side():
-    layout = json.loads(twinstar("client", "layout"))
-    assert set(layout["types"]) == set(wire.PAYLOADS)
-    for name, rust in layout["types"].items():
-        ours = wire.PAYLOADS[name]
-        assert ours.type_name() == rust["type_name"], name
-        assert ctypes.sizeof(ours) == rust["size"], name
-        assert ctypes.alignment(ours) == rust["align"], name
-        fields = [
-            (field, getattr(ours, field).offset, getattr(ours, field).size)
-            for field, _ in ours._fields_
-        ]
-        assert fields == [tuple(f) for f in rust["fields"]], name
-    assert layout["codes"] == wire.CODES
-    assert layout["reason_len"] == wire.REASON_LEN
 
 
 @contextlib.contextmanager
@@ -66,7 +51,16 @@ def serving(name, *args):
     finally:
         if process.poll() is None:
             process.send_signal(signal.SIGINT)
-            assert process.wait(timeout=30) == 0, process.stderr.read()
+            # An interrupted server says so (130), as every interrupted command does.
+            assert process.wait(timeout=30) == 130, process.stderr.read()
+
+
+@pytest.fixture(scope="module")
+def shared_server():
+    """A server on the embedded map for tests that change nothing on it."""
+    name = f"pyshared{os.getpid()}"
+    with serving(name) as process:
+        yield name, process
 
 
 @pytest.fixture
@@ -166,3 +160,112 @@ def test_the_readme_example_runs(server, capsys):
     assert printed[0].split()[1] == "0", printed  # planned on the map version 0
     assert printed[1] == "query refused: start (0, 0) is a blocked cell", printed
     assert Client(name).status().map_version == 1  # the example's wall went in
+
+
+def test_answers_carry_metres(shared_server):
+    name, _ = shared_server
+    client = Client(name, timeout=30)
+    status = client.status()
+    answer = client.plan((2, 2), (60, 38))
+    assert len(answer.path_m) == len(answer.path)
+    r = status.resolution
+    for (x, y), (mx, my) in zip(answer.path, answer.path_m):
+        assert (mx, my) == pytest.approx(((x + 0.5) * r, (status.height - y - 0.5) * r))
+    assert answer.length_m == pytest.approx(answer.cost_m)
+
+
+@pytest.mark.parametrize(
+    "call, error, says",
+    [
+        (lambda c: c.plan((5,), (60, 38)), ValueError, "start must be two numbers"),
+        (lambda c: c.plan((2, 2, 0), (60, 38)), ValueError, "start must be two numbers"),
+        (lambda c: c.plan((2**32 + 1, 2), (60, 38)), ValueError, "out of range (0 to 4294967295)"),
+        (lambda c: c.plan((-1, 2), (60, 38)), ValueError, "start's column = -1 is out of range"),
+        (lambda c: c.plan((2.5, 2), (60, 38)), TypeError, "must be a whole number, not 2.5"),
+        (lambda c: c.plan((True, 2), (60, 38)), TypeError, "not True"),
+        (lambda c: c.plan("ab", (60, 38)), ValueError, "start must be two numbers"),
+        (lambda c: c.plan((0.1, float("nan")), (1, 1), metres=True), ValueError, "not a finite number"),
+        (lambda c: c.plan((2**60 + 1, 0), (1, 1), metres=True), ValueError, "has no exact float"),
+        (lambda c: c.plan((2, 2), (60, 38), engine="dijkstra"), ValueError, "engine = \"dijkstra\": one of"),
+        (lambda c: c.plan((2, 2), (60, 38), heuristic="fast"), ValueError, "heuristic = \"fast\""),
+        (lambda c: c.plan((2, 2), (60, 38), smooth="yes"), ValueError, "smooth = \"yes\""),
+        (lambda c: c.plan((2, 2), (60, 38), speed=float("inf")), ValueError, "speed = inf"),
+        (lambda c: c.plan((2, 2), (60, 38), speed=-1), ValueError, "negative"),
+        (lambda c: c.plan((2, 2), (60, 38), sped=1), ValueError, "no robot limit \"sped\""),
+        (lambda c: c.patch_map(-1, 30, 0, [[1]]), ValueError, "version = -1 is out of range"),
+        (lambda c: c.patch_map(2**64, 30, 0, [[1]]), ValueError, "version = 18446744073709551616"),
+        (lambda c: c.patch_map(1, 2**32 + 1, 0, [[1]]), ValueError, "x = 4294967297 is out of range"),
+        (lambda c: c.patch_map(1, 30, 0, [[1, 2]]), ValueError, "cell (1, 0) of the patch is 2"),
+        (lambda c: c.patch_map(1, 30, 0, [[1, 1], [1]]), ValueError, "every row has the same length"),
+        (lambda c: c.patch_map(1, 30, 0, []), ValueError, "at least one cell"),
+    ],
+)
+def test_values_that_cannot_be_sent_exactly_are_refused(shared_server, call, error, says):
+    name, _ = shared_server
+    client = Client(name, timeout=30)
+    with pytest.raises(error) as raised:
+        call(client)
+    assert says in str(raised.value)
+    # Nothing was sent: the map is as it was.
+    assert client.status().map_version == 0
+
+
+def test_bad_timeouts_are_refused():
+    for timeout in [float("nan"), 0, -1, float("inf"), 1e300]:
+        with pytest.raises(ValueError):
+            Client("robot", timeout=timeout)
+
+
+def test_one_client_is_shared_by_threads(shared_server):
+    name, _ = shared_server
+    client = Client(name, timeout=30)
+    expected = client.plan((2, 2), (60, 38)).cost
+    costs, errors = [], []
+
+    def plan():
+        try:
+            for _ in range(50):
+                costs.append(client.plan((2, 2), (60, 38)).cost)
+        except Exception as error:  # noqa: BLE001 - the test reports any
+            errors.append(error)
+
+    threads = [threading.Thread(target=plan) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=60)
+    assert not errors, errors
+    assert costs == [expected] * 200
+
+
+def test_a_dead_servers_status_is_not_reported(server):
+    name, process = server
+    client = Client(name, timeout=5)
+    assert client.status().pid == process.pid
+    process.kill()
+    process.wait()
+    with pytest.raises((ServerDied, NoServer)):
+        client.status()
+
+
+def test_a_stopped_server_is_busy_not_gone(server):
+    name, process = server
+    process.send_signal(signal.SIGSTOP)
+    try:
+        with pytest.raises(Timeout, match=f"pid {process.pid}"):
+            Client(name, timeout=0.05).status()
+    finally:
+        process.send_signal(signal.SIGCONT)
+    assert Client(name, timeout=30).status().pid == process.pid
+
+
+def test_the_package_leaves_no_files_of_its_own(shared_server):
+    """The Rust client's files only: under the user's private folder and prefix."""
+    name, _ = shared_server
+    before = set(os.listdir("/dev/shm"))
+    client = Client(name, timeout=30)
+    client.plan((2, 2), (60, 38))
+    uid = os.geteuid()
+    for new in set(os.listdir("/dev/shm")) - before:
+        assert new.startswith(f"iox2_twinstar{uid}_"), new
+        assert os.stat(os.path.join("/dev/shm", new)).st_mode & 0o077 == 0, new

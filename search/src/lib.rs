@@ -18,6 +18,7 @@ pub mod bitgrid;
 pub mod costs;
 pub mod engine;
 pub mod error;
+pub mod frame;
 mod g_buckets;
 pub mod grid;
 pub mod heuristic;

@@ -31,6 +31,10 @@ pub struct ServiceBenchArgs {
     /// Queries each client process asks in the throughput runs.
     #[arg(long, default_value_t = 2000)]
     per_client: usize,
+    /// A Python with the package `twinstar_client` installed: its calls are timed too,
+    /// against the Rust client's.
+    #[arg(long, env = "TWINSTAR_PYTHON")]
+    python: Option<PathBuf>,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
@@ -54,6 +58,10 @@ struct Report {
     stdin_serve: Way,
     /// A `twinstar serve --name` process, through the Rust client.
     service: Way,
+    /// The same through the Python package (with --python).
+    python: Option<Way>,
+    /// The Python call's p50 over the Rust client's, microseconds.
+    python_added_p50_us: Option<Added>,
     /// The service's p50 over the group called in process, microseconds.
     service_added_p50_us: Added,
     /// Queries a second with 1, 2, 4 and 8 client processes at once.
@@ -64,6 +72,16 @@ struct Report {
 struct Added {
     trivial: f64,
     typical: f64,
+}
+
+impl Added {
+    /// How much more `way` takes than `base` at p50.
+    fn over(way: &Way, base: &Way) -> Self {
+        Self {
+            trivial: way.trivial_us.p50 - base.trivial_us.p50,
+            typical: way.typical_us.p50 - base.typical_us.p50,
+        }
+    }
 }
 
 /// The queries of a run: the trivial one asked `trivial` times, then the typical ones.
@@ -147,13 +165,12 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         serve.stop()?;
         way
     };
-    let (service, throughput) = through_the_service(&me, &map, &work, &args)?;
+    let (service, python, throughput) = through_the_service(&me, &map, &work, &args)?;
     let report = Report {
         scen: args.scen.clone(),
-        service_added_p50_us: Added {
-            trivial: service.trivial_us.p50 - group_in_process.trivial_us.p50,
-            typical: service.typical_us.p50 - group_in_process.typical_us.p50,
-        },
+        service_added_p50_us: Added::over(&service, &group_in_process),
+        python_added_p50_us: python.as_ref().map(|python| Added::over(python, &service)),
+        python,
         in_process,
         group_in_process,
         stdin_serve,
@@ -168,42 +185,90 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
     Ok(Exit::Success)
 }
 
-/// The workload through a server of this executable on `map`, from one client; then the
-/// throughput with 1 to 8 client processes.
+/// What went through the service: the Rust client's latency, Python's (with `--python`),
+/// and queries a second with 1, 2, 4 and 8 client processes.
+type Served = (Way, Option<Way>, Vec<(usize, f64)>);
+
+/// The workload through a server of this executable on `map`, from the Rust client and
+/// (with `--python`) from Python; then the throughput with 1 to 8 client processes.
 fn through_the_service(
     me: &Path,
     map: &Path,
     work: &Workload,
     args: &ServiceBenchArgs,
-) -> anyhow::Result<(Way, Vec<(usize, f64)>)> {
+) -> anyhow::Result<Served> {
     let name = format!("service-bench-{}", std::process::id());
     let mut server = start_server(me, &name, map)?;
-    let result = (|| -> anyhow::Result<(Way, Vec<(usize, f64)>)> {
+    let result = (|| -> anyhow::Result<Served> {
         let mut client = Client::new(&name)?.with_timeout(Duration::from_secs(60));
         let service = work.time(|s, g| {
             client.plan(Query::cells([s.x, s.y], [g.x, g.y]))?;
             Ok(())
         })?;
         drop(client);
+        let python = match &args.python {
+            Some(python) => Some(work.time_in_python(python, &name)?),
+            None => None,
+        };
         let throughput = [1, 2, 4, 8]
             .into_iter()
             .map(|k| Ok((k, throughput(me, &name, &args.scen, k, args.per_client)?)))
             .collect::<anyhow::Result<_>>()?;
-        Ok((service, throughput))
+        Ok((service, python, throughput))
     })();
     stop(&mut server)?;
     result
 }
 
+impl Workload {
+    /// Latency of each query from `python`'s `twinstar_client` to the server `name`.
+    fn time_in_python(&self, python: &Path, name: &str) -> anyhow::Result<Way> {
+        let as_list = |pairs: &mut dyn Iterator<Item = (Cell, Cell)>| -> Vec<[u32; 4]> {
+            pairs.map(|(s, g)| [s.x, s.y, g.x, g.y]).collect()
+        };
+        let queries = serde_json::json!({
+            "trivial": as_list(&mut std::iter::repeat_n(self.trivial, self.trivial_count)),
+            "typical": as_list(&mut self.typical.iter().copied()),
+        });
+        let file =
+            std::env::temp_dir().join(format!("twinstar-latency-{}.json", std::process::id()));
+        std::fs::write(&file, queries.to_string())
+            .with_context(|| format!("cannot write {}", file.display()))?;
+        let output = Command::new(python)
+            .args(["-m", "twinstar_client.latency", name])
+            .arg(&file)
+            .stdin(Stdio::null())
+            .output()
+            .with_context(|| format!("cannot run {}", python.display()));
+        let _ = std::fs::remove_file(&file);
+        let output = output?;
+        anyhow::ensure!(
+            output.status.success(),
+            "{} -m twinstar_client.latency failed: {}",
+            python.display(),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let mut timed: std::collections::HashMap<String, Vec<f64>> =
+            serde_json::from_slice(&output.stdout).context("the Python latencies")?;
+        let mut take = |kind: &str| Latency::of(timed.remove(kind).unwrap_or_default());
+        Ok(Way {
+            trivial_us: take("trivial"),
+            typical_us: take("typical"),
+        })
+    }
+}
+
 fn print_report(r: &Report) {
     println!("{}: latency in microseconds (p50 / p99)", r.scen.display());
     println!("{:<22} {:>20} {:>20}", "", "trivial", "typical");
-    for (name, way) in [
-        ("in process (1 search)", &r.in_process),
-        ("group, in process", &r.group_in_process),
-        ("serve on stdin", &r.stdin_serve),
-        ("service", &r.service),
-    ] {
+    let ways = [
+        ("in process (1 search)", Some(&r.in_process)),
+        ("group, in process", Some(&r.group_in_process)),
+        ("serve on stdin", Some(&r.stdin_serve)),
+        ("service (Rust client)", Some(&r.service)),
+        ("service (Python)", r.python.as_ref()),
+    ];
+    for (name, way) in ways.into_iter().filter_map(|(n, w)| Some((n, w?))) {
         let cell = |l: &Latency| format!("{:.1} / {:.1}", l.p50, l.p99);
         println!(
             "{name:<22} {:>20} {:>20}",
@@ -215,6 +280,12 @@ fn print_report(r: &Report) {
         "the service adds {:.1} us (trivial) and {:.1} us (typical) at p50 to the group in process",
         r.service_added_p50_us.trivial, r.service_added_p50_us.typical
     );
+    if let Some(added) = &r.python_added_p50_us {
+        println!(
+            "a Python call adds {:.1} us (trivial) and {:.1} us (typical) at p50 to the Rust client's",
+            added.trivial, added.typical
+        );
+    }
     for (clients, qps) in &r.throughput {
         println!("throughput with {clients} client process(es): {qps:.0} queries/s");
     }
@@ -293,14 +364,17 @@ fn start_server(me: &Path, name: &str, map: &Path) -> anyhow::Result<Child> {
     }
 }
 
-/// Stops the server as Ctrl-C does.
+/// Stops the server as Ctrl-C does; it says it was interrupted (130).
 fn stop(server: &mut Child) -> anyhow::Result<()> {
     // SAFETY: kill has no memory preconditions; the pid is our own child, not yet reaped.
     unsafe {
         libc::kill(server.id() as i32, libc::SIGINT);
     }
     let status = server.wait()?;
-    anyhow::ensure!(status.success(), "the server failed: {status}");
+    anyhow::ensure!(
+        status.code() == Some(crate::exit::Exit::Interrupted as i32),
+        "the server failed: {status}"
+    );
     Ok(())
 }
 

@@ -18,6 +18,8 @@ use std::path::Path;
 pub struct SavedCostmap {
     pub frame: MapFrame,
     pub values: Vec<u8>,
+    /// What the reader ignored in the YAML file, for the user to hear.
+    pub warnings: Vec<String>,
 }
 
 /// costmap_2d's values of the special cells.
@@ -72,6 +74,7 @@ pub fn read_costmap(path: &Path) -> Result<SavedCostmap, LoadError> {
             width,
         },
         values,
+        warnings: meta.warnings(path),
     })
 }
 

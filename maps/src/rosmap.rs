@@ -60,11 +60,12 @@ pub struct LoadedMap {
     /// Which cells are of unknown occupancy, row by row from the top left (maps that can
     /// say so: map_server maps and images), whatever the planner takes them for.
     pub unknown: Option<Vec<bool>>,
+    /// What the reader ignored in the file, for the user to hear.
+    pub warnings: Vec<String>,
 }
 
 /// The fields of a map_server YAML file.
 #[derive(Debug, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
 struct RosYaml {
     image: String,
     resolution: f64,
@@ -75,6 +76,9 @@ struct RosYaml {
     free_thresh: f64,
     #[serde(default)]
     mode: Option<String>,
+    /// Keys map_server does not know: it ignores them, and so does this reader (saying so).
+    #[serde(flatten)]
+    unknown: std::collections::BTreeMap<String, serde::de::IgnoredAny>,
 }
 
 /// `negate` is 0/1 in most files and a boolean in some.
@@ -102,6 +106,7 @@ pub fn read_ros_map(path: &Path, unknown: Unknown) -> Result<LoadedMap, LoadErro
         grid,
         costs: meta.thresholds.scale.then_some(costs),
         unknown: Some(unknown),
+        warnings: meta.warnings(path),
     })
 }
 
@@ -113,6 +118,21 @@ pub struct RosMeta {
     pub resolution: f64,
     pub origin: [f64; 3],
     pub thresholds: Thresholds,
+    /// The keys it ignored, as map_server does.
+    pub ignored_keys: Vec<String>,
+}
+
+impl RosMeta {
+    /// What the user should hear of the file at `path`: the keys it ignored.
+    pub fn warnings(&self, path: &Path) -> Vec<String> {
+        let warn = |key: &String| {
+            format!(
+                "{}: ignored the key `{key}`, which map_server does not know (it ignores it too)",
+                path.display()
+            )
+        };
+        self.ignored_keys.iter().map(warn).collect()
+    }
 }
 
 /// Parses and checks map_server YAML text; `path` names the file in errors and anchors the
@@ -205,6 +225,7 @@ pub fn parse_ros_yaml(text: &str, path: &Path) -> Result<RosMeta, LoadError> {
             negate,
             scale,
         },
+        ignored_keys: yaml.unknown.into_keys().collect(),
     })
 }
 
@@ -220,6 +241,7 @@ pub fn read_image_map(
         grid,
         costs: None,
         unknown: Some(unknown),
+        warnings: Vec::new(),
     })
 }
 
@@ -240,7 +262,7 @@ fn read_image_grid(
 
 /// A PGM or PNG image file's pixels.
 pub fn read_image(path: &Path) -> Result<image::RgbaImage, LoadError> {
-    let open = || std::fs::File::open(path).map(std::io::BufReader::new);
+    let open = || crate::text::open_file(path).map(std::io::BufReader::new);
     decode_image(open, path)
 }
 
@@ -423,6 +445,7 @@ pub fn load_map(
                 grid,
                 costs: None,
                 unknown: None,
+                warnings: Vec::new(),
             })
         }
     }

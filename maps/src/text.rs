@@ -20,7 +20,7 @@ pub fn read_text(path: &Path, what: &'static str, limit: u64) -> Result<String, 
         source,
     };
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
+    open_file(path)
         .and_then(|file| file.take(limit + 1).read_to_end(&mut bytes))
         .map_err(io)?;
     if bytes.len() as u64 > limit {
@@ -38,4 +38,27 @@ pub fn read_text(path: &Path, what: &'static str, limit: u64) -> Result<String, 
             kind: ParseErrorKind::NotText,
         }
     })
+}
+
+/// Opens `path` to read, refusing a FIFO or a socket: opening a FIFO waits, with no end and
+/// deaf to Ctrl-C, until something writes to it, and neither holds a map. The open itself
+/// does not wait (`O_NONBLOCK`, which does nothing to files and devices).
+pub fn open_file(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)?;
+    let kind = file.metadata()?.file_type();
+    let refused = if kind.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if kind.is_socket() {
+        "a socket"
+    } else {
+        return Ok(file);
+    };
+    Err(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!("it is {refused}, not a file"),
+    ))
 }

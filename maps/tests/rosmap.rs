@@ -180,7 +180,6 @@ fn malformed_yaml_is_refused_naming_the_file_line_and_value() {
             &yaml("m.pgm", "mode: raw\n"),
             "bad.yaml:7: field `mode`: `raw`",
         ),
-        (&yaml("m.pgm", "colour: 3\n"), "colour"),
         ("image: m.pgm\nresolution: 0.1\n", "origin"),
         (&yaml("missing.pgm", ""), "missing.pgm"),
     ];
@@ -188,6 +187,35 @@ fn malformed_yaml_is_refused_naming_the_file_line_and_value() {
         let message = error_of(dir.path(), text);
         assert!(message.contains(expected), "{text:?}: {message}");
     }
+}
+
+/// nav2's map_server reads the keys it knows and ignores the others; so does this reader,
+/// and it says which it ignored.
+#[test]
+fn unknown_yaml_keys_are_ignored_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "m.pgm", &pgm(&[&[255, 0]]));
+    let path = write(
+        dir.path(),
+        "extra.yaml",
+        yaml(
+            "m.pgm",
+            "colour: 3\nsaved_by: {tool: map_saver, version: 2}\n",
+        )
+        .as_bytes(),
+    );
+    let map = read_ros_map(&path, Unknown::Blocked).unwrap();
+    assert_eq!(passable(&map), [[true, false]]);
+    assert_eq!(map.warnings.len(), 2, "{:?}", map.warnings);
+    assert!(
+        map.warnings[0].contains("extra.yaml: ignored the key `colour`"),
+        "{:?}",
+        map.warnings
+    );
+    assert!(map.warnings[1].contains("`saved_by`"), "{:?}", map.warnings);
+    // A key given twice is still refused.
+    let twice = yaml("m.pgm", "resolution: 0.2\n");
+    assert!(!error_of(dir.path(), &twice).is_empty());
 }
 
 #[test]

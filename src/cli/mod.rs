@@ -187,6 +187,13 @@ enum UnknownArg {
 
 /// Reads `path` (Moving AI, map_server YAML, or a PNG/PGM image), refusing a `--resolution`
 /// that contradicts the map's own.
+/// Tells the user what the map's reader ignored.
+fn warn_of(map: &LoadedMap) {
+    for warning in &map.warnings {
+        eprintln!("twinstar: warning: {warning}");
+    }
+}
+
 fn load_map(
     path: &Path,
     unknown: UnknownArg,
@@ -197,6 +204,7 @@ fn load_map(
         UnknownArg::Free => Unknown::Free,
     };
     let map = maps::rosmap::load_map(path, unknown, resolution)?;
+    warn_of(&map);
     if let Some(r) = resolution
         && r != map.frame.resolution
     {

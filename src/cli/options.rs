@@ -366,6 +366,7 @@ pub(super) fn embedded_map(scale: &ScaleArg) -> LoadedMap {
         frame,
         costs: None,
         unknown: None,
+        warnings: Vec::new(),
     }
 }
 

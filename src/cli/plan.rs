@@ -229,7 +229,9 @@ fn read_plan_map(args: &PlanArgs) -> anyhow::Result<(LoadedMap, Option<CostGrid>
         frame: saved.frame,
         costs: None,
         unknown: None,
+        warnings: saved.warnings,
     };
+    super::warn_of(&map);
     Ok((map, Some(split), path.display().to_string()))
 }
 

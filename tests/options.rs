@@ -133,3 +133,32 @@ fn a_weighted_cost_is_not_printed_as_metres() {
     let plain = json(&twinstar(&["plan", "--json"]));
     assert!((plain["cost_m"].as_f64().unwrap() - plain["length_m"].as_f64().unwrap()).abs() < 1e-9);
 }
+
+/// A control step longer than the whole path (10 m/s held for 10 s): the robot's start is
+/// no arrival, and a robot that flies off the path is reported as not at the goal.
+#[test]
+fn a_coarse_controller_does_not_arrive_where_it_starts() {
+    let out = twinstar(&[
+        "plan",
+        "--json",
+        "--track",
+        "--speed",
+        "10",
+        "--control-period",
+        "10",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let tracking = &json(&out)["smooth"]["tracking"];
+    assert!(
+        tracking["trajectory"].as_array().unwrap().len() > 1,
+        "{tracking}"
+    );
+    assert_ne!(tracking["time_to_goal"], 0.0, "{tracking}");
+    if let Some(time) = tracking["time_to_goal"].as_f64() {
+        // Arrived only if a step took it to the goal.
+        assert!(
+            time >= 10.0 && tracking["cross_track_max"].as_f64().unwrap() < 1.0,
+            "{tracking}"
+        );
+    }
+}

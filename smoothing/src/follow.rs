@@ -92,6 +92,24 @@ fn project(samples: &[[f64; 4]], from: usize, x: f64, y: f64) -> Projection {
     })
 }
 
+/// How near the goal (cells) the robot must come to have arrived, at least: its radius, when
+/// larger. A step must take it there (within half a step of the goal, for short steps), or
+/// it must run past the path's end that near the goal; one that flies past the end farther
+/// to the side has not arrived.
+pub const ARRIVAL: f64 = 0.5;
+
+/// The distance from `goal` to the chord the robot moved along from `from` to `to`.
+fn passed_within(goal: [f64; 2], from: [f64; 2], to: [f64; 2]) -> f64 {
+    let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((goal[0] - from[0]) * dx + (goal[1] - from[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (goal[0] - from[0] - t * dx).hypot(goal[1] - from[1] - t * dy)
+}
+
 /// Most control steps one simulation runs (its trajectory then holds about 48 MB): a robot
 /// that would need more (a long path, a slow robot, a short control period) stops there and
 /// is reported as not at the goal.
@@ -120,6 +138,7 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
     // Three times the nominal time, and never more than MAX_STEPS steps.
     let time_limit = (3.0 * length / v + 60.0).min(MAX_STEPS as f64 * dt);
     let (k_d, k_theta) = (1.0 / SETTLING_LENGTH.powi(2), 2.0 / SETTLING_LENGTH);
+    let reach = robot.radius_cells().max(ARRIVAL);
     let (mut x, mut y, mut theta, mut omega) = (x0, y0, heading0, 0.0f64);
     let (mut t, mut index) = (0.0, 0usize);
     let (mut sum_sq, mut max_err, mut max_heading, mut steps) = (0.0, 0.0f64, 0.0f64, 0usize);
@@ -135,7 +154,17 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
         max_err = max_err.max(p.offset.abs());
         max_heading = max_heading.max(heading_error.abs());
         steps += 1;
-        if p.at_end || (x - goal[0]).hypot(y - goal[1]) <= v * dt / 2.0 {
+        // Where the robot starts does not count: only a step it made can reach the goal
+        // (a step longer than the path once "arrived" before the robot moved).
+        let arrived = match trajectory.len() {
+            1 => p.at_end && length == 0.0,
+            n => {
+                let [_, fx, fy, _] = trajectory[n - 2];
+                let near = passed_within([goal[0], goal[1]], [fx, fy], [x, y]);
+                near <= reach.min(v * dt / 2.0) || (p.at_end && near <= reach)
+            }
+        };
+        if arrived {
             time_to_goal = Some(t);
             break;
         }
@@ -234,6 +263,27 @@ mod tests {
         kinked.extend((1..=50).map(|i| [5.0, i as f64 * 0.1, PI / 2.0, 0.0]));
         assert_eq!(fastest_within(&kinked, &robot, 0.1), 0.0);
         assert!(fastest_within(&kinked, &robot, 3.0) > 0.0);
+    }
+
+    /// A control step longer than the path: the start is no arrival (it was, when the goal
+    /// lay within half a step), and a robot that flies past a turn never arrives.
+    #[test]
+    fn a_step_longer_than_the_path_does_not_arrive_where_it_starts() {
+        let mut kinked = line(50);
+        kinked.extend((1..=50).map(|i| [5.0, i as f64 * 0.1, PI / 2.0, 0.0]));
+        let coarse = Robot {
+            speed: 10.0,
+            control_period: 10.0,
+            ..Robot::default()
+        };
+        let run = follow(&kinked, &coarse);
+        assert_ne!(run.time_to_goal, Some(0.0), "{:?}", run.trajectory);
+        assert!(run.trajectory.len() > 1);
+        // On a straight line the first step runs past the end: it arrives then.
+        let run = follow(&line(100), &coarse);
+        assert_eq!(run.time_to_goal, Some(10.0));
+        // A path of one point is reached where it starts.
+        assert_eq!(follow(&line(0), &coarse).time_to_goal, Some(0.0));
     }
 
     /// A robot started off the path converges back onto it.

@@ -95,3 +95,61 @@ fn a_converted_map_is_planned_on_at_its_new_scale() {
         "{fine} against {coarse} cells"
     );
 }
+
+/// Values cost-bench cannot measure with are refused (exit 2) before anything is allocated,
+/// and a weight prints as a number a table can hold.
+#[test]
+fn cost_bench_refuses_what_it_cannot_measure_and_prints_weights_compactly() {
+    for (args, says) in [
+        (
+            vec!["--queries", "1000000000"],
+            "1000000000 is not in 1..=100000",
+        ),
+        (vec!["--queries", "0"], "0 is not in 1..=100000"),
+        (
+            vec!["--shortcut-tolerance", "nan"],
+            "shortcut tolerance NaN is outside",
+        ),
+        (
+            vec!["--robot-radius", "nan"],
+            "robot radius NaN m is outside",
+        ),
+    ] {
+        let output = twinstar(&[&["cost-bench"][..], &args].concat());
+        assert_eq!(code(&output), 2, "{args:?}: {}", stderr(&output));
+        assert!(stderr(&output).contains(says), "{}", stderr(&output));
+    }
+    let output = twinstar(&["cost-bench", "--weights", "0,1e-300", "--queries", "10"]);
+    assert_eq!(code(&output), 0, "{}", stderr(&output));
+    let text = common::stdout(&output);
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("1e-300"))
+        .unwrap_or_else(|| panic!("no row of weight 1e-300: {text}"));
+    assert!(row.len() < 200, "{row}");
+    assert!(!text.contains("NaN"), "{text}");
+}
+
+/// `convert` writes the image and its YAML or neither: an image without its YAML is no map.
+#[test]
+fn convert_leaves_nothing_when_it_cannot_write_the_yaml() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("map.yaml");
+    std::fs::create_dir(&yaml).unwrap(); // a YAML path that cannot be written
+    let output = twinstar(&["convert", "--out", yaml.to_str().unwrap()]);
+    assert_eq!(code(&output), 1, "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("cannot write"),
+        "{}",
+        stderr(&output)
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        [std::ffi::OsString::from("map.yaml")],
+        "left behind: {left:?}"
+    );
+}

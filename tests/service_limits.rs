@@ -188,6 +188,22 @@ fn the_shell_client_refuses_bad_values_with_their_reason() {
             "is not a server name",
         ),
     ];
+    // A query from a cell to itself: a path of one cell, of length 0 (not -0).
+    let same = run(&[
+        "plan",
+        "--name",
+        &server.name,
+        "--start",
+        "2,2",
+        "--goal",
+        "2,2",
+    ]);
+    assert_eq!(same.status.code(), Some(0), "{same:?}");
+    let said = String::from_utf8_lossy(&same.stdout);
+    assert!(
+        said.contains("\"length_m\":0.0") && !said.contains("-0.0"),
+        "{said}"
+    );
     for (output, expected) in cases {
         assert_eq!(output.status.code(), Some(2), "{output:?}");
         let said = String::from_utf8_lossy(&output.stderr);

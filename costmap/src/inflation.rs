@@ -30,6 +30,8 @@ pub enum InflationError {
     Scaling(f64),
     #[error("--inflation-radius {0} m is not a positive number of metres")]
     Radius(f64),
+    #[error("the robot's radius {0} m is not a positive number of metres")]
+    Inscribed(f64),
 }
 
 impl Inflation {
@@ -43,6 +45,9 @@ impl Inflation {
     }
 
     pub fn check(&self) -> Result<(), InflationError> {
+        if !(self.inscribed_radius.is_finite() && self.inscribed_radius > 0.0) {
+            return Err(InflationError::Inscribed(self.inscribed_radius));
+        }
         if !(self.inflation_radius.is_finite() && self.inflation_radius > 0.0) {
             return Err(InflationError::Radius(self.inflation_radius));
         }

@@ -35,9 +35,11 @@ pub fn path_costs(
             let length = search::moves::path_length(pair) * resolution;
             length * 0.5 * (f64::from(layer.cost(a)) + f64::from(layer.cost(b)))
         })
-        .sum();
+        .fold(0.0, |a, b| a + b); // from +0: a path of one cell has no moves
+
     let min_clearance_m = cells.iter().map(clearance).fold(f64::INFINITY, f64::min);
-    let mean_clearance_m = cells.iter().map(clearance).sum::<f64>() / cells.len().max(1) as f64;
+    let mean_clearance_m =
+        cells.iter().map(clearance).fold(0.0, |a, b| a + b) / cells.len().max(1) as f64;
     PathCosts {
         length_m,
         cost_integral,

@@ -33,14 +33,44 @@ pub fn write_ros_map(grid: &Grid, frame: &MapFrame, yaml: &Path) -> Result<(), W
          negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n",
         frame.resolution
     );
-    let write = |path: &Path, bytes: &[u8]| {
-        std::fs::write(path, bytes).map_err(|source| WriteError {
-            path: path.to_path_buf(),
-            source,
-        })
+    write_both([(&image, &pgm), (yaml, text.as_bytes())])
+}
+
+/// Writes both files or neither: each goes to a temporary file beside it first, and is
+/// renamed into place once both are written; on a failure what was written is removed
+/// (an image without its YAML is no map).
+fn write_both(files: [(&Path, &[u8]); 2]) -> Result<(), WriteError> {
+    let error = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| WriteError { path, source }
     };
-    write(&image, &pgm)?;
-    write(yaml, text.as_bytes())
+    let temporary = |path: &Path| {
+        let mut name = path.as_os_str().to_owned();
+        name.push(format!(".tmp{}", std::process::id()));
+        std::path::PathBuf::from(name)
+    };
+    let temporaries = files.map(|(path, _)| temporary(path));
+    let clean = |paths: &[&Path]| {
+        for path in paths {
+            let _ = std::fs::remove_file(path);
+        }
+    };
+    for ((path, bytes), temporary) in files.iter().zip(&temporaries) {
+        if let Err(e) = std::fs::write(temporary, bytes) {
+            clean(&[&temporaries[0], &temporaries[1]]);
+            return Err(error(path)(e));
+        }
+    }
+    let [(image, _), (yaml, _)] = files;
+    if let Err(e) = std::fs::rename(&temporaries[0], image) {
+        clean(&[&temporaries[0], &temporaries[1]]);
+        return Err(error(image)(e));
+    }
+    if let Err(e) = std::fs::rename(&temporaries[1], yaml) {
+        clean(&[image, &temporaries[1]]);
+        return Err(error(yaml)(e));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

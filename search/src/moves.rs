@@ -282,7 +282,8 @@ pub fn path_length(cells: &[Cell]) -> f64 {
     cells
         .windows(2)
         .map(|m| f64::from(m[0].x.abs_diff(m[1].x)).hypot(f64::from(m[0].y.abs_diff(m[1].y))))
-        .sum()
+        // From +0: `sum` of no moves is -0, which a path of one cell would print as `-0.0`.
+        .fold(0.0, |a, b| a + b)
 }
 
 pub fn is_move_allowed(grid: &Grid, rules: MoveRules, from: Cell, to: Cell) -> bool {

@@ -33,26 +33,37 @@ pub struct CostBenchArgs {
           value_parser = |s: &str| super::COST_WEIGHT.parse(s))]
     weights: Vec<f64>,
     /// The robot's radius, metres (nav2's inscribed radius).
-    #[arg(long, value_name = "METRES", default_value_t = 0.2)]
+    #[arg(long, value_name = "METRES", default_value_t = 0.2,
+          value_parser = |s: &str| smoothing::robot::RADIUS.parse(s))]
     robot_radius: f64,
     #[arg(long, value_name = "METRES", default_value_t = 0.55)]
     inflation_radius: f64,
     #[arg(long, value_name = "PER_METRE", default_value_t = 10.0)]
     cost_scaling_factor: f64,
-    /// Queries a map, spread evenly over its scenario file (or drawn at random on the
-    /// warehouse).
-    #[arg(long, value_name = "N", default_value_t = 100)]
-    queries: usize,
+    /// Queries a map (1 to 100,000), spread evenly over its scenario file (or drawn at
+    /// random on the warehouse).
+    #[arg(long, value_name = "N", default_value_t = 100,
+          value_parser = clap::value_parser!(u32).range(1..=MAX_QUERIES))]
+    queries: u32,
     /// The engine of the unweighted runs (weight 0); weighted ones run A*.
     #[arg(long, value_parser = super::engine_arg(), default_value = "jps+")]
     engine: search::Engine,
     /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
-    #[arg(long, value_name = "FRACTION", default_value_t = smoothing::costs::DEFAULT_TOLERANCE)]
+    #[arg(long, value_name = "FRACTION", default_value_t = smoothing::costs::DEFAULT_TOLERANCE,
+          help = SHORTCUT_TOLERANCE.help("How much more than the cells it replaces a smoothing shortcut may cost, a fraction"),
+          value_parser = |s: &str| SHORTCUT_TOLERANCE.parse(s))]
     shortcut_tolerance: f64,
     /// Print the reports as JSON.
     #[arg(long)]
     json: bool,
 }
+
+/// Most queries a map is asked: every query is planned at every weight and smoothed.
+const MAX_QUERIES: i64 = 100_000;
+
+/// A shortcut may cost from nothing more to ten times the cells it replaces.
+const SHORTCUT_TOLERANCE: search::range::Range =
+    search::range::Range::new("shortcut tolerance", 0.0, 10.0, "");
 
 /// The embedded warehouse's scale: its 64 x 48 cells are a 16 x 12 m floor.
 const WAREHOUSE_CELL: f64 = 0.25;
@@ -99,14 +110,15 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
         },
         shortcut_tolerance: args.shortcut_tolerance,
     };
-    let mut cases = vec![warehouse(args.resolution, args.queries)?];
+    let queries = args.queries as usize;
+    let mut cases = vec![warehouse(args.resolution, queries)?];
     let folder = std::env::temp_dir().join(format!("twinstar-cost-bench-{}", std::process::id()));
     std::fs::create_dir_all(&folder)
         .with_context(|| format!("cannot make {}", folder.display()))?;
     let converted = args
         .maps
         .iter()
-        .map(|source| converted_case(source, &folder, args.resolution, args.queries))
+        .map(|source| converted_case(source, &folder, args.resolution, queries))
         .collect::<anyhow::Result<Vec<_>>>();
     let _ = std::fs::remove_dir_all(&folder);
     cases.extend(converted?);
@@ -213,23 +225,32 @@ fn print_report(report: &CostReport) {
         "us/query",
         "smooth/grid cost, keys a path"
     );
+    // A figure with nothing to measure (a ratio to a baseline of 0) shows as "-".
+    let f = |value: f64, precision: usize| {
+        if value.is_finite() {
+            format!("{value:.precision$}")
+        } else {
+            "-".to_string()
+        }
+    };
     for row in &report.rows {
+        let s = &row.smoothing;
         println!(
-            "  {:>6}  {:>14.3} ({:>5.2})  {:>14.3} / {:>5.3}  {:>8.1} ({:>6.1})  {:>14.1} ({:>5.2})  {:>9.1}  {:>5.2} {:>5.1} (unchecked {:>4.2} {:>5.1})",
-            row.weight,
-            row.mean_clearance_m,
-            row.mean_clearance_ratio,
-            row.mean_min_clearance_m,
-            row.lowest_clearance_m,
-            100.0 * row.length_increase,
-            100.0 * row.max_length_increase,
-            row.mean_cost_integral,
-            row.cost_integral_ratio,
-            row.mean_us,
-            row.smoothing.cost_ratio,
-            row.smoothing.key_points,
-            row.smoothing.cost_ratio_unchecked,
-            row.smoothing.key_points_unchecked
+            "  {:>6}  {:>14} ({:>5})  {:>14} / {:>5}  {:>8} ({:>6})  {:>14} ({:>5})  {:>9}  {:>5} {:>5} (unchecked {:>4} {:>5})",
+            search::range::show(row.weight),
+            f(row.mean_clearance_m, 3),
+            f(row.mean_clearance_ratio, 2),
+            f(row.mean_min_clearance_m, 3),
+            f(row.lowest_clearance_m, 3),
+            f(100.0 * row.length_increase, 1),
+            f(100.0 * row.max_length_increase, 1),
+            f(row.mean_cost_integral, 1),
+            f(row.cost_integral_ratio, 2),
+            f(row.mean_us, 1),
+            f(s.cost_ratio, 2),
+            f(s.key_points, 1),
+            f(s.cost_ratio_unchecked, 2),
+            f(s.key_points_unchecked, 1)
         );
     }
 }

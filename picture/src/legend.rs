@@ -1,12 +1,22 @@
-//! The legend under the map.
+//! The legend under the map, and the room it takes.
 
 use crate::Scene;
 use crate::colours::*;
 use std::fmt::Write as _;
 
-/// The legend under the map, at `at`.
-pub fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
-    let (x0, y0) = at;
+/// What the legend shows: swatches of cells (two a row), lines, and whether the meeting
+/// node is drawn.
+struct Entries<'a> {
+    items: Vec<(String, &'a str)>,
+    lines: Vec<(&'a str, &'a str, bool)>,
+    meet: bool,
+}
+
+/// Row height and the space under the map before the first row, pixels.
+const ROW: f64 = 16.0;
+const ABOVE: f64 = 26.0;
+
+fn entries<'a>(scene: &Scene<'_>) -> Entries<'a> {
     let mut items: Vec<(String, &str)> = vec![(hex(BLOCKED), "obstacle"), (hex(FREE), "free")];
     if scene.grown.is_some() {
         items.push((hex(MARGIN_CELL), "too close for the robot's centre"));
@@ -32,8 +42,24 @@ pub fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
             lines.push((RUN, "simulated robot", false));
         }
     }
+    let meet = scene.explored.is_some_and(|e| e.meet.is_some());
+    Entries { items, lines, meet }
+}
+
+/// The height the legend takes under the map, its last row and a margin included: every
+/// row is inside the picture, however many there are.
+pub fn height(scene: &Scene<'_>) -> f64 {
+    let e = entries(scene);
+    let rows = e.items.len().div_ceil(2) + e.lines.len() + 1 + usize::from(e.meet);
+    ABOVE + ROW * rows as f64 + 12.0
+}
+
+/// The legend under the map, whose bottom left corner is `under`.
+pub fn legend(svg: &mut String, under: (f64, f64), scene: &Scene<'_>) {
+    let (x0, y0) = (under.0, under.1 + ABOVE);
+    let Entries { items, lines, meet } = entries(scene);
     for (i, (colour, label)) in items.iter().enumerate() {
-        let (x, y) = (x0 + 250.0 * (i % 2) as f64, y0 + 16.0 * (i / 2) as f64);
+        let (x, y) = (x0 + 250.0 * (i % 2) as f64, y0 + ROW * (i / 2) as f64);
         let _ = writeln!(
             svg,
             r##"<rect x="{x}" y="{y}" width="12" height="12" fill="{colour}" stroke="#888888"/><text x="{}" y="{}" font-size="11">{label}</text>"##,
@@ -43,7 +69,7 @@ pub fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
     }
     let rows = items.len().div_ceil(2) as f64;
     for (i, (colour, label, dashed)) in lines.iter().enumerate() {
-        let y = y0 + 16.0 * (rows + i as f64) + 6.0;
+        let y = y0 + ROW * (rows + i as f64) + 6.0;
         let dash = if *dashed {
             r#" stroke-dasharray="4 3""#
         } else {
@@ -57,7 +83,7 @@ pub fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
             y + 4.0
         );
     }
-    let y = y0 + 16.0 * (rows + lines.len() as f64) + 6.0;
+    let y = y0 + ROW * (rows + lines.len() as f64) + 6.0;
     let _ = writeln!(
         svg,
         r##"<circle cx="{}" cy="{y}" r="5" fill="{START}"/><text x="{}" y="{}" font-size="11">start</text><circle cx="{}" cy="{y}" r="5" fill="{GOAL}"/><text x="{}" y="{}" font-size="11">goal{}; blue lines: the map frame, metres</text>"##,
@@ -73,8 +99,8 @@ pub fn legend(svg: &mut String, at: (f64, f64), scene: &Scene<'_>) {
             ""
         }
     );
-    if scene.explored.is_some_and(|e| e.meet.is_some()) {
-        let y = y + 16.0;
+    if meet {
+        let y = y + ROW;
         let _ = writeln!(
             svg,
             r#"<path d="M {a} {b} L {c} {y} L {a} {d} L {e} {y} Z" fill="{MEET}"/><text x="{t}" y="{ty}" font-size="11">meeting node</text>"#,

@@ -64,8 +64,48 @@ pub enum PictureError {
 }
 
 const MARGIN: f64 = 20.0;
-const TITLE_HEIGHT: f64 = 34.0;
-const LEGEND_HEIGHT: f64 = 138.0;
+/// The title's font size and line height, pixels; the first line's baseline.
+const TITLE_SIZE: f64 = 17.0;
+const TITLE_LINE: f64 = 22.0;
+const TITLE_BASELINE: f64 = 26.0;
+/// The width of a character of the title, at most, as a share of its font size (bold sans
+/// serif averages about 0.6), so that a wrapped line always fits.
+const TITLE_CHAR: f64 = 0.62;
+
+/// The embedded typeface every picture's text is drawn with, so that a PNG looks the same on
+/// every machine, fonts installed or not (Ubuntu Light, under the Ubuntu Font Licence).
+const FONT: &[u8] = epaint_default_fonts::UBUNTU_LIGHT;
+const FONT_FAMILY: &str = "Ubuntu";
+
+/// `title` in lines of at most `width` pixels, broken between words (a word longer than a
+/// line is broken where the line ends).
+fn wrap(title: &str, width: f64) -> Vec<String> {
+    let per_line = ((width / (TITLE_SIZE * TITLE_CHAR)) as usize).max(8);
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in title.split_whitespace() {
+        let mut word: Vec<char> = word.chars().collect();
+        while !word.is_empty() {
+            let used = line.chars().count();
+            let room = per_line.saturating_sub(used + usize::from(used > 0));
+            if word.len() <= room {
+                if used > 0 {
+                    line.push(' ');
+                }
+                line.extend(word.drain(..));
+            } else if used > 0 {
+                lines.push(std::mem::take(&mut line));
+            } else {
+                line.extend(word.drain(..per_line));
+                lines.push(std::mem::take(&mut line));
+            }
+        }
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
 
 fn points(points: impl Iterator<Item = (f64, f64)>) -> String {
     let mut text = String::new();
@@ -98,17 +138,25 @@ pub fn svg(scene: &Scene<'_>, options: Options) -> Result<String, PictureError> 
         0.0
     };
     let width = MARGIN * 2.0 + map_w.max(560.0) + plots_w;
-    let height = TITLE_HEIGHT + MARGIN + (map_h + LEGEND_HEIGHT).max(plots_h) + MARGIN;
-    let (mx, my) = (MARGIN, TITLE_HEIGHT + MARGIN);
+    let title = wrap(&scene.title, width - 2.0 * MARGIN);
+    let title_height = TITLE_BASELINE + 8.0 + TITLE_LINE * (title.len() - 1) as f64;
+    let legend_height = legend::height(scene);
+    let height = title_height + MARGIN + (map_h + legend_height).max(plots_h) + MARGIN;
+    let (mx, my) = (MARGIN, title_height + MARGIN);
     let mut svg = String::new();
-    let _ = write!(
+    let _ = writeln!(
         svg,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="DejaVu Sans, Helvetica, Arial, sans-serif">
-<rect width="100%" height="100%" fill="#f7f7f7"/>
-<text x="{MARGIN}" y="26" font-size="17" font-weight="bold">{}</text>
-"##,
-        escape(&scene.title)
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="{FONT_FAMILY}, DejaVu Sans, Helvetica, Arial, sans-serif">
+<rect width="100%" height="100%" fill="#f7f7f7"/>"##
     );
+    for (i, line) in title.iter().enumerate() {
+        let y = TITLE_BASELINE + TITLE_LINE * i as f64;
+        let _ = writeln!(
+            svg,
+            r#"<text x="{MARGIN}" y="{y}" font-size="{TITLE_SIZE}" font-weight="bold">{}</text>"#,
+            escape(line)
+        );
+    }
     let (raster, raster_w, raster_h) = raster::map_raster(scene, &view)?;
     let raster = base64::engine::general_purpose::STANDARD.encode(raster);
     // The raster's pixels may cover a little more than the view (a last partial block).
@@ -190,7 +238,7 @@ pub fn svg(scene: &Scene<'_>, options: Options) -> Result<String, PictureError> 
             r#"<circle cx="{x:.2}" cy="{y:.2}" r="{dot:.2}" fill="{colour}" stroke="white" stroke-width="1.5"/>"#
         );
     }
-    legend::legend(&mut svg, (mx, my + map_h + 26.0), scene);
+    legend::legend(&mut svg, (mx, my + map_h), scene);
     if let Some((outcome, robot)) = plotted {
         plots(
             &mut svg,
@@ -282,12 +330,18 @@ pub fn write_svg(path: &Path, scene: &Scene<'_>, options: Options) -> Result<(),
     })
 }
 
-/// Writes the picture as PNG (the SVG rendered by resvg, with the system's fonts).
-pub fn write_png(path: &Path, scene: &Scene<'_>, options: Options) -> Result<(), PictureError> {
-    let text = svg(scene, options)?;
+/// The SVG `text` laid out for rendering, its text in the embedded typeface.
+fn png_tree(text: &str) -> Result<resvg::usvg::Tree, PictureError> {
     let mut usvg_options = resvg::usvg::Options::default();
-    usvg_options.fontdb_mut().load_system_fonts();
-    let tree = resvg::usvg::Tree::from_str(&text, &usvg_options).map_err(PictureError::Layout)?;
+    let fonts = usvg_options.fontdb_mut();
+    fonts.load_font_data(FONT.to_vec());
+    fonts.set_sans_serif_family(FONT_FAMILY);
+    resvg::usvg::Tree::from_str(text, &usvg_options).map_err(PictureError::Layout)
+}
+
+/// Writes the picture as PNG: the SVG rendered by resvg with the embedded typeface alone.
+pub fn write_png(path: &Path, scene: &Scene<'_>, options: Options) -> Result<(), PictureError> {
+    let tree = png_tree(&svg(scene, options)?)?;
     let size = tree.size().to_int_size();
     let mut pixmap =
         resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or(PictureError::NoArea)?;
@@ -300,4 +354,115 @@ pub fn write_png(path: &Path, scene: &Scene<'_>, options: Options) -> Result<(),
         path: path.to_path_buf(),
         source: std::io::Error::other(e),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The number after `name="` in `element`.
+    fn number(element: &str, name: &str) -> f64 {
+        let at = element.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+        let rest = &element[at..];
+        rest[..rest.find('"').unwrap()].parse().unwrap()
+    }
+
+    /// A scene with every legend row there is but the smooth path's, and a long title.
+    fn crowded<'a>(
+        grid: &'a Grid,
+        frame: &'a MapFrame,
+        unknown: &'a [bool],
+        explored: &'a Explored,
+    ) -> Scene<'a> {
+        Scene {
+            title: "a very long title with the map's file name, the query, its cost in cells \
+                    and metres, how many nodes were expanded, and more words than any picture \
+                    of a small map is wide: /home/robot/maps/warehouse_floor_2_after_refit.yaml"
+                .to_string(),
+            obstacles: grid,
+            frame,
+            unknown: Some(unknown),
+            grown: Some(grid),
+            start: Cell::new(0, 0),
+            goal: Cell::new(9, 7),
+            path: &[],
+            explored: Some(explored),
+            smooth: None,
+            robot: None,
+            costs: None,
+        }
+    }
+
+    /// Every text of the picture, title lines and legend rows, lies inside it.
+    #[test]
+    fn long_titles_wrap_and_every_legend_row_is_inside_the_picture() {
+        let grid = Grid::new(10, 8).unwrap();
+        let frame = MapFrame::at_origin(&grid, 0.05);
+        let mut unknown = vec![false; 80];
+        unknown[5] = true;
+        let explored = Explored {
+            forward: vec![Cell::new(1, 1)],
+            backward: vec![Cell::new(2, 2)],
+            meet: Some(Cell::new(2, 2)),
+        };
+        let scene = crowded(&grid, &frame, &unknown, &explored);
+        let svg = svg(&scene, Options::default()).unwrap();
+        let header = &svg[..svg.find('>').unwrap()];
+        let (width, height) = (number(header, "width"), number(header, "height"));
+        let texts: Vec<&str> = svg.split("<text").skip(1).collect();
+        assert!(texts.len() > 10);
+        let mut title_lines = 0;
+        for text in &texts {
+            let (x, y) = (number(text, "x"), number(text, "y"));
+            assert!(
+                x >= 0.0 && x < width && y > 0.0 && y <= height - 4.0,
+                "{text} in {width}x{height}"
+            );
+            if text.contains("font-size=\"17\"") {
+                title_lines += 1;
+                let chars = text[text.find('>').unwrap() + 1..text.find("</text>").unwrap()]
+                    .chars()
+                    .count();
+                assert!(
+                    x + chars as f64 * TITLE_SIZE * TITLE_CHAR <= width,
+                    "{text}"
+                );
+            }
+        }
+        assert!(title_lines >= 2, "{svg}");
+        assert_eq!(wrap(&scene.title, 1e6).len(), 1);
+        // Nothing is lost: the lines hold every character of the title, in order.
+        let kept: String = wrap(&scene.title, 200.0)
+            .concat()
+            .split_whitespace()
+            .collect();
+        assert_eq!(kept, scene.title.split_whitespace().collect::<String>());
+    }
+
+    /// The PNG's text is drawn with the embedded typeface: no system font is needed.
+    #[test]
+    fn png_text_needs_no_system_font() {
+        let grid = Grid::new(10, 8).unwrap();
+        let frame = MapFrame::at_origin(&grid, 0.05);
+        let unknown = vec![false; 80];
+        let explored = Explored {
+            forward: Vec::new(),
+            backward: Vec::new(),
+            meet: None,
+        };
+        let scene = crowded(&grid, &frame, &unknown, &explored);
+        let tree = png_tree(&svg(&scene, Options::default()).unwrap()).unwrap();
+        fn glyphs(group: &resvg::usvg::Group) -> usize {
+            group
+                .children()
+                .iter()
+                .map(|node| match node {
+                    resvg::usvg::Node::Group(g) => glyphs(g),
+                    resvg::usvg::Node::Text(t) => t.flattened().children().len(),
+                    _ => 0,
+                })
+                .sum()
+        }
+        assert!(glyphs(tree.root()) > 10);
+    }
 }

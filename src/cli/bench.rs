@@ -5,8 +5,8 @@ use crate::exit::Exit;
 use bench::{self, BenchReport, Mismatch};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use maps::movingai::ScenarioFile;
 use maps::movingai::read_scenarios;
+use maps::movingai::{Scenario, ScenarioFile};
 use planner::InProcessPlanner;
 use planner::Settings;
 use planner::planning_map::MapSpec;
@@ -123,8 +123,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     };
     let mut planner = args.search.planner(grid, Queries::Many)?;
     let scenarios = bench::select(&file, args.limit);
-    let bar = progress_bar(&args.scen, scenarios.len());
-    let mut progress = || bar.inc(1);
+    let bar = progress_bar(&args.scen, &scenarios);
+    // Called once per scenario, in their order (also when --compare takes them in chunks).
+    let mut work = scenarios.iter().map(|s| work_of(s));
+    let mut progress = || bar.inc(work.next().unwrap_or(1));
     let summary = if args.compare {
         let mut contenders: Vec<bench::Contender> = (in_process.iter_mut())
             .map(|(planner, settings)| bench::Contender {
@@ -181,11 +183,23 @@ fn baselines(
         .collect()
 }
 
-/// A bar of `len` scenarios of the file `scen`.
-fn progress_bar(scen: &Path, len: usize) -> ProgressBar {
-    let style = ProgressStyle::with_template("{prefix} {wide_bar} {pos}/{len} ({eta})")
+/// The work a scenario is counted as, for the time left: the square of its optimal length
+/// (cells), as a best-first search explores a region about the path whose width grows with
+/// its length. Scenario files put their long queries last, so counting queries said "13 s
+/// left" at 45 % and again at 87 % of a run, and counting length alone "17 s" at a quarter
+/// of a minute's run.
+fn work_of(scenario: &Scenario) -> u64 {
+    let length = scenario.optimal_length.clamp(0.0, 1e6);
+    1 + (length * length) as u64
+}
+
+/// A bar over `scenarios` of the file `scen`, by their work; it shows the share done and
+/// the time left.
+fn progress_bar(scen: &Path, scenarios: &[&Scenario]) -> ProgressBar {
+    let style = ProgressStyle::with_template("{prefix} {wide_bar} {percent:>3}% ({eta} left)")
         .expect("valid progress template");
-    let bar = ProgressBar::new(len as u64).with_style(style);
+    let total = scenarios.iter().map(|s| work_of(s)).sum();
+    let bar = ProgressBar::new(total).with_style(style);
     let name = scen.file_name().map(|n| n.to_string_lossy().into_owned());
     bar.set_prefix(name.unwrap_or_default());
     bar

@@ -23,9 +23,11 @@ pub(super) struct SearchArgs {
     /// Distance estimate guiding the search.
     #[arg(long, value_parser = heuristic_arg(), default_value = "octile")]
     pub(super) heuristic: Heuristic,
-    /// Search engine. `jps`, jump point search, is the default: it runs where it gives A*'s
-    /// answers (8-connected moves without corner cutting; octile, euclidean or chebyshev
-    /// heuristic; the optimal stopping rule) and A* runs elsewhere. `astar` always runs A*.
+    /// Search engine: `jps`, jump point search with scans (the default of `plan` and `demo`),
+    /// `jps+`, the same search reading jumps from tables built once (the default of `bench`
+    /// and `serve`), or `astar`. Jump point search runs where it gives A*'s answers
+    /// (8-connected moves without corner cutting; octile, euclidean or chebyshev heuristic;
+    /// the optimal stopping rule) and A* runs elsewhere.
     #[arg(long, value_parser = engine_arg())]
     pub(super) engine: Option<Engine>,
     /// 8-connected moves (diagonals cost sqrt 2) or 4-connected.
@@ -181,7 +183,7 @@ pub(super) enum ConnectivityArg {
 pub(super) enum Mode {
     /// Bidirectional search by a forward and a backward worker process per pair.
     Group,
-    /// Single-process A* in this process.
+    /// One search (the engine chosen, jump point search by default) in this process.
     Inproc,
 }
 

@@ -21,7 +21,8 @@ pub enum Exit {
     BadUsage = 2,
     /// A map or scenario file is missing or malformed, or a map size is out of range.
     BadInput = 3,
-    /// Start or goal outside the map or on a blocked cell.
+    /// Start or goal outside the map, in an obstacle or unknown space, or where the robot
+    /// does not fit.
     BadQuery = 4,
     /// The goal cannot be reached from the start.
     NoPath = 5,
@@ -88,7 +89,7 @@ pub fn classify(error: &anyhow::Error) -> Exit {
         if cause.is::<LoadError>() || cause.is::<GridError>() {
             return Exit::BadInput;
         }
-        if cause.is::<QueryError>() {
+        if cause.is::<QueryError>() || cause.is::<planner::ends::EndError>() {
             return Exit::BadQuery;
         }
         // A server's planning error is transparent: it is not among the causes itself.

@@ -179,7 +179,7 @@ fn bad_queries_exit_4_and_name_the_cell() {
     let map = write(dir.path(), "m.map", MAP);
     let map = map.to_str().unwrap();
     let out = plan_on(map, "2,0", "0,0", &[]);
-    assert_fails(&out, 4, "start (2, 0) is a blocked cell");
+    assert_fails(&out, 4, "start (2, 0) is in an obstacle");
     let out = plan_on(map, "0,0", "6,1", &[]);
     assert_fails(&out, 4, "goal (6, 1) is outside the 6x4 map");
 }
@@ -440,7 +440,7 @@ fn bad_robot_values_are_refused() {
     assert_fails(&out, 2, "more than 64");
     // A robot too big for the start cell's surroundings: exit 4, saying why.
     let out = twinstar(&["plan", "--smooth", "--robot-radius", "0.5"]);
-    assert_fails(&out, 4, "does not fit");
+    assert_fails(&out, 4, "of an obstacle: the robot does not fit there");
 }
 
 /// `bench --smooth --track` on a generated map: every planned path is smoothed without a

@@ -104,3 +104,35 @@ fn unknown_yaml_keys_are_warned_of_and_the_map_is_read() {
         stderr(&out)
     );
 }
+
+/// A start in unknown space is refused as such (not as "a blocked cell"), in the metres the
+/// user gave.
+#[test]
+fn an_end_in_unknown_space_is_said_to_be() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three pixels: free, unknown (grey 128: occupancy 0.5), free.
+    std::fs::write(dir.path().join("u.pgm"), b"P5\n3 1\n255\n\xff\x80\xff").unwrap();
+    let yaml = dir.path().join("u.yaml");
+    std::fs::write(
+        &yaml,
+        "image: u.pgm\nresolution: 1.0\norigin: [0, 0, 0]\nnegate: 0\n\
+         occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let yaml = yaml.to_str().unwrap();
+    let out = twinstar(&[
+        "plan",
+        "--map",
+        yaml,
+        "--start-m",
+        "1.5,0.5",
+        "--goal",
+        "2,0",
+    ]);
+    assert_eq!(code(&out), 4, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("start (1.5, 0.5) m (cell (1, 0)) is in unknown space"),
+        "{}",
+        stderr(&out)
+    );
+}

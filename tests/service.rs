@@ -54,7 +54,7 @@ fn the_rust_client_plans_through_a_running_server() {
         match client.plan(Query::cells([0, 0], [goal.x, goal.y])) {
             Err(ClientError::Refused(reason)) => {
                 assert!(
-                    reason.contains("start (0, 0) is a blocked cell"),
+                    reason.contains("start (0, 0) is in an obstacle"),
                     "{reason}"
                 )
             }

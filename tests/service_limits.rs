@@ -248,3 +248,41 @@ fn client_bench_is_bounded_and_checks_the_map() {
     assert!(said.contains("plans on a 64x48 map"), "{said}");
     server.stop();
 }
+
+/// A start or goal the server cannot use is refused saying what closes it, in the units
+/// the query gave: an obstacle, or (on a server for a robot) the robot's radius.
+#[test]
+fn refusals_say_what_closes_an_end_in_the_units_given() {
+    let grid = maps::default_map::default_map();
+    let server = Server::start("reasons", &["--smooth", "--robot-radius", "0.05"]);
+    let mut client = server.client();
+    let refused = |client: &mut Client, query| match client.plan(query) {
+        Err(ClientError::Refused(reason)) => reason,
+        other => panic!("{other:?}"),
+    };
+    let goal = [60, 38];
+    let said = refused(&mut client, Query::cells([0, 0], goal));
+    assert_eq!(said, "start (0, 0) is in an obstacle");
+    // Cell (0, 47) (the bottom left corner) in metres, at 0.05 m a cell.
+    let said = refused(&mut client, Query::metres([0.01, 0.01], [3.025, 0.475]));
+    assert_eq!(
+        said,
+        "start (0.01, 0.01) m (cell (0, 47)) is in an obstacle"
+    );
+    // A free cell beside an obstacle: open on the map, closed to the robot's centre.
+    let beside = (0..grid.height())
+        .flat_map(|y| (0..grid.width()).map(move |x| search::Cell::new(x, y)))
+        .find(|&c| {
+            grid.is_passable(c) && c.x > 0 && !grid.is_passable(search::Cell::new(c.x - 1, c.y))
+        })
+        .unwrap();
+    let said = refused(&mut client, Query::cells(goal, [beside.x, beside.y]));
+    assert_eq!(
+        said,
+        format!(
+            "goal {beside} is within the robot's radius (0.05 m) of an obstacle: the robot \
+             does not fit there"
+        )
+    );
+    server.stop();
+}

@@ -3,6 +3,7 @@
 //! this process ([`InProcessPlanner`]), and the map it plans on, made one way everywhere ([`planning_map`]). The
 //! process group (`coordinator`) is another `Planner`.
 
+pub mod ends;
 mod error;
 mod in_process;
 mod planner;

@@ -104,7 +104,7 @@ def test_plans_through_a_running_server(server):
     assert client.plan(centre((2, 2)), centre((60, 38)), metres=True).path == answer.path
     astar = client.plan((2, 2), (60, 38), engine="astar")
     assert astar.engine == "astar" and astar.cost == pytest.approx(answer.cost, abs=1e-9)
-    with pytest.raises(Refused, match=r"start \(0, 0\) is a blocked cell"):
+    with pytest.raises(Refused, match=r"start \(0, 0\) is in an obstacle"):
         client.plan((0, 0), (60, 38))
     # A wall across the map, then the same query finds no path on version 1.
     status = client.patch_map(1, 30, 0, [[1, 1]] * 48)
@@ -158,7 +158,7 @@ def test_the_readme_example_runs(server, capsys):
     exec(example.replace('Client("robot"', f'Client("{name}"'), {})
     printed = capsys.readouterr().out.splitlines()
     assert printed[0].split()[1] == "0", printed  # planned on the map version 0
-    assert printed[1] == "query refused: start (0, 0) is a blocked cell", printed
+    assert printed[1] == "query refused: start (0, 0) is in an obstacle", printed
     assert Client(name).status().map_version == 1  # the example's wall went in
 
 

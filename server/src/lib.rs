@@ -63,13 +63,15 @@ pub enum ServeError {
     Inflation(costmap::InflationError),
 }
 
-/// Serves `planner`, whose map was made from `obstacles` lying at `frame` by the options'
+/// Serves `planner`, whose map was made from `obstacles` (of which `unknown` says which
+/// cells are of unknown occupancy, when the map says) lying at `frame` by the options'
 /// [`MapSpec`], with the traversal `costs` it made when it has costs, until
 /// Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every request taken is
 /// answered, a failure with its reason.
 pub fn serve(
     planner: &mut dyn Serve,
     mut obstacles: Grid,
+    mut unknown: Option<Vec<bool>>,
     mut costs: Option<CostLayer>,
     frame: MapFrame,
     options: &ServeOptions,
@@ -97,6 +99,7 @@ pub fn serve(
             waiting: &mut waiting,
             frame: &frame,
             obstacles: &obstacles,
+            unknown: unknown.as_deref(),
             costs: costs.as_ref(),
             options,
             map_version: status.map_version,
@@ -123,7 +126,12 @@ pub fn serve(
         if let Some(e) = broken {
             return Err(e.into());
         }
-        let taken = patches::take(&mut ports, &mut obstacles, &mut status)?;
+        let taken = patches::take(
+            &mut ports,
+            &mut obstacles,
+            unknown.as_deref_mut(),
+            &mut status,
+        )?;
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if taken.applied > 0 {
@@ -164,6 +172,8 @@ struct ServiceFeed<'a> {
     frame: &'a MapFrame,
     /// The map the robot's body must clear (the planner's is grown by its radius).
     obstacles: &'a Grid,
+    /// Which of its cells are of unknown occupancy, when the map says.
+    unknown: Option<&'a [bool]>,
     /// The traversal costs the planner weighs, which smooth paths keep to.
     costs: Option<&'a CostLayer>,
     options: &'a ServeOptions,
@@ -268,8 +278,17 @@ impl Feed for ServiceFeed<'_> {
             tracing::error!(ticket, "an answer for no request");
             return;
         };
+        // A start or goal the planner cannot use is refused saying what closes it.
+        let query = job.request.payload();
+        let metres = query.units() == Ok(twinstar_api::Units::Metres);
+        let ends = planner::ends::Ends {
+            obstacles: self.obstacles,
+            unknown: self.unknown,
+            robot_radius: self.options.spec.robot.map(|robot| robot.radius),
+            metres: [metres.then_some(query.start), metres.then_some(query.goal)],
+        };
         let (mut header, cells) =
-            requests::answer(&answer, self.map_version, self.frame.resolution);
+            requests::answer(&answer, self.map_version, self.frame.resolution, &ends);
         let mut points: Vec<Point> = cells.iter().copied().map(requests::point).collect();
         header.points = points.len() as u32;
         if let Some(smooth) = &job.smooth

@@ -23,10 +23,12 @@ pub struct Taken {
     pub acks: Vec<PatchAck>,
 }
 
-/// Applies every waiting patch to `grid` in arrival order, recording each in `status`.
+/// Applies every waiting patch to `grid` in arrival order, recording each in `status`; the
+/// cells it sets are known from then on (`unknown`, when the map says which are not).
 pub fn take(
     ports: &mut ServicePorts,
     grid: &mut Grid,
+    mut unknown: Option<&mut [bool]>,
     status: &mut ServerStatus,
 ) -> Result<Taken, IpcError> {
     let mut taken = Taken::default();
@@ -38,7 +40,7 @@ pub fn take(
         let patch = *sample.user_header();
         let ack = match check(&patch, sample.payload(), grid, status.map_version) {
             Ok(()) => {
-                apply(&patch, sample.payload(), grid);
+                apply(&patch, sample.payload(), grid, unknown.as_deref_mut());
                 status.map_version = patch.version;
                 status.patches_applied += 1;
                 taken.applied += 1;
@@ -116,11 +118,15 @@ fn check(patch: &MapPatch, cells: &[u8], grid: &Grid, current: u64) -> Result<()
     Ok(())
 }
 
-fn apply(patch: &MapPatch, cells: &[u8], grid: &mut Grid) {
+fn apply(patch: &MapPatch, cells: &[u8], grid: &mut Grid, mut unknown: Option<&mut [bool]>) {
+    let width = grid.width() as usize;
     for (row, line) in cells.chunks(patch.width as usize).enumerate() {
         for (column, &code) in line.iter().enumerate() {
             let cell = Cell::new(patch.x + column as u32, patch.y + row as u32);
             grid.set_passable(cell, MapPatch::cell_state(code) == Ok(CellState::Free));
+            if let Some(unknown) = unknown.as_deref_mut() {
+                unknown[cell.y as usize * width + cell.x as usize] = false;
+            }
         }
     }
 }
@@ -146,7 +152,7 @@ mod tests {
         let p = patch(1, 1, 1, 3, 2);
         let cells = [1, 0, 1, 0, 1, 0];
         check(&p, &cells, &grid, 0).unwrap();
-        apply(&p, &cells, &mut grid);
+        apply(&p, &cells, &mut grid, None);
         let blocked: Vec<_> = (0..3)
             .flat_map(|y| (0..4).map(move |x| Cell::new(x, y)))
             .filter(|&c| !grid.is_passable(c))

@@ -3,6 +3,7 @@
 
 use maps::rosmap::MapFrame;
 use planner::Settings;
+use planner::ends::Ends;
 use planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest};
 use search::{Cell, Engine, Heuristic};
 use twinstar_api::{
@@ -59,17 +60,22 @@ fn cell(what: &str, [x, y]: [f64; 2], units: Units, frame: &MapFrame) -> Result<
 }
 
 /// The header of the answer to a query, and the path's cells (the header's `points` is
-/// set where the payload is written).
-pub fn answer(
-    result: &Result<PlanOutcome, PlanError>,
+/// set where the payload is written); a refused start or goal is said with what closes it
+/// (`ends`).
+pub fn answer<'a>(
+    result: &'a Result<PlanOutcome, PlanError>,
     map_version: u64,
     resolution: f64,
-) -> (PlanAnswer, &[Cell]) {
+    ends: &Ends<'_>,
+) -> (PlanAnswer, &'a [Cell]) {
     let outcome = match result {
         Ok(outcome) => outcome,
         Err(PlanError::Query(e)) => {
+            let reason = ends
+                .explain(e.clone())
+                .map_or_else(|e| e.to_string(), |e| e.to_string());
             return (
-                PlanAnswer::refusal(Status::Refused, map_version, &e.to_string()),
+                PlanAnswer::refusal(Status::Refused, map_version, &reason),
                 &[],
             );
         }

@@ -12,10 +12,10 @@ use costmap::{CostGrid, Inflation, split_costmap};
 use maps::costmap_image::read_costmap;
 use maps::default_map::{DEFAULT_GOAL, DEFAULT_MAP_NAME, DEFAULT_START};
 use maps::rosmap::{LoadedMap, MapFrame};
+use planner::ends::Ends;
 use planner::planning_map::PlanningMap;
 use planner::{Finish, OnCosts, PlanRequest, RobotPlan, Settings, plan_for_robot};
-use search::{Cell, Grid, QueryError};
-use smoothing::Robot;
+use search::{Cell, QueryError};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -105,6 +105,7 @@ pub fn demo(args: DemoArgs) -> anyhow::Result<Exit> {
         smoothing: true,
         track: true,
         footprint: true,
+        metres: [None, None],
         json: false,
     };
     let options = Options {
@@ -136,6 +137,8 @@ struct Job {
     track: bool,
     /// The map is grown by the robot's radius ([`Acting::footprint`]).
     footprint: bool,
+    /// The start and the goal as given in metres, if so (refusals say them so).
+    metres: [Option<[f64; 2]>; 2],
     json: bool,
 }
 
@@ -172,6 +175,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         smoothing: acting.smooth,
         track: acting.track,
         footprint: acting.footprint(),
+        metres: [args.start_m, args.goal_m],
         json: args.json,
     };
     let options = Options {
@@ -181,16 +185,6 @@ pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
         picture: &args.picture,
     };
     execute(job, options)
-}
-
-/// Refuses a query the robot does not fit at (`grid` is the map grown by its radius).
-fn check_fits(grid: &Grid, robot: &Robot, start: Cell, goal: Cell) -> anyhow::Result<()> {
-    grid.check_query(start, goal).with_context(|| {
-        let (radius, cells) = (robot.radius, robot.radius_cells());
-        format!(
-            "the robot (radius {radius} m, {cells:.2} cells) does not fit at the start or the goal"
-        )
-    })
 }
 
 /// Warns when the smooth path is not one the robot can follow.
@@ -246,9 +240,16 @@ struct Options<'a> {
 
 fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let Settings { heuristic, engine } = options.search.settings(Queries::One)?;
-    // A bad query is refused before any worker is started for it.
+    // A bad query is refused before any worker is started for it, saying what closes it.
     let (start, goal) = (job.start, job.goal);
-    job.map.grid.check_query(start, goal)?;
+    let on_map = Ends {
+        obstacles: &job.map.grid,
+        unknown: job.map.unknown.as_deref(),
+        robot_radius: None,
+        metres: job.metres,
+    };
+    on_map.check(&job.map.grid, start, goal)?;
+    let saved_costmap = job.costmap.is_some();
     let JobMap {
         planning: map,
         inflation,
@@ -258,7 +259,13 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let robot = options.robot.robot(frame.resolution)?;
     let for_robot = job.footprint || map.weight.is_some();
     if for_robot {
-        check_fits(&map.grid, &robot, start, goal)?;
+        let for_the_robot = Ends {
+            obstacles,
+            unknown: job.map.unknown.as_deref(),
+            robot_radius: (!saved_costmap).then_some(robot.radius),
+            metres: job.metres,
+        };
+        for_the_robot.check(&map.grid, start, goal)?;
     }
     let (layer, weight) = (map.costs, map.weight);
     let search = options.search;

@@ -95,7 +95,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
         Some(path) => load_map(path, args.unknown, args.robot.scale.resolution)?,
         None => super::embedded_map(&args.robot.scale),
     };
-    let (obstacles, frame, map_costs) = (map.grid, map.frame, map.costs);
+    let (obstacles, frame, map_costs, unknown) = (map.grid, map.frame, map.costs, map.unknown);
     let resolution = frame.resolution;
     // Queries may ask a server started with --smooth for the smooth path and the run.
     let acting = Acting {
@@ -125,7 +125,14 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             pairs: planner.pairs() as u32,
             spec,
         };
-        let served = server::serve(&mut *planner, obstacles, map.costs, frame, &options)?;
+        let served = server::serve(
+            &mut *planner,
+            obstacles,
+            unknown,
+            map.costs,
+            frame,
+            &options,
+        )?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         // It serves until Ctrl-C or SIGTERM, and says so as `serve` on its input does.
         return Ok(Exit::Interrupted);

@@ -282,8 +282,7 @@ pub fn path_length(cells: &[Cell]) -> f64 {
     cells
         .windows(2)
         .map(|m| f64::from(m[0].x.abs_diff(m[1].x)).hypot(f64::from(m[0].y.abs_diff(m[1].y))))
-        // From +0: `sum` of no moves is -0, which a path of one cell would print as `-0.0`.
-        .fold(0.0, |a, b| a + b)
+        .fold(0.0, |a, b| a + b) // from +0: `sum` of no moves (one cell) is -0
 }
 
 pub fn is_move_allowed(grid: &Grid, rules: MoveRules, from: Cell, to: Cell) -> bool {

@@ -32,9 +32,9 @@ pub enum FolderError {
     Unsafe { folder: PathBuf, problem: String },
 }
 
-/// Makes sure `dir` is this user's alone: creates it owner-only when it is missing, refuses
-/// one that another user owns or that others may write to (what they may have put there
-/// cannot be trusted), and takes the others' right to look into one of this user's.
+/// Makes sure `dir` is this user's alone and usable: creates it owner-only when it is
+/// missing, refuses one that another user owns or that others may write to (what they may
+/// have put there cannot be trusted), and makes one of this user's mode 700.
 pub fn ensure_private_dir(dir: &Path) -> Result<(), FolderError> {
     use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
     let io = |source| FolderError::Io {
@@ -66,7 +66,9 @@ pub fn ensure_private_dir(dir: &Path) -> Result<(), FolderError> {
             problem,
         });
     }
-    if meta.mode() & 0o077 != 0 {
+    // Others' right to look in is taken away, and the owner's to read, write and enter it
+    // given back (a folder of mode 500 made iceoryx2 fail with an "InternalError").
+    if meta.mode() & 0o777 != 0o700 {
         std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700)).map_err(io)?;
     }
     Ok(())
@@ -106,6 +108,13 @@ mod tests {
         ensure_private_dir(&dir).unwrap();
         let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
         assert_eq!(mode & 0o777, 0o700);
+        // One its owner may not write to or enter is made usable again.
+        for unusable in [0o500, 0o600, 0o000] {
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(unusable)).unwrap();
+            ensure_private_dir(&dir).unwrap();
+            let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
+            assert_eq!(mode & 0o777, 0o700, "from {unusable:o}");
+        }
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o777)).unwrap();
         let error = ensure_private_dir(&dir).unwrap_err().to_string();
         assert!(

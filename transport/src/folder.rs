@@ -78,22 +78,63 @@ pub fn ensure_private_dir(dir: &Path) -> Result<(), FolderError> {
 /// `prefix`. iceoryx2 creates every segment owner-only except its node-counter segment
 /// (`global_mgmt`), which it makes world-writable.
 pub fn make_private(prefix: &str) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
     for entry in std::fs::read_dir("/dev/shm")?.flatten() {
-        if !entry.file_name().to_string_lossy().starts_with(prefix) {
-            continue;
-        }
-        let mode = entry.metadata()?.permissions().mode();
-        if mode & 0o077 != 0 {
-            std::fs::set_permissions(entry.path(), std::fs::Permissions::from_mode(mode & 0o700))?;
+        if entry.file_name().to_string_lossy().starts_with(prefix) {
+            make_file_private(&entry.path())?;
         }
     }
     Ok(())
 }
 
+/// Takes group and other permissions off the file at `path`. One that is gone by then (its
+/// process left, or iceoryx2's cleanup took it while the folder was being walked) needs
+/// nothing: other participants come and go under the same prefix.
+fn make_file_private(path: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    let gone = |e: std::io::Error| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            Ok(())
+        } else {
+            Err(e)
+        }
+    };
+    let mode = match std::fs::metadata(path) {
+        Ok(meta) => meta.permissions().mode(),
+        Err(e) => return gone(e),
+    };
+    if mode & 0o077 == 0 {
+        return Ok(());
+    }
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode & 0o700)).or_else(gone)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file that vanishes while the folder is walked is no failure; one that is there
+    /// loses its group and other permissions.
+    #[test]
+    fn a_file_gone_before_it_is_made_private_is_skipped() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile_dir("private");
+        let file = dir.join("segment");
+        std::fs::write(&file, b"").unwrap();
+        std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o666)).unwrap();
+        make_file_private(&file).unwrap();
+        let mode = std::fs::metadata(&file).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o600);
+        std::fs::remove_file(&file).unwrap();
+        make_file_private(&file).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn tempfile_dir(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("twinstar-{tag}-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
 
     #[test]
     fn a_root_folder_others_can_write_to_is_refused() {

@@ -7,13 +7,6 @@ use std::f64::consts::SQRT_2;
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-/// `twinstar plan` on a map file.
-fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
-    let mut args = vec!["plan", "--map", map, "--start", start, "--goal", goal];
-    args.extend_from_slice(extra);
-    twinstar(&args)
-}
-
 /// `plan --json` on `map`, which must succeed; its answer.
 fn plan_json(map: &str, start: &str, goal: &str, extra: &[&str]) -> serde_json::Value {
     let out = plan_on(map, start, goal, &[&["--json"][..], extra].concat());

@@ -41,13 +41,7 @@ fn a_fifo_is_refused_as_a_map_not_waited_on() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("map.pgm");
     mkfifo(&fifo);
-    let yaml = dir.path().join("map.yaml");
-    std::fs::write(
-        &yaml,
-        "image: map.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n\
-         occupied_thresh: 0.65\nfree_thresh: 0.196\n",
-    )
-    .unwrap();
+    let yaml = map_server_yaml(dir.path(), "map", "map.pgm", 0.05, "");
     let scen_fifo = dir.path().join("a.scen");
     mkfifo(&scen_fifo);
     let fifo_arg = fifo.to_str().unwrap();
@@ -80,22 +74,8 @@ fn a_fifo_is_refused_as_a_map_not_waited_on() {
 fn unknown_yaml_keys_are_warned_of_and_the_map_is_read() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.pgm"), b"P5\n3 1\n255\n\xff\xff\xff").unwrap();
-    let yaml = dir.path().join("m.yaml");
-    std::fs::write(
-        &yaml,
-        "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n\
-         occupied_thresh: 0.65\nfree_thresh: 0.196\nsaved_by: map_saver\n",
-    )
-    .unwrap();
-    let out = twinstar(&[
-        "plan",
-        "--map",
-        yaml.to_str().unwrap(),
-        "--start",
-        "0,0",
-        "--goal",
-        "2,0",
-    ]);
+    let yaml = map_server_yaml(dir.path(), "m", "m.pgm", 0.05, "saved_by: map_saver\n");
+    let out = plan_on(yaml.to_str().unwrap(), "0,0", "2,0", &[]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!(
         stderr(&out).contains("twinstar: warning:")
@@ -112,18 +92,11 @@ fn an_end_in_unknown_space_is_said_to_be() {
     let dir = tempfile::tempdir().unwrap();
     // Three pixels: free, unknown (grey 128: occupancy 0.5), free.
     std::fs::write(dir.path().join("u.pgm"), b"P5\n3 1\n255\n\xff\x80\xff").unwrap();
-    let yaml = dir.path().join("u.yaml");
-    std::fs::write(
-        &yaml,
-        "image: u.pgm\nresolution: 1.0\norigin: [0, 0, 0]\nnegate: 0\n\
-         occupied_thresh: 0.65\nfree_thresh: 0.196\n",
-    )
-    .unwrap();
-    let yaml = yaml.to_str().unwrap();
+    let yaml = map_server_yaml(dir.path(), "u", "u.pgm", 1.0, "");
     let out = twinstar(&[
         "plan",
         "--map",
-        yaml,
+        yaml.to_str().unwrap(),
         "--start-m",
         "1.5,0.5",
         "--goal",

@@ -46,18 +46,18 @@ fn a_robot_radius_alone_plans_for_the_robot() {
 #[test]
 fn options_that_would_do_nothing_are_refused() {
     let costmap_dir = tempfile::tempdir().unwrap();
-    let yaml = costmap_dir.path().join("costmap.yaml");
     std::fs::write(
         costmap_dir.path().join("costmap.pgm"),
         b"P5\n2 1\n255\n\x00\xff",
     )
     .unwrap();
-    std::fs::write(
-        &yaml,
-        "image: costmap.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nmode: scale\n\
-         negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
-    )
-    .unwrap();
+    let yaml = map_server_yaml(
+        costmap_dir.path(),
+        "costmap",
+        "costmap.pgm",
+        0.05,
+        "mode: scale\n",
+    );
     let costmap = yaml.to_str().unwrap();
     let on_costmap = [
         "plan",

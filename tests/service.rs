@@ -4,7 +4,7 @@
 mod common;
 
 use common::movingai_files;
-use common::server::{Server, bench_process, client_process, optimum};
+use common::server::{Server, bench_process, client_process, optimum, wall};
 use search::{Cell, Grid, MoveRules};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
@@ -67,14 +67,7 @@ fn the_rust_client_plans_through_a_running_server() {
             other => panic!("{mode}: {other:?}"),
         }
         // A wall across the map: the same query finds no path on version 1.
-        let wall = MapPatch {
-            version: 1,
-            publisher: 0,
-            x: 30,
-            y: 0,
-            width: 2,
-            height: grid.height(),
-        };
+        let wall = wall(1);
         let status = client
             .patch_map(wall, &[CellState::Blocked.code() as u8; 2 * 48])
             .unwrap();

@@ -4,20 +4,9 @@
 
 mod common;
 
-use common::server::{Server, client_process};
+use common::server::{Server, client_process, wall};
 use std::time::{Duration, Instant};
 use twinstar_client::{CellState, Client, ClientError, MapPatch, Query};
-
-fn wall(version: u64) -> MapPatch {
-    MapPatch {
-        version,
-        publisher: 0,
-        x: 30,
-        y: 0,
-        width: 2,
-        height: 48,
-    }
-}
 
 fn blocked() -> [u8; 96] {
     [CellState::Blocked.code() as u8; 96]

@@ -3,7 +3,7 @@
 mod common;
 
 use common::leftovers;
-use common::server::Server;
+use common::server::{Server, wall};
 use oracle::dijkstra;
 use search::{Cell, Grid, MoveRules};
 use std::collections::HashMap;
@@ -130,15 +130,7 @@ fn patch_sequence(count: u64) -> Vec<(MapPatch, Vec<u8>)> {
                 } else {
                     CellState::Free
                 };
-                let wall = MapPatch {
-                    version,
-                    publisher: 0,
-                    x: 30,
-                    y: 0,
-                    width: 2,
-                    height: 48,
-                };
-                (wall, vec![state.code() as u8; 96])
+                (wall(version), vec![state.code() as u8; 96])
             } else {
                 let (x, y) = (20 + (random() % 22) as u32, (random() % 45) as u32);
                 let cells = (0..9).map(|_| (random() % 2) as u8).collect();

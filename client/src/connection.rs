@@ -94,6 +94,7 @@ impl Connection {
         // The server hands its status to new subscribers within a few milliseconds, once
         // the query it may be busy with is answered: a server that lives and says nothing
         // in time is busy (or stopped), not gone.
+        let mut alive_at = Instant::now(); // publisher_pid has just seen it live
         let server = loop {
             if let Some(sample) = status
                 .receive()
@@ -101,8 +102,12 @@ impl Connection {
             {
                 break *sample.payload();
             }
-            if !process_alive(pid) {
-                return Err(no_server());
+            // As a waiting call does: at most every LIVENESS_CHECK, not on every poll.
+            if alive_at.elapsed() >= LIVENESS_CHECK {
+                if !process_alive(pid) {
+                    return Err(no_server());
+                }
+                alive_at = Instant::now();
             }
             if deadline.passed() {
                 return Err(ClientError::Timeout {
@@ -395,20 +400,15 @@ fn answer(
             }),
         }),
     };
-    let frame = MapFrame {
-        resolution: server.resolution,
-        origin: server.origin,
-        height: server.height,
-        width: server.width,
-    };
-    let path: Vec<[u32; 2]> = cells.iter().map(|p| [p.x as u32, p.y as u32]).collect();
     Ok(Answer {
         smooth,
-        path_m: path
-            .iter()
-            .map(|&[x, y]| frame.cell_centre(search::Cell::new(x, y)))
-            .collect(),
-        path,
+        path: cells.iter().map(|p| [p.x as u32, p.y as u32]).collect(),
+        frame: MapFrame {
+            resolution: server.resolution,
+            origin: server.origin,
+            height: server.height,
+            width: server.width,
+        },
         status: header.status()?,
         map_version: header.map_version,
         cost: header.cost,

@@ -16,6 +16,7 @@ mod error;
 
 use connection::{Connection, Deadline};
 pub use error::ClientError;
+pub use search::frame::MapFrame;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 pub use twinstar_api::{
@@ -132,10 +133,10 @@ pub struct Answer {
     pub length_m: f64,
     /// The cost is provably the optimum on that map version.
     pub optimal: bool,
-    /// The path's cells, start first; empty without a path.
+    /// The path's cells, start first; empty without a path ([`Answer::path_m`] in metres).
     pub path: Vec<[u32; 2]>,
-    /// The centres of the path's cells in the map frame, metres.
-    pub path_m: Vec<[f64; 2]>,
+    /// Where the server's map lies in the world, which places the cells in metres.
+    pub frame: MapFrame,
     pub engine: EngineChoice,
     pub answered_by: Answerer,
     pub expansions: u64,
@@ -143,6 +144,15 @@ pub struct Answer {
     pub server_time: Duration,
     /// The smooth path, when the query asked for it and there is a path.
     pub smooth: Option<Smooth>,
+}
+
+impl Answer {
+    /// The centres of the path's cells in the map frame, metres (made when asked: a program
+    /// that follows the cells does not pay for it).
+    pub fn path_m(&self) -> Vec<[f64; 2]> {
+        let centre = |&[x, y]: &[u32; 2]| self.frame.cell_centre(search::Cell::new(x, y));
+        self.path.iter().map(centre).collect()
+    }
 }
 
 /// A smooth path, in the map frame.

@@ -93,7 +93,7 @@ impl Answer {
     #[getter]
     fn path_m(&self, py: Python<'_>) -> PyResult<Py<PyList>> {
         cached(py, &self.path_m, || {
-            PyList::new(py, self.inner.path_m.iter().map(|&[x, y]| (x, y)))
+            PyList::new(py, self.inner.path_m().into_iter().map(|[x, y]| (x, y)))
         })
     }
 

@@ -206,7 +206,7 @@ def test_values_that_cannot_be_sent_exactly_are_refused(shared_server, call, err
     with pytest.raises(error) as raised:
         call(client)
     assert says in str(raised.value)
-    # Nothing was sent: the map is as it was.
+    # No patch went through: the map is as it was.
     assert client.status().map_version == 0
 
 
@@ -266,6 +266,8 @@ def test_the_package_leaves_no_files_of_its_own(shared_server):
     client = Client(name, timeout=30)
     client.plan((2, 2), (60, 38))
     uid = os.geteuid()
-    for new in set(os.listdir("/dev/shm")) - before:
+    made = set(os.listdir("/dev/shm")) - before
+    assert made, "the client's ports made no shared memory: the test would check nothing"
+    for new in made:
         assert new.startswith(f"iox2_twinstar{uid}_"), new
         assert os.stat(os.path.join("/dev/shm", new)).st_mode & 0o077 == 0, new

@@ -9,6 +9,7 @@
 //! period; the motion over the period is integrated exactly (a circular arc).
 
 use crate::Robot;
+use crate::clearance::{Point, point_to_segment};
 use std::f64::consts::PI;
 
 /// `L` of the controller, in cells.
@@ -98,18 +99,6 @@ fn project(samples: &[[f64; 4]], from: usize, x: f64, y: f64) -> Projection {
 /// to the side has not arrived.
 pub const ARRIVAL: f64 = 0.5;
 
-/// The distance from `goal` to the chord the robot moved along from `from` to `to`.
-fn passed_within(goal: [f64; 2], from: [f64; 2], to: [f64; 2]) -> f64 {
-    let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((goal[0] - from[0]) * dx + (goal[1] - from[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (goal[0] - from[0] - t * dx).hypot(goal[1] - from[1] - t * dy)
-}
-
 /// Most control steps one simulation runs (its trajectory then holds about 48 MB): a robot
 /// that would need more (a long path, a slow robot, a short control period) stops there and
 /// is reported as not at the goal.
@@ -160,7 +149,12 @@ pub fn follow(samples: &[[f64; 4]], robot: &Robot) -> Tracking {
             1 => p.at_end && length == 0.0,
             n => {
                 let [_, fx, fy, _] = trajectory[n - 2];
-                let near = passed_within([goal[0], goal[1]], [fx, fy], [x, y]);
+                // How near the chord of the last step passed the goal.
+                let near = point_to_segment(
+                    Point::new(goal[0], goal[1]),
+                    Point::new(fx, fy),
+                    Point::new(x, y),
+                );
                 near <= reach.min(v * dt / 2.0) || (p.at_end && near <= reach)
             }
         };

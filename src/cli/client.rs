@@ -114,7 +114,7 @@ struct AnswerJson<'a> {
     server_us: f64,
     path: &'a [[u32; 2]],
     /// The path's cell centres in the map frame, metres.
-    path_m: &'a [[f64; 2]],
+    path_m: Vec<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     smooth: Option<SmoothJson<'a>>,
 }
@@ -198,7 +198,7 @@ fn answer_json(answer: &Answer) -> AnswerJson<'_> {
         expansions: answer.expansions,
         server_us: answer.server_time.as_secs_f64() * 1e6,
         path: &answer.path,
-        path_m: &answer.path_m,
+        path_m: answer.path_m(),
         smooth: answer.smooth.as_ref().map(|s| SmoothJson {
             valid: s.valid,
             length_m: s.length_m,

@@ -142,6 +142,19 @@ struct Job {
     json: bool,
 }
 
+impl Job {
+    /// What a refusal of the query's ends can tell of this map, for a robot of `robot_radius`
+    /// metres (`None`: the map as it is).
+    fn ends(&self, robot_radius: Option<f64>) -> Ends<'_> {
+        Ends {
+            obstacles: &self.map.grid,
+            unknown: self.map.unknown.as_deref(),
+            robot_radius,
+            metres: self.metres,
+        }
+    }
+}
+
 pub fn run(args: PlanArgs) -> anyhow::Result<Exit> {
     let acting = Acting {
         smooth: args.smooth || args.track,
@@ -242,13 +255,7 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let Settings { heuristic, engine } = options.search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it, saying what closes it.
     let (start, goal) = (job.start, job.goal);
-    let on_map = Ends {
-        obstacles: &job.map.grid,
-        unknown: job.map.unknown.as_deref(),
-        robot_radius: None,
-        metres: job.metres,
-    };
-    on_map.check(&job.map.grid, start, goal)?;
+    job.ends(None).check(&job.map.grid, start, goal)?;
     let saved_costmap = job.costmap.is_some();
     let JobMap {
         planning: map,
@@ -259,13 +266,8 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
     let robot = options.robot.robot(frame.resolution)?;
     let for_robot = job.footprint || map.weight.is_some();
     if for_robot {
-        let for_the_robot = Ends {
-            obstacles,
-            unknown: job.map.unknown.as_deref(),
-            robot_radius: (!saved_costmap).then_some(robot.radius),
-            metres: job.metres,
-        };
-        for_the_robot.check(&map.grid, start, goal)?;
+        let radius = (!saved_costmap).then_some(robot.radius);
+        job.ends(radius).check(&map.grid, start, goal)?;
     }
     let (layer, weight) = (map.costs, map.weight);
     let search = options.search;

@@ -260,6 +260,32 @@ pub fn json(output: &Output) -> serde_json::Value {
     serde_json::from_slice(&output.stdout).expect("stdout is JSON")
 }
 
+/// `twinstar plan` on a map file.
+pub fn plan_on(map: &str, start: &str, goal: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["plan", "--map", map, "--start", start, "--goal", goal];
+    args.extend_from_slice(extra);
+    twinstar(&args)
+}
+
+/// Writes `<name>.yaml` in `dir`: a map_server YAML for the image `image` at `resolution`,
+/// origin 0, map_server's default thresholds, and the `extra` lines.
+pub fn map_server_yaml(
+    dir: &Path,
+    name: &str,
+    image: &str,
+    resolution: f64,
+    extra: &str,
+) -> PathBuf {
+    write(
+        dir,
+        &format!("{name}.yaml"),
+        &format!(
+            "image: {image}\nresolution: {resolution}\norigin: [0, 0, 0]\nnegate: 0\n\
+             occupied_thresh: 0.65\nfree_thresh: 0.196\n{extra}"
+        ),
+    )
+}
+
 pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();

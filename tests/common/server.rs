@@ -6,7 +6,7 @@ use oracle::dijkstra;
 use search::{Cell, Grid, MoveRules};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-use twinstar_client::Client;
+use twinstar_client::{Client, MapPatch};
 
 /// A running server, stopped (and checked for leftovers) when the test ends it.
 pub struct Server {
@@ -84,4 +84,17 @@ pub fn bench_process(server: &Server, scen: &std::path::Path, queries: usize) ->
 pub fn optimum(grid: &Grid, start: Cell, goal: Cell) -> f64 {
     let distances = dijkstra(grid, MoveRules::default(), start);
     distances[(goal.y * grid.width() + goal.x) as usize]
+}
+
+/// A patch of the embedded map as version `version`: the wall two cells wide across it at
+/// column 30 (its cells are the caller's).
+pub fn wall(version: u64) -> MapPatch {
+    MapPatch {
+        version,
+        publisher: 0,
+        x: 30,
+        y: 0,
+        width: 2,
+        height: 48,
+    }
 }

@@ -33,6 +33,8 @@ pub enum Exit {
     /// `twinstar client`: no server of that name, it died during the call, or it did not
     /// answer in time.
     NoServer = 8,
+    /// The query ran past its time limit (`--max-planning-time`, the server's or its own).
+    OutOfTime = 9,
     /// Stopped by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
     Interrupted = 130,
 }
@@ -103,6 +105,7 @@ pub fn classify(error: &anyhow::Error) -> Exit {
             Some(PlanError::Query(_)) => return Exit::BadQuery,
             Some(PlanError::MapChange(_)) => return Exit::BadInput,
             Some(PlanError::Interrupted) => return Exit::Interrupted,
+            Some(PlanError::OutOfTime { .. }) => return Exit::OutOfTime,
             // Only the process group fails as a planner.
             Some(PlanError::Failed(_)) => return Exit::GroupFailure,
             None => {}
@@ -122,6 +125,7 @@ pub fn classify(error: &anyhow::Error) -> Exit {
                 | ClientError::Timeout { .. }
                 | ClientError::Full { .. } => Exit::NoServer,
                 ClientError::Refused(_) => Exit::BadQuery,
+                ClientError::OutOfTime(_) => Exit::OutOfTime,
                 // A server name the service cannot take, as `serve` says of it.
                 ClientError::Service(transport::IpcError::BadName(_)) => Exit::BadUsage,
                 ClientError::PatchRefused { .. } | ClientError::PatchSize { .. } => Exit::BadInput,

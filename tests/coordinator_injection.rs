@@ -78,6 +78,7 @@ fn case(fault: &str, replaces: bool) {
         heuristic: Heuristic::Octile,
         engine: search::Engine::Astar,
         explored: false,
+        time_limit: None,
     };
     let expected = InProcessPlanner::new(grid.clone(), MoveRules::default())
         .plan(request)

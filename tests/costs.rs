@@ -72,7 +72,7 @@ proptest! {
             });
             let best = reference[(goal.y * width + goal.x) as usize];
             let outcome = planner
-                .plan(PlanRequest { start, goal, heuristic: Heuristic::Octile, engine, explored: false })
+                .plan(PlanRequest { start, goal, heuristic: Heuristic::Octile, engine, explored: false, time_limit: None })
                 .unwrap();
             match &outcome.path {
                 None => prop_assert!(best.is_infinite(), "no path, Dijkstra {best}"),
@@ -133,7 +133,7 @@ proptest! {
         let factor = |c: Cell| 1.0 + weight * f64::from(layer.cost(c)) / 252.0;
         let requests: Vec<PlanRequest> = picks.iter().map(|(a, b)| PlanRequest {
             start: *a.get(&free), goal: *b.get(&free), heuristic: Heuristic::Octile,
-            engine: Engine::Jps, explored: false,
+            engine: Engine::Jps, explored: false, time_limit: None,
         }).collect();
         let mut answers = vec![None; requests.len()];
         group.plan_all(&requests, &mut |i, outcome| answers[i] = Some(outcome.unwrap())).unwrap();
@@ -172,6 +172,7 @@ fn a_weighted_path_goes_around_a_costly_band() {
         heuristic: Heuristic::Octile,
         engine: Engine::Astar,
         explored: false,
+        time_limit: None,
     };
     let plain = InProcessPlanner::new(grid.clone(), MoveRules::default())
         .plan(request)

@@ -218,6 +218,7 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
             heuristic: search::Heuristic::Octile,
             engine: search::Engine::Astar,
             explored: false,
+            time_limit: None,
         };
         planner::Planner::plan(&mut planner, request)
             .unwrap()

@@ -48,6 +48,9 @@ transport::code_enum! {
         Refused = 3, "refused";
         /// The server could not answer (its process group failed); `reason` says why.
         Failed = 4, "failed";
+        /// The query ran past its time limit: the server's `--max-planning-time`, or the
+        /// query's own ([`crate::PlanQuery::max_planning_time`]); `reason` gives the limit.
+        OutOfTime = 5, "out of time";
     }
 }
 

@@ -30,6 +30,9 @@ pub struct PlanQuery {
     pub max_angular_speed: f64,
     pub max_angular_accel: f64,
     pub control_period: f64,
+    /// How long the server may plan this query, seconds (its search, and its smoothing when
+    /// asked); 0 takes the server's `--max-planning-time`, which no query may exceed.
+    pub max_planning_time: f64,
     /// [`Units`].
     pub units: u32,
     /// [`EngineChoice`].
@@ -51,6 +54,7 @@ impl PlanQuery {
             max_angular_speed: 0.0,
             max_angular_accel: 0.0,
             control_period: 0.0,
+            max_planning_time: 0.0,
             units: units.code(),
             engine: EngineChoice::Server.code(),
             heuristic: HeuristicChoice::Server.code(),
@@ -247,6 +251,9 @@ pub struct ServerStatus {
     /// The weight of the traversal costs its moves are weighted by (0: distance alone); an
     /// answer's `cost` is then the weighted cost.
     pub cost_weight: f64,
+    /// The most time the server spends on one query, seconds (`--max-planning-time`; 0:
+    /// no limit).
+    pub max_planning_time: f64,
     /// The server's process id: a client that waits for an answer checks that it lives.
     pub pid: u32,
     pub width: u32,

@@ -161,6 +161,7 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
                     heuristic: setup.settings.heuristic,
                     engine: setup.settings.engine,
                     explored: false,
+                    time_limit: None,
                 })
                 .map_err(|source| CostBenchError::Plan {
                     map: case.name.clone(),
@@ -332,6 +333,7 @@ mod tests {
             settings: Settings {
                 heuristic: Heuristic::Octile,
                 engine: Engine::default(),
+                time_limit: None,
             },
             shortcut_tolerance: 0.1,
         };

@@ -144,6 +144,7 @@ fn requests<'a>(
             heuristic: settings.heuristic,
             engine: settings.engine,
             explored: false,
+            time_limit: settings.time_limit,
         })
         .collect()
 }

@@ -80,6 +80,7 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                 heuristic: Heuristic::Octile,
                 engine: experiment.engine,
                 explored: false,
+                time_limit: None,
             };
             let group = |meet| -> Result<Box<dyn Planner>, PlanError> {
                 let options = GroupOptions {

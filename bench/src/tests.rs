@@ -38,6 +38,7 @@ fn answers_are_judged_against_the_published_length() {
         let settings = Settings {
             heuristic: Heuristic::Octile,
             engine,
+            time_limit: None,
         };
         let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
         assert_eq!(report.engine, engine);
@@ -53,6 +54,7 @@ fn answers_are_judged_against_the_published_length() {
     let settings = Settings {
         heuristic: Heuristic::Octile,
         engine: Engine::Jps,
+        time_limit: None,
     };
     let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
     assert_eq!(report.mismatches[0].line, 3);

@@ -373,6 +373,7 @@ fn answer(
     match header.status()? {
         Status::Refused => return Err(ClientError::Refused(header.reason().to_string())),
         Status::Failed => return Err(ClientError::Failed(header.reason().to_string())),
+        Status::OutOfTime => return Err(ClientError::OutOfTime(header.reason().to_string())),
         Status::Found | Status::NoPath => {}
     }
     let (cells, rest) = payload.split_at(header.points as usize);

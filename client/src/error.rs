@@ -35,6 +35,10 @@ pub enum ClientError {
     /// The server refused the query: a cell off the map or blocked, a value out of range.
     #[error("query refused: {0}")]
     Refused(String),
+    /// The query ran past its time limit (the server's `--max-planning-time` or the
+    /// query's own); the reason says which.
+    #[error("{0}")]
+    OutOfTime(String),
     /// The server could not plan (its process group failed).
     #[error("the server failed: {0}")]
     Failed(String),

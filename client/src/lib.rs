@@ -40,6 +40,9 @@ pub struct Query {
     pub smooth: SmoothChoice,
     /// The robot's limits for smoothing; zeros take the server's.
     pub limits: RobotLimits,
+    /// How long the server may plan it; `None` takes the server's `--max-planning-time`,
+    /// which no query may exceed ([`ClientError::OutOfTime`] when it runs out).
+    pub max_planning_time: Option<Duration>,
 }
 
 /// A robot's limits for one query's smoothing and tracking; 0 takes the server's value.
@@ -78,6 +81,7 @@ impl Query {
             heuristic: HeuristicChoice::Server,
             smooth: SmoothChoice::None,
             limits: RobotLimits::default(),
+            max_planning_time: None,
         }
     }
 
@@ -103,6 +107,14 @@ impl Query {
         Self { heuristic, ..self }
     }
 
+    pub fn max_planning_time(self, limit: Duration) -> Self {
+        let max_planning_time = Some(limit);
+        Self {
+            max_planning_time,
+            ..self
+        }
+    }
+
     fn wire(&self, client: u64) -> PlanQuery {
         let l = self.limits;
         PlanQuery {
@@ -114,6 +126,10 @@ impl Query {
             max_angular_speed: l.max_angular_speed,
             max_angular_accel: l.max_angular_accel,
             control_period: l.control_period,
+            // 0 on the wire takes the server's: no time at all is the least time there is.
+            max_planning_time: self
+                .max_planning_time
+                .map_or(0.0, |limit| limit.as_secs_f64().max(f64::MIN_POSITIVE)),
             ..PlanQuery::new(client, self.units, self.start, self.goal)
         }
     }

@@ -9,6 +9,9 @@ pub enum PlanError {
     Query(#[from] QueryError),
     #[error(transparent)]
     MapChange(#[from] MapChange),
+    /// The query ran past its time limit ([`crate::PlanRequest::time_limit`]).
+    #[error("planning took longer than its time limit of {limit:?}")]
+    OutOfTime { limit: std::time::Duration },
     /// Ctrl-C or SIGTERM arrived while the planner worked.
     #[error("interrupted")]
     Interrupted,

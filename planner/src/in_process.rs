@@ -9,6 +9,10 @@ use search::{
 };
 use std::time::Instant;
 
+/// Expansions between two looks at the clock in a search with a deadline: microseconds of
+/// A*, at worst milliseconds of long jumps on a big map; a look costs some 20 ns.
+pub const EXPANSIONS_PER_CLOCK_LOOK: u64 = 256;
+
 /// One search in this process: the baseline and the reference for every other mode.
 pub struct InProcessPlanner {
     grid: Grid,
@@ -109,14 +113,48 @@ impl InProcessPlanner {
         self.search_within(request, limit, true)
     }
 
-    /// Goes on with the search for `request` that [`Self::plan_within`] gave up on (no other
-    /// query since), for at most `limit` more expansions.
-    pub fn resume_within(
+    /// Answers `request`, failing with [`PlanError::OutOfTime`] once `deadline` has passed
+    /// (looked at every [`EXPANSIONS_PER_CLOCK_LOOK`] expansions).
+    pub fn plan_by(
         &mut self,
         request: PlanRequest,
-        limit: u64,
-    ) -> Result<Option<PlanOutcome>, PlanError> {
-        self.search_within(request, limit, false)
+        deadline: Option<Instant>,
+    ) -> Result<PlanOutcome, PlanError> {
+        self.search_by(request, deadline, true)
+    }
+
+    /// Goes on with the search for `request` that [`Self::plan_within`] gave up on (no other
+    /// query since) until it ends or `deadline` passes, as [`Self::plan_by`].
+    pub fn resume_by(
+        &mut self,
+        request: PlanRequest,
+        deadline: Option<Instant>,
+    ) -> Result<PlanOutcome, PlanError> {
+        self.search_by(request, deadline, false)
+    }
+
+    fn search_by(
+        &mut self,
+        request: PlanRequest,
+        deadline: Option<Instant>,
+        mut fresh: bool,
+    ) -> Result<PlanOutcome, PlanError> {
+        let started = Instant::now();
+        let slice = match deadline {
+            Some(_) => EXPANSIONS_PER_CLOCK_LOOK,
+            None => u64::MAX,
+        };
+        loop {
+            if let Some(outcome) = self.search_within(request, slice, fresh)? {
+                let elapsed = started.elapsed();
+                return Ok(PlanOutcome { elapsed, ..outcome });
+            }
+            fresh = false;
+            if deadline.is_some_and(|at| Instant::now() >= at) {
+                let limit = request.time_limit.unwrap_or_default();
+                return Err(PlanError::OutOfTime { limit });
+            }
+        }
     }
 
     fn search_within(
@@ -202,8 +240,7 @@ impl Planner for InProcessPlanner {
     }
 
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {
-        let outcome = self.plan_within(request, u64::MAX)?;
-        Ok(outcome.expect("a search without a limit finishes"))
+        self.plan_by(request, request.deadline(Instant::now()))
     }
 
     fn replace_map(
@@ -241,6 +278,7 @@ mod tests {
                 heuristic: Heuristic::Octile,
                 engine,
                 explored: false,
+                time_limit: None,
             };
             let whole = planner.plan_within(request, u64::MAX).unwrap().unwrap();
             assert!(whole.expansions > 3, "{engine}: {}", whole.expansions);
@@ -248,14 +286,51 @@ mod tests {
             // goes on where it stopped finishes on the last one.
             assert_eq!(planner.plan_within(request, 3).unwrap(), None, "{engine}");
             let rest = whole.expansions - 3;
-            assert_eq!(
-                planner.resume_within(request, rest).unwrap(),
-                None,
-                "{engine}"
-            );
-            let resumed = planner.resume_within(request, 1).unwrap().unwrap();
+            let resume = |planner: &mut InProcessPlanner, limit| {
+                planner.search_within(request, limit, false).unwrap()
+            };
+            assert_eq!(resume(&mut planner, rest), None, "{engine}");
+            let resumed = resume(&mut planner, 1).unwrap();
             assert_eq!(resumed.path, whole.path, "{engine}");
             assert_eq!(resumed.expansions, whole.expansions, "{engine}");
+        }
+    }
+
+    /// A query past its time limit fails at the next look at the clock; one within it gets
+    /// the answer of a search without a limit; one of fewer expansions than go between two
+    /// looks is answered whatever its limit.
+    #[test]
+    fn a_search_stops_at_its_time_limit() {
+        use std::time::Duration;
+        let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
+        let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
+        grid.set_passable(start, true);
+        grid.set_passable(goal, true);
+        grid.set_passable(Cell::new(1, 0), true);
+        let mut planner = InProcessPlanner::new(grid, MoveRules::default());
+        for engine in Engine::ALL {
+            planner.prepare(engine);
+            let request = |goal, time_limit| PlanRequest {
+                start,
+                goal,
+                heuristic: Heuristic::Octile,
+                engine,
+                explored: false,
+                time_limit,
+            };
+            let whole = planner.plan(request(goal, None)).unwrap();
+            assert!(whole.expansions > EXPANSIONS_PER_CLOCK_LOOK, "{engine}");
+            let none = Some(Duration::ZERO);
+            match planner.plan(request(goal, none)) {
+                Err(PlanError::OutOfTime { limit }) => assert_eq!(limit, Duration::ZERO),
+                other => panic!("{engine}: {other:?}"),
+            }
+            let hour = Some(Duration::from_secs(3600));
+            let within = planner.plan(request(goal, hour)).unwrap();
+            assert_eq!(within.path, whole.path, "{engine}");
+            assert_eq!(within.expansions, whole.expansions, "{engine}");
+            let near = planner.plan(request(Cell::new(1, 0), none)).unwrap();
+            assert_eq!(near.path.map(|p| p.cost), Some(1.0), "{engine}");
         }
     }
 }

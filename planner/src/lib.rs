@@ -14,5 +14,7 @@ mod robot_plan;
 pub use error::{MapChange, PlanError, check_same_size};
 pub use in_process::InProcessPlanner;
 pub use planner::Planner;
-pub use request::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Settings};
+pub use request::{
+    AnsweredBy, Explored, GroupStats, MAX_PLANNING_TIME, PlanOutcome, PlanRequest, Settings,
+};
 pub use robot_plan::{Finish, OnCosts, RobotPlan, plan_for_robot};

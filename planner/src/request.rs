@@ -1,7 +1,8 @@
 //! A query and its answer.
 
+use search::range::Range;
 use search::{Cell, Engine, Heuristic, Path};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// One planning query.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -13,6 +14,20 @@ pub struct PlanRequest {
     pub engine: Engine,
     /// Also return the cells each side closed (for pictures; costs a copy of them).
     pub explored: bool,
+    /// How long the planner may work on the query, from when it takes it up; past it the
+    /// query fails with [`crate::PlanError::OutOfTime`]. `None`: as long as it takes.
+    pub time_limit: Option<Duration>,
+}
+
+impl PlanRequest {
+    /// When the query taken up at `taken` runs out of time (`None`: never).
+    pub fn deadline(&self, taken: Instant) -> Option<Instant> {
+        self.time_limit.map(|limit| {
+            // A limit too far ahead for the clock is no limit in practice: a century.
+            let far = Duration::from_secs(100 * 365 * 86_400);
+            taken + limit.min(far)
+        })
+    }
 }
 
 /// The answer to a query.
@@ -84,4 +99,10 @@ pub struct Settings {
     pub heuristic: Heuristic,
     /// The engine asked for (A* runs where jump point search does not apply).
     pub engine: Engine,
+    /// [`PlanRequest::time_limit`].
+    pub time_limit: Option<Duration>,
 }
+
+/// The time limits a user may set on a query (`--max-planning-time`): from a millisecond
+/// (a look at the clock comes every few) to a day.
+pub const MAX_PLANNING_TIME: Range = Range::new("max planning time", 1e-3, 86_400.0, "s");

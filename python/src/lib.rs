@@ -56,6 +56,12 @@ create_exception!(
 );
 create_exception!(
     twinstar_client,
+    OutOfTime,
+    ClientError,
+    "The query ran past its time limit (the server's --max-planning-time, or its own)."
+);
+create_exception!(
+    twinstar_client,
     ServerFailed,
     ClientError,
     "The server could not plan (its process group failed)."
@@ -67,8 +73,9 @@ create_exception!(
     "The server refused a map patch; the message says why."
 );
 
-/// The longest timeout a call takes, seconds (a day).
-const MAX_TIMEOUT: f64 = 86_400.0;
+/// The longest timeout a call takes, and the longest time limit a query asks for, seconds
+/// (a day).
+const MAX_SECONDS: f64 = 86_400.0;
 
 /// The Python exception for a client error, with the Rust side's message.
 fn raised(error: Error) -> PyErr {
@@ -80,6 +87,7 @@ fn raised(error: Error) -> PyErr {
         Error::Full { .. } => ServerFull::new_err(text),
         Error::Refused(_) => Refused::new_err(text),
         Error::Failed(_) => ServerFailed::new_err(text),
+        Error::OutOfTime(_) => OutOfTime::new_err(text),
         Error::PatchRefused { .. } | Error::PatchQueueFull => PatchRefused::new_err(text),
         Error::PatchSize { .. } => PyValueError::new_err(text),
         _ => ClientError::new_err(text),
@@ -117,15 +125,10 @@ struct Client {
 impl Client {
     #[new]
     fn new(name: &str, timeout: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let seconds = finite(timeout, "timeout")?;
-        if !(seconds > 0.0 && seconds <= MAX_TIMEOUT) {
-            return Err(PyValueError::new_err(format!(
-                "timeout = {seconds} s is out of range (above 0, at most {MAX_TIMEOUT} s)"
-            )));
-        }
+        let timeout = seconds(timeout, "timeout")?;
         let inner = rust::Client::new(name)
             .map_err(|e| PyValueError::new_err(e.to_string()))?
-            .with_timeout(Duration::from_secs_f64(seconds));
+            .with_timeout(timeout);
         Ok(Self { inner })
     }
 
@@ -136,7 +139,7 @@ impl Client {
 
     /// Plans from `start` to `goal`: cells, or metres in the map frame with `metres`.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (start, goal, metres, engine, heuristic, smooth, limits))]
+    #[pyo3(signature = (start, goal, metres, engine, heuristic, smooth, limits, max_planning_time))]
     fn plan<'py>(
         &mut self,
         py: Python<'py>,
@@ -147,6 +150,7 @@ impl Client {
         heuristic: &str,
         smooth: &str,
         limits: &Bound<'py, PyDict>,
+        max_planning_time: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Answer> {
         let query = if metres {
             Query::metres(point(start, "start")?, point(goal, "goal")?)
@@ -177,6 +181,10 @@ impl Client {
                 )));
             }
         };
+        let query = match max_planning_time {
+            Some(limit) => query.max_planning_time(seconds(limit, "max_planning_time")?),
+            None => query,
+        };
         let answer = waiting(py, &mut self.inner, |c| c.plan(query)).map_err(raised)?;
         Ok(Answer::new(answer))
     }
@@ -203,6 +211,17 @@ impl Client {
             waiting(py, &mut self.inner, |c| c.patch_map(patch, &cells)).map_err(raised)?;
         status_dict(py, &status)
     }
+}
+
+/// A span of time given in seconds: above 0, at most a day.
+fn seconds(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Duration> {
+    let seconds = finite(value, what)?;
+    if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
+        return Err(PyValueError::new_err(format!(
+            "{what} = {seconds} s is out of range (above 0, at most {MAX_SECONDS} s)"
+        )));
+    }
+    Ok(Duration::from_secs_f64(seconds))
 }
 
 /// The choice named `name` among `all`.
@@ -261,6 +280,7 @@ fn status_dict<'py>(py: Python<'py>, s: &ServerStatus) -> PyResult<Bound<'py, Py
     d.set_item("origin", (s.origin[0], s.origin[1], s.origin[2]))?;
     d.set_item("robot_radius", s.robot_radius)?;
     d.set_item("cost_weight", s.cost_weight)?;
+    d.set_item("max_planning_time", s.max_planning_time)?;
     d.set_item("pairs", s.pairs)?;
     d.set_item("pid", s.pid)?;
     Ok(d)
@@ -282,6 +302,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ServerFull", py.get_type::<ServerFull>())?;
     m.add("Refused", py.get_type::<Refused>())?;
     m.add("ServerFailed", py.get_type::<ServerFailed>())?;
+    m.add("OutOfTime", py.get_type::<OutOfTime>())?;
     m.add("PatchRefused", py.get_type::<PatchRefused>())?;
     Ok(())
 }

@@ -18,13 +18,14 @@ refused with `ValueError` or `TypeError`, never wrapped or rounded.
 
 import threading
 from dataclasses import dataclass
-from typing import Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 from . import _native
 from ._native import (
     Answer,
     ClientError,
     NoServer,
+    OutOfTime,
     PatchRefused,
     Refused,
     ServerDied,
@@ -39,6 +40,7 @@ __all__ = [
     "Client",
     "ClientError",
     "NoServer",
+    "OutOfTime",
     "PatchRefused",
     "Refused",
     "ServerDied",
@@ -62,6 +64,8 @@ class Status:
     robot_radius: float
     # The weight of traversal costs (0: distance alone; else `cost` is the weighted cost).
     cost_weight: float
+    # The most time the server spends on one query, seconds (0: no limit).
+    max_planning_time: float
     pairs: int
     pid: int
 
@@ -94,6 +98,7 @@ class Client:
         engine: str = "server",
         heuristic: str = "server",
         smooth: str = "none",
+        max_planning_time: Optional[float] = None,
         **limits: float,
     ) -> Answer:
         """Plans from `start` to `goal`: cells (column, row), or metres in the map frame.
@@ -101,10 +106,14 @@ class Client:
         `smooth` is "smooth" or "track" for the smooth path (and the robot's simulated run)
         from a server started with `--smooth`; `limits` may set `max_curvature`, `speed`,
         `max_angular_speed`, `max_angular_accel`, `control_period` for this query.
+        `max_planning_time` (seconds, at most the server's) bounds the server's work on it;
+        past it the call raises `OutOfTime`.
         """
         if not isinstance(metres, bool):
             raise TypeError(f"metres must be True or False, not {metres!r}")
-        return self._native().plan(start, goal, metres, engine, heuristic, smooth, limits)
+        return self._native().plan(
+            start, goal, metres, engine, heuristic, smooth, limits, max_planning_time
+        )
 
     def patch_map(self, version: int, x: int, y: int, rows: Sequence[Sequence[int]]) -> Status:
         """Sets the rectangle at cell (x, y) to `rows` (0 free, 1 blocked, row by row) as map

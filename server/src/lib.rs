@@ -35,7 +35,8 @@ const GREET_PERIOD: Duration = Duration::from_millis(20);
 #[derive(Debug, Clone)]
 pub struct ServeOptions {
     pub name: String,
-    /// The engine and heuristic of queries that do not choose.
+    /// The engine and heuristic of queries that do not choose, and the most time one query
+    /// may take, its search and smoothing (`--max-planning-time`; a query may ask for less).
     pub defaults: Settings,
     /// Pairs of the planner's group (0 in process), for the status.
     pub pairs: u32,
@@ -84,6 +85,7 @@ pub fn serve(
         origin: frame.origin,
         robot_radius: options.spec.robot.map_or(0.0, |robot| robot.radius),
         cost_weight: options.spec.weight(),
+        max_planning_time: (options.defaults.time_limit).map_or(0.0, |limit| limit.as_secs_f64()),
         pid: std::process::id(),
         width: obstacles.width(),
         height: obstacles.height(),

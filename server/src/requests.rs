@@ -6,6 +6,7 @@ use planner::Settings;
 use planner::ends::Ends;
 use planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest};
 use search::{Cell, Engine, Heuristic};
+use std::time::Duration;
 use twinstar_api::{
     Answerer, EngineChoice, HeuristicChoice, PlanAnswer, PlanQuery, Point, Status, Units,
 };
@@ -34,7 +35,26 @@ pub fn request(
         heuristic,
         engine,
         explored: false,
+        time_limit: time_limit(query.max_planning_time, defaults.time_limit)?,
     })
+}
+
+/// The time limit a query asks for (`asked` seconds): its own, or the server's `limit`
+/// when it asks for none (0); more than the server's is refused.
+fn time_limit(asked: f64, limit: Option<Duration>) -> Result<Option<Duration>, String> {
+    let server = limit.map_or(f64::INFINITY, |limit| limit.as_secs_f64());
+    match asked {
+        0.0 => Ok(limit),
+        _ if asked > 0.0 && asked <= server => Ok(Duration::try_from_secs_f64(asked).ok()),
+        _ if asked > server => Err(format!(
+            "max planning time {asked} s is more than the server's {server} s (its \
+             --max-planning-time)"
+        )),
+        _ => Err(format!(
+            "max planning time {asked} s is not a number of seconds above 0 (0 takes the \
+             server's)"
+        )),
+    }
 }
 
 /// The cell a query's end names: a whole column and row, or the cell a point in metres lies
@@ -76,6 +96,12 @@ pub fn answer<'a>(
                 .map_or_else(|e| e.to_string(), |e| e.to_string());
             return (
                 PlanAnswer::refusal(Status::Refused, map_version, &reason),
+                &[],
+            );
+        }
+        Err(e @ PlanError::OutOfTime { .. }) => {
+            return (
+                PlanAnswer::refusal(Status::OutOfTime, map_version, &e.to_string()),
                 &[],
             );
         }
@@ -168,6 +194,7 @@ mod tests {
         let defaults = Settings {
             heuristic: Heuristic::Octile,
             engine: Engine::JpsPlus,
+            time_limit: None,
         };
         let cells = PlanQuery::new(1, Units::Cells, [1.0, 7.0], [9.0, 0.0]);
         let planned = request(&cells, &frame(), defaults).unwrap();
@@ -186,6 +213,7 @@ mod tests {
         let defaults = Settings {
             heuristic: Heuristic::Octile,
             engine: Engine::Jps,
+            time_limit: None,
         };
         let half = PlanQuery::new(1, Units::Cells, [1.5, 0.0], [2.0, 2.0]);
         let error = request(&half, &frame(), defaults).unwrap_err();

@@ -178,7 +178,7 @@ fn baselines(
         .filter(|&engine| engine == Engine::Astar || args.search.in_group() || engine != chosen)
         .map(|engine| {
             let planner = InProcessPlanner::prepared(grid.clone(), rules, engine);
-            (planner, Settings { heuristic, engine })
+            (planner, Settings { engine, ..settings })
         })
         .collect()
 }

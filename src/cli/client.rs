@@ -71,6 +71,11 @@ struct PlanArgs {
     /// Also the robot's simulated run along the smooth path (implies --smooth).
     #[arg(long)]
     track: bool,
+    #[arg(long, value_name = "S",
+          help = planner::MAX_PLANNING_TIME.help("Most time the server may take, at most its own \
+                 --max-planning-time (the server's without it); past it exit 9"),
+          value_parser = |s: &str| planner::MAX_PLANNING_TIME.parse(s))]
+    max_planning_time: Option<f64>,
 }
 
 #[derive(Debug, Args)]
@@ -176,6 +181,9 @@ fn plan(args: PlanArgs) -> anyhow::Result<Exit> {
     if args.smooth || args.track {
         query = query.smooth(args.track);
     }
+    if let Some(seconds) = args.max_planning_time {
+        query = query.max_planning_time(Duration::from_secs_f64(seconds));
+    }
     let answer = args.server.client()?.plan(query)?;
     println!("{}", serde_json::to_string(&answer_json(&answer))?);
     Ok(match answer.status {
@@ -276,6 +284,7 @@ fn status_json(status: &twinstar_client::ServerStatus) -> serde_json::Value {
         "pairs": status.pairs,
         "robot_radius": (status.robot_radius > 0.0).then_some(status.robot_radius),
         "cost_weight": (status.cost_weight > 0.0).then_some(status.cost_weight),
+        "max_planning_time": (status.max_planning_time > 0.0).then_some(status.max_planning_time),
         "patches_applied": status.patches_applied,
     })
 }

@@ -107,6 +107,7 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
         settings: Settings {
             heuristic: Heuristic::Octile,
             engine: args.engine,
+            time_limit: None,
         },
         shortcut_tolerance: args.shortcut_tolerance,
     };

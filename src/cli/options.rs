@@ -9,13 +9,14 @@ use clap::{Args, ValueEnum};
 use coordinator::Serve;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::LoadedMap;
-use planner::Settings;
 use planner::planning_map::{CostSources, Costs, MapSpec};
+use planner::{MAX_PLANNING_TIME, Settings};
 use search::costs::CostLayer;
 use search::range::{RESOLUTION, Range};
 use search::{Connectivity, Engine, Grid, Heuristic, MoveRules};
 use shared::MeetRule;
 use smoothing::robot::{self, Robot};
+use std::time::Duration;
 
 /// Search options shared by `plan` and `bench`.
 #[derive(Debug, Clone, Args)]
@@ -53,6 +54,11 @@ pub(super) struct SearchArgs {
     /// Turn off the workers' NBA* pruning with the other side's bounds.
     #[arg(long)]
     pub(super) no_prune: bool,
+    #[arg(long, value_name = "S",
+          help = MAX_PLANNING_TIME.help("Most time one query may take, its search and smoothing; \
+                 past it the query fails (exit 9). `serve`: 5 s unless told"),
+          value_parser = |s: &str| MAX_PLANNING_TIME.parse(s))]
+    pub(super) max_planning_time: Option<f64>,
     /// Expansions the coordinator spends on a query itself before it hands it to a pair
     /// (optimal rule; 0: every query goes to a pair). Short queries cost less answered
     /// there than the wake-ups of a pair's answer.
@@ -135,6 +141,7 @@ impl SearchArgs {
         Ok(Settings {
             heuristic: self.heuristic,
             engine: self.engine(queries)?,
+            time_limit: (self.max_planning_time).map(Duration::from_secs_f64),
         })
     }
 }

@@ -252,7 +252,11 @@ struct Options<'a> {
 }
 
 fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
-    let Settings { heuristic, engine } = options.search.settings(Queries::One)?;
+    let Settings {
+        heuristic,
+        engine,
+        time_limit,
+    } = options.search.settings(Queries::One)?;
     // A bad query is refused before any worker is started for it, saying what closes it.
     let (start, goal) = (job.start, job.goal);
     job.ends(None).check(&job.map.grid, start, goal)?;
@@ -281,6 +285,7 @@ fn execute(mut job: Job, options: Options<'_>) -> anyhow::Result<Exit> {
         heuristic,
         engine,
         explored,
+        time_limit,
     };
     let finish = Finish {
         obstacles,

@@ -25,6 +25,8 @@ use std::time::Duration;
 /// worker is replaced and Ctrl-C heard within a blink, rarely enough that an idle server
 /// costs nothing measurable (at 20 ms it used 0.3 % of a core).
 const IDLE_CHECK: Duration = Duration::from_millis(100);
+/// How long one query may take on a server unless `--max-planning-time` says.
+const DEFAULT_MAX_PLANNING_TIME: Duration = Duration::from_secs(5);
 /// Input lines handed from the reader thread in one message at most.
 const LINE_BATCH: usize = 256;
 
@@ -117,7 +119,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let mut planner = args
         .search
         .planner_on_costs(map.grid, Queries::Many, weighted)?;
-    let settings = args.search.settings(Queries::Many)?;
+    let mut settings = args.search.settings(Queries::Many)?;
+    // A server answers many clients: none of them may hold it for long unless told.
+    settings.time_limit.get_or_insert(DEFAULT_MAX_PLANNING_TIME);
     if let Some(name) = args.name {
         let options = ServeOptions {
             name,
@@ -223,7 +227,11 @@ fn answer(
     planner: &mut dyn Planner,
     number: usize,
     query: Result<(Cell, Cell), LineError>,
-    Settings { heuristic, engine }: Settings,
+    Settings {
+        heuristic,
+        engine,
+        time_limit,
+    }: Settings,
     frame: &MapFrame,
     paths: bool,
 ) -> anyhow::Result<Answer> {
@@ -241,10 +249,13 @@ fn answer(
         heuristic,
         engine,
         explored: false,
+        time_limit,
     };
     let outcome = match planner.plan(request) {
         Ok(outcome) => outcome,
-        Err(PlanError::Query(error)) => return Ok(refused(&error)),
+        Err(error @ (PlanError::Query(_) | PlanError::OutOfTime { .. })) => {
+            return Ok(refused(&error));
+        }
         Err(error) => return Err(error.into()),
     };
     Ok(Answer::Planned {

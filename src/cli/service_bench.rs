@@ -148,6 +148,7 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         heuristic: settings.heuristic,
         engine: settings.engine,
         explored: false,
+        time_limit: None,
     };
     let in_process = {
         let mut planner =

@@ -9,7 +9,7 @@ use super::error::GroupError;
 use super::pairs::PairSlot;
 use super::router::{self, Route, Took};
 use crate::feed::Feed;
-use planner::{AnsweredBy, Explored, GroupStats, PlanOutcome, PlanRequest, Planner};
+use planner::{AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use protocol::ProtocolError;
 use protocol::exchange::{Exchange, Filed, Heard};
 use search::Engine;
@@ -42,6 +42,26 @@ pub struct Active {
 impl Active {
     pub fn query(&self) -> u64 {
         self.exchange.query()
+    }
+
+    /// When the query runs out of its own time ([`PlanRequest::deadline`]).
+    fn deadline(&self) -> Option<Instant> {
+        self.request.deadline(self.asked)
+    }
+
+    /// When the coordinator stops waiting for the pair: at the query's deadline, or earlier
+    /// where the router gives up on the try.
+    fn give_up_at(&self) -> Option<Instant> {
+        let router = self.routed.and_then(|r| r.give_up_at);
+        earliest(router, self.deadline())
+    }
+}
+
+/// The earlier of two moments, either of which may be missing.
+fn earliest(a: Option<Instant>, b: Option<Instant>) -> Option<Instant> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
     }
 }
 
@@ -128,8 +148,7 @@ impl GroupPlanner {
             batch: self.options.batch.max(1),
             prune: self.options.prune,
             explored: request.explored,
-            time_limit: routed
-                .and_then(|r| r.give_up_at)
+            time_limit: earliest(routed.and_then(|r| r.give_up_at), request.deadline(asked))
                 .map(|at| at.saturating_duration_since(Instant::now())),
             map_version: self.map_version,
         };
@@ -211,17 +230,20 @@ impl GroupPlanner {
         Ok(None)
     }
 
-    /// When the coordinator must next give up on a pair's try ([`Routed::give_up_at`]).
+    /// When the coordinator must next give up on a pair's try ([`Routed::give_up_at`]) or
+    /// query ([`PlanRequest::deadline`]).
     pub(super) fn next_give_up(&self) -> Option<Instant> {
         (self.pairs.iter().filter_map(PairSlot::active))
             .filter(|active| !active.exchange.stopped())
-            .filter_map(|active| active.routed.and_then(|r| r.give_up_at))
+            .filter_map(Active::give_up_at)
             .min()
     }
 
-    /// Answers itself every query whose try over a pair has run past its time (or whose
-    /// worker said so), and stops that pair (it takes a query again once its halves are in).
-    /// The whole time of the query, the wait included, goes into the router's exploration
+    /// Gives up on every query whose try over a pair has run past its time (or whose
+    /// worker said so), and stops that pair (it takes a query again once its halves are in):
+    /// a query past its own deadline fails with [`PlanError::OutOfTime`], one the router
+    /// gave up on is answered by the coordinator (within what is left of its time). The
+    /// whole time of the query, the wait included, goes into the router's exploration
     /// budget.
     pub(super) fn give_up_late_tries(&mut self, feed: &mut dyn Feed) -> Result<(), GroupError> {
         let now = Instant::now();
@@ -229,26 +251,34 @@ impl GroupPlanner {
             let Some(active) = self.pairs[pair].active_mut() else {
                 continue;
             };
-            let Some(routed) = active.routed else {
-                continue;
-            };
-            let due = active.out_of_time || routed.give_up_at.is_some_and(|at| now >= at);
+            let due = active.out_of_time || active.give_up_at().is_some_and(|at| now >= at);
             if active.exchange.stopped() || !due {
                 continue;
             }
-            let late = routed.give_up_at.map(|at| now - at);
+            let late = active
+                .give_up_at()
+                .map(|at| now.saturating_duration_since(at));
             tracing::debug!(query = active.query(), pair, ?late, "gave up on a try");
             active.stopped_at = Some(now);
             active.abandoned = true;
             let (index, request, asked) = (active.index, active.request, active.asked);
+            let (routed, deadline) = (active.routed, active.deadline());
             self.ports.command(pair, active.exchange.abandon())?;
-            let answer = self.local.plan(request).map(|outcome| PlanOutcome {
-                elapsed: asked.elapsed(),
-                answered_by: AnsweredBy::Coordinator,
-                ..outcome
-            });
-            if let Ok(outcome) = &answer {
-                self.record_pair(&request, routed, asked, outcome.elapsed);
+            let answer = match deadline {
+                Some(at) if now >= at => Err(PlanError::OutOfTime {
+                    limit: request.time_limit.unwrap_or_default(),
+                }),
+                _ => self
+                    .local
+                    .plan_by(request, deadline)
+                    .map(|outcome| PlanOutcome {
+                        elapsed: asked.elapsed(),
+                        answered_by: AnsweredBy::Coordinator,
+                        ..outcome
+                    }),
+            };
+            if let Some(routed) = routed {
+                self.record_pair(&request, routed, asked, asked.elapsed());
             }
             feed.answer(index, answer);
         }

@@ -158,8 +158,8 @@ impl GroupPlanner {
                         give_up_at: choice.give_up_after.map(|after| asked + after),
                     });
                 }
-                self.local.resume_within(request, u64::MAX).map(|outcome| {
-                    let outcome = outcome.expect("a search without a limit finishes");
+                let deadline = request.deadline(asked);
+                self.local.resume_by(request, deadline).map(|outcome| {
                     let elapsed = asked.elapsed();
                     self.record_route(&request, Route::Coordinator, Took::Answered(elapsed));
                     PlanOutcome { elapsed, ..outcome }

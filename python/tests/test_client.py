@@ -15,7 +15,15 @@ import pytest
 
 import threading
 
-from twinstar_client import Client, NoServer, PatchRefused, Refused, ServerDied, Timeout
+from twinstar_client import (
+    Client,
+    NoServer,
+    OutOfTime,
+    PatchRefused,
+    Refused,
+    ServerDied,
+    Timeout,
+)
 
 BIN = os.environ.get("TWINSTAR_BIN") or os.path.join(
     os.path.dirname(__file__), "..", "..", "target", "release", "twinstar"
@@ -192,6 +200,10 @@ def test_answers_carry_metres(shared_server):
         (lambda c: c.plan((2, 2), (60, 38), speed=float("inf")), ValueError, "speed = inf"),
         (lambda c: c.plan((2, 2), (60, 38), speed=-1), ValueError, "negative"),
         (lambda c: c.plan((2, 2), (60, 38), sped=1), ValueError, "no robot limit \"sped\""),
+        (lambda c: c.plan((2, 2), (60, 38), max_planning_time=0), ValueError, "max_planning_time = 0 s"),
+        (lambda c: c.plan((2, 2), (60, 38), max_planning_time=-1), ValueError, "out of range"),
+        (lambda c: c.plan((2, 2), (60, 38), max_planning_time=float("nan")), ValueError, "finite"),
+        (lambda c: c.plan((2, 2), (60, 38), max_planning_time=True), TypeError, "not True"),
         (lambda c: c.patch_map(-1, 30, 0, [[1]]), ValueError, "version = -1 is out of range"),
         (lambda c: c.patch_map(2**64, 30, 0, [[1]]), ValueError, "version = 18446744073709551616"),
         (lambda c: c.patch_map(1, 2**32 + 1, 0, [[1]]), ValueError, "x = 4294967297 is out of range"),
@@ -208,6 +220,19 @@ def test_values_that_cannot_be_sent_exactly_are_refused(shared_server, call, err
     assert says in str(raised.value)
     # No patch went through: the map is as it was.
     assert client.status().map_version == 0
+
+
+def test_a_query_keeps_to_its_time_limit(shared_server):
+    name, _ = shared_server
+    client = Client(name, timeout=30)
+    assert client.status().max_planning_time == 5.0  # serve's default
+    # A* closes some 500 cells on this query: more than go between two looks at the clock.
+    with pytest.raises(OutOfTime, match="time limit of 1ns"):
+        client.plan((2, 2), (60, 38), engine="astar", max_planning_time=1e-9)
+    with pytest.raises(Refused, match="more than the server's 5 s"):
+        client.plan((2, 2), (60, 38), max_planning_time=60)
+    within = client.plan((2, 2), (60, 38), engine="astar", max_planning_time=5)
+    assert within.cost == client.plan((2, 2), (60, 38), engine="astar").cost
 
 
 def test_bad_timeouts_are_refused():

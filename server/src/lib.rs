@@ -159,6 +159,10 @@ struct InFlight {
     request: Request,
     client: u64,
     taken: Instant,
+    /// The query's time limit ([`planner::PlanRequest::time_limit`]) and when it runs out:
+    /// its smoothing keeps to it as well.
+    time_limit: Option<Duration>,
+    deadline: Option<Instant>,
     smooth: Option<SmoothJob>,
 }
 
@@ -246,10 +250,13 @@ impl ServiceFeed<'_> {
                 Ok((plan, smooth)) => {
                     let ticket = self.next_ticket;
                     self.next_ticket += 1;
+                    let taken = Instant::now();
                     let job = InFlight {
                         request,
                         client: query.client,
-                        taken: Instant::now(),
+                        taken,
+                        time_limit: plan.time_limit,
+                        deadline: plan.deadline(taken),
                         smooth,
                     };
                     self.in_flight.insert(ticket, job);
@@ -301,7 +308,12 @@ impl Feed for ServiceFeed<'_> {
                 costs: self.costs,
                 frame: self.frame,
             };
-            smoothed::smooth_into(&mut header, &mut points, &map, cells, smooth);
+            if !smoothed::smooth_into(&mut header, &mut points, &map, cells, smooth, job.deadline) {
+                let limit = job.time_limit.unwrap_or_default();
+                let late = PlanError::OutOfTime { limit }.to_string() + " (while smoothing)";
+                header = PlanAnswer::refusal(Status::OutOfTime, self.map_version, &late);
+                points.clear();
+            }
         }
         header.server_us = job.taken.elapsed().as_secs_f64() * 1e6;
         self.send(&job.request, job.client, header, &points);

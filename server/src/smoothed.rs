@@ -6,6 +6,7 @@ use search::costs::CostLayer;
 use search::{Cell, Grid};
 use smoothing::Robot;
 use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
+use std::time::Instant;
 use twinstar_api::{PlanAnswer, PlanQuery, Point, SmoothChoice, Smoothing};
 
 /// What a query asks beyond its path.
@@ -53,19 +54,24 @@ pub struct Map<'a> {
 
 /// Smooths `cells` (planned on the map grown by the robot's radius) against `map`, writes
 /// the figures into `header` and appends the key points and the samples to `points`, all in
-/// the map frame.
+/// the map frame; false, with nothing written, when `deadline` passed first.
 pub fn smooth_into(
     header: &mut PlanAnswer,
     points: &mut Vec<Point>,
     map: &Map<'_>,
     cells: &[Cell],
     job: &SmoothJob,
-) {
+    deadline: Option<Instant>,
+) -> bool {
     let costs = map.costs.map(|layer| CostAware {
         layer,
         tolerance: DEFAULT_TOLERANCE,
     });
-    let outcome = smoothing::pipeline::run(map.obstacles, cells, &job.robot, job.track, costs);
+    let (robot, track) = (&job.robot, job.track);
+    let run = smoothing::pipeline::run_by(map.obstacles, cells, robot, track, costs, deadline);
+    let Some(outcome) = run else {
+        return false;
+    };
     let frame = map.frame;
     let metres = frame.resolution;
     let yaw = frame.origin[2];
@@ -98,4 +104,5 @@ pub fn smooth_into(
         header.tracking_max_m = run.cross_track_max * metres;
         header.time_to_goal_s = run.time_to_goal.unwrap_or(f64::NAN);
     }
+    true
 }

@@ -9,6 +9,7 @@ use crate::keypoints::key_points;
 use crate::repair::repair;
 use crate::smooth::{CornerKind, Limits, SAMPLE_SPACING, Smoothed, smooth_on_costs};
 use search::{Cell, Grid};
+use std::time::Instant;
 
 /// Extra clearance (cells) asked of the key-point segments beyond the robot's radius, so that
 /// rounding a corner, which cuts inside it, has room. Where no segment longer than one step
@@ -38,14 +39,29 @@ pub fn run(
     track: bool,
     costs: Option<CostAware<'_>>,
 ) -> Outcome {
+    run_by(grid, path, robot, track, costs, None).expect("a run without a deadline finishes")
+}
+
+/// [`run`], given up (`None`) once `deadline` has passed: it is looked at between the
+/// stages (key points, smoothing, repair, each simulated run), each bounded by the path's
+/// length.
+pub fn run_by(
+    grid: &Grid,
+    path: &[Cell],
+    robot: &Robot,
+    track: bool,
+    costs: Option<CostAware<'_>>,
+    deadline: Option<Instant>,
+) -> Option<Outcome> {
+    let in_time = || deadline.is_none_or(|at| Instant::now() < at).then_some(());
     let Some(&first) = path.first() else {
-        return Outcome {
+        return Some(Outcome {
             key_points: Vec::new(),
             smooth: Smoothed::default(),
             tracking: None,
             tracking_polyline: None,
             costs: None,
-        };
+        });
     };
     let obstacles = Obstacles::on(grid, grid.terrain(first));
     let radius = robot.radius_cells();
@@ -55,18 +71,21 @@ pub fn run(
     };
     let radii = [radius + KEY_POINT_MARGIN, radius];
     let mut keys = key_points(path, &obstacles, &radii, costs.as_ref());
+    in_time()?;
     let mut smoothed = smooth_on_costs(&keys, &obstacles, limits, costs.as_ref());
     // Most paths smooth as they are; the others get other key points where a corner has no
     // room, and are smoothed again.
     if smoothed.corners.iter().any(|c| c.kind == CornerKind::Sharp) {
+        in_time()?;
         keys = repair(keys, &obstacles, limits);
+        in_time()?;
         smoothed = smooth_on_costs(&keys, &obstacles, limits, costs.as_ref());
     }
     let (tracking, tracking_polyline) = if track {
-        (
-            Some(follow(&smoothed.samples, robot)),
-            Some(follow(&polyline_samples(&keys), robot)),
-        )
+        in_time()?;
+        let smooth = follow(&smoothed.samples, robot);
+        in_time()?;
+        (Some(smooth), Some(follow(&polyline_samples(&keys), robot)))
     } else {
         (None, None)
     };
@@ -75,13 +94,13 @@ pub fn run(
         key_points: costs.polyline(&keys),
         smooth: costs.along(smoothed.samples.iter().map(|s| Point::new(s[0], s[1]))),
     });
-    Outcome {
+    Some(Outcome {
         key_points: keys.iter().map(|p| [p.x, p.y]).collect(),
         smooth: smoothed,
         tracking,
         tracking_polyline,
         costs,
-    }
+    })
 }
 
 /// The key-point polyline as samples (curvature 0; the heading jumps at each key point).
@@ -98,4 +117,28 @@ pub fn polyline_samples(keys: &[Point]) -> Vec<[f64; 4]> {
         }));
     }
     samples
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run that has time gives [`run`]'s outcome; one whose deadline has passed is given
+    /// up at the first look, and no path needs no time.
+    #[test]
+    fn a_run_past_its_deadline_is_given_up() {
+        let grid = Grid::new(40, 40).unwrap();
+        let path: Vec<Cell> = (0..30)
+            .map(|x| Cell::new(x, 5))
+            .chain((6..30).map(|y| Cell::new(29, y)))
+            .collect();
+        let robot = Robot::default();
+        let whole = run(&grid, &path, &robot, true, None);
+        let later = Instant::now() + std::time::Duration::from_secs(3600);
+        let in_time = run_by(&grid, &path, &robot, true, None, Some(later));
+        assert_eq!(in_time.as_ref(), Some(&whole));
+        let passed = Some(Instant::now());
+        assert_eq!(run_by(&grid, &path, &robot, true, None, passed), None);
+        assert!(run_by(&grid, &[], &robot, true, None, passed).is_some());
+    }
 }

@@ -55,7 +55,7 @@ pub(super) struct SearchArgs {
     #[arg(long)]
     pub(super) no_prune: bool,
     #[arg(long, value_name = "S",
-          help = MAX_PLANNING_TIME.help("Most time one query may take, its search and smoothing; \
+          help = MAX_PLANNING_TIME.help("Most time one query may take (its search; on the service its smoothing too); \
                  past it the query fails (exit 9). `serve`: 5 s unless told"),
           value_parser = |s: &str| MAX_PLANNING_TIME.parse(s))]
     pub(super) max_planning_time: Option<f64>,

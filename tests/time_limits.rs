@@ -148,3 +148,45 @@ fn the_service_keeps_each_query_to_its_limit() {
         server.stop();
     }
 }
+
+/// A long query sent first does not hold up a short one sent after it: the server's one
+/// thread gives the long search turns, in process and on the group's coordinator (whose
+/// router keeps it there or gives a pair's try up, and then takes requests while the pair
+/// is busy). Both answers are right.
+#[test]
+fn a_long_query_does_not_hold_up_a_short_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut grid: Grid = random_grid(1200, 1200, 0.2, 5).unwrap();
+    for y in 0..1200 {
+        grid.set_passable(Cell::new(600, y), false);
+    }
+    for (x, y) in [(0, 0), (1, 0), (1199, 1199)] {
+        grid.set_passable(Cell::new(x, y), true);
+    }
+    let map = write(dir.path(), "wide.map", &format_map(&grid));
+    for mode in [&["--mode", "inproc"][..], &[]] {
+        let args = ["--map", map.to_str().unwrap(), "--engine", "astar"];
+        let server = Server::start("turns", &[&args[..], mode].concat());
+        let (done, order) = std::sync::mpsc::channel();
+        let serving = &server;
+        std::thread::scope(|scope| {
+            let long = done.clone();
+            scope.spawn(move || {
+                let answer = serving.client().plan(Query::cells([0, 0], [1199, 1199]));
+                long.send(("long", answer)).unwrap();
+            });
+            // The long query is under way (it floods 576,000 cells, a second's work here).
+            std::thread::sleep(Duration::from_millis(150));
+            let answer = serving.client().plan(Query::cells([0, 0], [1, 0]));
+            done.send(("short", answer)).unwrap();
+        });
+        let order: Vec<_> = order.try_iter().collect();
+        assert_eq!(order[0].0, "short", "{mode:?}: {order:?}");
+        let short = order[0].1.as_ref().unwrap();
+        assert_eq!(short.cost, 1.0, "{mode:?}");
+        let long = order[1].1.as_ref().unwrap();
+        assert_eq!(long.status, twinstar_client::Status::NoPath, "{mode:?}");
+        assert!(long.server_time > short.server_time, "{mode:?}: {order:?}");
+        server.stop();
+    }
+}

@@ -31,6 +31,13 @@ pub trait Feed {
     /// The event notified when a request arrives; `None` for a feed that never says
     /// [`Next::Empty`].
     fn listener(&self) -> Option<&Listener<Ipc>>;
+
+    /// Whether a long search gives turns to the requests that wait ([`crate::turns`]): a
+    /// service's clients each wait for their own answer; a list is answered for its
+    /// throughput, one after another.
+    fn takes_turns(&self) -> bool {
+        false
+    }
 }
 
 /// The requests of a list, each answered through `done` with its index.

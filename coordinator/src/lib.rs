@@ -4,6 +4,8 @@
 
 pub mod feed;
 pub mod group;
+mod one_process;
 pub mod serve;
+pub mod turns;
 
 pub use serve::{Mode, Serve, start_planner};

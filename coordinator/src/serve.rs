@@ -1,13 +1,11 @@
 //! Serving planners: where queries are answered ([`Mode`]), the planner a mode starts, and
 //! how a planner answers a [`Feed`] whose requests come as they come.
 
-use crate::feed::{Feed, Next};
-use crate::group::{GroupError, GroupOptions, GroupPlanner, interrupted};
-use iceoryx2::port::listener::ListenerWaitError;
+use crate::feed::Feed;
+use crate::group::{GroupError, GroupOptions, GroupPlanner};
 use planner::{InProcessPlanner, PlanError, Planner};
 use search::costs::CostLayer;
 use search::{Engine, Grid, MoveRules};
-use shared::ipc_err;
 use std::time::Duration;
 
 /// How long a planner waiting for requests goes at most without looking after itself.
@@ -18,38 +16,6 @@ pub trait Serve: Planner {
     /// Answers the requests of `feed` as they come, until it pauses and nothing is left in
     /// flight.
     fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError>;
-}
-
-/// One at a time, sleeping on the feed's listener when it is empty and looking after the
-/// planner ([`Planner::tend`]) at least every [`IDLE_CHECK`].
-impl Serve for InProcessPlanner {
-    fn serve(&mut self, feed: &mut dyn Feed) -> Result<(), PlanError> {
-        loop {
-            match feed.next() {
-                Next::Request(ticket, request) => match self.plan(request) {
-                    Err(e) if e.ends_planner() => return Err(e),
-                    outcome => feed.answer(ticket, outcome),
-                },
-                Next::Pause => return Ok(()),
-                Next::Empty => {
-                    if interrupted() {
-                        return Err(PlanError::Interrupted);
-                    }
-                    if let Some(listener) = feed.listener() {
-                        match listener.timed_wait(|_| {}, IDLE_CHECK) {
-                            // A signal cut the wait short: seen at the next turn.
-                            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-                            Err(e) => {
-                                let error = GroupError::from(ipc_err("wait for requests")(e));
-                                return Err(error.into());
-                            }
-                        }
-                    }
-                    self.tend()?;
-                }
-            }
-        }
-    }
 }
 
 /// Where queries are answered.

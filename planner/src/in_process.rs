@@ -19,9 +19,20 @@ pub struct InProcessPlanner {
     graph: Graph,
     /// Traversal costs, when moves are weighted by them (A* then runs for every query).
     costs: Option<MoveCosts>,
+    /// The state of the search under way.
+    pub(crate) scratch: Scratch,
+    /// The states of searches set aside and finished since, kept for the next one set aside
+    /// ([`crate::turns`]).
+    pub(crate) spares: Vec<Scratch>,
+    jump_maps: JumpMaps,
+}
+
+/// The state of one search, for either engine: reused from query to query, and set aside
+/// with a long query while others take their turn.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
     search: Search,
     jps: Jps,
-    jump_maps: JumpMaps,
 }
 
 /// The graph a search runs on: the moves, weighted by the costs when there are any.
@@ -39,8 +50,8 @@ impl InProcessPlanner {
             grid,
             graph,
             costs: None,
-            search: Search::new(),
-            jps: Jps::new(),
+            scratch: Scratch::default(),
+            spares: Vec::new(),
             jump_maps: Default::default(),
         }
     }
@@ -157,7 +168,7 @@ impl InProcessPlanner {
         }
     }
 
-    fn search_within(
+    pub(crate) fn search_within(
         &mut self,
         request: PlanRequest,
         limit: u64,
@@ -169,7 +180,7 @@ impl InProcessPlanner {
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
         let outcome = match engine {
             Engine::Astar if fresh => astar_within(
-                &mut self.search,
+                &mut self.scratch.search,
                 weighted(&self.graph, &self.costs),
                 start,
                 goal,
@@ -177,7 +188,7 @@ impl InProcessPlanner {
                 limit,
             ),
             Engine::Astar => astar_resume(
-                &mut self.search,
+                &mut self.scratch.search,
                 weighted(&self.graph, &self.costs),
                 goal,
                 limit,
@@ -189,9 +200,9 @@ impl InProcessPlanner {
                 let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
                 let jumps = self.jump_maps.source(engine, code, width, height, terrain);
                 if fresh {
-                    jumps.search_within(&mut self.jps, start, goal, heuristic, limit)
+                    jumps.search_within(&mut self.scratch.jps, start, goal, heuristic, limit)
                 } else {
-                    jumps.resume(&mut self.jps, goal, limit)
+                    jumps.resume(&mut self.scratch.jps, goal, limit)
                 }
             }
         };
@@ -201,8 +212,8 @@ impl InProcessPlanner {
         let explored = request.explored.then(|| {
             let view = self.graph.view();
             let closed = |node| match engine {
-                Engine::Astar => self.search.is_closed(node),
-                Engine::Jps | Engine::JpsPlus => self.jps.is_closed(node),
+                Engine::Astar => self.scratch.search.is_closed(node),
+                Engine::Jps | Engine::JpsPlus => self.scratch.jps.is_closed(node),
             };
             let forward = (0..self.grid.height())
                 .flat_map(|y| (0..self.grid.width()).map(move |x| Cell::new(x, y)))

@@ -10,9 +10,10 @@ mod planner;
 pub mod planning_map;
 mod request;
 mod robot_plan;
+pub mod turns;
 
 pub use error::{MapChange, PlanError, check_same_size};
-pub use in_process::InProcessPlanner;
+pub use in_process::{EXPANSIONS_PER_CLOCK_LOOK, InProcessPlanner};
 pub use planner::Planner;
 pub use request::{
     AnsweredBy, Explored, GroupStats, MAX_PLANNING_TIME, PlanOutcome, PlanRequest, Settings,

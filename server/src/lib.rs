@@ -328,4 +328,9 @@ impl Feed for ServiceFeed<'_> {
     fn listener(&self) -> Option<&Listener<Ipc>> {
         Some(&self.ports.wake)
     }
+
+    /// Each client waits for its own answer: a long search takes turns with the others.
+    fn takes_turns(&self) -> bool {
+        true
+    }
 }

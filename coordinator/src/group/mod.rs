@@ -20,6 +20,7 @@ mod tracker_link;
 
 use crate::feed::{Feed, ListFeed};
 use crate::serve::Serve;
+use crate::turns::Turns;
 use children::Children;
 pub use children::WorkerExit;
 pub use error::{GroupError, PairFault};
@@ -98,10 +99,15 @@ pub struct GroupPlanner {
     pairs: Vec<PairSlot>,
     /// Queries taken from a pair that was replaced, to be run again.
     retry: VecDeque<Pending>,
+    /// A query taken while every pair was busy, for the next free one
+    /// ([`GroupPlanner::take_while_busy`]).
+    held: Option<Pending>,
     /// Pairs replaced over the planner's life.
     restarts: u64,
     /// Who finishes the queries the inline try did not.
     router: Router,
+    /// The coordinator's own long searches for a service, taking turns ([`crate::turns`]).
+    turns: Turns<serving::OwnSearch>,
     next_query: u64,
     /// The map queries are planned on ([`MapHeader::version`]).
     map_version: u64,
@@ -153,8 +159,10 @@ impl GroupPlanner {
                 .map(|_| PairSlot::Starting(Starting::new(0)))
                 .collect(),
             retry: VecDeque::new(),
+            held: None,
             restarts: 0,
             router: Router::default(),
+            turns: Turns::default(),
             next_query: 0,
             map_version: 0,
             broken: None,
@@ -208,9 +216,13 @@ impl GroupPlanner {
         &self.options
     }
 
-    /// No pair works on a query and none waits to be run again.
+    /// No pair works on a query, none waits to be run again, and the coordinator has no
+    /// search set aside.
     fn nothing_in_flight(&self) -> bool {
-        self.retry.is_empty() && self.pairs.iter().all(|slot| slot.active().is_none())
+        self.retry.is_empty()
+            && self.held.is_none()
+            && self.turns.is_empty()
+            && self.pairs.iter().all(|slot| slot.active().is_none())
     }
 
     /// Runs `work` unless an earlier group error broke the group; an error of `work` breaks

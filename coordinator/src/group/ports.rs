@@ -78,6 +78,12 @@ impl Ports {
         })
     }
 
+    /// Whether a report or a half path waits (an error counts as news: the next receive
+    /// says it).
+    pub fn has_news(&self) -> bool {
+        self.reports.has_samples().unwrap_or(true) || self.halves.has_samples().unwrap_or(true)
+    }
+
     /// Polls for a report or a half path for a short while before the coordinator blocks:
     /// an answer is often microseconds away ([`shared::spin`]).
     pub fn spin_for_news(

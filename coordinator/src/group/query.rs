@@ -8,7 +8,9 @@ use super::GroupPlanner;
 use super::error::GroupError;
 use super::pairs::PairSlot;
 use super::router::{self, Route, Took};
+use super::serving::{OwnSearch, own};
 use crate::feed::Feed;
+use crate::turns::Turn;
 use planner::{AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use protocol::ProtocolError;
 use protocol::exchange::{Exchange, Filed, Heard};
@@ -265,17 +267,13 @@ impl GroupPlanner {
             let (routed, deadline) = (active.routed, active.deadline());
             self.ports.command(pair, active.exchange.abandon())?;
             let answer = match deadline {
-                Some(at) if now >= at => Err(PlanError::OutOfTime {
+                Some(at) if now >= at => Some(Err(PlanError::OutOfTime {
                     limit: request.time_limit.unwrap_or_default(),
-                }),
-                _ => self
-                    .local
-                    .plan_by(request, deadline)
-                    .map(|outcome| PlanOutcome {
-                        elapsed: asked.elapsed(),
-                        answered_by: AnsweredBy::Coordinator,
-                        ..outcome
-                    }),
+                })),
+                _ => self.answer_given_up(feed.takes_turns(), index, routed, request, asked),
+            };
+            let Some(answer) = answer else {
+                continue; // set aside: measured when it ends
             };
             if let Some(routed) = routed {
                 self.record_pair(&request, routed, asked, asked.elapsed());
@@ -283,6 +281,31 @@ impl GroupPlanner {
             feed.answer(index, answer);
         }
         Ok(())
+    }
+
+    /// The coordinator's own answer to `request` (taken up at `asked`) after a pair's try at
+    /// it was given up on, within what is left of its time; with `turns`, its search takes
+    /// turns with others, and `None` says it is set aside.
+    fn answer_given_up(
+        &mut self,
+        turns: bool,
+        index: usize,
+        after_try: Option<Routed>,
+        request: PlanRequest,
+        asked: Instant,
+    ) -> Option<Result<PlanOutcome, PlanError>> {
+        if !turns {
+            let answer = self.local.plan_by(request, request.deadline(asked));
+            return Some(own(answer.map(|o| PlanOutcome {
+                elapsed: asked.elapsed(),
+                ..o
+            })));
+        }
+        let ticket = OwnSearch { index, after_try };
+        match self.turns.start(&mut self.local, ticket, request, asked) {
+            Turn::Ended { answer, .. } => Some(own(answer)),
+            Turn::Idle | Turn::Unfinished => None,
+        }
     }
 
     /// Takes what a long query took over `route` into the router's measure.

@@ -4,7 +4,7 @@
 use crate::feed::{Feed, Next};
 use crate::group::{GroupError, interrupted};
 use crate::serve::{IDLE_CHECK, Serve};
-use crate::turns::{Turn, Turns};
+use crate::turns::Turns;
 use iceoryx2::port::listener::ListenerWaitError;
 use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use shared::ipc_err;
@@ -33,11 +33,12 @@ impl Serve for InProcessPlanner {
                     Next::Empty => {}
                 }
             }
-            let turn = turns.take(self, || !paused && feed.ready());
-            match turn {
-                Turn::Idle if paused => return Ok(()),
-                Turn::Idle | Turn::Unfinished => {}
-                Turn::Ended { ticket, answer, .. } => give(feed, ticket, answer)?,
+            if paused && turns.is_empty() {
+                return Ok(());
+            }
+            let others_wait = || interrupted() || (!paused && feed.ready());
+            if let Some(ended) = turns.take(self, others_wait) {
+                give(feed, ended.ticket, ended.answer)?;
             }
         }
     }
@@ -56,8 +57,8 @@ fn take_up(
         return give(feed, ticket, planner.plan(request));
     }
     match turns.start(planner, ticket, request, Instant::now()) {
-        Turn::Ended { ticket, answer, .. } => give(feed, ticket, answer),
-        Turn::Idle | Turn::Unfinished => Ok(()),
+        Some(ended) => give(feed, ended.ticket, ended.answer),
+        None => Ok(()),
     }
 }
 

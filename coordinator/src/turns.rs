@@ -33,20 +33,14 @@ impl<T> Default for Turns<T> {
     }
 }
 
-/// What came of a turn.
+/// A query that ended its turns: the query of `ticket`, taken up at `taken`, and its answer
+/// (or its failure).
 #[derive(Debug)]
-pub enum Turn<T> {
-    /// No query takes turns.
-    Idle,
-    /// The search goes on at a later turn.
-    Unfinished,
-    /// The query of `ticket`, taken up at `taken`, ended: its answer (or its failure).
-    Ended {
-        ticket: T,
-        request: PlanRequest,
-        taken: Instant,
-        answer: Result<PlanOutcome, PlanError>,
-    },
+pub struct Ended<T> {
+    pub ticket: T,
+    pub request: PlanRequest,
+    pub taken: Instant,
+    pub answer: Result<PlanOutcome, PlanError>,
 }
 
 impl<T> Turns<T> {
@@ -71,13 +65,13 @@ impl<T> Turns<T> {
         }
     }
 
-    /// The oldest query's turn: its search goes on until it ends or `others_wait` says
-    /// another query waits (looked at every [`TURN`] expansions).
+    /// The oldest query's turn: its search goes on until it ends (the query is returned)
+    /// or `others_wait` says another query waits (looked at every [`TURN`] expansions).
     pub fn take(
         &mut self,
         planner: &mut InProcessPlanner,
         mut others_wait: impl FnMut() -> bool,
-    ) -> Turn<T> {
+    ) -> Option<Ended<T>> {
         let Some((ticket, mut parked)) = self.parked.pop_front() else {
             return self.start_again(planner);
         };
@@ -85,7 +79,7 @@ impl<T> Turns<T> {
             let answer = match planner.take_turn(&mut parked, TURN) {
                 Ok(None) if !self.is_empty() || others_wait() => {
                     self.parked.push_back((ticket, parked));
-                    return Turn::Unfinished;
+                    return None;
                 }
                 Ok(None) => continue,
                 Ok(Some(outcome)) => Ok(outcome),
@@ -93,36 +87,34 @@ impl<T> Turns<T> {
             };
             let (request, taken) = (parked.request, parked.taken);
             planner.unpark(parked);
-            return Turn::Ended {
+            return Some(Ended {
                 ticket,
                 request,
                 taken,
                 answer,
-            };
+            });
         }
     }
 
     /// Starts the oldest request that found no room, as its first turn.
-    fn start_again(&mut self, planner: &mut InProcessPlanner) -> Turn<T> {
-        let Some((ticket, request, taken)) = self.again.pop_front() else {
-            return Turn::Idle;
-        };
+    fn start_again(&mut self, planner: &mut InProcessPlanner) -> Option<Ended<T>> {
+        let (ticket, request, taken) = self.again.pop_front()?;
         self.start(planner, ticket, request, taken)
     }
 
-    /// The first turn of `request` (of `ticket`, taken up at `taken`): it ends, or it is
-    /// set aside.
+    /// The first turn of `request` (of `ticket`, taken up at `taken`): it ends (and is
+    /// returned), or it is set aside.
     pub fn start(
         &mut self,
         planner: &mut InProcessPlanner,
         ticket: T,
         request: PlanRequest,
         taken: Instant,
-    ) -> Turn<T> {
+    ) -> Option<Ended<T>> {
         let answer = match planner.plan_within(request, TURN) {
             Ok(None) => {
                 self.set_aside(planner, ticket, request, taken);
-                return Turn::Unfinished;
+                return None;
             }
             Ok(Some(outcome)) => Ok(PlanOutcome {
                 elapsed: taken.elapsed(),
@@ -130,11 +122,11 @@ impl<T> Turns<T> {
             }),
             Err(e) => Err(e),
         };
-        Turn::Ended {
+        Some(Ended {
             ticket,
             request,
             taken,
             answer,
-        }
+        })
     }
 }

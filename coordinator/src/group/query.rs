@@ -10,7 +10,6 @@ use super::pairs::PairSlot;
 use super::router::{self, Route, Took};
 use super::serving::{OwnSearch, own};
 use crate::feed::Feed;
-use crate::turns::Turn;
 use planner::{AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
 use protocol::ProtocolError;
 use protocol::exchange::{Exchange, Filed, Heard};
@@ -302,10 +301,7 @@ impl GroupPlanner {
             })));
         }
         let ticket = OwnSearch { index, after_try };
-        match self.turns.start(&mut self.local, ticket, request, asked) {
-            Turn::Ended { answer, .. } => Some(own(answer)),
-            Turn::Idle | Turn::Unfinished => None,
-        }
+        (self.turns.start(&mut self.local, ticket, request, asked)).map(|ended| own(ended.answer))
     }
 
     /// Takes what a long query took over `route` into the router's measure.

@@ -9,7 +9,7 @@ use super::{
     BUSY_SUPERVISION_PERIOD, GroupError, GroupPlanner, NEWS_SPIN, SUPERVISION_PERIOD, interrupted,
 };
 use crate::feed::{Feed, Next};
-use crate::turns::Turn;
+use crate::turns::Ended;
 use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2_bb_posix::signal::SignalHandler;
 use planner::{AnsweredBy, PlanError, PlanOutcome, PlanRequest, Planner};
@@ -169,12 +169,12 @@ impl GroupPlanner {
         if interrupted() {
             return Err(GroupError::Interrupted);
         }
-        if let Turn::Ended {
+        if let Some(Ended {
             ticket,
             request,
             taken,
             answer,
-        } = turn
+        }) = turn
         {
             if let Ok(outcome) = &answer {
                 let (asked, spent) = (taken, outcome.elapsed);

@@ -56,7 +56,14 @@ fn take_up(
     if !feed.takes_turns() {
         return give(feed, ticket, planner.plan(request));
     }
-    match turns.start(planner, ticket, request, Instant::now()) {
+    let ended = match turns.start(planner, ticket, request, Instant::now()) {
+        // Alone, it goes on at once, without a round through the feed.
+        None if turns.len() == 1 && !feed.ready() => {
+            turns.take(planner, || interrupted() || feed.ready())
+        }
+        ended => ended,
+    };
+    match ended {
         Some(ended) => give(feed, ended.ticket, ended.answer),
         None => Ok(()),
     }

@@ -48,6 +48,11 @@ impl<T> Turns<T> {
         self.parked.is_empty() && self.again.is_empty()
     }
 
+    /// Queries taking turns.
+    pub fn len(&self) -> usize {
+        self.parked.len() + self.again.len()
+    }
+
     /// Sets aside the search for `request` (of `ticket`, taken up at `taken`) that `planner`
     /// just gave up on within its first turn.
     pub fn set_aside(

@@ -99,17 +99,12 @@ pub fn answer<'a>(
                 &[],
             );
         }
-        Err(e @ PlanError::OutOfTime { .. }) => {
-            return (
-                PlanAnswer::refusal(Status::OutOfTime, map_version, &e.to_string()),
-                &[],
-            );
-        }
         Err(e) => {
-            return (
-                PlanAnswer::refusal(Status::Failed, map_version, &chain(e)),
-                &[],
-            );
+            let status = match e {
+                PlanError::OutOfTime { .. } => Status::OutOfTime,
+                _ => Status::Failed,
+            };
+            return (PlanAnswer::refusal(status, map_version, &chain(e)), &[]);
         }
     };
     let cost = outcome.path.as_ref().map_or(f64::NAN, |path| path.cost);
@@ -225,5 +220,30 @@ mod tests {
         coded.heuristic = 17;
         let error = request(&coded, &frame(), defaults).unwrap_err();
         assert_eq!(error, "unknown heuristic code 17");
+    }
+
+    /// A query's own time limit: 0 takes the server's, one within it is kept, and more than
+    /// the server's, NaN or below 0 is refused with the value.
+    #[test]
+    fn a_querys_time_limit_is_its_own_within_the_servers() {
+        let server = Some(Duration::from_millis(500));
+        assert_eq!(time_limit(0.0, server), Ok(server));
+        assert_eq!(time_limit(-0.0, server), Ok(server));
+        assert_eq!(
+            time_limit(0.25, server),
+            Ok(Some(Duration::from_millis(250)))
+        );
+        assert_eq!(time_limit(1e-300, server), Ok(Some(Duration::ZERO)));
+        for (asked, says) in [
+            (0.75, "0.75 s is more than the server's 0.5 s"),
+            (f64::INFINITY, "inf s is more than the server's 0.5 s"),
+            (f64::NAN, "NaN s is not a number of seconds above 0"),
+            (-1.0, "-1 s is not a number of seconds above 0"),
+        ] {
+            let error = time_limit(asked, server).unwrap_err();
+            assert!(error.contains(says), "{asked}: {error}");
+        }
+        assert_eq!(time_limit(0.0, None), Ok(None));
+        assert_eq!(time_limit(3.0, None), Ok(Some(Duration::from_secs(3))));
     }
 }

@@ -1,6 +1,7 @@
 //! Planning on traversal costs: every answer against an independent weighted Dijkstra on
 //! random maps with random cost layers, with the move cost written out from its definition
-//! (length times the mean of both ends' `1 + w c / 252`).
+//! (each cell's factor `1 + w c / 252`; a straight move the mean of its two cells', a
+//! diagonal sqrt 2 times the mean of the free cells of the 2 x 2 block it crosses).
 
 mod common;
 
@@ -9,7 +10,7 @@ use planner::{InProcessPlanner, PlanRequest, Planner};
 use proptest::prelude::*;
 use search::costs::CostLayer;
 use search::random::random_grid;
-use search::{Cell, Engine, Heuristic, MoveRules};
+use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 
 fn random_layer(width: u32, height: u32, seed: u64, blobs: u32) -> CostLayer {
     // Costs that fall off around a few random centres, as an inflation layer's do.
@@ -42,6 +43,23 @@ fn random_layer(width: u32, height: u32, seed: u64, blobs: u32) -> CostLayer {
     layer
 }
 
+/// The cost of the move from `p` to `q` of length `length` on `grid`, from the definition,
+/// each cell's factor given by `factor`.
+fn move_cost(grid: &Grid, factor: impl Fn(Cell) -> f64) -> impl Fn(Cell, Cell, f64) -> f64 {
+    move |p, q, length| {
+        if p.x == q.x || p.y == q.y {
+            return length * 0.5 * (factor(p) + factor(q));
+        }
+        let block = [p, q, Cell::new(q.x, p.y), Cell::new(p.x, q.y)];
+        let free: Vec<f64> = block
+            .into_iter()
+            .filter(|&c| grid.is_passable(c))
+            .map(&factor)
+            .collect();
+        length * free.iter().sum::<f64>() / free.len() as f64
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
@@ -53,6 +71,7 @@ proptest! {
         seed in any::<u64>(),
         weight in prop_oneof![Just(0.0), 0.1f64..8.0],
         engine in prop_oneof![Just(Engine::Jps), Just(Engine::Astar), Just(Engine::JpsPlus)],
+        corner_cutting in any::<bool>(),
         picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 10),
     ) {
         let mut grid = random_grid(width, height, density, seed).unwrap();
@@ -62,14 +81,12 @@ proptest! {
             .flat_map(|y| (0..width).map(move |x| Cell::new(x, y)))
             .filter(|&c| grid.is_passable(c))
             .collect();
-        let rules = MoveRules::default();
+        let rules = MoveRules { corner_cutting, ..MoveRules::default() };
         let factor = |c: Cell| 1.0 + weight * f64::from(layer.cost(c)) / 252.0;
         let mut planner = InProcessPlanner::new(grid.clone(), rules).with_costs(&layer, weight);
         for (a, b) in &picks {
             let (start, goal) = (*a.get(&free), *b.get(&free));
-            let reference = weighted_dijkstra(&grid, rules, start, |p, q, length| {
-                length * 0.5 * (factor(p) + factor(q))
-            });
+            let reference = weighted_dijkstra(&grid, rules, start, move_cost(&grid, factor));
             let best = reference[(goal.y * width + goal.x) as usize];
             let outcome = planner
                 .plan(PlanRequest { start, goal, heuristic: Heuristic::Octile, engine, explored: false, time_limit: None })
@@ -79,9 +96,10 @@ proptest! {
                 Some(path) => {
                     prop_assert!((path.cost - best).abs() < 1e-9, "{} against {best}", path.cost);
                     // The path's own cost, move by move from the definition.
+                    let cost = move_cost(&grid, factor);
                     let walked: f64 = path.cells.windows(2).map(|w| {
                         let length = if w[0].x != w[1].x && w[0].y != w[1].y { std::f64::consts::SQRT_2 } else { 1.0 };
-                        length * 0.5 * (factor(w[0]) + factor(w[1]))
+                        cost(w[0], w[1], length)
                     }).sum();
                     prop_assert!((walked - best).abs() < 1e-9);
                     search::moves::check_path(&grid, rules, &path.cells).unwrap();
@@ -139,9 +157,7 @@ proptest! {
         group.plan_all(&requests, &mut |i, outcome| answers[i] = Some(outcome.unwrap())).unwrap();
         for (request, answer) in requests.iter().zip(answers) {
             let answer = answer.expect("every request answered");
-            let reference = weighted_dijkstra(&grid, rules, request.start, |p, q, length| {
-                length * 0.5 * (factor(p) + factor(q))
-            });
+            let reference = weighted_dijkstra(&grid, rules, request.start, move_cost(&grid, factor));
             let best = reference[(request.goal.y * size + request.goal.x) as usize];
             match &answer.path {
                 None => prop_assert!(best.is_infinite()),

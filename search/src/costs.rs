@@ -1,11 +1,15 @@
 //! Traversal costs on free cells, with nav2's costmap values: 0 (free) to 252; 253 and up
 //! (inscribed, lethal, unknown) are obstacles of the grid, not costs.
 //!
-//! A move costs its length times the mean of its two ends' factors `1 + w c / 252`, `w` the
-//! cost weight. The mean makes a move cost the same both ways, so the backward search, the
-//! bidirectional bounds and a path's cost do not depend on the direction it is walked in; a
-//! factor of at least 1 keeps every move at least its length, so the octile heuristic stays
-//! admissible and consistent, and the smallest move cost the stopping rules count on stays 1.
+//! Each free cell has a factor `1 + w c / 252`, `w` the cost weight. A straight move costs
+//! the mean of its two cells' factors; a diagonal sqrt 2 times the mean of the factors of the
+//! 2 x 2 block it crosses (its free cells, when a diagonal may cut a blocked corner): the
+//! model of JPSW (Carlson et al., AAAI 2023) and of Warthog's weighted A*, so that their
+//! pruning rules apply and their code is an oracle and an anchor on the same maps. A move
+//! costs the same both ways (the same cells), so the backward search, the bidirectional
+//! bounds and a path's cost do not depend on the direction it is walked in; a factor of at
+//! least 1 keeps every move at least its length, so the octile heuristic stays admissible and
+//! consistent, and the smallest move cost the stopping rules count on stays 1.
 //!
 //! ```
 //! use search::costs::{CostLayer, MoveCosts};
@@ -21,6 +25,16 @@
 //! let path = astar(&mut search, view, Cell::new(0, 0), Cell::new(2, 0), Heuristic::Octile).path;
 //! // Each move has one end of cost 252 (factor 2) and one of 0 (factor 1): 1.5 each.
 //! assert!((path.unwrap().cost - 3.0).abs() < 1e-12);
+//!
+//! // A diagonal weighs the four cells of its block: (2 + 1 + 1 + 1) / 4 of sqrt 2.
+//! let grid = Grid::new(2, 2).unwrap();
+//! let mut layer = CostLayer::new(2, 2);
+//! layer.set(Cell::new(1, 0), 252).unwrap();
+//! let costs = MoveCosts::new(&grid, &layer, 1.0);
+//! let graph = Graph::new(&grid, MoveRules::default());
+//! let view = graph.view().with_costs(costs.view());
+//! let path = astar(&mut search, view, Cell::new(0, 0), Cell::new(1, 1), Heuristic::Octile).path;
+//! assert!((path.unwrap().cost - 1.25 * std::f64::consts::SQRT_2).abs() < 1e-12);
 //! ```
 
 use crate::grid::{Cell, Grid, NodeId};
@@ -209,13 +223,27 @@ impl<'a> CostView<'a> {
         Self { per_node, factors }
     }
 
-    /// The cost of a move of length `length` between `from` and `to`.
     #[inline(always)]
-    pub fn step(&self, length: f64, from: NodeId, to: NodeId) -> f64 {
-        let factor = |node: NodeId| {
-            self.factors[usize::from(self.per_node[node as usize]).min(MAX_COST as usize)]
-        };
-        length * 0.5 * (factor(from) + factor(to))
+    fn factor(&self, node: NodeId) -> f64 {
+        self.factors[usize::from(self.per_node[node as usize]).min(MAX_COST as usize)]
+    }
+
+    /// The cost of a straight move between `from` and `to`.
+    #[inline(always)]
+    pub fn straight(&self, from: NodeId, to: NodeId) -> f64 {
+        0.5 * (self.factor(from) + self.factor(to))
+    }
+
+    /// The cost of a diagonal move between `from` and `to`, past the block's other two
+    /// cells `sides` (`None` for a blocked one, which a diagonal cutting a corner passes).
+    #[inline(always)]
+    pub fn diagonal(&self, from: NodeId, to: NodeId, sides: [Option<NodeId>; 2]) -> f64 {
+        let (mut sum, mut cells) = (self.factor(from) + self.factor(to), 2.0);
+        for side in sides.into_iter().flatten() {
+            sum += self.factor(side);
+            cells += 1.0;
+        }
+        std::f64::consts::SQRT_2 * sum / cells
     }
 
     pub fn node_count(&self) -> usize {

@@ -174,12 +174,21 @@ impl<'a> GraphView<'a> {
         SQRT_2 * factor
     }
 
-    /// The cost of the move in direction `d` from `from` to `to`.
+    /// The cost of the move in direction `d` from `from` to `to` ([`crate::costs`]: a
+    /// diagonal weighs the free cells of the 2 x 2 block it crosses).
     #[inline(always)]
     pub fn step_cost(&self, d: usize, from: NodeId, to: NodeId) -> f64 {
         match &self.costs {
             None => COSTS[d],
-            Some(costs) => costs.step(COSTS[d], from, to),
+            Some(costs) if d < 4 => costs.straight(from, to),
+            Some(costs) => {
+                let mask = self.mask(from);
+                let side = |s: usize| {
+                    (mask >> s & 1 == 1).then(|| (i64::from(from) + self.offsets[s]) as NodeId)
+                };
+                let (a, b) = DIAGONAL_SIDES[d - 4];
+                costs.diagonal(from, to, [side(a), side(b)])
+            }
         }
     }
 

@@ -70,7 +70,10 @@ impl CostAware<'_> {
     }
 
     /// Along the grid path's cells: each move's length times the mean of its ends' costs
-    /// (a move runs half in each of its cells), as the search counts it.
+    /// (the straight line between two centres runs half in each of its cells, a diagonal
+    /// through its block's corner point), as a sampled segment measures it. The search
+    /// weighs a diagonal by its whole 2 x 2 block ([`search::costs`]): this is the cost
+    /// integral of the line, not the search's cost.
     pub fn cells(&self, cells: &[Cell]) -> f64 {
         cells
             .windows(2)

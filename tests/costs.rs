@@ -5,12 +5,13 @@
 
 mod common;
 
+use common::move_cost;
 use oracle::weighted_dijkstra;
 use planner::{InProcessPlanner, PlanRequest, Planner};
 use proptest::prelude::*;
 use search::costs::CostLayer;
 use search::random::random_grid;
-use search::{Cell, Engine, Grid, Heuristic, MoveRules};
+use search::{Cell, Engine, Heuristic, MoveRules};
 
 fn random_layer(width: u32, height: u32, seed: u64, blobs: u32) -> CostLayer {
     // Costs that fall off around a few random centres, as an inflation layer's do.
@@ -41,23 +42,6 @@ fn random_layer(width: u32, height: u32, seed: u64, blobs: u32) -> CostLayer {
         }
     }
     layer
-}
-
-/// The cost of the move from `p` to `q` of length `length` on `grid`, from the definition,
-/// each cell's factor given by `factor`.
-fn move_cost(grid: &Grid, factor: impl Fn(Cell) -> f64) -> impl Fn(Cell, Cell, f64) -> f64 {
-    move |p, q, length| {
-        if p.x == q.x || p.y == q.y {
-            return length * 0.5 * (factor(p) + factor(q));
-        }
-        let block = [p, q, Cell::new(q.x, p.y), Cell::new(p.x, q.y)];
-        let free: Vec<f64> = block
-            .into_iter()
-            .filter(|&c| grid.is_passable(c))
-            .map(&factor)
-            .collect();
-        length * free.iter().sum::<f64>() / free.len() as f64
-    }
 }
 
 proptest! {

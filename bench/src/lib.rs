@@ -149,15 +149,26 @@ fn requests<'a>(
         .collect()
 }
 
+/// How answers are held against a scenario file's optima.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Optima {
+    /// Uniform moves: a path's length, told by its move counts ([`ScenarioFile::matches`]).
+    Lengths,
+    /// Weighted moves: a path's cost times `scale` (a weighted map's lowest cost, to which
+    /// its factors are relative: [`maps::movingai::weighted`]), in the file's units.
+    Costs { scale: f64 },
+}
+
 /// Runs `scenarios` through `planner`, calling `progress` after each one.
 pub fn run(
     planner: &mut dyn Planner,
     file: &ScenarioFile,
     scenarios: &[&Scenario],
     settings: Settings,
+    optima: Optima,
     progress: &mut dyn FnMut(),
 ) -> Result<BenchReport, BenchError> {
-    let mut tally = Tally::default();
+    let mut tally = Tally::new(optima);
     tally.run(planner, file, scenarios, settings, progress)?;
     Ok(tally.report(file, &*planner, settings))
 }
@@ -176,9 +187,10 @@ pub fn compare(
     file: &ScenarioFile,
     scenarios: &[&Scenario],
     chunk: usize,
+    optima: Optima,
     progress: &mut dyn FnMut(),
 ) -> Result<Vec<BenchReport>, BenchError> {
-    let mut tallies: Vec<Tally> = contenders.iter().map(|_| Tally::default()).collect();
+    let mut tallies: Vec<Tally> = contenders.iter().map(|_| Tally::new(optima)).collect();
     for part in scenarios.chunks(chunk.max(1)) {
         for (contender, tally) in contenders.iter_mut().zip(&mut tallies) {
             tally.run(
@@ -199,8 +211,9 @@ pub fn compare(
 }
 
 /// What one planner's answers add up to, over one or more runs.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Tally {
+    optima: Optima,
     scenarios: usize,
     times_ms: Vec<f64>,
     wall_ms: f64,
@@ -276,7 +289,7 @@ impl Tally {
                 (None, _) => {}
             }
             if let Some(path) = &outcome.path {
-                let over = path.cost - scenario.optimal_length;
+                let over = self.optima.scaled(path.cost) - scenario.optimal_length;
                 if over > self.excess.cost {
                     self.excess = Excess {
                         cost: over,
@@ -291,6 +304,7 @@ impl Tally {
                 file,
                 scenario,
                 outcome.path.as_ref(),
+                self.optima,
             );
             let entry = |problem: String| Mismatch {
                 line: scenario.line,
@@ -379,6 +393,22 @@ struct GroupTotals {
     astar: u64,
 }
 
+impl Tally {
+    fn new(optima: Optima) -> Self {
+        Self {
+            optima,
+            scenarios: 0,
+            times_ms: Vec::new(),
+            wall_ms: 0.0,
+            expansions: 0,
+            mismatches: Vec::new(),
+            shorter: Vec::new(),
+            excess: Excess::default(),
+            group: GroupTotals::default(),
+        }
+    }
+}
+
 impl GroupTotals {
     fn add(&mut self, stats: &GroupStats, engine: Engine) {
         self.queries += 1;
@@ -418,6 +448,16 @@ impl GroupTotals {
     }
 }
 
+impl Optima {
+    /// A path's cost in the optima's units.
+    fn scaled(self, cost: f64) -> f64 {
+        match self {
+            Optima::Lengths => cost,
+            Optima::Costs { scale } => cost * scale,
+        }
+    }
+}
+
 /// Checks the path move by move against the map `grid` under `rules`, then its cost
 /// against the published one.
 pub fn judge(
@@ -426,6 +466,7 @@ pub fn judge(
     file: &ScenarioFile,
     scenario: &Scenario,
     path: Option<&Path>,
+    optima: Optima,
 ) -> Verdict {
     let Some(path) = path else {
         return Verdict::Mismatch("no path found".to_string());
@@ -436,10 +477,16 @@ pub fn judge(
     if let Err(e) = check_path(grid, rules, &path.cells) {
         return Verdict::Mismatch(format!("invalid path: {e}"));
     }
-    let (straight, diagonal) = path.move_counts();
-    if file.matches(scenario, straight, diagonal) {
+    let matched = match optima {
+        Optima::Lengths => {
+            let (straight, diagonal) = path.move_counts();
+            file.matches(scenario, straight, diagonal)
+        }
+        Optima::Costs { .. } => file.matches_cost(scenario, optima.scaled(path.cost)),
+    };
+    if matched {
         Verdict::Matched
-    } else if path.cost < scenario.optimal_length {
+    } else if optima.scaled(path.cost) < scenario.optimal_length {
         Verdict::ShorterThanPublished
     } else {
         Verdict::Mismatch("cost differs from the published optimum".to_string())

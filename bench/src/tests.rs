@@ -40,7 +40,15 @@ fn answers_are_judged_against_the_published_length() {
             engine,
             time_limit: None,
         };
-        let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
+        let report = run(
+            &mut planner,
+            &file,
+            &all,
+            settings,
+            Optima::Lengths,
+            &mut || {},
+        )
+        .unwrap();
         assert_eq!(report.engine, engine);
         assert_eq!(
             (
@@ -56,7 +64,15 @@ fn answers_are_judged_against_the_published_length() {
         engine: Engine::Jps,
         time_limit: None,
     };
-    let report = run(&mut planner, &file, &all, settings, &mut || {}).unwrap();
+    let report = run(
+        &mut planner,
+        &file,
+        &all,
+        settings,
+        Optima::Lengths,
+        &mut || {},
+    )
+    .unwrap();
     assert_eq!(report.mismatches[0].line, 3);
     assert_eq!(report.mismatches[0].found, Some(2.0));
     assert_eq!(report.shorter[0].line, 4);

@@ -87,6 +87,16 @@ pub enum ParseErrorKind {
     RowLength { found: usize, expected: u32 },
     #[error("unknown terrain {found:?} at column {column} (known: . G S @ O T W)")]
     Terrain { found: char, column: usize },
+    #[error("terrain {found:?} at column {column} has no cost in the costs file")]
+    UnpricedTerrain { found: char, column: usize },
+    #[error("expected `<terrain> <cost>`, found `{0}`")]
+    CostLine(String),
+    #[error("terrain {terrain:?} costs `{cost}`: a cost is a number of 0 (closed) or more")]
+    TerrainCost { terrain: char, cost: String },
+    #[error("terrain {terrain:?} is priced a second time (first at line {first})")]
+    RepeatedTerrain { terrain: char, first: usize },
+    #[error("the costs file has {0} different costs of free terrain: at most 253")]
+    TooManyCosts(usize),
     #[error("the map ends after {found} of {expected} rows")]
     MissingRows { found: u32, expected: u32 },
     #[error("unexpected text after the last map row")]

@@ -63,6 +63,13 @@ impl InProcessPlanner {
         Self { costs, ..self }
     }
 
+    /// The same planner with every move weighted by `costs` (a table's factors:
+    /// [`MoveCosts::with_factors`]).
+    pub fn with_move_costs(self, costs: MoveCosts) -> Self {
+        let costs = Some(costs);
+        Self { costs, ..self }
+    }
+
     /// [`Self::with_costs`] when `costs` (a layer and its weight) are given.
     pub fn weighted_by(self, costs: Option<(&CostLayer, f64)>) -> Self {
         match costs {

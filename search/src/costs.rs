@@ -149,12 +149,21 @@ impl CostLayer {
 }
 
 /// The costs a search reads: each node's cost over the padded grid, and the factor of each
-/// cost at one weight.
+/// cost, at one weight or from a table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MoveCosts {
     per_node: Vec<u8>,
-    weight: f64,
+    /// The weight the factors come from (`None`: a table, [`MoveCosts::with_factors`]).
+    weight: Option<f64>,
     factors: Factors,
+}
+
+/// A table factor below 1 or not finite: it would make the octile heuristic overestimate.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("cost class {class} has factor {factor}: factors are finite and at least 1")]
+pub struct BadFactor {
+    pub class: u8,
+    pub factor: f64,
 }
 
 /// `1 + w c / 252` for every cost `c`.
@@ -176,26 +185,38 @@ impl MoveCosts {
     /// # Panics
     /// If the layer's size is not the grid's.
     pub fn new(grid: &Grid, layer: &CostLayer, weight: f64) -> Self {
-        assert_eq!(
-            (layer.width, layer.height),
-            (grid.width(), grid.height()),
-            "the cost layer does not match the map"
-        );
-        let mut per_node = vec![0u8; grid.node_count()];
-        for y in 0..grid.height() {
-            for x in 0..grid.width() {
-                let cell = Cell::new(x, y);
-                per_node[grid.node(cell) as usize] = layer.cost(cell);
-            }
-        }
         Self {
-            per_node,
-            weight,
+            per_node: per_node(grid, layer),
+            weight: Some(weight),
             factors: factors(weight),
         }
     }
 
-    pub fn weight(&self) -> f64 {
+    /// The costs of `layer` (of `grid`'s size) read as classes, each class `c` weighing
+    /// `factors[c]`: terrains priced by a table, as Warthog's weighted maps are.
+    ///
+    /// # Panics
+    /// If the layer's size is not the grid's.
+    pub fn with_factors(
+        grid: &Grid,
+        layer: &CostLayer,
+        factors: Factors,
+    ) -> Result<Self, BadFactor> {
+        if let Some((class, &factor)) =
+            (factors.iter().enumerate()).find(|(_, f)| !(f.is_finite() && **f >= 1.0))
+        {
+            let class = class as u8;
+            return Err(BadFactor { class, factor });
+        }
+        Ok(Self {
+            per_node: per_node(grid, layer),
+            weight: None,
+            factors,
+        })
+    }
+
+    /// The weight the factors come from; `None` for a table.
+    pub fn weight(&self) -> Option<f64> {
         self.weight
     }
 
@@ -207,6 +228,26 @@ impl MoveCosts {
     pub fn view(&self) -> CostView<'_> {
         CostView::new(&self.per_node, &self.factors)
     }
+}
+
+/// Each node's cost over `grid`'s padded nodes.
+///
+/// # Panics
+/// If the layer's size is not the grid's.
+fn per_node(grid: &Grid, layer: &CostLayer) -> Vec<u8> {
+    assert_eq!(
+        (layer.width, layer.height),
+        (grid.width(), grid.height()),
+        "the cost layer does not match the map"
+    );
+    let mut per_node = vec![0u8; grid.node_count()];
+    for y in 0..grid.height() {
+        for x in 0..grid.width() {
+            let cell = Cell::new(x, y);
+            per_node[grid.node(cell) as usize] = layer.cost(cell);
+        }
+    }
+    per_node
 }
 
 /// Borrowed costs, the form the search works on (it can sit on shared memory).
@@ -250,8 +291,31 @@ impl<'a> CostView<'a> {
         self.per_node.len()
     }
 
-    /// The largest factor a move can have.
+    /// The largest factor a move can have (a table's need not grow with the class).
     pub fn max_factor(&self) -> f64 {
-        self.factors[MAX_COST as usize]
+        self.factors.iter().copied().fold(1.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table's factors may fall as the class rises: the largest move cost is the table's
+    /// largest factor, not the last class's; a factor below 1 or NaN is refused.
+    #[test]
+    fn a_factor_table_is_checked_and_its_largest_factor_bounds_the_moves() {
+        let grid = Grid::new(2, 1).unwrap();
+        let layer = CostLayer::new(2, 1);
+        let mut table = [1.0; MAX_COST as usize + 1];
+        table[3] = 7.5;
+        let costs = MoveCosts::with_factors(&grid, &layer, table).unwrap();
+        assert_eq!(costs.weight(), None);
+        assert_eq!(costs.view().max_factor(), 7.5);
+        for bad in [0.5, f64::NAN, f64::INFINITY] {
+            table[9] = bad;
+            let error = MoveCosts::with_factors(&grid, &layer, table).unwrap_err();
+            assert_eq!(error.class, 9);
+        }
     }
 }

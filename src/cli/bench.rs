@@ -2,10 +2,11 @@
 
 use super::{Queries, RobotArgs, SearchArgs, UnknownArg, load_map};
 use crate::exit::Exit;
-use bench::{self, BenchReport, Mismatch};
+use bench::{self, BenchReport, Mismatch, Optima};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use maps::movingai::read_scenarios;
+use maps::movingai::weighted::{read_costs, read_weighted_map};
 use maps::movingai::{Scenario, ScenarioFile};
 use planner::InProcessPlanner;
 use planner::Settings;
@@ -45,6 +46,13 @@ pub struct BenchArgs {
     track: bool,
     #[command(flatten)]
     robot: RobotArgs,
+    /// Terrain costs, as Warthog's `--costs` reads them: one `<terrain> <cost>` a line (0
+    /// closes a terrain). The map's characters are then terrains priced by it: a straight move
+    /// costs the mean of its two cells', a diagonal sqrt 2 times the mean of its 2 x 2 block's;
+    /// A* answers every query in this process (`--mode inproc`), each checked against the
+    /// scenario file's optimal costs in the costs file's units.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["smooth", "compare"])]
+    costs: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -111,6 +119,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         Some(path) => path,
         None => anyhow::bail!("{} has no scenarios", args.scen.display()),
     };
+    if let Some(costs) = &args.costs {
+        return weighted_bench(&args, &file, &map_path, costs);
+    }
     let map = load_map(&map_path, args.unknown, args.robot.scale.resolution)?;
     let grid = map.grid;
     if args.smooth {
@@ -137,7 +148,15 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         let planner = &mut *planner;
         contenders.push(bench::Contender { planner, settings });
         let chunk = COMPARE_CHUNK;
-        let reports = bench::compare(&mut contenders, &file, &scenarios, chunk, &mut progress)?;
+        let optima = Optima::Lengths;
+        let reports = bench::compare(
+            &mut contenders,
+            &file,
+            &scenarios,
+            chunk,
+            optima,
+            &mut progress,
+        )?;
         Summary::Compared(Comparison::new(reports))
     } else {
         let planner = &mut *planner;
@@ -146,6 +165,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
             &file,
             &scenarios,
             settings,
+            Optima::Lengths,
             &mut progress,
         )?)
     };
@@ -155,6 +175,49 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
         Summary::Single(report) => report.mismatched,
     };
     print_summary(&summary, args.json)?;
+    Ok(if mismatched == 0 {
+        Exit::Success
+    } else {
+        Exit::Mismatch
+    })
+}
+
+/// `bench --costs`: the scenario file's map priced by a costs file ([`maps::movingai::weighted`]),
+/// every query A* in this process.
+fn weighted_bench(
+    args: &BenchArgs,
+    file: &ScenarioFile,
+    map_path: &Path,
+    costs_path: &Path,
+) -> anyhow::Result<Exit> {
+    if args.search.in_group() {
+        anyhow::bail!(crate::exit::Usage::CostTableInGroup);
+    }
+    let map = read_weighted_map(map_path, &read_costs(costs_path)?)?;
+    let settings = Settings {
+        engine: Engine::Astar,
+        ..args.search.settings(Queries::Many)?
+    };
+    let costs = map.move_costs();
+    let mut planner = InProcessPlanner::new(map.grid, args.search.rules()).with_move_costs(costs);
+    let scenarios = bench::select(file, args.limit);
+    let bar = progress_bar(&args.scen, &scenarios);
+    let mut work = scenarios.iter().map(|s| work_of(s));
+    let mut progress = || bar.inc(work.next().unwrap_or(1));
+    let optima = Optima::Costs {
+        scale: map.lowest_cost,
+    };
+    let report = bench::run(
+        &mut planner,
+        file,
+        &scenarios,
+        settings,
+        optima,
+        &mut progress,
+    )?;
+    bar.finish_and_clear();
+    let mismatched = report.mismatched;
+    print_summary(&Summary::Single(report), args.json)?;
     Ok(if mismatched == 0 {
         Exit::Success
     } else {

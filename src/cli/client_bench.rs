@@ -3,7 +3,7 @@
 
 use super::client::Server;
 use crate::exit::Exit;
-use bench::{Verdict, judge, percentile, select};
+use bench::{Optima, Verdict, judge, percentile, select};
 use clap::Args;
 use maps::movingai::{Scenario, ScenarioFile, read_scenarios};
 use search::{Cell, Grid, MoveRules, Path};
@@ -142,7 +142,14 @@ fn mismatch(
         cells: answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect(),
         cost: answer.cost,
     });
-    match judge(grid, MoveRules::default(), file, scenario, path.as_ref()) {
+    match judge(
+        grid,
+        MoveRules::default(),
+        file,
+        scenario,
+        path.as_ref(),
+        Optima::Lengths,
+    ) {
         Verdict::Mismatch(problem) => Some(problem),
         Verdict::Matched | Verdict::ShorterThanPublished => None,
     }

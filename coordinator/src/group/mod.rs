@@ -31,7 +31,7 @@ use ports::Ports;
 pub use protocol::ProtocolError;
 use query::Pending;
 use router::Router;
-use search::costs::{CostLayer, MoveCosts};
+use search::costs::CostLayer;
 use search::{Cell, Engine, Grid, Heuristic, MoveRules};
 use shared::*;
 use smoothing::pipeline::Outcome;
@@ -192,7 +192,10 @@ impl GroupPlanner {
             height: grid.height(),
             engine: engine.code(),
             version: self.map_version,
-            cost_weight: costs.map_or(0.0, MoveCosts::weight),
+            cost_weight: match costs {
+                Some(costs) => costs.weight().ok_or(GroupError::CostTable)?,
+                None => 0.0,
+            },
         };
         let mut map = self.local.graph().view().masks().to_vec();
         map.extend(grid.padded_terrain_codes());

@@ -7,6 +7,8 @@
 //! from ground. For a robot on ground both are obstacles; scenarios that start in water or
 //! among trees stay there.
 
+pub mod weighted;
+
 use crate::error::{LoadError, ParseErrorKind, WriteError};
 use crate::text::{MAP_FILE_LIMIT, SCEN_FILE_LIMIT, read_text};
 use search::grid::{Cell, Grid, Terrain, check_size};
@@ -19,6 +21,35 @@ pub fn read_map(path: &Path) -> Result<Grid, LoadError> {
 
 /// Parses `.map` text; `path` only names the source in errors.
 pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
+    parse_cells(text, path, Grid::new, |grid, cell, ch| {
+        let terrain = match ch {
+            '.' | 'G' | 'S' => Terrain::Ground,
+            'W' => Terrain::Water,
+            'T' => Terrain::Trees,
+            '@' | 'O' => Terrain::Blocked,
+            _ => {
+                return Err(ParseErrorKind::Terrain {
+                    found: ch,
+                    column: cell.x as usize + 1,
+                });
+            }
+        };
+        if terrain != Terrain::Ground {
+            grid.set_terrain(cell, terrain);
+        }
+        Ok(())
+    })
+}
+
+/// Parses the header and rows of `.map` text: `make` makes what the map becomes from its
+/// width and height, `cell` takes in each cell's character in turn (its error is reported at
+/// the cell's line). `path` only names the source in errors.
+pub(crate) fn parse_cells<T>(
+    text: &str,
+    path: &Path,
+    make: impl FnOnce(u32, u32) -> Result<T, search::GridError>,
+    mut cell: impl FnMut(&mut T, Cell, char) -> Result<(), ParseErrorKind>,
+) -> Result<T, LoadError> {
     let text = without_bom(text);
     let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
         path: path.to_path_buf(),
@@ -83,7 +114,7 @@ pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
         height.ok_or_else(|| fail(map_line, ParseErrorKind::MissingHeader("height")))?;
     check_size(width, height).map_err(|e| fail(height_line, e.into()))?;
 
-    let mut grid = Grid::new(width, height).map_err(|e| fail(height_line, e.into()))?;
+    let mut map = make(width, height).map_err(|e| fail(height_line, e.into()))?;
     let mut last_line = map_line;
     for y in 0..height {
         let Some((number, row)) = lines.next() else {
@@ -108,30 +139,13 @@ pub fn parse_map(text: &str, path: &Path) -> Result<Grid, LoadError> {
             ));
         }
         for (x, ch) in row.chars().enumerate() {
-            let terrain = match ch {
-                '.' | 'G' | 'S' => Terrain::Ground,
-                'W' => Terrain::Water,
-                'T' => Terrain::Trees,
-                '@' | 'O' => Terrain::Blocked,
-                _ => {
-                    return Err(fail(
-                        number,
-                        ParseErrorKind::Terrain {
-                            found: ch,
-                            column: x + 1,
-                        },
-                    ));
-                }
-            };
-            if terrain != Terrain::Ground {
-                grid.set_terrain(Cell::new(x as u32, y), terrain);
-            }
+            cell(&mut map, Cell::new(x as u32, y), ch).map_err(|kind| fail(number, kind))?;
         }
     }
     if let Some((number, _)) = lines.find(|(_, l)| !l.trim().is_empty()) {
         return Err(fail(number, ParseErrorKind::TrailingText));
     }
-    Ok(grid)
+    Ok(map)
 }
 
 /// The `.map` text of a grid (`.` ground, `W` water, `@` blocked).
@@ -215,18 +229,33 @@ impl ScenarioFile {
     /// two distinct path costs (about 1e-4 or more), so a wrong cost never matches.
     pub fn matches(&self, scenario: &Scenario, straight: u64, diagonal: u64) -> bool {
         let expected = scenario.optimal_length;
-        let half_unit = match self.precision {
-            Precision::Decimals(d) => 0.5 * 10f64.powi(-(d as i32)),
-            Precision::Significant(_) if expected == 0.0 => 0.0,
-            Precision::Significant(s) => {
-                0.5 * 10f64.powi(expected.abs().log10().floor() as i32 - (s as i32 - 1))
-            }
-        };
+        let half_unit = self.half_unit(expected);
         // Slack for the binary representation of the bounds themselves.
         let slack = half_unit * 1e-6 + 1e-12;
         let low = straight as f64 + diagonal as f64 * SQRT_2_LOW;
         let high = straight as f64 + diagonal as f64 * std::f64::consts::SQRT_2;
         expected >= low - half_unit - slack && expected <= high + half_unit + slack
+    }
+
+    /// Half the last printed digit of `expected`: how far a value may lie from it and
+    /// print the same.
+    fn half_unit(&self, expected: f64) -> f64 {
+        match self.precision {
+            Precision::Decimals(d) => 0.5 * 10f64.powi(-(d as i32)),
+            Precision::Significant(_) if expected == 0.0 => 0.0,
+            Precision::Significant(s) => {
+                0.5 * 10f64.powi(expected.abs().log10().floor() as i32 - (s as i32 - 1))
+            }
+        }
+    }
+
+    /// Whether a path of cost `cost` (in the optima's units: a weighted map's costs) is the
+    /// scenario's published optimum, as printed.
+    pub fn matches_cost(&self, scenario: &Scenario, cost: f64) -> bool {
+        let half_unit = self.half_unit(scenario.optimal_length);
+        // A cost summed over many moves carries rounding of its own.
+        let slack = half_unit * 1e-6 + 1e-9 * cost.abs() + 1e-12;
+        (cost - scenario.optimal_length).abs() <= half_unit + slack
     }
 }
 

@@ -1,0 +1,202 @@
+//! Weighted maps as Warthog reads them (`warthog --costs FILE`): a `.map` file whose
+//! characters are terrains, and a costs file pricing each, one `<terrain> <cost>` a line; a
+//! cost of 0 closes the terrain. Each cell's factor is its terrain's cost over the lowest
+//! cost on the map, so a path's cost here times that lowest cost is Warthog's.
+
+use super::parse_cells;
+use crate::error::{LoadError, ParseErrorKind};
+use crate::text::{MAP_FILE_LIMIT, YAML_FILE_LIMIT, read_text};
+use search::Grid;
+use search::costs::{CostLayer, Factors, MAX_COST, MoveCosts};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// What each terrain costs, from a costs file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TerrainCosts {
+    costs: BTreeMap<char, f64>,
+}
+
+/// A weighted map: the grid (terrains of cost 0 blocked), each free cell's cost class, the
+/// factor of each class, and the lowest cost the factors are relative to.
+#[derive(Debug, Clone)]
+pub struct WeightedMap {
+    pub grid: Grid,
+    pub classes: CostLayer,
+    pub factors: Factors,
+    /// The lowest cost of a free cell: a path's cost in factors times this is its cost in
+    /// the costs file's units.
+    pub lowest_cost: f64,
+}
+
+impl WeightedMap {
+    /// The moves weighted by the map's factors.
+    pub fn move_costs(&self) -> MoveCosts {
+        MoveCosts::with_factors(&self.grid, &self.classes, self.factors)
+            .expect("factors are costs over the lowest cost: at least 1")
+    }
+}
+
+/// Reads a costs file.
+pub fn read_costs(path: &Path) -> Result<TerrainCosts, LoadError> {
+    parse_costs(&read_text(path, "costs file", YAML_FILE_LIMIT)?, path)
+}
+
+/// Parses a costs file's text; `path` only names the source in errors.
+pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
+    let fail = |line: usize, kind: ParseErrorKind| LoadError::Parse {
+        path: path.to_path_buf(),
+        line,
+        kind,
+    };
+    let mut costs = BTreeMap::new();
+    let mut lines_of = BTreeMap::new();
+    for (number, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
+        if line.is_empty() {
+            continue;
+        }
+        let mut fields = line.split_whitespace();
+        let (Some(terrain), Some(cost), None) = (fields.next(), fields.next(), fields.next())
+        else {
+            return Err(fail(number, ParseErrorKind::CostLine(line.to_string())));
+        };
+        let mut chars = terrain.chars();
+        let (Some(terrain), None) = (chars.next(), chars.next()) else {
+            return Err(fail(number, ParseErrorKind::CostLine(line.to_string())));
+        };
+        let value = cost
+            .parse::<f64>()
+            .ok()
+            .filter(|c| c.is_finite() && *c >= 0.0);
+        let Some(value) = value else {
+            let cost = cost.to_string();
+            return Err(fail(number, ParseErrorKind::TerrainCost { terrain, cost }));
+        };
+        if let Some(&first) = lines_of.get(&terrain) {
+            return Err(fail(
+                number,
+                ParseErrorKind::RepeatedTerrain { terrain, first },
+            ));
+        }
+        lines_of.insert(terrain, number);
+        costs.insert(terrain, value);
+    }
+    if costs.is_empty() {
+        return Err(fail(text.lines().count().max(1), ParseErrorKind::Empty));
+    }
+    Ok(TerrainCosts { costs })
+}
+
+/// Reads a `.map` file whose characters are priced by `costs`.
+pub fn read_weighted_map(path: &Path, costs: &TerrainCosts) -> Result<WeightedMap, LoadError> {
+    parse_weighted_map(&read_text(path, "map file", MAP_FILE_LIMIT)?, path, costs)
+}
+
+/// Parses `.map` text priced by `costs`; `path` only names the source in errors.
+pub fn parse_weighted_map(
+    text: &str,
+    path: &Path,
+    costs: &TerrainCosts,
+) -> Result<WeightedMap, LoadError> {
+    // The free terrains' distinct costs, lowest first, are the cost classes.
+    let mut levels: Vec<f64> = costs.costs.values().copied().filter(|&c| c > 0.0).collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    if levels.len() > usize::from(MAX_COST) + 1 {
+        let fail = ParseErrorKind::TooManyCosts(levels.len());
+        return Err(LoadError::Parse {
+            path: path.to_path_buf(),
+            line: 1,
+            kind: fail,
+        });
+    }
+    let class_of = |cost: f64| levels.iter().position(|&l| l == cost).map(|k| k as u8);
+    let make = |width, height| Ok((Grid::new(width, height)?, CostLayer::new(width, height)));
+    let (grid, classes) = parse_cells(text, path, make, |(grid, classes), cell, ch| {
+        let cost = costs.costs.get(&ch).copied();
+        match cost.map(|cost| (cost, class_of(cost))) {
+            Some((_, Some(class))) => {
+                classes
+                    .set(cell, class)
+                    .expect("at most 253 classes, each a cost");
+                Ok(())
+            }
+            Some((_, None)) => {
+                grid.set_passable(cell, false);
+                Ok(())
+            }
+            None => Err(ParseErrorKind::UnpricedTerrain {
+                found: ch,
+                column: cell.x as usize + 1,
+            }),
+        }
+    })?;
+    let lowest_cost = levels.first().copied().unwrap_or(1.0);
+    let mut factors: Factors = [1.0; MAX_COST as usize + 1];
+    for (class, level) in levels.iter().enumerate() {
+        factors[class] = level / lowest_cost;
+    }
+    Ok(WeightedMap {
+        grid,
+        classes,
+        factors,
+        lowest_cost,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use search::Cell;
+
+    fn costs(text: &str) -> Result<TerrainCosts, LoadError> {
+        parse_costs(text, Path::new("c.costs"))
+    }
+
+    /// A map priced by its costs file: cost 0 closes a terrain, the factors are the costs
+    /// over the lowest, and the cells keep their classes.
+    #[test]
+    fn terrains_are_priced_by_the_costs_file() {
+        let table = costs(". 2\na 3\nb 8\n@ 0\n").unwrap();
+        let text = "type octile\nheight 2\nwidth 3\nmap\n.ab\n@..\n";
+        let map = parse_weighted_map(text, Path::new("w.map"), &table).unwrap();
+        assert_eq!(map.lowest_cost, 2.0);
+        assert!(!map.grid.is_passable(Cell::new(0, 1)));
+        let factor = |x, y| map.factors[usize::from(map.classes.cost(Cell::new(x, y)))];
+        assert_eq!([factor(0, 0), factor(1, 0), factor(2, 0)], [1.0, 1.5, 4.0]);
+        assert_eq!(factor(2, 1), 1.0);
+    }
+
+    /// Each bad line or terrain is refused with its file, line and value.
+    #[test]
+    fn bad_costs_and_unpriced_terrains_are_refused_with_their_line() {
+        let cases = [
+            (
+                ". 1\na\n",
+                "c.costs:2: expected `<terrain> <cost>`, found `a`",
+            ),
+            (
+                ". 1\nab 2\n",
+                "c.costs:2: expected `<terrain> <cost>`, found `ab 2`",
+            ),
+            (". -1\n", "c.costs:1: terrain '.' costs `-1`"),
+            (". NaN\n", "c.costs:1: terrain '.' costs `NaN`"),
+            (
+                ". 1\n. 2\n",
+                "c.costs:2: terrain '.' is priced a second time (first at line 1)",
+            ),
+            ("\n", "c.costs:1: the file is empty"),
+        ];
+        for (text, says) in cases {
+            let error = costs(text).unwrap_err().to_string();
+            assert!(error.starts_with(says), "{text:?}: {error}");
+        }
+        let table = costs(". 1\n").unwrap();
+        let text = "type octile\nheight 1\nwidth 2\nmap\n.x\n";
+        let error = parse_weighted_map(text, Path::new("w.map"), &table).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "w.map:5: terrain 'x' at column 2 has no cost in the costs file"
+        );
+    }
+}

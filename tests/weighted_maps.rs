@@ -1,0 +1,131 @@
+//! Weighted maps as Warthog reads them (`bench --costs FILE`): a map whose characters are
+//! terrains priced by a costs file, every answer checked against optima an independent
+//! weighted Dijkstra computed, and bad costs files refused with their line.
+
+mod common;
+
+use common::*;
+use oracle::weighted_dijkstra;
+use search::random::random_grid;
+use search::{Cell, Grid, MoveRules};
+
+/// Terrains and what they cost: the costs file's lines, and the map's characters.
+const TERRAINS: [(char, f64); 4] = [('.', 1.5), ('a', 3.0), ('b', 4.5), ('c', 9.0)];
+
+/// A 60 x 45 random map whose free cells carry the four terrains in patches (a terrain a
+/// band of a few cells, so that neighbourhoods are mixed and uniform both), and 40 queries
+/// between free cells with their optimal cost from the oracle, in the costs file's units.
+fn weighted_case() -> (String, String) {
+    let grid: Grid = random_grid(60, 45, 0.2, 3).unwrap();
+    let terrain = |c: Cell| ((c.x / 3 + c.y / 4 + (c.x * c.y) % 3) % 4) as usize;
+    let mut map = format!("type octile\nheight {}\nwidth {}\nmap\n", 45, 60);
+    for y in 0..45 {
+        for x in 0..60 {
+            let cell = Cell::new(x, y);
+            map.push(match grid.is_passable(cell) {
+                true => TERRAINS[terrain(cell)].0,
+                false => '@',
+            });
+        }
+        map.push('\n');
+    }
+    let free: Vec<Cell> = (0..45)
+        .flat_map(|y| (0..60).map(move |x| Cell::new(x, y)))
+        .filter(|&c| grid.is_passable(c))
+        .collect();
+    let cost_of = |c: Cell| TERRAINS[terrain(c)].1;
+    let mut scen = String::from("version 1\n");
+    for i in 0..40 {
+        let (start, goal) = (free[i * 97 % free.len()], free[i * 61 % free.len()]);
+        let dist = weighted_dijkstra(
+            &grid,
+            MoveRules::default(),
+            start,
+            move_cost(&grid, cost_of),
+        );
+        let best = dist[(goal.y * 60 + goal.x) as usize];
+        if best.is_finite() {
+            scen.push_str(&format!(
+                "0\tw.map\t60\t45\t{}\t{}\t{}\t{}\t{best:.8}\n",
+                start.x, start.y, goal.x, goal.y
+            ));
+        }
+    }
+    (map, scen)
+}
+
+fn costs_file() -> String {
+    let mut text: String = TERRAINS.iter().map(|(t, c)| format!("{t} {c}\n")).collect();
+    text.push_str("@ 0\n");
+    text
+}
+
+/// Every answer on the weighted map is the oracle's optimum, in the costs file's units.
+#[test]
+fn a_weighted_map_is_planned_to_the_oracles_optima() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = weighted_case();
+    write(dir.path(), "w.map", &map);
+    let scen_path = write(dir.path(), "w.map.scen", &scen);
+    let costs = write(dir.path(), "w.costs", &costs_file());
+    let out = twinstar(&[
+        "bench",
+        "--scen",
+        scen_path.to_str().unwrap(),
+        "--costs",
+        costs.to_str().unwrap(),
+        "--mode",
+        "inproc",
+        "--json",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let report = json(&out);
+    let rows = scen.lines().count() as u64 - 1;
+    assert!(rows >= 30, "{rows} queries with a path");
+    assert_eq!(report["matched"], rows, "{report}");
+    assert_eq!(report["mismatched"], 0, "{report}");
+}
+
+/// A costs file's bad line is refused with the file and line (exit 3), a terrain it does
+/// not price with the map's line and column, and the group (which takes costs by a weight)
+/// with what to do instead (exit 2).
+#[test]
+fn bad_costs_are_refused_with_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let (map, scen) = weighted_case();
+    write(dir.path(), "w.map", &map);
+    let scen_path = write(dir.path(), "w.map.scen", &scen);
+    let bench = |costs: &str, extra: &[&str]| {
+        let costs = write(dir.path(), "w.costs", costs);
+        let args = [
+            "bench",
+            "--scen",
+            scen_path.to_str().unwrap(),
+            "--costs",
+            costs.to_str().unwrap(),
+        ];
+        twinstar(&[&args[..], extra].concat())
+    };
+    let inproc = ["--mode", "inproc"];
+    let out = bench(". 1.5\na three\n", &inproc);
+    assert_eq!(code(&out), 3, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("w.costs:2: terrain 'a' costs `three`"),
+        "{}",
+        stderr(&out)
+    );
+    let out = bench(". 1.5\n@ 0\n", &inproc);
+    assert_eq!(code(&out), 3, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("has no cost in the costs file"),
+        "{}",
+        stderr(&out)
+    );
+    let out = bench(&costs_file(), &[]);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("add --mode inproc"),
+        "{}",
+        stderr(&out)
+    );
+}

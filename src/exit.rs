@@ -67,11 +67,6 @@ pub enum Usage {
     Idle { option: String, why: &'static str },
     #[error("--start and --goal are cells (whole numbers from 0) unless --metres is given")]
     NotCells,
-    #[error(
-        "--costs plans in this process for now (the group's workers take costs by a weight): \
-         add --mode inproc"
-    )]
-    CostTableInGroup,
     #[error(transparent)]
     Inflation(#[from] costmap::InflationError),
     #[error(

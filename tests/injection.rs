@@ -120,7 +120,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         height: grid.height(),
         engine: search::Engine::Astar.code(),
         version: 0,
-        cost_weight: 0.0,
+        ..MapHeader::default()
     };
     map.send_slice(header, &masks).unwrap();
 

@@ -60,7 +60,9 @@ fn costs_file() -> String {
     text
 }
 
-/// Every answer on the weighted map is the oracle's optimum, in the costs file's units.
+/// Every answer on the weighted map is the oracle's optimum, in the costs file's units: in
+/// process, and in the group (the workers get the costs table with the map), every query to
+/// one pair or routed over two.
 #[test]
 fn a_weighted_map_is_planned_to_the_oracles_optima() {
     let dir = tempfile::tempdir().unwrap();
@@ -68,27 +70,32 @@ fn a_weighted_map_is_planned_to_the_oracles_optima() {
     write(dir.path(), "w.map", &map);
     let scen_path = write(dir.path(), "w.map.scen", &scen);
     let costs = write(dir.path(), "w.costs", &costs_file());
-    let out = twinstar(&[
-        "bench",
-        "--scen",
-        scen_path.to_str().unwrap(),
-        "--costs",
-        costs.to_str().unwrap(),
-        "--mode",
-        "inproc",
-        "--json",
-    ]);
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let report = json(&out);
     let rows = scen.lines().count() as u64 - 1;
     assert!(rows >= 30, "{rows} queries with a path");
-    assert_eq!(report["matched"], rows, "{report}");
-    assert_eq!(report["mismatched"], 0, "{report}");
+    let modes: [&[&str]; 3] = [
+        &["--mode", "inproc"],
+        &["--pairs", "1", "--inline", "0"],
+        &["--pairs", "2"],
+    ];
+    for mode in modes {
+        let args = [
+            "bench",
+            "--scen",
+            scen_path.to_str().unwrap(),
+            "--costs",
+            costs.to_str().unwrap(),
+            "--json",
+        ];
+        let out = twinstar(&[&args[..], mode].concat());
+        assert_eq!(code(&out), 0, "{mode:?}: {}", stderr(&out));
+        let report = json(&out);
+        assert_eq!(report["matched"], rows, "{mode:?}: {report}");
+        assert_eq!(report["mismatched"], 0, "{mode:?}: {report}");
+    }
 }
 
-/// A costs file's bad line is refused with the file and line (exit 3), a terrain it does
-/// not price with the map's line and column, and the group (which takes costs by a weight)
-/// with what to do instead (exit 2).
+/// A costs file's bad line is refused with the file and line (exit 3), and a terrain it
+/// does not price with the map's line and column.
 #[test]
 fn bad_costs_are_refused_with_their_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -118,13 +125,6 @@ fn bad_costs_are_refused_with_their_line() {
     assert_eq!(code(&out), 3, "{}", stderr(&out));
     assert!(
         stderr(&out).contains("has no cost in the costs file"),
-        "{}",
-        stderr(&out)
-    );
-    let out = bench(&costs_file(), &[]);
-    assert_eq!(code(&out), 2, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("add --mode inproc"),
         "{}",
         stderr(&out)
     );

@@ -8,4 +8,4 @@ mod one_process;
 pub mod serve;
 pub mod turns;
 
-pub use serve::{Mode, Serve, start_planner};
+pub use serve::{Mode, Serve, start_planner, start_planner_on};

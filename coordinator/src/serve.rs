@@ -37,7 +37,20 @@ pub fn start_planner(
     engine: Engine,
     costs: Option<(&CostLayer, f64)>,
 ) -> Result<Box<dyn Serve>, GroupError> {
-    let mut local = InProcessPlanner::new(grid, rules).weighted_by(costs);
+    start_planner_on(
+        InProcessPlanner::new(grid, rules).weighted_by(costs),
+        mode,
+        engine,
+    )
+}
+
+/// The planner `mode` asks for around `local`, the search in this process on the map (and
+/// the costs) every query is planned on, prepared for queries with `engine`.
+pub fn start_planner_on(
+    mut local: InProcessPlanner,
+    mode: Mode,
+    engine: Engine,
+) -> Result<Box<dyn Serve>, GroupError> {
     Ok(match mode {
         Mode::InProcess => {
             local.prepare(engine);

@@ -202,12 +202,7 @@ impl MoveCosts {
         layer: &CostLayer,
         factors: Factors,
     ) -> Result<Self, BadFactor> {
-        if let Some((class, &factor)) =
-            (factors.iter().enumerate()).find(|(_, f)| !(f.is_finite() && **f >= 1.0))
-        {
-            let class = class as u8;
-            return Err(BadFactor { class, factor });
-        }
+        check_factors(&factors)?;
         Ok(Self {
             per_node: per_node(grid, layer),
             weight: None,
@@ -220,6 +215,11 @@ impl MoveCosts {
         self.weight
     }
 
+    /// The factor of each cost.
+    pub fn factors(&self) -> &Factors {
+        &self.factors
+    }
+
     /// Each node's cost over the padded grid (what a worker gets in shared memory).
     pub fn per_node(&self) -> &[u8] {
         &self.per_node
@@ -227,6 +227,17 @@ impl MoveCosts {
 
     pub fn view(&self) -> CostView<'_> {
         CostView::new(&self.per_node, &self.factors)
+    }
+}
+
+/// Every factor finite and at least 1 (a factor table from a file or another process).
+pub fn check_factors(factors: &Factors) -> Result<(), BadFactor> {
+    match (factors.iter().enumerate()).find(|(_, f)| !(f.is_finite() && **f >= 1.0)) {
+        Some((class, &factor)) => Err(BadFactor {
+            class: class as u8,
+            factor,
+        }),
+        None => Ok(()),
     }
 }
 

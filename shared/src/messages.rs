@@ -86,7 +86,7 @@ transport::code_enum! {
 /// terrain code of every node ([`search::Grid::padded_terrain_codes`]), then with costs each
 /// node's cost, all over the padded grid: the workers build jump point maps from the terrain.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("twinstar::MapHeader")]
 pub struct MapHeader {
     pub width: u32,
@@ -94,12 +94,28 @@ pub struct MapHeader {
     /// [`Engine::code`] of the engine the group was started for: the workers build its
     /// jump point maps or tables for every terrain as the map arrives.
     pub engine: u32,
+    /// 1 when moves are weighted by traversal costs ([`search::costs`]): the payload then
+    /// ends with each node's cost, each cost weighs its [`MapHeader::factors`], and every
+    /// query runs A*.
+    pub weighted: u32,
     /// Counts the maps the group has had, from 0: a start command names the version its
     /// query is for, and a worker on an older one takes the newer map first.
     pub version: u64,
-    /// The weight of traversal costs ([`search::costs`]); when above 0 the payload ends
-    /// with each node's cost, and every query runs A*.
-    pub cost_weight: f64,
+    /// The factor of each cost when weighted: from a weight, or a weighted map's table.
+    pub factors: search::costs::Factors,
+}
+
+impl Default for MapHeader {
+    fn default() -> Self {
+        Self {
+            width: 0,
+            height: 0,
+            engine: 0,
+            weighted: 0,
+            version: 0,
+            factors: [1.0; search::costs::MAX_COST as usize + 1],
+        }
+    }
 }
 
 /// From the coordinator to both workers of a pair.

@@ -49,7 +49,7 @@ pub struct BenchArgs {
     /// Terrain costs, as Warthog's `--costs` reads them: one `<terrain> <cost>` a line (0
     /// closes a terrain). The map's characters are then terrains priced by it: a straight move
     /// costs the mean of its two cells', a diagonal sqrt 2 times the mean of its 2 x 2 block's;
-    /// A* answers every query in this process (`--mode inproc`), each checked against the
+    /// A* answers every query, in process or in the group, each checked against the
     /// scenario file's optimal costs in the costs file's units.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["smooth", "compare"])]
     costs: Option<PathBuf>,
@@ -190,16 +190,14 @@ fn weighted_bench(
     map_path: &Path,
     costs_path: &Path,
 ) -> anyhow::Result<Exit> {
-    if args.search.in_group() {
-        anyhow::bail!(crate::exit::Usage::CostTableInGroup);
-    }
     let map = read_weighted_map(map_path, &read_costs(costs_path)?)?;
     let settings = Settings {
         engine: Engine::Astar,
         ..args.search.settings(Queries::Many)?
     };
     let costs = map.move_costs();
-    let mut planner = InProcessPlanner::new(map.grid, args.search.rules()).with_move_costs(costs);
+    let local = InProcessPlanner::new(map.grid, args.search.rules()).with_move_costs(costs);
+    let mut planner = args.search.planner_on(local, Queries::Many)?;
     let scenarios = bench::select(file, args.limit);
     let bar = progress_bar(&args.scen, &scenarios);
     let mut work = scenarios.iter().map(|s| work_of(s));
@@ -208,7 +206,7 @@ fn weighted_bench(
         scale: map.lowest_cost,
     };
     let report = bench::run(
-        &mut planner,
+        &mut *planner,
         file,
         &scenarios,
         settings,

@@ -10,7 +10,7 @@ use coordinator::Serve;
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
 use maps::rosmap::LoadedMap;
 use planner::planning_map::{CostSources, Costs, MapSpec};
-use planner::{MAX_PLANNING_TIME, Settings};
+use planner::{InProcessPlanner, MAX_PLANNING_TIME, Settings};
 use search::costs::CostLayer;
 use search::range::{RESOLUTION, Range};
 use search::{Connectivity, Engine, Grid, Heuristic, MoveRules};
@@ -90,6 +90,17 @@ impl SearchArgs {
         queries: Queries,
         costs: Option<(&CostLayer, f64)>,
     ) -> anyhow::Result<Box<dyn Serve>> {
+        let local = InProcessPlanner::new(grid, self.rules()).weighted_by(costs);
+        self.planner_on(local, queries)
+    }
+
+    /// The planner around `local`, the search in this process on the map and costs every
+    /// query is planned on.
+    pub(super) fn planner_on(
+        &self,
+        local: InProcessPlanner,
+        queries: Queries,
+    ) -> anyhow::Result<Box<dyn Serve>> {
         if self.mode == Mode::Group && coordinator::group::interrupted() {
             return Err(coordinator::group::GroupError::Interrupted.into());
         }
@@ -111,13 +122,7 @@ impl SearchArgs {
             }),
         };
         let engine = self.engine(queries)?;
-        Ok(coordinator::start_planner(
-            grid,
-            self.rules(),
-            mode,
-            engine,
-            costs,
-        )?)
+        Ok(coordinator::start_planner_on(local, mode, engine)?)
     }
 
     /// The engine asked for (an explicit `jps` with the paper's rule is refused).

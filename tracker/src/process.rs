@@ -156,13 +156,13 @@ fn newest_terrain(
             len: payload.len(),
         };
         let cells = header.width as usize * header.height as usize;
-        let (codes, costs) = match header.cost_weight > 0.0 {
+        let (codes, costs) = match header.weighted != 0 {
             true if payload.len() == 2 * cells => payload.split_at(cells),
             false => (payload, &[][..]),
             true => return Err(bad()),
         };
         let grid = Grid::from_terrain_codes(header.width, header.height, codes).ok_or_else(bad)?;
-        let costs = match header.cost_weight > 0.0 {
+        let costs = match header.weighted != 0 {
             true => Some(Arc::new(
                 CostLayer::from_cells(header.width, header.height, costs.to_vec())
                     .map_err(|_| bad())?,

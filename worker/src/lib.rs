@@ -53,8 +53,8 @@ pub enum WorkerError {
     MapEngine(u32),
     #[error("a start command names map version {0}, and no such map came")]
     MapMissing(u64),
-    #[error("the shared map's cost weight {0} is not a finite number from 0")]
-    CostWeight(f64),
+    #[error("the shared map's costs are malformed")]
+    CostFactor(#[from] search::costs::BadFactor),
 }
 
 /// Runs a worker until the coordinator shuts it down, goes away, or a termination signal
@@ -98,11 +98,8 @@ fn serve<D: Direction>(args: &WorkerArgs, child: Child) -> Result<(), WorkerErro
             }
         };
         let header = *map.user_header();
-        let weight = header.cost_weight;
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(WorkerError::CostWeight(weight));
-        }
-        let factors = search::costs::factors(weight);
+        let factors = header.factors;
+        search::costs::check_factors(&factors)?;
         let shared = map_view(header, map.payload(), &factors)?;
         let engine =
             Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
@@ -204,7 +201,7 @@ fn map_view<'a>(
 ) -> Result<SharedMap<'a>, WorkerError> {
     check_size(header.width, header.height)?;
     let nodes = (header.width as usize + 2) * (header.height as usize + 2);
-    let weighted = header.cost_weight > 0.0;
+    let weighted = header.weighted != 0;
     let layers = if weighted { 3 } else { 2 };
     if payload.len() != layers * nodes {
         return Err(WorkerError::MapLength {

@@ -18,9 +18,6 @@ pub enum GroupError {
     StartupTimeout(Duration),
     #[error("interrupted")]
     Interrupted,
-    /// The workers take costs by a weight; a costs table is planned in process.
-    #[error("a map priced by a costs table is planned in process for now (--mode inproc)")]
-    CostTable,
     #[error("query {query} failed its workers {attempts} times")]
     QueryKeepsFailing {
         query: u64,

@@ -192,10 +192,8 @@ impl GroupPlanner {
             height: grid.height(),
             engine: engine.code(),
             version: self.map_version,
-            cost_weight: match costs {
-                Some(costs) => costs.weight().ok_or(GroupError::CostTable)?,
-                None => 0.0,
-            },
+            weighted: u32::from(costs.is_some()),
+            factors: costs.map_or(MapHeader::default().factors, |costs| *costs.factors()),
         };
         let mut map = self.local.graph().view().masks().to_vec();
         map.extend(grid.padded_terrain_codes());

@@ -44,8 +44,9 @@ impl Tracker {
             // The tracker prepares no search.
             engine: search::Engine::Astar.code(),
             version,
-            // For the tracker, a flag: above 0 when the payload ends with each cell's cost.
-            cost_weight: if costs.is_some() { 1.0 } else { 0.0 },
+            // The tracker reads the payload's costs (it needs no factors).
+            weighted: u32::from(costs.is_some()),
+            ..MapHeader::default()
         };
         let mut payload = obstacles.terrain_codes();
         if let Some(costs) = costs {

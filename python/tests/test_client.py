@@ -232,7 +232,8 @@ def test_a_query_keeps_to_its_time_limit(shared_server):
     with pytest.raises(Refused, match="more than the server's 5 s"):
         client.plan((2, 2), (60, 38), max_planning_time=60)
     within = client.plan((2, 2), (60, 38), engine="astar", max_planning_time=5)
-    assert within.cost == client.plan((2, 2), (60, 38), engine="astar").cost
+    # The coordinator or a pair may answer either: a pair's cost sums two halves.
+    assert abs(within.cost - client.plan((2, 2), (60, 38), engine="astar").cost) < 1e-9
 
 
 def test_bad_timeouts_are_refused():

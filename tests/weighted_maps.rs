@@ -8,6 +8,7 @@ use common::*;
 use oracle::weighted_dijkstra;
 use search::random::random_grid;
 use search::{Cell, Grid, MoveRules};
+use std::path::Path;
 
 /// Terrains and what they cost: the costs file's lines, and the map's characters.
 const TERRAINS: [(char, f64); 4] = [('.', 1.5), ('a', 3.0), ('b', 4.5), ('c', 9.0)];
@@ -60,17 +61,30 @@ fn costs_file() -> String {
     text
 }
 
+/// `twinstar bench --costs` on the weighted case of [`weighted_case`] in `dir`, priced by
+/// the costs file `costs`, with `extra` arguments.
+fn bench(dir: &Path, costs: &str, extra: &[&str]) -> std::process::Output {
+    let (map, scen) = weighted_case();
+    write(dir, "w.map", &map);
+    let scen = write(dir, "w.map.scen", &scen);
+    let costs = write(dir, "w.costs", costs);
+    let args = [
+        "bench",
+        "--scen",
+        scen.to_str().unwrap(),
+        "--costs",
+        costs.to_str().unwrap(),
+    ];
+    twinstar(&[&args[..], extra].concat())
+}
+
 /// Every answer on the weighted map is the oracle's optimum, in the costs file's units: in
 /// process, and in the group (the workers get the costs table with the map), every query to
 /// one pair or routed over two.
 #[test]
 fn a_weighted_map_is_planned_to_the_oracles_optima() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, scen) = weighted_case();
-    write(dir.path(), "w.map", &map);
-    let scen_path = write(dir.path(), "w.map.scen", &scen);
-    let costs = write(dir.path(), "w.costs", &costs_file());
-    let rows = scen.lines().count() as u64 - 1;
+    let rows = weighted_case().1.lines().count() as u64 - 1;
     assert!(rows >= 30, "{rows} queries with a path");
     let modes: [&[&str]; 3] = [
         &["--mode", "inproc"],
@@ -78,15 +92,7 @@ fn a_weighted_map_is_planned_to_the_oracles_optima() {
         &["--pairs", "2"],
     ];
     for mode in modes {
-        let args = [
-            "bench",
-            "--scen",
-            scen_path.to_str().unwrap(),
-            "--costs",
-            costs.to_str().unwrap(),
-            "--json",
-        ];
-        let out = twinstar(&[&args[..], mode].concat());
+        let out = bench(dir.path(), &costs_file(), &[mode, &["--json"]].concat());
         assert_eq!(code(&out), 0, "{mode:?}: {}", stderr(&out));
         let report = json(&out);
         assert_eq!(report["matched"], rows, "{mode:?}: {report}");
@@ -99,33 +105,13 @@ fn a_weighted_map_is_planned_to_the_oracles_optima() {
 #[test]
 fn bad_costs_are_refused_with_their_line() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, scen) = weighted_case();
-    write(dir.path(), "w.map", &map);
-    let scen_path = write(dir.path(), "w.map.scen", &scen);
-    let bench = |costs: &str, extra: &[&str]| {
-        let costs = write(dir.path(), "w.costs", costs);
-        let args = [
-            "bench",
-            "--scen",
-            scen_path.to_str().unwrap(),
-            "--costs",
-            costs.to_str().unwrap(),
-        ];
-        twinstar(&[&args[..], extra].concat())
-    };
-    let inproc = ["--mode", "inproc"];
-    let out = bench(". 1.5\na three\n", &inproc);
-    assert_eq!(code(&out), 3, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("w.costs:2: terrain 'a' costs `three`"),
-        "{}",
-        stderr(&out)
-    );
-    let out = bench(". 1.5\n@ 0\n", &inproc);
-    assert_eq!(code(&out), 3, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("has no cost in the costs file"),
-        "{}",
-        stderr(&out)
-    );
+    let cases = [
+        (". 1.5\na three\n", "w.costs:2: terrain 'a' costs `three`"),
+        (". 1.5\n@ 0\n", "has no cost in the costs file"),
+    ];
+    for (costs, says) in cases {
+        let out = bench(dir.path(), costs, &["--mode", "inproc"]);
+        assert_eq!(code(&out), 3, "{}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{}", stderr(&out));
+    }
 }

@@ -2,14 +2,16 @@
 
 use maps::movingai::{Scenario, ScenarioFile};
 use planner::{AnsweredBy, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner, Settings};
-use search::moves::check_path;
-use search::{Cell, Engine, Grid, Heuristic, MoveRules, Path};
+use search::{Cell, Engine, Heuristic};
 use std::path::PathBuf;
 use std::time::Instant;
 
 pub mod costs;
+mod judge;
 pub mod paper_table;
 pub mod smooth;
+
+pub use judge::{Optima, Verdict, judge};
 
 /// How many mismatches a report lists in full.
 pub const LISTED_MISMATCHES: usize = 10;
@@ -26,15 +28,6 @@ pub struct Mismatch {
     pub found: Option<f64>,
     /// What is wrong with the answer.
     pub problem: String,
-}
-
-/// How one answer compares with the published optimum.
-pub enum Verdict {
-    Matched,
-    /// A valid path, checked move by move against the map, that is shorter than the published
-    /// length: proof that the published length is not the optimum on this map.
-    ShorterThanPublished,
-    Mismatch(String),
 }
 
 /// Summary of a benchmark run.
@@ -149,16 +142,6 @@ fn requests<'a>(
         .collect()
 }
 
-/// How answers are held against a scenario file's optima.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Optima {
-    /// Uniform moves: a path's length, told by its move counts ([`ScenarioFile::matches`]).
-    Lengths,
-    /// Weighted moves: a path's cost times `scale` (a weighted map's lowest cost, to which
-    /// its factors are relative: [`maps::movingai::weighted`]), in the file's units.
-    Costs { scale: f64 },
-}
-
 /// Runs `scenarios` through `planner`, calling `progress` after each one.
 pub fn run(
     planner: &mut dyn Planner,
@@ -168,7 +151,10 @@ pub fn run(
     optima: Optima,
     progress: &mut dyn FnMut(),
 ) -> Result<BenchReport, BenchError> {
-    let mut tally = Tally::new(optima);
+    let mut tally = Tally {
+        optima,
+        ..Tally::default()
+    };
     tally.run(planner, file, scenarios, settings, progress)?;
     Ok(tally.report(file, &*planner, settings))
 }
@@ -190,7 +176,11 @@ pub fn compare(
     optima: Optima,
     progress: &mut dyn FnMut(),
 ) -> Result<Vec<BenchReport>, BenchError> {
-    let mut tallies: Vec<Tally> = contenders.iter().map(|_| Tally::new(optima)).collect();
+    let tally = || Tally {
+        optima,
+        ..Tally::default()
+    };
+    let mut tallies: Vec<Tally> = contenders.iter().map(|_| tally()).collect();
     for part in scenarios.chunks(chunk.max(1)) {
         for (contender, tally) in contenders.iter_mut().zip(&mut tallies) {
             tally.run(
@@ -211,7 +201,7 @@ pub fn compare(
 }
 
 /// What one planner's answers add up to, over one or more runs.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 struct Tally {
     optima: Optima,
     scenarios: usize,
@@ -393,22 +383,6 @@ struct GroupTotals {
     astar: u64,
 }
 
-impl Tally {
-    fn new(optima: Optima) -> Self {
-        Self {
-            optima,
-            scenarios: 0,
-            times_ms: Vec::new(),
-            wall_ms: 0.0,
-            expansions: 0,
-            mismatches: Vec::new(),
-            shorter: Vec::new(),
-            excess: Excess::default(),
-            group: GroupTotals::default(),
-        }
-    }
-}
-
 impl GroupTotals {
     fn add(&mut self, stats: &GroupStats, engine: Engine) {
         self.queries += 1;
@@ -445,51 +419,6 @@ impl GroupTotals {
                 },
             }
         })
-    }
-}
-
-impl Optima {
-    /// A path's cost in the optima's units.
-    fn scaled(self, cost: f64) -> f64 {
-        match self {
-            Optima::Lengths => cost,
-            Optima::Costs { scale } => cost * scale,
-        }
-    }
-}
-
-/// Checks the path move by move against the map `grid` under `rules`, then its cost
-/// against the published one.
-pub fn judge(
-    grid: &Grid,
-    rules: MoveRules,
-    file: &ScenarioFile,
-    scenario: &Scenario,
-    path: Option<&Path>,
-    optima: Optima,
-) -> Verdict {
-    let Some(path) = path else {
-        return Verdict::Mismatch("no path found".to_string());
-    };
-    if path.cells.first() != Some(&scenario.start) || path.cells.last() != Some(&scenario.goal) {
-        return Verdict::Mismatch("path does not join start and goal".to_string());
-    }
-    if let Err(e) = check_path(grid, rules, &path.cells) {
-        return Verdict::Mismatch(format!("invalid path: {e}"));
-    }
-    let matched = match optima {
-        Optima::Lengths => {
-            let (straight, diagonal) = path.move_counts();
-            file.matches(scenario, straight, diagonal)
-        }
-        Optima::Costs { .. } => file.matches_cost(scenario, optima.scaled(path.cost)),
-    };
-    if matched {
-        Verdict::Matched
-    } else if optima.scaled(path.cost) < scenario.optimal_length {
-        Verdict::ShorterThanPublished
-    } else {
-        Verdict::Mismatch("cost differs from the published optimum".to_string())
     }
 }
 

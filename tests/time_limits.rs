@@ -171,13 +171,22 @@ fn a_long_query_does_not_hold_up_a_short_one() {
         let serving = &server;
         std::thread::scope(|scope| {
             let long = done.clone();
+            let (connected, ready) = std::sync::mpsc::channel();
             scope.spawn(move || {
-                let answer = serving.client().plan(Query::cells([0, 0], [1199, 1199]));
+                // Connected first (a client stays in its thread), so that the long query
+                // goes out the moment it is said to.
+                let mut client = serving.client();
+                client.status().unwrap();
+                connected.send(()).unwrap();
+                let answer = client.plan(Query::cells([0, 0], [1199, 1199]));
                 long.send(("long", answer)).unwrap();
             });
-            // The long query is under way (it floods 576,000 cells, a second's work here).
+            let mut client = serving.client();
+            client.status().unwrap();
+            ready.recv().unwrap();
+            // The long query is under way (it floods 576,000 cells, half a second's work).
             std::thread::sleep(Duration::from_millis(150));
-            let answer = serving.client().plan(Query::cells([0, 0], [1, 0]));
+            let answer = client.plan(Query::cells([0, 0], [1, 0]));
             done.send(("short", answer)).unwrap();
         });
         let order: Vec<_> = order.try_iter().collect();

@@ -6,7 +6,7 @@
 use costmap::{Inflation, InflationError, PathCosts, obstacle_distances};
 use planner::InProcessPlanner;
 use planner::planning_map::{CostSources, Costs, MapSpec};
-use planner::{PlanError, PlanRequest, Planner};
+use planner::{PlanError, Planner};
 use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Path};
 use smoothing::costs::CostAware;
@@ -155,14 +155,7 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         let mut row = Vec::with_capacity(fitting.len());
         for &(start, goal) in &fitting {
             let outcome = planner
-                .plan(PlanRequest {
-                    start,
-                    goal,
-                    heuristic: setup.settings.heuristic,
-                    engine: setup.settings.engine,
-                    explored: false,
-                    time_limit: None,
-                })
+                .plan(setup.settings.request(start, goal))
                 .map_err(|source| CostBenchError::Plan {
                     map: case.name.clone(),
                     start,

@@ -131,14 +131,7 @@ fn requests<'a>(
     settings: Settings,
 ) -> Vec<PlanRequest> {
     scenarios
-        .map(|scenario| PlanRequest {
-            start: scenario.start,
-            goal: scenario.goal,
-            heuristic: settings.heuristic,
-            engine: settings.engine,
-            explored: false,
-            time_limit: settings.time_limit,
-        })
+        .map(|scenario| settings.request(scenario.start, scenario.goal))
         .collect()
 }
 

@@ -275,9 +275,20 @@ impl Planner for InProcessPlanner {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::Settings;
     use search::random::random_grid;
+    use std::time::Duration;
+
+    /// Settings of the tests: the octile heuristic, `engine`, `time_limit`.
+    pub(crate) fn octile(engine: Engine, time_limit: Option<Duration>) -> Settings {
+        Settings {
+            heuristic: Heuristic::Octile,
+            engine,
+            time_limit,
+        }
+    }
 
     /// A search given up on and then resumed goes on where it stopped and gives the answer of
     /// one that ran through, with every engine.
@@ -290,14 +301,7 @@ mod tests {
         let mut planner = InProcessPlanner::new(grid, MoveRules::default());
         for engine in Engine::ALL {
             planner.prepare(engine);
-            let request = PlanRequest {
-                start,
-                goal,
-                heuristic: Heuristic::Octile,
-                engine,
-                explored: false,
-                time_limit: None,
-            };
+            let request = octile(engine, None).request(start, goal);
             let whole = planner.plan_within(request, u64::MAX).unwrap().unwrap();
             assert!(whole.expansions > 3, "{engine}: {}", whole.expansions);
             // 3 expansions, then the rest but the goal's pop, then that pop: only a search that
@@ -319,7 +323,6 @@ mod tests {
     /// looks is answered whatever its limit.
     #[test]
     fn a_search_stops_at_its_time_limit() {
-        use std::time::Duration;
         let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
         let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
         grid.set_passable(start, true);
@@ -328,14 +331,7 @@ mod tests {
         let mut planner = InProcessPlanner::new(grid, MoveRules::default());
         for engine in Engine::ALL {
             planner.prepare(engine);
-            let request = |goal, time_limit| PlanRequest {
-                start,
-                goal,
-                heuristic: Heuristic::Octile,
-                engine,
-                explored: false,
-                time_limit,
-            };
+            let request = |goal, time_limit| octile(engine, time_limit).request(start, goal);
             let whole = planner.plan(request(goal, None)).unwrap();
             assert!(whole.expansions > EXPANSIONS_PER_CLOCK_LOOK, "{engine}");
             let none = Some(Duration::ZERO);

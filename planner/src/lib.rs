@@ -17,5 +17,6 @@ pub use in_process::{EXPANSIONS_PER_CLOCK_LOOK, InProcessPlanner};
 pub use planner::Planner;
 pub use request::{
     AnsweredBy, Explored, GroupStats, MAX_PLANNING_TIME, PlanOutcome, PlanRequest, Settings,
+    deadline_after,
 };
 pub use robot_plan::{Finish, OnCosts, RobotPlan, plan_for_robot};

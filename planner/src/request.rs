@@ -22,12 +22,16 @@ pub struct PlanRequest {
 impl PlanRequest {
     /// When the query taken up at `taken` runs out of time (`None`: never).
     pub fn deadline(&self, taken: Instant) -> Option<Instant> {
-        self.time_limit.map(|limit| {
-            // A limit too far ahead for the clock is no limit in practice: a century.
-            let far = Duration::from_secs(100 * 365 * 86_400);
-            taken + limit.min(far)
-        })
+        deadline_after(taken, self.time_limit)
     }
+}
+
+/// When a query taken up at `taken` with the time limit `limit` runs out of time (`None`:
+/// never).
+pub fn deadline_after(taken: Instant, limit: Option<Duration>) -> Option<Instant> {
+    // A limit too far ahead for the clock is no limit in practice: a century.
+    let far = Duration::from_secs(100 * 365 * 86_400);
+    limit.map(|limit| taken + limit.min(far))
 }
 
 /// The answer to a query.
@@ -101,6 +105,20 @@ pub struct Settings {
     pub engine: Engine,
     /// [`PlanRequest::time_limit`].
     pub time_limit: Option<Duration>,
+}
+
+impl Settings {
+    /// The request from `start` to `goal` these settings ask (no closed cells returned).
+    pub fn request(self, start: Cell, goal: Cell) -> PlanRequest {
+        PlanRequest {
+            start,
+            goal,
+            heuristic: self.heuristic,
+            engine: self.engine,
+            explored: false,
+            time_limit: self.time_limit,
+        }
+    }
 }
 
 /// The time limits a user may set on a query (`--max-planning-time`): from a millisecond

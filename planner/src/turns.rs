@@ -70,8 +70,9 @@ impl InProcessPlanner {
 mod tests {
     use super::*;
     use crate::Planner;
+    use crate::in_process::tests::octile;
     use search::random::random_grid;
-    use search::{Cell, Engine, Heuristic, MoveRules};
+    use search::{Cell, Engine, MoveRules};
 
     /// Searches set aside and taken turn about, with short queries between their turns,
     /// each give the answer of a search that ran through alone, with every engine.
@@ -86,14 +87,7 @@ mod tests {
         let mut planner = InProcessPlanner::new(grid, MoveRules::default());
         for engine in Engine::ALL {
             planner.prepare(engine);
-            let request = |start, goal| PlanRequest {
-                start,
-                goal,
-                heuristic: Heuristic::Octile,
-                engine,
-                explored: false,
-                time_limit: None,
-            };
+            let request = |start, goal| octile(engine, None).request(start, goal);
             let long = [request(cell(0), cell(1)), request(cell(2), cell(3))];
             let short = request(cell(4), cell(5));
             let alone: Vec<_> = long.iter().map(|&r| planner.plan(r).unwrap()).collect();
@@ -130,14 +124,8 @@ mod tests {
         grid.set_passable(Cell::new(0, 0), true);
         grid.set_passable(Cell::new(199, 199), true);
         let mut planner = InProcessPlanner::new(grid, MoveRules::default());
-        let request = PlanRequest {
-            start: Cell::new(0, 0),
-            goal: Cell::new(199, 199),
-            heuristic: Heuristic::Octile,
-            engine: Engine::Astar,
-            explored: false,
-            time_limit: Some(std::time::Duration::ZERO),
-        };
+        let zero = Some(std::time::Duration::ZERO);
+        let request = octile(Engine::Astar, zero).request(Cell::new(0, 0), Cell::new(199, 199));
         assert_eq!(planner.plan_within(request, 2).unwrap(), None);
         let mut parked = planner.park(request, Instant::now());
         match planner.take_turn(&mut parked, 2) {

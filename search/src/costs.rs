@@ -153,8 +153,6 @@ impl CostLayer {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MoveCosts {
     per_node: Vec<u8>,
-    /// The weight the factors come from (`None`: a table, [`MoveCosts::with_factors`]).
-    weight: Option<f64>,
     factors: Factors,
 }
 
@@ -187,7 +185,6 @@ impl MoveCosts {
     pub fn new(grid: &Grid, layer: &CostLayer, weight: f64) -> Self {
         Self {
             per_node: per_node(grid, layer),
-            weight: Some(weight),
             factors: factors(weight),
         }
     }
@@ -205,14 +202,8 @@ impl MoveCosts {
         check_factors(&factors)?;
         Ok(Self {
             per_node: per_node(grid, layer),
-            weight: None,
             factors,
         })
-    }
-
-    /// The weight the factors come from; `None` for a table.
-    pub fn weight(&self) -> Option<f64> {
-        self.weight
     }
 
     /// The factor of each cost.
@@ -321,7 +312,6 @@ mod tests {
         let mut table = [1.0; MAX_COST as usize + 1];
         table[3] = 7.5;
         let costs = MoveCosts::with_factors(&grid, &layer, table).unwrap();
-        assert_eq!(costs.weight(), None);
         assert_eq!(costs.view().max_factor(), 7.5);
         for bad in [0.5, f64::NAN, f64::INFINITY] {
             table[9] = bad;

@@ -159,10 +159,9 @@ struct InFlight {
     request: Request,
     client: u64,
     taken: Instant,
-    /// The query's time limit ([`planner::PlanRequest::time_limit`]) and when it runs out:
-    /// its smoothing keeps to it as well.
+    /// The query's time limit ([`planner::PlanRequest::time_limit`]): its smoothing keeps
+    /// to it as well.
     time_limit: Option<Duration>,
-    deadline: Option<Instant>,
     smooth: Option<SmoothJob>,
 }
 
@@ -256,7 +255,6 @@ impl ServiceFeed<'_> {
                         client: query.client,
                         taken,
                         time_limit: plan.time_limit,
-                        deadline: plan.deadline(taken),
                         smooth,
                     };
                     self.in_flight.insert(ticket, job);
@@ -308,7 +306,8 @@ impl Feed for ServiceFeed<'_> {
                 costs: self.costs,
                 frame: self.frame,
             };
-            if !smoothed::smooth_into(&mut header, &mut points, &map, cells, smooth, job.deadline) {
+            let deadline = planner::deadline_after(job.taken, job.time_limit);
+            if !smoothed::smooth_into(&mut header, &mut points, &map, cells, smooth, deadline) {
                 let limit = job.time_limit.unwrap_or_default();
                 let late = PlanError::OutOfTime { limit }.to_string() + " (while smoothing)";
                 header = PlanAnswer::refusal(Status::OutOfTime, self.map_version, &late);

@@ -14,7 +14,7 @@ use crossbeam_channel::RecvTimeoutError;
 use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::MapFrame;
 use planner::Settings;
-use planner::{AnsweredBy, PlanError, PlanRequest, Planner};
+use planner::{AnsweredBy, PlanError, Planner};
 use search::Cell;
 use server::ServeOptions;
 use std::io::Write;
@@ -227,11 +227,7 @@ fn answer(
     planner: &mut dyn Planner,
     number: usize,
     query: Result<(Cell, Cell), LineError>,
-    Settings {
-        heuristic,
-        engine,
-        time_limit,
-    }: Settings,
+    settings: Settings,
     frame: &MapFrame,
     paths: bool,
 ) -> anyhow::Result<Answer> {
@@ -243,15 +239,7 @@ fn answer(
         Ok(ends) => ends,
         Err(error) => return Ok(refused(&error)),
     };
-    let request = PlanRequest {
-        start,
-        goal,
-        heuristic,
-        engine,
-        explored: false,
-        time_limit,
-    };
-    let outcome = match planner.plan(request) {
+    let outcome = match planner.plan(settings.request(start, goal)) {
         Ok(outcome) => outcome,
         Err(error @ (PlanError::Query(_) | PlanError::OutOfTime { .. })) => {
             return Ok(refused(&error));

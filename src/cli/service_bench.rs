@@ -9,7 +9,6 @@ use anyhow::Context;
 use bench::select;
 use clap::Args;
 use maps::movingai::{ScenarioFile, read_scenarios};
-use planner::PlanRequest;
 use search::{Cell, Grid};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -142,14 +141,7 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
     let grid = maps::movingai::read_map(&map)?;
     let work = Workload::of(&file, &grid, &args)?;
     let settings = search.settings(Queries::Many)?;
-    let request = |start, goal| PlanRequest {
-        start,
-        goal,
-        heuristic: settings.heuristic,
-        engine: settings.engine,
-        explored: false,
-        time_limit: None,
-    };
+    let request = |start, goal| settings.request(start, goal);
     let in_process = {
         let mut planner =
             planner::InProcessPlanner::prepared(grid.clone(), search.rules(), settings.engine);

@@ -60,10 +60,7 @@ impl Active {
 
 /// The earlier of two moments, either of which may be missing.
 fn earliest(a: Option<Instant>, b: Option<Instant>) -> Option<Instant> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    }
+    a.into_iter().chain(b).min()
 }
 
 /// How long a pair may go without a report while it searches, or without its half paths

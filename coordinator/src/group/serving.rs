@@ -166,9 +166,6 @@ impl GroupPlanner {
         let ports = &self.ports;
         let others_wait = || interrupted() || ports.has_news() || (taking && feed.ready());
         let turn = self.turns.take(&mut self.local, others_wait);
-        if interrupted() {
-            return Err(GroupError::Interrupted);
-        }
         if let Some(Ended {
             ticket,
             request,
@@ -184,6 +181,10 @@ impl GroupPlanner {
                 }
             }
             feed.answer(ticket.index, own(answer));
+        }
+        // After the answer: a search that ended as Ctrl-C came is not thrown away.
+        if interrupted() {
+            return Err(GroupError::Interrupted);
         }
         if self.supervised.elapsed() >= SUPERVISION_PERIOD {
             self.supervised = Instant::now();

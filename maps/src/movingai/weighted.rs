@@ -11,10 +11,13 @@ use search::costs::{CostLayer, Factors, MAX_COST, MoveCosts};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// What each terrain costs, from a costs file.
+/// What each terrain costs, from a costs file: each terrain's cost class (`None`: closed),
+/// the classes being the free terrains' distinct costs, lowest first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TerrainCosts {
-    costs: BTreeMap<char, f64>,
+    class_of: BTreeMap<char, Option<u8>>,
+    /// Each class's cost.
+    levels: Vec<f64>,
 }
 
 /// A weighted map: the grid (terrains of cost 0 blocked), each free cell's cost class, the
@@ -51,6 +54,7 @@ pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
     };
     let mut costs = BTreeMap::new();
     let mut lines_of = BTreeMap::new();
+    let mut levels: Vec<f64> = Vec::new();
     for (number, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
         if line.is_empty() {
             continue;
@@ -78,13 +82,26 @@ pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
                 ParseErrorKind::RepeatedTerrain { terrain, first },
             ));
         }
+        if value > 0.0 && !levels.contains(&value) {
+            if levels.len() > usize::from(MAX_COST) {
+                return Err(fail(number, ParseErrorKind::TooManyCosts(levels.len() + 1)));
+            }
+            levels.push(value);
+        }
         lines_of.insert(terrain, number);
         costs.insert(terrain, value);
     }
     if costs.is_empty() {
         return Err(fail(text.lines().count().max(1), ParseErrorKind::Empty));
     }
-    Ok(TerrainCosts { costs })
+    levels.sort_by(f64::total_cmp);
+    let class_of = (costs.into_iter())
+        .map(|(terrain, cost)| {
+            let class = levels.iter().position(|&l| l == cost).map(|k| k as u8);
+            (terrain, class)
+        })
+        .collect();
+    Ok(TerrainCosts { class_of, levels })
 }
 
 /// Reads a `.map` file whose characters are priced by `costs`.
@@ -98,42 +115,25 @@ pub fn parse_weighted_map(
     path: &Path,
     costs: &TerrainCosts,
 ) -> Result<WeightedMap, LoadError> {
-    // The free terrains' distinct costs, lowest first, are the cost classes.
-    let mut levels: Vec<f64> = costs.costs.values().copied().filter(|&c| c > 0.0).collect();
-    levels.sort_by(f64::total_cmp);
-    levels.dedup();
-    if levels.len() > usize::from(MAX_COST) + 1 {
-        let fail = ParseErrorKind::TooManyCosts(levels.len());
-        return Err(LoadError::Parse {
-            path: path.to_path_buf(),
-            line: 1,
-            kind: fail,
-        });
-    }
-    let class_of = |cost: f64| levels.iter().position(|&l| l == cost).map(|k| k as u8);
     let make = |width, height| Ok((Grid::new(width, height)?, CostLayer::new(width, height)));
     let (grid, classes) = parse_cells(text, path, make, |(grid, classes), cell, ch| {
-        let cost = costs.costs.get(&ch).copied();
-        match cost.map(|cost| (cost, class_of(cost))) {
-            Some((_, Some(class))) => {
-                classes
-                    .set(cell, class)
-                    .expect("at most 253 classes, each a cost");
-                Ok(())
+        match costs.class_of.get(&ch) {
+            Some(Some(class)) => classes
+                .set(cell, *class)
+                .expect("at most 253 classes, each a cost"),
+            Some(None) => grid.set_passable(cell, false),
+            None => {
+                return Err(ParseErrorKind::UnpricedTerrain {
+                    found: ch,
+                    column: cell.x as usize + 1,
+                });
             }
-            Some((_, None)) => {
-                grid.set_passable(cell, false);
-                Ok(())
-            }
-            None => Err(ParseErrorKind::UnpricedTerrain {
-                found: ch,
-                column: cell.x as usize + 1,
-            }),
         }
+        Ok(())
     })?;
-    let lowest_cost = levels.first().copied().unwrap_or(1.0);
+    let lowest_cost = costs.levels.first().copied().unwrap_or(1.0);
     let mut factors: Factors = [1.0; MAX_COST as usize + 1];
-    for (class, level) in levels.iter().enumerate() {
+    for (class, level) in costs.levels.iter().enumerate() {
         factors[class] = level / lowest_cost;
     }
     Ok(WeightedMap {
@@ -191,6 +191,15 @@ mod tests {
             let error = costs(text).unwrap_err().to_string();
             assert!(error.starts_with(says), "{text:?}: {error}");
         }
+        // 254 terrains of 254 costs: one more than there are cost classes.
+        let many: String = (0..254u32)
+            .map(|k| format!("{} {}\n", char::from_u32(0x100 + k).unwrap(), k + 1))
+            .collect();
+        let error = costs(&many).unwrap_err().to_string();
+        assert_eq!(
+            error,
+            "c.costs:254: the costs file has 254 different costs of free terrain: at most 253"
+        );
         let table = costs(". 1\n").unwrap();
         let text = "type octile\nheight 1\nwidth 2\nmap\n.x\n";
         let error = parse_weighted_map(text, Path::new("w.map"), &table).unwrap_err();

@@ -368,7 +368,7 @@ impl Jps {
 
 /// Appends the cells after `from` up to `to` along their diagonal-first line: the diagonal
 /// moves, then the straight ones.
-fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
+pub(crate) fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
     let step = |a: u32, b: u32| if b >= a { 1i64 } else { -1 };
     let (sx, sy) = (step(from.x, to.x), step(from.y, to.y));
     let (dx, dy) = (from.x.abs_diff(to.x), from.y.abs_diff(to.y));

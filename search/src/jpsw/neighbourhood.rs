@@ -1,0 +1,209 @@
+//! Which neighbours of a cell its arrival leads on to: a Dijkstra on the cell's 3 x 3
+//! neighbourhood from the cell it was entered from, over the real move costs, keeping the
+//! neighbours whose cheapest way there runs through the cell. Ties go to a last move that is
+//! straight, then to the cell: the canonical order of JPSW (Carlson et al., AAAI 2023), which
+//! on a uniform neighbourhood leaves jump point search's natural neighbours (the arrival's
+//! direction, and for a diagonal its two straight parts). The answer depends only on the nine
+//! labels and the arrival, so it is cached by them: a map has few distinct neighbourhoods.
+
+use crate::moves::DELTAS;
+use std::collections::HashMap;
+use std::f64::consts::SQRT_2;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Costs within this are equal (sums of a few factors of at most a few hundred).
+const TIE: f64 = 1e-9;
+
+/// The cell of a neighbourhood at offset `(dx, dy)` from its centre, row by row.
+const fn local(dx: i32, dy: i32) -> usize {
+    ((dy + 1) * 3 + (dx + 1)) as usize
+}
+
+const CENTRE: usize = local(0, 0);
+
+/// The successor sets of neighbourhoods, by their labels and the arrival.
+#[derive(Debug, Default)]
+pub(crate) struct Neighbourhoods {
+    /// The factor table the cached sets were computed with.
+    table: Option<u64>,
+    cache: HashMap<u128, u8, BuildHasherDefault<KeyHasher>>,
+}
+
+impl Neighbourhoods {
+    /// Forgets the sets unless they were computed with the factor table `table`.
+    pub fn use_table(&mut self, table: u64) {
+        if self.table != Some(table) {
+            self.cache.clear();
+            self.table = Some(table);
+        }
+    }
+
+    /// The directions (bits by [`DELTAS`] index) in which the centre of `labels` leads on when
+    /// it was entered by a move in direction `arrival`; `factors` prices each label.
+    #[inline]
+    pub fn successors(&mut self, labels: [u8; 9], arrival: usize, factors: &[f64]) -> u8 {
+        let key = labels
+            .iter()
+            .fold(arrival as u128, |key, &label| key << 8 | u128::from(label));
+        *self
+            .cache
+            .entry(key)
+            .or_insert_with(|| canonical_successors(&labels, arrival, factors))
+    }
+}
+
+/// Every move the rules allow from the centre of `labels` (a search's root leads on in all).
+pub(crate) fn all_moves(labels: &[u8; 9]) -> u8 {
+    (0..8).fold(0, |set, d| {
+        let (dx, dy) = DELTAS[d];
+        let allowed = local_move(labels, CENTRE, dx, dy).is_some();
+        set | u8::from(allowed) << d
+    })
+}
+
+/// The cell a move by `(dx, dy)` from `from` reaches, if it stays inside the neighbourhood,
+/// both ends are free and a diagonal's two sides are free (no corner cutting).
+fn local_move(labels: &[u8; 9], from: usize, dx: i32, dy: i32) -> Option<usize> {
+    let (x, y) = ((from % 3) as i32 + dx, (from / 3) as i32 + dy);
+    if !(0..3).contains(&x) || !(0..3).contains(&y) {
+        return None;
+    }
+    let to = (y * 3 + x) as usize;
+    let free = |i: usize| labels[i] != 0;
+    let sides_free = dx == 0
+        || dy == 0
+        || (free(from.wrapping_add_signed(dx as isize))
+            && free(from.wrapping_add_signed(3 * dy as isize)));
+    (free(from) && free(to) && sides_free).then_some(to)
+}
+
+/// The cost of the move by `(dx, dy)` from `from` to `to`.
+fn local_cost(labels: &[u8; 9], factors: &[f64], from: usize, to: usize, dx: i32, dy: i32) -> f64 {
+    let f = |i: usize| factors[usize::from(labels[i])];
+    if dx == 0 || dy == 0 {
+        return 0.5 * (f(from) + f(to));
+    }
+    let sides =
+        f(from.wrapping_add_signed(dx as isize)) + f(from.wrapping_add_signed(3 * dy as isize));
+    SQRT_2 * 0.25 * (f(from) + f(to) + sides)
+}
+
+/// The centre's successors: see the module's documentation.
+fn canonical_successors(labels: &[u8; 9], arrival: usize, factors: &[f64]) -> u8 {
+    let (ax, ay) = DELTAS[arrival];
+    let source = local(-ax, -ay);
+    let mut g = [f64::INFINITY; 9];
+    let mut done = [false; 9];
+    g[source] = 0.0;
+    while let Some(at) = (0..9)
+        .filter(|&i| !done[i] && g[i].is_finite())
+        .min_by(|&a, &b| g[a].total_cmp(&g[b]))
+    {
+        done[at] = true;
+        for &(dx, dy) in &DELTAS {
+            if let Some(to) = local_move(labels, at, dx, dy) {
+                g[to] = g[to].min(g[at] + local_cost(labels, factors, at, to, dx, dy));
+            }
+        }
+    }
+    let mut successors = 0u8;
+    for (d, &(dx, dy)) in DELTAS.iter().enumerate() {
+        let to = local(dx, dy);
+        if to == source || !g[to].is_finite() {
+            continue;
+        }
+        // The neighbours the cheapest ways to `to` arrive from, and whether by a straight move.
+        let (mut through_centre, mut centre_straight, mut other_straight) = (false, false, false);
+        for &(ex, ey) in &DELTAS {
+            let Some(from) = local_move(labels, to, -ex, -ey) else {
+                continue;
+            };
+            let cost = g[from] + local_cost(labels, factors, from, to, ex, ey);
+            if cost <= g[to] + TIE {
+                let straight = ex == 0 || ey == 0;
+                if from == CENTRE {
+                    (through_centre, centre_straight) = (true, straight);
+                } else {
+                    other_straight |= straight;
+                }
+            }
+        }
+        if through_centre && (centre_straight || !other_straight) {
+            successors |= 1 << d;
+        }
+    }
+    successors
+}
+
+/// A multiplicative hash of the packed key (std's default hashing is ten times slower here).
+#[derive(Debug, Default)]
+pub(crate) struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
+            self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    fn write_u128(&mut self, key: u128) {
+        let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
+        self.0 = folded.wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(31);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const N: usize = 0;
+    const E: usize = 1;
+    const NE: usize = 4;
+    const NW: usize = 7;
+
+    fn factors() -> Vec<f64> {
+        let mut factors = vec![f64::INFINITY];
+        factors.extend((0..253).map(|c| 1.0 + 2.0 * f64::from(c) / 252.0));
+        factors
+    }
+
+    /// On one cost and no obstacle the successors are jump point search's natural ones.
+    #[test]
+    fn a_uniform_neighbourhood_leads_on_as_jump_point_search() {
+        let uniform = [9u8; 9];
+        let mut cache = Neighbourhoods::default();
+        let set = |d: usize| 1u8 << d;
+        assert_eq!(cache.successors(uniform, N, &factors()), set(N));
+        assert_eq!(cache.successors(uniform, E, &factors()), set(E));
+        assert_eq!(
+            cache.successors(uniform, NE, &factors()),
+            set(NE) | set(N) | set(E)
+        );
+        assert_eq!(
+            cache.successors(uniform, NW, &factors()),
+            set(NW) | set(N) | set(3)
+        );
+    }
+
+    /// A wall behind the way forces the neighbours beside it, as in jump point search; so does
+    /// a dear column beside it.
+    #[test]
+    fn obstacles_and_costs_force_neighbours() {
+        let mut labels = [1u8; 9];
+        labels[local(-1, 1)] = 0; // south-west of the centre, moving north
+        let mut cache = Neighbourhoods::default();
+        let going_north = cache.successors(labels, N, &factors());
+        assert_eq!(going_north, 1 << N | 1 << 3 | 1 << NW);
+        let mut dear = [1u8; 9];
+        for y in -1..=1 {
+            dear[local(-1, y)] = 253; // three times the others' factor
+        }
+        assert_eq!(cache.successors(dear, N, &factors()), 1 << N | 1 << NW);
+        // Every move but the one south-west.
+        assert_eq!(all_moves(&labels), 0b1011_1111);
+    }
+}

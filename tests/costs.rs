@@ -54,7 +54,7 @@ proptest! {
         density in 0.0f64..0.3,
         seed in any::<u64>(),
         weight in prop_oneof![Just(0.0), 0.1f64..8.0],
-        engine in prop_oneof![Just(Engine::Jps), Just(Engine::Astar), Just(Engine::JpsPlus)],
+        engine in prop_oneof![Just(Engine::Jps), Just(Engine::Astar), Just(Engine::JpsPlus), Just(Engine::Jpsw)],
         corner_cutting in any::<bool>(),
         picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 10),
     ) {
@@ -89,9 +89,8 @@ proptest! {
                     search::moves::check_path(&grid, rules, &path.cells).unwrap();
                 }
             }
-            if weight > 0.0 {
-                prop_assert_eq!(outcome.engine, Engine::Astar);
-            }
+            // On weighted moves jump point search is the weighted one, where it applies.
+            prop_assert_eq!(outcome.engine, engine.resolve(rules, Heuristic::Octile, weight > 0.0));
         }
     }
 }
@@ -150,7 +149,9 @@ proptest! {
                     search::moves::check_path(&grid, rules, &path.cells).unwrap();
                 }
             }
-            prop_assert_eq!(answer.engine, Engine::Astar);
+            // The router sends a query to the coordinator or a pair of weighted jump point
+            // search, or to a pair of A*.
+            prop_assert!(matches!(answer.engine, Engine::Jpsw | Engine::Astar), "{}", answer.engine);
         }
     }
 }

@@ -19,6 +19,8 @@ transport::code_enum! {
         Astar = 1, "astar";
         Jps = 2, "jps";
         JpsPlus = 3, "jps+";
+        /// Weighted jump point search (what `jps` and `jps+` run on a map with costs).
+        Jpsw = 4, "jpsw";
     }
 }
 

@@ -309,7 +309,8 @@ impl Tally {
     }
 
     fn report(self, file: &ScenarioFile, planner: &dyn Planner, settings: Settings) -> BenchReport {
-        let engine = settings.engine.resolve(planner.rules(), settings.heuristic);
+        let weighted = planner.is_weighted();
+        let engine = (settings.engine).resolve(planner.rules(), settings.heuristic, weighted);
         let mut report = self.summary(file, planner.mode(), engine, settings.heuristic);
         report.worker_restarts = planner.restarts();
         report

@@ -4,8 +4,8 @@ use crate::error::check_same_size;
 use crate::{AnsweredBy, Explored, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::costs::{CostLayer, MoveCosts};
 use search::{
-    Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, JumpMaps, MoveRules, Search,
-    astar_resume, astar_within,
+    Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, Jpsw, JumpMaps, MoveRules, Search,
+    astar_resume, astar_within, jpsw_resume, jpsw_within,
 };
 use std::time::Instant;
 
@@ -17,7 +17,8 @@ pub const EXPANSIONS_PER_CLOCK_LOOK: u64 = 256;
 pub struct InProcessPlanner {
     grid: Grid,
     graph: Graph,
-    /// Traversal costs, when moves are weighted by them (A* then runs for every query).
+    /// Traversal costs, when moves are weighted by them (A* or weighted jump point search then
+    /// runs).
     costs: Option<MoveCosts>,
     /// The state of the search under way.
     pub(crate) scratch: Scratch,
@@ -33,6 +34,7 @@ pub struct InProcessPlanner {
 pub(crate) struct Scratch {
     search: Search,
     jps: Jps,
+    jpsw: Jpsw,
 }
 
 /// The graph a search runs on: the moves, weighted by the costs when there are any.
@@ -88,13 +90,13 @@ impl InProcessPlanner {
         weighted(&self.graph, &self.costs)
     }
 
-    /// The engine that answers `request` here: A* on weighted moves (jump point search
-    /// assumes uniform ones), else the one asked for where it applies.
+    /// The engine that answers `request` here: the one asked for where it applies, jump
+    /// point search on weighted moves the weighted one ([`Engine::resolve`]).
     pub fn engine_for(&self, request: &PlanRequest) -> Engine {
-        match self.costs {
-            Some(_) => Engine::Astar,
-            None => request.engine.resolve(self.rules(), request.heuristic),
-        }
+        let weighted = self.costs.is_some();
+        request
+            .engine
+            .resolve(self.rules(), request.heuristic, weighted)
     }
 
     /// A planner that has built what `engine` needs ([`Self::prepare`]).
@@ -107,14 +109,12 @@ impl InProcessPlanner {
     /// Builds what `engine` needs for every terrain of the map (the jump tables of `jps+`:
     /// tens of milliseconds on a million cells), so that no query pays for it.
     pub fn prepare(&mut self, engine: Engine) {
-        if self.costs.is_some() {
-            return; // A* runs for every query: no tables to build
-        }
-        let engine = engine.resolve(self.rules(), Heuristic::Octile);
+        let engine = engine.resolve(self.rules(), Heuristic::Octile, self.costs.is_some());
         let grid = &self.grid;
         let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
+        let costs = self.costs.as_ref().map(MoveCosts::view);
         self.jump_maps
-            .prepare(engine, grid.width(), grid.height(), terrain);
+            .prepare(engine, grid.width(), grid.height(), terrain, costs);
     }
 
     /// The move table of the planner's grid.
@@ -212,6 +212,22 @@ impl InProcessPlanner {
                     jumps.resume(&mut self.scratch.jps, goal, limit)
                 }
             }
+            Engine::Jpsw => {
+                let grid = &self.grid;
+                let (code, width, height) =
+                    (grid.terrain(start).code(), grid.width(), grid.height());
+                let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
+                let costs = self.costs.as_ref().map(MoveCosts::view);
+                let cells = self
+                    .jump_maps
+                    .cost_cells(code, width, height, terrain, costs);
+                let search = &mut self.scratch.jpsw;
+                if fresh {
+                    jpsw_within(search, cells, start, goal, heuristic, limit)
+                } else {
+                    jpsw_resume(search, cells, goal, limit)
+                }
+            }
         };
         let Some(outcome) = outcome else {
             return Ok(None);
@@ -221,6 +237,7 @@ impl InProcessPlanner {
             let closed = |node| match engine {
                 Engine::Astar => self.scratch.search.is_closed(node),
                 Engine::Jps | Engine::JpsPlus => self.scratch.jps.is_closed(node),
+                Engine::Jpsw => self.scratch.jpsw.is_closed(node),
             };
             let forward = (0..self.grid.height())
                 .flat_map(|y| (0..self.grid.width()).map(move |x| Cell::new(x, y)))
@@ -255,6 +272,10 @@ impl Planner for InProcessPlanner {
 
     fn mode(&self) -> &'static str {
         "inproc"
+    }
+
+    fn is_weighted(&self) -> bool {
+        self.costs.is_some()
     }
 
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError> {

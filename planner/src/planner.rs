@@ -12,6 +12,9 @@ pub trait Planner {
     fn grid(&self) -> &Grid;
     fn rules(&self) -> MoveRules;
     fn mode(&self) -> &'static str;
+    /// Whether its moves are weighted by traversal costs (which decides the engine that
+    /// runs: [`Engine::resolve`]).
+    fn is_weighted(&self) -> bool;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
 
     /// Forward/backward pairs the planner runs (0 for one process).

@@ -70,7 +70,7 @@ impl Case {
         let (width, height) = (rng.random_range(2..36), rng.random_range(2..28));
         let density = rng.random_range(0.0..0.45);
         let grid = random_grid(width, height, density, rng.next_u64()).unwrap();
-        let engine = [Engine::Astar, Engine::Jps, Engine::JpsPlus][rng.random_range(0..3)];
+        let engine = Engine::ALL[rng.random_range(0..Engine::ALL.len())];
         let meet_rule = match engine {
             Engine::Astar if rng.random_bool(0.2) => MeetRule::Paper,
             _ => MeetRule::Optimal,
@@ -86,7 +86,7 @@ impl Case {
             _ => MoveRules::default(),
         };
         let admissible: Vec<Heuristic> = (Heuristic::ALL.into_iter())
-            .filter(|h| h.is_admissible(rules) && engine.resolve(rules, *h) == engine)
+            .filter(|h| h.is_admissible(rules) && engine.resolve(rules, *h, false) == engine)
             .collect();
         let heuristic = admissible[rng.random_range(0..admissible.len())];
         let queries = random_queries(&grid, rng.random_range(1..5), rng.next_u64());

@@ -293,6 +293,17 @@ impl<'a> CostView<'a> {
         self.per_node.len()
     }
 
+    /// The cost class of `node` (a padded node id), read as at most [`MAX_COST`].
+    #[inline(always)]
+    pub fn class(&self, node: NodeId) -> u8 {
+        self.per_node[node as usize].min(MAX_COST)
+    }
+
+    /// The factor of each class.
+    pub fn factors(&self) -> &'a Factors {
+        self.factors
+    }
+
     /// The largest factor a move can have (a table's need not grow with the class).
     pub fn max_factor(&self) -> f64 {
         self.factors.iter().copied().fold(1.0, f64::max)

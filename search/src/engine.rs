@@ -16,23 +16,27 @@ pub enum Engine {
     /// ([`crate::jump_table`]): the same search, for planners that answer many queries.
     #[serde(rename = "jps+")]
     JpsPlus,
+    /// Weighted jump point search ([`crate::jpsw`]): jump point search on traversal costs,
+    /// which runs on weighted moves when `jps` or `jps+` is asked for.
+    Jpsw,
 }
 
 impl Engine {
     /// In the order of their codes.
-    pub const ALL: [Engine; 3] = [Engine::Astar, Engine::Jps, Engine::JpsPlus];
+    pub const ALL: [Engine; 4] = [Engine::Astar, Engine::Jps, Engine::JpsPlus, Engine::Jpsw];
 
     pub fn name(self) -> &'static str {
         match self {
             Engine::Jps => "jps",
             Engine::Astar => "astar",
             Engine::JpsPlus => "jps+",
+            Engine::Jpsw => "jpsw",
         }
     }
 
-    /// Whether this is jump point search, with scans or with a table.
+    /// Whether this is jump point search, with scans, with a table or on costs.
     pub fn is_jump_point_search(self) -> bool {
-        matches!(self, Engine::Jps | Engine::JpsPlus)
+        matches!(self, Engine::Jps | Engine::JpsPlus | Engine::Jpsw)
     }
 
     /// The code carried in messages: from 1, as the service's wire carries it
@@ -42,6 +46,7 @@ impl Engine {
             Engine::Astar => 1,
             Engine::Jps => 2,
             Engine::JpsPlus => 3,
+            Engine::Jpsw => 4,
         }
     }
 
@@ -54,20 +59,22 @@ impl Engine {
         Self::ALL.into_iter().find(|e| e.name() == name)
     }
 
-    /// The engine that runs when this one is asked for: jump point search gives A*'s answers
-    /// only on uniform 8-connected moves without corner cutting, with a consistent heuristic
-    /// that estimates (octile, Euclidean, Chebyshev); elsewhere A* runs.
-    pub fn resolve(self, rules: MoveRules, heuristic: Heuristic) -> Engine {
+    /// The engine that runs when this one is asked for, on moves weighted by costs or not:
+    /// jump point search gives A*'s answers only on 8-connected moves without corner cutting,
+    /// with a consistent heuristic that estimates (octile, Euclidean, Chebyshev); elsewhere A*
+    /// runs. On weighted moves jump point search is the weighted one; on uniform ones `jpsw`
+    /// runs as asked (with every factor 1).
+    pub fn resolve(self, rules: MoveRules, heuristic: Heuristic, weighted: bool) -> Engine {
         let jps_applies = rules.connectivity == Connectivity::Eight
             && !rules.corner_cutting
             && matches!(
                 heuristic,
                 Heuristic::Octile | Heuristic::Euclidean | Heuristic::Chebyshev
             );
-        if self.is_jump_point_search() && jps_applies {
-            self
-        } else {
-            Engine::Astar
+        match self {
+            _ if !(self.is_jump_point_search() && jps_applies) => Engine::Astar,
+            _ if weighted => Engine::Jpsw,
+            engine => engine,
         }
     }
 }
@@ -104,20 +111,22 @@ mod tests {
             (four, Heuristic::Octile, false),
         ];
         for (rules, heuristic, applies) in cases {
-            for engine in [Engine::Jps, Engine::JpsPlus] {
+            for engine in [Engine::Jps, Engine::JpsPlus, Engine::Jpsw] {
                 let expected = if applies { engine } else { Engine::Astar };
-                assert_eq!(
-                    engine.resolve(rules, heuristic),
-                    expected,
-                    "{rules:?} {heuristic}"
-                );
+                let on_costs = if applies { Engine::Jpsw } else { Engine::Astar };
+                let resolve = |weighted| engine.resolve(rules, heuristic, weighted);
+                assert_eq!(resolve(false), expected, "{rules:?} {heuristic}");
+                assert_eq!(resolve(true), on_costs, "{rules:?} {heuristic}");
             }
-            assert_eq!(Engine::Astar.resolve(rules, heuristic), Engine::Astar);
+            for weighted in [false, true] {
+                let resolved = Engine::Astar.resolve(rules, heuristic, weighted);
+                assert_eq!(resolved, Engine::Astar);
+            }
         }
         for engine in Engine::ALL {
             assert_eq!(Engine::from_code(engine.code()), Some(engine));
         }
         assert_eq!(Engine::from_code(0), None);
-        assert_eq!(Engine::from_code(4), None);
+        assert_eq!(Engine::from_code(5), None);
     }
 }

@@ -1,13 +1,15 @@
-//! The jump point maps of a grid and their jump tables, by terrain, each built the first time
-//! a query asks for it: moves connect cells of one terrain, so a query runs on the map of its
-//! start's terrain.
+//! The jump point maps of a grid, their jump tables and the cells of weighted jump point
+//! search, by terrain, each built the first time a query asks for it: moves connect cells of
+//! one terrain, so a query runs on the map of its start's terrain.
 
 use crate::astar::{Outcome, SearchSpec, Status};
 use crate::bitgrid::JumpMap;
+use crate::costs::{CostView, factors};
 use crate::engine::Engine;
 use crate::grid::{Cell, Terrain};
 use crate::heuristic::Heuristic;
 use crate::jps::{Jps, jps_resume, jps_within};
+use crate::jpsw::CostCells;
 use crate::jump_table::JumpTable;
 
 /// Terrain codes ([`crate::grid::Terrain::code`]) index the maps.
@@ -17,6 +19,7 @@ const TERRAINS: usize = 4;
 pub struct JumpMaps {
     maps: [Option<JumpMap>; TERRAINS],
     tables: [Option<JumpTable>; TERRAINS],
+    cost_cells: [Option<CostCells>; TERRAINS],
 }
 
 impl JumpMaps {
@@ -37,7 +40,7 @@ impl JumpMaps {
         match engine {
             Engine::Jps => JumpSource::Scans(self.map(code, width, height, terrain)),
             Engine::JpsPlus => JumpSource::Table(self.table(code, width, height, terrain)),
-            Engine::Astar => panic!("A* reads no jumps"),
+            Engine::Astar | Engine::Jpsw => panic!("{engine} reads no jump map"),
         }
     }
 
@@ -47,8 +50,39 @@ impl JumpMaps {
         match engine {
             Engine::Jps => self.maps.get(code)?.as_ref().map(JumpSource::Scans),
             Engine::JpsPlus => self.tables.get(code)?.as_ref().map(JumpSource::Table),
-            Engine::Astar => None,
+            Engine::Astar | Engine::Jpsw => None,
         }
+    }
+
+    /// The cells weighted jump point search reads for terrain `code` on a `width` x `height`
+    /// map whose cells' codes `terrain(x, y)` gives, each of the cost class `costs` gives it
+    /// (every class 0, of factor 1, without costs), built on first use.
+    ///
+    /// # Panics
+    /// If `code` is not a terrain code.
+    pub fn cost_cells(
+        &mut self,
+        code: u8,
+        width: u32,
+        height: u32,
+        terrain: impl Fn(u32, u32) -> u8,
+        costs: Option<CostView<'_>>,
+    ) -> &CostCells {
+        self.cost_cells[usize::from(code)].get_or_insert_with(|| {
+            let stride = width + 2;
+            let class = |x: u32, y: u32| {
+                let node = (y + 1) * stride + x + 1;
+                costs.map_or(0, |costs| costs.class(node))
+            };
+            let uniform = factors(0.0);
+            let table = costs.map_or(&uniform, |costs| costs.factors());
+            CostCells::new(width, height, |x, y| terrain(x, y) == code, class, table)
+        })
+    }
+
+    /// [`Self::cost_cells`] once they have been built.
+    pub fn built_cost_cells(&self, code: u8) -> Option<&CostCells> {
+        self.cost_cells.get(usize::from(code))?.as_ref()
     }
 
     fn map(
@@ -76,14 +110,16 @@ impl JumpMaps {
         self.tables[usize::from(code)].as_ref().expect("just built")
     }
 
-    /// Builds what `engine` needs (the maps for `jps`, the tables for `jps+`, nothing for
-    /// `astar`) for every passable terrain of the map, so that no query pays for it.
+    /// Builds what `engine` needs (the maps for `jps`, the tables for `jps+`, the cells of
+    /// `jpsw` on `costs`, nothing for `astar`) for every passable terrain of the map, so that
+    /// no query pays for it.
     pub fn prepare(
         &mut self,
         engine: Engine,
         width: u32,
         height: u32,
         terrain: impl Fn(u32, u32) -> u8 + Copy,
+        costs: Option<CostView<'_>>,
     ) {
         let mut present = [false; TERRAINS];
         for y in 0..height {
@@ -94,9 +130,13 @@ impl JumpMaps {
         let passable = (0..TERRAINS as u8)
             .filter(|&code| present[usize::from(code)])
             .filter(|&code| Terrain::from_code(code).is_some_and(Terrain::is_passable));
-        if engine.is_jump_point_search() {
-            for code in passable {
-                self.source(engine, code, width, height, terrain);
+        for code in passable {
+            match engine {
+                Engine::Astar => {}
+                Engine::Jpsw => _ = self.cost_cells(code, width, height, terrain, costs),
+                Engine::Jps | Engine::JpsPlus => {
+                    _ = self.source(engine, code, width, height, terrain)
+                }
             }
         }
     }

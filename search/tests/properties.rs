@@ -275,7 +275,7 @@ proptest! {
         for (from, to) in [(start, goal), (goal, start)] {
             let truth = reference_distances(&grid, rules, from).get(&to).copied();
             for h in [Heuristic::Octile, Heuristic::Euclidean, Heuristic::Chebyshev] {
-                prop_assert_eq!(Engine::Jps.resolve(rules, h), Engine::Jps);
+                prop_assert_eq!(Engine::Jps.resolve(rules, h, false), Engine::Jps);
                 let outcome = jps(&mut search, &map, from, to, h);
                 let with_table = jps(&mut labelled, &table, from, to, h);
                 prop_assert_eq!(with_table.expansions, outcome.expansions);

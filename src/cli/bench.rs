@@ -183,7 +183,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
 }
 
 /// `bench --costs`: the scenario file's map priced by a costs file ([`maps::movingai::weighted`]),
-/// every query A* in this process.
+/// with the engine asked for (jump point search is the weighted one here).
 fn weighted_bench(
     args: &BenchArgs,
     file: &ScenarioFile,
@@ -191,10 +191,7 @@ fn weighted_bench(
     costs_path: &Path,
 ) -> anyhow::Result<Exit> {
     let map = read_weighted_map(map_path, &read_costs(costs_path)?)?;
-    let settings = Settings {
-        engine: Engine::Astar,
-        ..args.search.settings(Queries::Many)?
-    };
+    let settings = args.search.settings(Queries::Many)?;
     let costs = map.move_costs();
     let local = InProcessPlanner::new(map.grid, args.search.rules()).with_move_costs(costs);
     let mut planner = args.search.planner_on(local, Queries::Many)?;
@@ -232,10 +229,10 @@ fn baselines(
     settings: Settings,
 ) -> Vec<(InProcessPlanner, Settings)> {
     let (rules, heuristic) = (args.search.rules(), settings.heuristic);
-    let chosen = settings.engine.resolve(rules, heuristic);
+    let chosen = settings.engine.resolve(rules, heuristic, false);
     [Engine::Astar, Engine::Jps, Engine::JpsPlus]
         .into_iter()
-        .filter(|&engine| engine.resolve(rules, heuristic) == engine)
+        .filter(|&engine| engine.resolve(rules, heuristic, false) == engine)
         .filter(|&engine| engine == Engine::Astar || args.search.in_group() || engine != chosen)
         .map(|engine| {
             let planner = InProcessPlanner::prepared(grid.clone(), rules, engine);

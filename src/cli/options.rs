@@ -128,8 +128,8 @@ impl SearchArgs {
     /// The engine asked for (an explicit `jps` with the paper's rule is refused).
     pub(super) fn engine(&self, queries: Queries) -> Result<Engine, Usage> {
         match (self.engine, self.meet) {
-            (Some(engine @ (Engine::Jps | Engine::JpsPlus)), MeetArg::Paper)
-                if self.mode == Mode::Group =>
+            (Some(engine), MeetArg::Paper)
+                if engine.is_jump_point_search() && self.mode == Mode::Group =>
             {
                 Err(Usage::JpsWithPaperRule(engine))
             }

@@ -182,10 +182,7 @@ impl GroupPlanner {
     /// coordinator does meanwhile): the move table, then the terrain of every node.
     fn share_map(&mut self, engine: Engine) -> Result<(), GroupError> {
         let costs = self.local.costs();
-        let engine = match costs {
-            Some(_) => Engine::Astar,
-            None => engine.resolve(self.local.rules(), Heuristic::Octile),
-        };
+        let engine = engine.resolve(self.local.rules(), Heuristic::Octile, costs.is_some());
         let grid = self.local.grid();
         let header = MapHeader {
             width: grid.width(),
@@ -253,6 +250,10 @@ impl Planner for GroupPlanner {
 
     fn mode(&self) -> &'static str {
         "group"
+    }
+
+    fn is_weighted(&self) -> bool {
+        self.local.is_weighted()
     }
 
     fn restarts(&self) -> u64 {

@@ -244,8 +244,9 @@ impl<'map> Worker<'map> {
             }
         };
         let (root, target) = (self.ends)(job.start, job.goal);
-        // Jump point search assumes moves of uniform cost.
-        let engine_valid = !(graph.is_weighted() && job.engine.is_jump_point_search());
+        // Plain jump point search assumes moves of uniform cost.
+        let engine_valid =
+            !(graph.is_weighted() && matches!(job.engine, Engine::Jps | Engine::JpsPlus));
         let ends_valid = engine_valid
             && graph.is_map_node(job.start)
             && graph.is_map_node(job.goal)

@@ -1,8 +1,10 @@
-//! The worker's search, A* or jump point search, behind the one interface the query loop
-//! uses. Node ids are the padded grid's in both, so batches, the mirror and half paths do
+//! The worker's search, A* or jump point search (on uniform moves or weighted ones), behind
+//! the one interface the query loop uses. Node ids are the padded grid's in both, so batches, the mirror and half paths do
 //! not depend on the engine.
 
-use search::{Cell, Engine, GraphView, Jps, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status};
+use search::{
+    Cell, Engine, GraphView, Jps, Jpsw, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status,
+};
 
 /// The shared map as a worker sees it: the move table, and the terrain of every node (for
 /// the jump point maps).
@@ -20,11 +22,12 @@ impl SharedMap<'_> {
     }
 }
 
-/// Both engines, one of them running the current query.
+/// The engines, one of them running the current query.
 #[derive(Debug, Default)]
 pub struct Searcher {
     astar: Search,
     jps: Jps,
+    jpsw: Jpsw,
     jump_maps: JumpMaps,
     running: Engine,
     /// The terrain code of the running query's root (its jump map).
@@ -35,8 +38,8 @@ impl Searcher {
     /// Builds what `engine` needs for every terrain of the map, before any query asks.
     pub fn prepare(&mut self, map: SharedMap<'_>, engine: Engine) {
         let (width, height) = (map.graph.width(), map.graph.height());
-        self.jump_maps
-            .prepare(engine, width, height, |x, y| map.terrain_code(x, y));
+        let terrain = |x, y| map.terrain_code(x, y);
+        (self.jump_maps).prepare(engine, width, height, terrain, map.graph.costs());
     }
 
     /// Starts a query with `engine` (one that applies: the coordinator resolved it).
@@ -44,15 +47,21 @@ impl Searcher {
         self.running = engine;
         match engine {
             Engine::Astar => self.astar.begin(map.graph, spec),
-            Engine::Jps | Engine::JpsPlus => {
+            Engine::Jps | Engine::JpsPlus | Engine::Jpsw => {
                 let root = map.graph.node(spec.root) as usize;
                 // The worker refused a job whose root has no passable terrain code.
                 self.terrain = map.terrain[root];
                 let (width, height) = (map.graph.width(), map.graph.height());
                 let terrain = |x, y| map.terrain_code(x, y);
-                self.jump_maps
-                    .source(engine, self.terrain, width, height, terrain)
-                    .begin(&mut self.jps, spec);
+                let maps = &mut self.jump_maps;
+                if engine == Engine::Jpsw {
+                    let costs = map.graph.costs();
+                    let cells = maps.cost_cells(self.terrain, width, height, terrain, costs);
+                    self.jpsw.begin(cells, spec);
+                } else {
+                    let source = maps.source(engine, self.terrain, width, height, terrain);
+                    source.begin(&mut self.jps, spec);
+                }
             }
         }
     }
@@ -60,6 +69,11 @@ impl Searcher {
     pub fn expand(&mut self, map: SharedMap<'_>, budget: u64) -> Status {
         match self.running {
             Engine::Astar => self.astar.expand(map.graph, budget),
+            Engine::Jpsw => {
+                let cells = (self.jump_maps.built_cost_cells(self.terrain))
+                    .expect("built when the query began");
+                self.jpsw.expand(cells, budget)
+            }
             engine => self
                 .jump_maps
                 .built(engine, self.terrain)
@@ -75,7 +89,7 @@ impl Searcher {
     pub fn gmin(&mut self) -> Option<f64> {
         match self.running {
             Engine::Astar => self.astar.gmin(),
-            Engine::Jps | Engine::JpsPlus => Some(0.0),
+            Engine::Jps | Engine::JpsPlus | Engine::Jpsw => Some(0.0),
         }
     }
 }
@@ -86,6 +100,7 @@ macro_rules! running {
         match $self.running {
             Engine::Astar => $self.astar.$call($($arg),*),
             Engine::Jps | Engine::JpsPlus => $self.jps.$call($($arg),*),
+            Engine::Jpsw => $self.jpsw.$call($($arg),*),
         }
     };
 }

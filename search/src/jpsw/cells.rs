@@ -31,7 +31,13 @@ pub struct CostCells {
     offsets: [i64; 8],
     /// The factors' fingerprint: neighbourhoods cached for one table are not another's.
     table: u64,
+    /// Which cells these are: each new map (and each change of one) has its own, so that what a
+    /// search caches per cell is never read on other cells.
+    id: u64,
 }
+
+/// The next [`CostCells::id`].
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl CostCells {
     /// The `width` x `height` map whose free cells are where `free(x, y)` holds, each of cost
@@ -73,6 +79,7 @@ impl CostCells {
             columns: vec![0; padded_height.div_ceil(64) * padded_width],
             offsets: DELTAS.map(|(dx, dy)| i64::from(dy) * i64::from(stride) + i64::from(dx)),
             table,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         };
         cells.mark_uniform(1..=width, 1..=height);
         cells
@@ -124,6 +131,14 @@ impl CostCells {
 
     pub(crate) fn table(&self) -> u64 {
         self.table
+    }
+
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    pub(crate) fn node_count(&self) -> usize {
+        self.labels.len()
     }
 
     /// The node one move in direction `d` from `node`.

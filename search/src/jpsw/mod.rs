@@ -106,7 +106,7 @@ impl Jpsw {
         if self.offers.len() != nodes || self.table.generation == 1 {
             self.offers = bytemuck::zeroed_vec(nodes);
         }
-        self.neighbourhoods.use_table(cells.table());
+        self.neighbourhoods.use_cells(cells);
         self.open.clear();
         self.closed_log.clear();
         self.pruned_log.clear();
@@ -327,8 +327,7 @@ impl Jpsw {
 
     /// Whether `node`, entered by a move in direction `d`, leads on anywhere.
     fn leads_on(&mut self, cells: &CostCells, node: NodeId, d: usize) -> bool {
-        let labels = cells.labels_around(node);
-        self.neighbourhoods.successors(labels, d, cells.factors()) != 0
+        self.neighbourhoods.at(cells, node, d) != 0
     }
 
     /// How many moves from `from` in direction `d` the target lies, if within `run`.
@@ -390,8 +389,7 @@ impl Jpsw {
         let generated = state.stamp >> 1 == self.table.generation;
         if generated && !below(g, state.g) {
             if same(g, state.g) && node != query.root {
-                let labels = cells.labels_around(node);
-                let these = self.neighbourhoods.successors(labels, d, cells.factors());
+                let these = self.neighbourhoods.at(cells, node, d);
                 let offer = &mut self.offers[node as usize];
                 offer.successors &= these;
                 offer.straight |= straight && same(offer.prospective, g);
@@ -401,8 +399,7 @@ impl Jpsw {
         if state.stamp == self.table.closed_stamp() {
             return; // final already: a cheaper way is rounding
         }
-        let labels = cells.labels_around(node);
-        let successors = self.neighbourhoods.successors(labels, d, cells.factors());
+        let successors = self.neighbourhoods.at(cells, node, d);
         self.offers[node as usize].successors = successors;
         self.prospect(node, g, straight);
         self.offer_neighbours(cells, node, g, successors);

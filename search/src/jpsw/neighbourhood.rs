@@ -4,8 +4,12 @@
 //! straight, then to the cell: the canonical order of JPSW (Carlson et al., AAAI 2023), which
 //! on a uniform neighbourhood leaves jump point search's natural neighbours (the arrival's
 //! direction, and for a diagonal its two straight parts). The answer depends only on the nine
-//! labels and the arrival, so it is cached by them: a map has few distinct neighbourhoods.
+//! labels and the arrival, so it is cached by them (a map has few distinct neighbourhoods),
+//! and per cell and arrival for the cells a search meets (one load instead of nine and a
+//! hash).
 
+use super::CostCells;
+use crate::grid::NodeId;
 use crate::moves::DELTAS;
 use std::collections::HashMap;
 use std::f64::consts::SQRT_2;
@@ -21,21 +25,43 @@ const fn local(dx: i32, dy: i32) -> usize {
 
 const CENTRE: usize = local(0, 0);
 
-/// The successor sets of neighbourhoods, by their labels and the arrival.
+/// The successor sets of neighbourhoods, by their labels and the arrival, and by cell.
 #[derive(Debug, Default)]
 pub(crate) struct Neighbourhoods {
     /// The factor table the cached sets were computed with.
     table: Option<u64>,
     cache: HashMap<u128, u8, BuildHasherDefault<KeyHasher>>,
+    /// The cells [`Self::by_cell`] holds sets of.
+    cells: Option<u64>,
+    /// Per node and arrival, the complement of its set (a set never holds all eight: not the
+    /// cell entered from), 0 where not computed yet.
+    by_cell: Vec<[u8; 8]>,
 }
 
 impl Neighbourhoods {
-    /// Forgets the sets unless they were computed with the factor table `table`.
-    pub fn use_table(&mut self, table: u64) {
-        if self.table != Some(table) {
+    /// Forgets what was computed on other cells than `cells`.
+    pub fn use_cells(&mut self, cells: &CostCells) {
+        if self.table != Some(cells.table()) {
             self.cache.clear();
-            self.table = Some(table);
+            self.table = Some(cells.table());
         }
+        if self.cells != Some(cells.id()) {
+            self.by_cell = bytemuck::zeroed_vec(cells.node_count());
+            self.cells = Some(cells.id());
+        }
+    }
+
+    /// The directions in which `node` of `cells` leads on when entered by a move in direction
+    /// `arrival` ([`Self::successors`] of its labels).
+    #[inline]
+    pub fn at(&mut self, cells: &CostCells, node: NodeId, arrival: usize) -> u8 {
+        let known = self.by_cell[node as usize][arrival];
+        if known != 0 {
+            return !known;
+        }
+        let set = self.successors(cells.labels_around(node), arrival, cells.factors());
+        self.by_cell[node as usize][arrival] = !set;
+        set
     }
 
     /// The directions (bits by [`DELTAS`] index) in which the centre of `labels` leads on when

@@ -167,9 +167,14 @@ impl<'a> GraphView<'a> {
         }
     }
 
-    /// Whether moves are weighted by costs (jump point search then does not apply).
+    /// Whether moves are weighted by costs (jump point search is then the weighted one).
     pub fn is_weighted(&self) -> bool {
         self.costs.is_some()
+    }
+
+    /// The costs that weigh the moves, if any.
+    pub fn costs(&self) -> Option<CostView<'a>> {
+        self.costs
     }
 
     /// The largest cost of one move.

@@ -26,6 +26,13 @@ fn cost_bench_measures_what_costs_buy_on_the_warehouse() {
     let get = |row: &serde_json::Value, key: &str| row[key].as_f64().unwrap();
     assert_eq!((get(flat, "weight"), get(weighted, "weight")), (0.0, 2.0));
     assert_eq!(get(flat, "length_increase"), 0.0);
+    // Jump point search on the weights is the weighted one, beside A* on the same queries
+    // (whose costs it matched, or the run fails); without weights there is no A* beside it.
+    assert_eq!(
+        (flat["engine"].as_str(), weighted["engine"].as_str()),
+        (Some("jps+"), Some("jpsw"))
+    );
+    assert!(flat["astar_mean_us"].is_null() && get(weighted, "astar_mean_us") > 0.0);
     // Away from the walls, for a little more length and far less cost.
     assert!(get(weighted, "mean_clearance_ratio") > 1.1, "{weighted}");
     assert!(get(weighted, "mean_min_clearance_m") > get(flat, "mean_min_clearance_m"));

@@ -8,7 +8,7 @@ use planner::InProcessPlanner;
 use planner::planning_map::{CostSources, Costs, MapSpec};
 use planner::{PlanError, Planner};
 use search::costs::CostLayer;
-use search::{Cell, Grid, MoveRules, Path};
+use search::{Cell, Engine, Grid, MoveRules, Path};
 use smoothing::costs::CostAware;
 use smoothing::robot::Robot;
 
@@ -57,8 +57,13 @@ pub struct WeightRow {
     /// baseline's.
     pub mean_cost_integral: f64,
     pub cost_integral_ratio: f64,
+    /// The engine that ran ([`Engine::resolve`] of the one asked for on this weight).
+    pub engine: Engine,
     /// Mean time a query took, microseconds (the planner's own time, validation included).
     pub mean_us: f64,
+    /// On a weighted row whose engine is not A*: A* on the same queries in the same run, mean
+    /// microseconds (each of its costs checked against the engine's).
+    pub astar_mean_us: Option<f64>,
     pub smoothing: SmoothingRow,
 }
 
@@ -101,6 +106,18 @@ pub enum CostBenchError {
         goal: Cell,
         #[source]
         source: PlanError,
+    },
+    #[error(
+        "{map}: query {start} to {goal} at weight {weight} costs {found} by {engine} and {astar} by A*"
+    )]
+    Disagree {
+        map: String,
+        start: Cell,
+        goal: Cell,
+        weight: f64,
+        engine: Engine,
+        found: f64,
+        astar: f64,
     },
     #[error(
         "{map}: query {start} to {goal} has a path at weight {found} and none at weight {missing}"
@@ -146,25 +163,41 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         .copied()
         .filter(|&(start, goal)| grid.check_query(start, goal).is_ok())
         .collect();
-    // Per weight, per query: the path (if any) and its time.
+    // Per weight, per query: the path (if any) and its time; and A*'s times, where another
+    // engine ran on a weight.
     let mut answers: Vec<Vec<(Option<Path>, f64)>> = Vec::new();
+    let mut astar_times: Vec<Option<Vec<f64>>> = Vec::new();
+    let mut engines = Vec::new();
+    let planner_at = |weight, engine| {
+        let planner = InProcessPlanner::new(grid.clone(), MoveRules::default());
+        let mut planner = planner.with_costs(&layer, weight);
+        planner.prepare(engine);
+        planner
+    };
     for &weight in &setup.weights {
-        let mut planner =
-            InProcessPlanner::new(grid.clone(), MoveRules::default()).with_costs(&layer, weight);
-        planner.prepare(setup.settings.engine);
-        let mut row = Vec::with_capacity(fitting.len());
-        for &(start, goal) in &fitting {
-            let outcome = planner
-                .plan(setup.settings.request(start, goal))
-                .map_err(|source| CostBenchError::Plan {
-                    map: case.name.clone(),
-                    start,
-                    goal,
-                    source,
-                })?;
-            row.push((outcome.path, outcome.elapsed.as_secs_f64() * 1e6));
-        }
+        let settings = setup.settings;
+        let mut planner = planner_at(weight, settings.engine);
+        let row = plan_row(&mut planner, settings, &fitting, &case.name)?;
+        let engine = planner.engine_for(&settings.request(Cell::new(0, 0), Cell::new(0, 0)));
+        let astar = (weight > 0.0 && engine != Engine::Astar)
+            .then(|| {
+                let settings = Settings {
+                    engine: Engine::Astar,
+                    ..settings
+                };
+                let astar = plan_row(
+                    &mut planner_at(weight, Engine::Astar),
+                    settings,
+                    &fitting,
+                    &case.name,
+                )?;
+                check_costs(&row, &astar, &fitting, (&case.name, weight, engine))?;
+                Ok::<_, CostBenchError>(astar.iter().map(|(_, us)| *us).collect())
+            })
+            .transpose()?;
         answers.push(row);
+        astar_times.push(astar);
+        engines.push(engine);
     }
     // The queries with a path: the same at every weight, or the planner is wrong.
     let mut measured = Vec::new();
@@ -203,14 +236,23 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         .iter()
         .zip(&figures)
         .zip(&answers)
-        .map(|((&weight, paths), row)| {
+        .enumerate()
+        .map(|(w, ((&weight, paths), row))| {
             let times: Vec<f64> = measured.iter().map(|&i| row[i].1).collect();
+            let astar = astar_times[w]
+                .as_ref()
+                .map(|all| average(measured.iter().map(|&i| all[i])));
             let cells: Vec<&[Cell]> = measured
                 .iter()
                 .map(|&i| &row[i].0.as_ref().expect("measured").cells[..])
                 .collect();
             let smoothing = smoothing_row(case, &robot, &layer, &cells, setup.shortcut_tolerance);
-            weight_row(weight, paths, &figures[0], &times, smoothing)
+            let timing = Timing {
+                engine: engines[w],
+                times: &times,
+                astar,
+            };
+            weight_row(weight, paths, &figures[0], timing, smoothing)
         })
         .collect();
     Ok(CostReport {
@@ -223,6 +265,68 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
         measured: measured.len(),
         rows,
     })
+}
+
+/// Plans every query of `queries` on `planner`: each path (if any) and its time, microseconds.
+fn plan_row(
+    planner: &mut InProcessPlanner,
+    settings: Settings,
+    queries: &[(Cell, Cell)],
+    map: &str,
+) -> Result<Vec<(Option<Path>, f64)>, CostBenchError> {
+    queries
+        .iter()
+        .map(|&(start, goal)| {
+            let outcome = planner
+                .plan(settings.request(start, goal))
+                .map_err(|source| CostBenchError::Plan {
+                    map: map.to_string(),
+                    start,
+                    goal,
+                    source,
+                })?;
+            Ok((outcome.path, outcome.elapsed.as_secs_f64() * 1e6))
+        })
+        .collect()
+}
+
+/// Every path of `row` costs what A*'s in `astar` does (`of`: the map, weight and engine).
+fn check_costs(
+    row: &[(Option<Path>, f64)],
+    astar: &[(Option<Path>, f64)],
+    queries: &[(Cell, Cell)],
+    (map, weight, engine): (&str, f64, Engine),
+) -> Result<(), CostBenchError> {
+    let cost = |answer: &(Option<Path>, f64)| answer.0.as_ref().map_or(f64::INFINITY, |p| p.cost);
+    for ((mine, theirs), &(start, goal)) in row.iter().zip(astar).zip(queries) {
+        let (found, astar) = (cost(mine), cost(theirs));
+        let same = found == astar || (found - astar).abs() <= 1e-9 * astar.max(1.0);
+        if !same {
+            let map = map.to_string();
+            return Err(CostBenchError::Disagree {
+                map,
+                start,
+                goal,
+                weight,
+                engine,
+                found,
+                astar,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn average(values: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = values.len().max(1) as f64;
+    values.sum::<f64>() / n
+}
+
+/// How long one weight's queries took.
+struct Timing<'a> {
+    engine: Engine,
+    times: &'a [f64],
+    astar: Option<f64>,
 }
 
 /// Smooths every path of `cells` with cost-aware shortcuts of `tolerance` and with none.
@@ -260,7 +364,7 @@ fn weight_row(
     weight: f64,
     paths: &[PathCosts],
     baseline: &[PathCosts],
-    times: &[f64],
+    timing: Timing<'_>,
     smoothing: SmoothingRow,
 ) -> WeightRow {
     let n = paths.len().max(1) as f64;
@@ -288,7 +392,9 @@ fn weight_row(
         max_length_increase,
         mean_cost_integral,
         cost_integral_ratio: mean_cost_integral / mean(|p| p.cost_integral, baseline),
-        mean_us: times.iter().sum::<f64>() / times.len().max(1) as f64,
+        engine: timing.engine,
+        mean_us: average(timing.times.iter().copied()),
+        astar_mean_us: timing.astar,
         smoothing,
     }
 }
@@ -296,7 +402,7 @@ fn weight_row(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use search::{Engine, Heuristic};
+    use search::Heuristic;
 
     /// A corridor 1.5 m wide at 0.05 m a cell, walls above and below, queried end to end.
     fn corridor() -> CostCase {

@@ -45,7 +45,8 @@ pub struct CostBenchArgs {
     #[arg(long, value_name = "N", default_value_t = 100,
           value_parser = clap::value_parser!(u32).range(1..=MAX_QUERIES))]
     queries: u32,
-    /// The engine of the unweighted runs (weight 0); weighted ones run A*.
+    /// The engine asked for at every weight: jump point search runs the weighted one on costs,
+    /// and then A* runs the same queries too, for its time (and its costs, which must match).
     #[arg(long, value_parser = super::engine_arg(), default_value = "jps+")]
     engine: search::Engine,
     /// How much more than the cells it replaces a smoothing shortcut may cost (a fraction).
@@ -217,13 +218,15 @@ fn print_report(report: &CostReport) {
     }
     println!("{line}");
     println!(
-        "  {:>6}  {:>22}  {:>22}  {:>18}  {:>22}  {:>9}  {:>27}",
+        "  {:>6}  {:>22}  {:>22}  {:>18}  {:>22}  {:>6} {:>9}  {:>17}  {:>27}",
         "weight",
         "mean clearance m (x)",
         "min clearance m mean/min",
         "length +% (max)",
         "cost integral (x)",
+        "engine",
         "us/query",
+        "A* us/query (x)",
         "smooth/grid cost, keys a path"
     );
     // A figure with nothing to measure (a ratio to a baseline of 0) shows as "-".
@@ -237,7 +240,7 @@ fn print_report(report: &CostReport) {
     for row in &report.rows {
         let s = &row.smoothing;
         println!(
-            "  {:>6}  {:>14} ({:>5})  {:>14} / {:>5}  {:>8} ({:>6})  {:>14} ({:>5})  {:>9}  {:>5} {:>5} (unchecked {:>4} {:>5})",
+            "  {:>6}  {:>14} ({:>5})  {:>14} / {:>5}  {:>8} ({:>6})  {:>14} ({:>5})  {:>6} {:>9}  {:>9} ({:>5})  {:>5} {:>5} (unchecked {:>4} {:>5})",
             search::range::show(row.weight),
             f(row.mean_clearance_m, 3),
             f(row.mean_clearance_ratio, 2),
@@ -247,7 +250,11 @@ fn print_report(report: &CostReport) {
             f(100.0 * row.max_length_increase, 1),
             f(row.mean_cost_integral, 1),
             f(row.cost_integral_ratio, 2),
+            row.engine.name(),
             f(row.mean_us, 1),
+            row.astar_mean_us.map_or("-".into(), |us| f(us, 1)),
+            row.astar_mean_us
+                .map_or("-".into(), |us| f(us / row.mean_us, 2)),
             f(s.cost_ratio, 2),
             f(s.key_points, 1),
             f(s.cost_ratio_unchecked, 2),

@@ -3,10 +3,7 @@
 //! (each cell's factor `1 + w c / 252`; a straight move the mean of its two cells', a
 //! diagonal sqrt 2 times the mean of the free cells of the 2 x 2 block it crosses).
 
-mod common;
-
-use common::move_cost;
-use oracle::weighted_dijkstra;
+use oracle::{move_cost, weighted_dijkstra};
 use planner::{InProcessPlanner, PlanRequest, Planner};
 use proptest::prelude::*;
 use search::costs::CostLayer;
@@ -61,9 +58,7 @@ proptest! {
         let mut grid = random_grid(width, height, density, seed).unwrap();
         grid.set_passable(Cell::new(0, 0), true);
         let layer = random_layer(width, height, seed, 4);
-        let free: Vec<Cell> = (0..height)
-            .flat_map(|y| (0..width).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_passable(c))
+        let free: Vec<Cell> = grid.passable_cells()
             .collect();
         let rules = MoveRules { corner_cutting, ..MoveRules::default() };
         let factor = |c: Cell| 1.0 + weight * f64::from(layer.cost(c)) / 252.0;
@@ -114,9 +109,7 @@ proptest! {
     ) {
         let grid = random_grid(size, size, density, seed).unwrap();
         let layer = random_layer(size, size, seed, 3);
-        let free: Vec<Cell> = (0..size)
-            .flat_map(|y| (0..size).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_passable(c))
+        let free: Vec<Cell> = grid.passable_cells()
             .collect();
         prop_assume!(free.len() > 2);
         let rules = MoveRules::default();
@@ -138,6 +131,7 @@ proptest! {
         }).collect();
         let mut answers = vec![None; requests.len()];
         group.plan_all(&requests, &mut |i, outcome| answers[i] = Some(outcome.unwrap())).unwrap();
+        let mut engines = Vec::new();
         for (request, answer) in requests.iter().zip(answers) {
             let answer = answer.expect("every request answered");
             let reference = weighted_dijkstra(&grid, rules, request.start, move_cost(&grid, factor));
@@ -152,7 +146,11 @@ proptest! {
             // The router sends a query to the coordinator or a pair of weighted jump point
             // search, or to a pair of A*.
             prop_assert!(matches!(answer.engine, Engine::Jpsw | Engine::Astar), "{}", answer.engine);
+            engines.push(answer.engine);
         }
+        // The first query of a distance class is measured on the coordinator (or answered
+        // within its inline budget): weighted jump point search answers some.
+        prop_assert!(engines.contains(&Engine::Jpsw), "{engines:?}");
     }
 }
 

@@ -60,13 +60,6 @@ fn random_bench(dir: &std::path::Path, grid: &Grid, queries: &[(Cell, Cell)]) ->
     (map.display().to_string(), scen.display().to_string())
 }
 
-fn free_cells(grid: &Grid) -> Vec<Cell> {
-    (0..grid.height())
-        .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
-        .filter(|&c| grid.is_passable(c))
-        .collect()
-}
-
 fn rules_strategy() -> impl Strategy<Value = MoveRules> {
     prop_oneof![
         Just(MoveRules::default()),
@@ -98,7 +91,7 @@ proptest! {
         batch in prop_oneof![Just(3u32), Just(64), Just(1024)],
     ) {
         let grid = random_grid(size, size, density, seed).unwrap();
-        let free = free_cells(&grid);
+        let free: Vec<Cell> = grid.passable_cells().collect();
         let queries: Vec<(Cell, Cell)> =
             picks.iter().map(|(a, b)| (*a.get(&free), *b.get(&free))).collect();
         let dir = tempfile::tempdir().unwrap();
@@ -153,7 +146,7 @@ proptest! {
                 }
             }
         }
-        let free = free_cells(&grid);
+        let free: Vec<Cell> = grid.passable_cells().collect();
         let rules = MoveRules::default();
         let mut rows = Vec::new();
         for (a, b) in &picks {
@@ -255,7 +248,7 @@ fn paper_rule_returns_a_valid_path() {
 #[test]
 fn two_groups_run_at_once() {
     let grid = random_grid(120, 120, 0.25, 7).unwrap();
-    let free = free_cells(&grid);
+    let free: Vec<Cell> = grid.passable_cells().collect();
     let queries: Vec<(Cell, Cell)> = (0..150)
         .map(|i| (free[i * 37 % free.len()], free[i * 91 % free.len()]))
         .collect();
@@ -424,7 +417,7 @@ fn role_of(pid: u32) -> String {
 fn killed_workers_are_replaced_and_no_answer_is_lost() {
     let dir = tempfile::tempdir().unwrap();
     let grid = random_grid(300, 300, 0.2, 11).unwrap();
-    let free = free_cells(&grid);
+    let free: Vec<Cell> = grid.passable_cells().collect();
     let queries: Vec<(Cell, Cell)> = (0..2500)
         .map(|i: usize| {
             let a = free[(i * 7919) % free.len()];
@@ -522,7 +515,7 @@ fn serve_replaces_workers_killed_between_queries() {
     let dir = tempfile::tempdir().unwrap();
     let grid = random_grid(120, 120, 0.2, 5).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
-    let free = free_cells(&grid);
+    let free: Vec<Cell> = grid.passable_cells().collect();
     let mut run = serve_on_one_pair(&map);
     let pid = run.pid();
     let check = |run: &mut Run, i: usize| {
@@ -590,7 +583,7 @@ fn ten_thousand_queries_through_one_group_in_bounded_memory() {
     let dir = tempfile::tempdir().unwrap();
     let grid = random_grid(64, 64, 0.2, 9).unwrap();
     let map = write(dir.path(), "r.map", &format_map(&grid));
-    let free = free_cells(&grid);
+    let free: Vec<Cell> = grid.passable_cells().collect();
     let mut run = serve_on_one_pair(&map);
     let pid = run.pid();
     let total_rss = || {

@@ -233,13 +233,9 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
         "{}",
         answer.cost
     );
-    // Jump point search on costs is the weighted one, on the coordinator or a pair; the router
-    // may send a query to a pair of A*.
-    let engine = answer.engine;
-    assert!(
-        matches!(engine, EngineChoice::Jpsw | EngineChoice::Astar),
-        "{engine:?}"
-    );
+    // Jump point search on costs is the weighted one: the first query of its class is
+    // measured on the coordinator (the router tries the pairs later).
+    assert_eq!(answer.engine, EngineChoice::Jpsw);
     // The weighted cost is more than the length, which the answer gives in metres.
     let cells: Vec<Cell> = answer.path.iter().map(|&[x, y]| Cell::new(x, y)).collect();
     let length = search::moves::path_length(&cells) * 0.05;

@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use oracle::weighted_dijkstra;
+use oracle::{move_cost, weighted_dijkstra};
 use search::random::random_grid;
 use search::{Cell, Grid, MoveRules};
 use std::path::Path;
@@ -30,10 +30,7 @@ fn weighted_case() -> (String, String) {
         }
         map.push('\n');
     }
-    let free: Vec<Cell> = (0..45)
-        .flat_map(|y| (0..60).map(move |x| Cell::new(x, y)))
-        .filter(|&c| grid.is_passable(c))
-        .collect();
+    let free: Vec<Cell> = grid.passable_cells().collect();
     let cost_of = |c: Cell| TERRAINS[terrain(c)].1;
     let mut scen = String::from("version 1\n");
     for i in 0..40 {
@@ -80,7 +77,7 @@ fn bench(dir: &Path, costs: &str, extra: &[&str]) -> std::process::Output {
 
 /// Every answer on the weighted map is the oracle's optimum, in the costs file's units: in
 /// process, and in the group (the workers get the costs table with the map), every query to
-/// one pair or routed over two.
+/// one pair or routed over two, with weighted jump point search on the coordinator and pairs.
 #[test]
 fn a_weighted_map_is_planned_to_the_oracles_optima() {
     let dir = tempfile::tempdir().unwrap();
@@ -97,6 +94,17 @@ fn a_weighted_map_is_planned_to_the_oracles_optima() {
         let report = json(&out);
         assert_eq!(report["matched"], rows, "{mode:?}: {report}");
         assert_eq!(report["mismatched"], 0, "{mode:?}: {report}");
+        // Jump point search on the weighted map is the weighted one, and in the group pairs
+        // of it answer too (the router tries them beside A*'s).
+        assert_eq!(report["engine"], "jpsw", "{mode:?}: {report}");
+        if let Some(group) = report["group"].as_object() {
+            let count = |key: &str| group[key].as_u64().unwrap();
+            let by_pairs = rows - count("answered_by_coordinator");
+            assert!(
+                count("answered_by_astar_pairs") < by_pairs,
+                "{mode:?}: {report}"
+            );
+        }
     }
 }
 

@@ -168,29 +168,20 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
     let mut answers: Vec<Vec<(Option<Path>, f64)>> = Vec::new();
     let mut astar_times: Vec<Option<Vec<f64>>> = Vec::new();
     let mut engines = Vec::new();
-    let planner_at = |weight, engine| {
-        let planner = InProcessPlanner::new(grid.clone(), MoveRules::default());
-        let mut planner = planner.with_costs(&layer, weight);
-        planner.prepare(engine);
-        planner
-    };
     for &weight in &setup.weights {
         let settings = setup.settings;
-        let mut planner = planner_at(weight, settings.engine);
+        let planner = InProcessPlanner::new(grid.clone(), MoveRules::default());
+        let mut planner = planner.with_costs(&layer, weight);
+        planner.prepare(settings.engine);
         let row = plan_row(&mut planner, settings, &fitting, &case.name)?;
-        let engine = planner.engine_for(&settings.request(Cell::new(0, 0), Cell::new(0, 0)));
-        let astar = (weight > 0.0 && engine != Engine::Astar)
+        let engine = settings.engine_on(&planner);
+        let astar = (planner.is_weighted() && engine != Engine::Astar)
             .then(|| {
-                let settings = Settings {
+                let astar = Settings {
                     engine: Engine::Astar,
                     ..settings
                 };
-                let astar = plan_row(
-                    &mut planner_at(weight, Engine::Astar),
-                    settings,
-                    &fitting,
-                    &case.name,
-                )?;
+                let astar = plan_row(&mut planner, astar, &fitting, &case.name)?;
                 check_costs(&row, &astar, &fitting, (&case.name, weight, engine))?;
                 Ok::<_, CostBenchError>(astar.iter().map(|(_, us)| *us).collect())
             })

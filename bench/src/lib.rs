@@ -309,8 +309,7 @@ impl Tally {
     }
 
     fn report(self, file: &ScenarioFile, planner: &dyn Planner, settings: Settings) -> BenchReport {
-        let weighted = planner.is_weighted();
-        let engine = (settings.engine).resolve(planner.rules(), settings.heuristic, weighted);
+        let engine = settings.engine_on(planner);
         let mut report = self.summary(file, planner.mode(), engine, settings.heuristic);
         report.worker_restarts = planner.restarts();
         report

@@ -34,13 +34,13 @@ fn answers_are_judged_against_the_published_length() {
     let file = parse_scenarios(text, Path::new("a.map.scen")).unwrap();
     let mut planner = InProcessPlanner::new(Grid::new(3, 1).unwrap(), MoveRules::default());
     let all = select(&file, None);
-    for engine in Engine::ALL {
+    let mut run_with = |engine| {
         let settings = Settings {
             heuristic: Heuristic::Octile,
             engine,
             time_limit: None,
         };
-        let report = run(
+        run(
             &mut planner,
             &file,
             &all,
@@ -48,7 +48,10 @@ fn answers_are_judged_against_the_published_length() {
             Optima::Lengths,
             &mut || {},
         )
-        .unwrap();
+        .unwrap()
+    };
+    for engine in Engine::ALL {
+        let report = run_with(engine);
         assert_eq!(report.engine, engine);
         assert_eq!(
             (
@@ -59,20 +62,7 @@ fn answers_are_judged_against_the_published_length() {
             (1, 1, 1)
         );
     }
-    let settings = Settings {
-        heuristic: Heuristic::Octile,
-        engine: Engine::Jps,
-        time_limit: None,
-    };
-    let report = run(
-        &mut planner,
-        &file,
-        &all,
-        settings,
-        Optima::Lengths,
-        &mut || {},
-    )
-    .unwrap();
+    let report = run_with(Engine::Jps);
     assert_eq!(report.mismatches[0].line, 3);
     assert_eq!(report.mismatches[0].found, Some(2.0));
     assert_eq!(report.shorter[0].line, 4);

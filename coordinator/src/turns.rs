@@ -11,7 +11,7 @@ use std::time::Instant;
 /// at its deadline).
 pub const TURN: u64 = EXPANSIONS_PER_CLOCK_LOOK;
 
-/// Searches set aside at once at most: each keeps a search's state (up to 16 bytes a cell
+/// Searches set aside at once at most: each keeps a search's state (up to 40 bytes a cell
 /// of the map). A query that finds them all taken is started again when one ends.
 pub const MAX_PARKED: usize = 8;
 

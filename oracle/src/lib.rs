@@ -65,3 +65,22 @@ pub fn weighted_dijkstra(
 pub fn index(grid: &Grid, cell: Cell) -> usize {
     cell.y as usize * grid.width() as usize + cell.x as usize
 }
+
+/// The cost of the move from `p` to `q` of length `length` on `grid` (for
+/// [`weighted_dijkstra`]), from the definition in `search::costs`, each cell's factor given by
+/// `factor`: a straight move the mean of its two cells' factors, a diagonal the mean of the
+/// free cells of the 2 x 2 block it crosses, times its length.
+pub fn move_cost(grid: &Grid, factor: impl Fn(Cell) -> f64) -> impl Fn(Cell, Cell, f64) -> f64 {
+    move |p, q, length| {
+        if p.x == q.x || p.y == q.y {
+            return length * 0.5 * (factor(p) + factor(q));
+        }
+        let block = [p, q, Cell::new(q.x, p.y), Cell::new(p.x, q.y)];
+        let free: Vec<f64> = block
+            .into_iter()
+            .filter(|&c| grid.is_passable(c))
+            .map(&factor)
+            .collect();
+        length * free.iter().sum::<f64>() / free.len() as f64
+    }
+}

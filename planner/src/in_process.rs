@@ -185,6 +185,10 @@ impl InProcessPlanner {
         self.grid.check_query(request.start, request.goal)?;
         let engine = self.engine_for(&request);
         let (start, goal, heuristic) = (request.start, request.goal, request.heuristic);
+        // The jump point searches run on the maps of the start's terrain.
+        let grid = &self.grid;
+        let (code, width, height) = (grid.terrain(start).code(), grid.width(), grid.height());
+        let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
         let outcome = match engine {
             Engine::Astar if fresh => astar_within(
                 &mut self.scratch.search,
@@ -201,10 +205,6 @@ impl InProcessPlanner {
                 limit,
             ),
             Engine::Jps | Engine::JpsPlus => {
-                let grid = &self.grid;
-                let (code, width, height) =
-                    (grid.terrain(start).code(), grid.width(), grid.height());
-                let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
                 let jumps = self.jump_maps.source(engine, code, width, height, terrain);
                 if fresh {
                     jumps.search_within(&mut self.scratch.jps, start, goal, heuristic, limit)
@@ -213,14 +213,9 @@ impl InProcessPlanner {
                 }
             }
             Engine::Jpsw => {
-                let grid = &self.grid;
-                let (code, width, height) =
-                    (grid.terrain(start).code(), grid.width(), grid.height());
-                let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
                 let costs = self.costs.as_ref().map(MoveCosts::view);
-                let cells = self
-                    .jump_maps
-                    .cost_cells(code, width, height, terrain, costs);
+                let maps = &mut self.jump_maps;
+                let cells = maps.cost_cells(code, width, height, terrain, costs);
                 let search = &mut self.scratch.jpsw;
                 if fresh {
                     jpsw_within(search, cells, start, goal, heuristic, limit)

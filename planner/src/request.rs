@@ -119,6 +119,12 @@ impl Settings {
             time_limit: self.time_limit,
         }
     }
+
+    /// The engine that answers these settings' queries on `planner` ([`Engine::resolve`]: on
+    /// its moves, weighted or not).
+    pub fn engine_on(self, planner: &dyn crate::Planner) -> Engine {
+        (self.engine).resolve(planner.rules(), self.heuristic, planner.is_weighted())
+    }
 }
 
 /// The time limits a user may set on a query (`--max-planning-time`): from a millisecond

@@ -3,8 +3,9 @@
 //! finished when another query waits is set aside ([`InProcessPlanner::park`]) with its
 //! state, and goes on later a turn at a time ([`InProcessPlanner::take_turn`]): a short
 //! query behind a long one waits for a turn, not for the whole search, and long ones share
-//! the time. Each search set aside keeps its own state (up to 16 bytes a cell of the map,
-//! touched as it searches), so a server sets a bound on how many it keeps at once.
+//! the time. Each search set aside keeps its own state (up to 40 bytes a cell of the map for
+//! weighted jump point search, touched as it searches), so a server sets a bound on how many
+//! it keeps at once.
 
 use crate::in_process::Scratch;
 use crate::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest};

@@ -268,7 +268,7 @@ impl<'a> CostView<'a> {
 
     #[inline(always)]
     fn factor(&self, node: NodeId) -> f64 {
-        self.factors[usize::from(self.per_node[node as usize]).min(MAX_COST as usize)]
+        self.factors[usize::from(self.class(node))]
     }
 
     /// The cost of a straight move between `from` and `to`.

@@ -226,6 +226,13 @@ impl Grid {
         self.terrain.iter().filter(|t| t.is_passable()).count()
     }
 
+    /// The passable cells, row by row from the top left.
+    pub fn passable_cells(&self) -> impl Iterator<Item = Cell> + '_ {
+        (0..self.height)
+            .flat_map(move |y| (0..self.width).map(move |x| Cell::new(x, y)))
+            .filter(|&cell| self.is_passable(cell))
+    }
+
     /// The paper's serial number of a cell (its eq. 2, 1-based, row by row).
     pub fn serial(&self, cell: Cell) -> u64 {
         cell.y as u64 * self.width as u64 + cell.x as u64 + 1

@@ -6,7 +6,7 @@ use crate::astar::{Outcome, SearchSpec, Status};
 use crate::bitgrid::JumpMap;
 use crate::costs::{CostView, factors};
 use crate::engine::Engine;
-use crate::grid::{Cell, Terrain};
+use crate::grid::{Cell, Terrain, padded_node};
 use crate::heuristic::Heuristic;
 use crate::jps::{Jps, jps_resume, jps_within};
 use crate::jpsw::CostCells;
@@ -69,11 +69,8 @@ impl JumpMaps {
         costs: Option<CostView<'_>>,
     ) -> &CostCells {
         self.cost_cells[usize::from(code)].get_or_insert_with(|| {
-            let stride = width + 2;
-            let class = |x: u32, y: u32| {
-                let node = (y + 1) * stride + x + 1;
-                costs.map_or(0, |costs| costs.class(node))
-            };
+            let node = |x, y| padded_node(width + 2, Cell::new(x, y));
+            let class = |x, y| costs.map_or(0, |costs| costs.class(node(x, y)));
             let uniform = factors(0.0);
             let table = costs.map_or(&uniform, |costs| costs.factors());
             CostCells::new(width, height, |x, y| terrain(x, y) == code, class, table)

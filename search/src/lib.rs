@@ -24,6 +24,7 @@ pub mod grid;
 pub mod heuristic;
 pub mod jps;
 pub mod jpsw;
+pub mod jump_frontier;
 pub mod jump_maps;
 pub mod jump_table;
 pub mod meeting;

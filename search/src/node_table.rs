@@ -9,7 +9,7 @@
 use crate::grid::NodeId;
 
 #[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
-pub(crate) struct NodeState {
+pub struct NodeState {
     pub g: f64,
     pub parent: NodeId,
     /// `generation << 1 | closed`. Entries from older queries have another generation.
@@ -17,7 +17,7 @@ pub(crate) struct NodeState {
 }
 
 #[derive(Debug, Default)]
-pub(crate) struct NodeTable {
+pub struct NodeTable {
     pub nodes: Vec<NodeState>,
     pub generation: u32,
 }

@@ -28,10 +28,7 @@ pub fn random_grid(width: u32, height: u32, density: f64, seed: u64) -> Result<G
 /// `count` queries between free cells of `grid` drawn from a portable seeded generator (a
 /// pair may have no path between its cells). Empty when the grid has no free cell.
 pub fn random_queries(grid: &Grid, count: usize, seed: u64) -> Vec<(Cell, Cell)> {
-    let free: Vec<Cell> = (0..grid.height())
-        .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
-        .filter(|&cell| grid.is_passable(cell))
-        .collect();
+    let free: Vec<Cell> = grid.passable_cells().collect();
     if free.is_empty() {
         return Vec::new();
     }

@@ -19,7 +19,7 @@ struct Slot {
 }
 
 #[derive(Debug)]
-pub(crate) struct SparseTable {
+pub struct SparseTable {
     slots: Vec<Slot>,
     generation: u32,
     /// Entries of the current generation.

@@ -1,9 +1,9 @@
 //! Weighted jump point search against an independent weighted Dijkstra (the oracle crate's,
-//! with the move cost written out here from its definition): random maps with plateaus,
+//! with its move cost written out from the definition): random maps with plateaus,
 //! gradients and noise of costs, weights 0 to 100, obstacles or none, every answer's cost and
 //! its path's own cost.
 
-use oracle::weighted_dijkstra;
+use oracle::{move_cost, weighted_dijkstra};
 use proptest::prelude::*;
 use search::costs::factors;
 use search::random::random_grid;
@@ -74,23 +74,11 @@ fn costs(width: u32, height: u32, pattern: Pattern, seed: u64) -> Vec<u8> {
     costs
 }
 
-/// The cost of a move between the adjacent free cells `p` and `q` (of `length`).
-fn move_cost(grid: &Grid, factor: &impl Fn(Cell) -> f64, p: Cell, q: Cell, length: f64) -> f64 {
-    if p.x == q.x || p.y == q.y {
-        return length * 0.5 * (factor(p) + factor(q));
-    }
-    let block = [p, q, Cell::new(q.x, p.y), Cell::new(p.x, q.y)];
-    assert!(
-        block.iter().all(|&c| grid.is_passable(c)),
-        "a diagonal past a corner"
-    );
-    length * block.into_iter().map(factor).sum::<f64>() / 4.0
-}
-
 fn check_map(grid: &Grid, costs: &[u8], weight: f64, queries: &[(Cell, Cell)]) {
     let width = grid.width();
     let table = factors(weight);
     let factor = |c: Cell| table[usize::from(costs[(c.y * width + c.x) as usize])];
+    let cost = move_cost(grid, factor);
     let cells = CostCells::new(
         width,
         grid.height(),
@@ -101,9 +89,7 @@ fn check_map(grid: &Grid, costs: &[u8], weight: f64, queries: &[(Cell, Cell)]) {
     let rules = MoveRules::default();
     let mut search = Jpsw::new();
     for &(start, goal) in queries {
-        let reference = weighted_dijkstra(grid, rules, start, |p, q, length| {
-            move_cost(grid, &factor, p, q, length)
-        });
+        let reference = weighted_dijkstra(grid, rules, start, &cost);
         let best = reference[(goal.y * width + goal.x) as usize];
         let outcome = jpsw_within(
             &mut search,
@@ -136,7 +122,7 @@ fn check_map(grid: &Grid, costs: &[u8], weight: f64, queries: &[(Cell, Cell)]) {
                         } else {
                             2f64.sqrt()
                         };
-                        move_cost(grid, &factor, p, q, length)
+                        cost(p, q, length)
                     })
                     .sum();
                 assert!(
@@ -170,9 +156,7 @@ proptest! {
         picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 6),
     ) {
         let grid = random_grid(width, height, density, seed).unwrap();
-        let free: Vec<Cell> = (0..height)
-            .flat_map(|y| (0..width).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_passable(c))
+        let free: Vec<Cell> = grid.passable_cells()
             .collect();
         prop_assume!(!free.is_empty());
         let costs = costs(width, height, pattern, seed);

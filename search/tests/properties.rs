@@ -194,9 +194,7 @@ proptest! {
         (grid, _s, _g, rules) in case(), seeds in prop::collection::vec(any::<u64>(), 1..12)
     ) {
         let graph = Graph::new(&grid, rules);
-        let free: Vec<Cell> = (0..grid.height())
-            .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_passable(c))
+        let free: Vec<Cell> = grid.passable_cells()
             .collect();
         let mut reused = Search::new();
         for seed in seeds {

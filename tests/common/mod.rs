@@ -8,7 +8,6 @@
 
 pub mod server;
 
-use search::{Cell, Grid};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Output, Stdio};
@@ -344,21 +343,4 @@ pub fn movingai_to_ros(
              negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n"
         ),
     )
-}
-
-/// The cost of the move from `p` to `q` of length `length` on `grid`, from the definition,
-/// each cell's factor given by `factor`.
-pub fn move_cost(grid: &Grid, factor: impl Fn(Cell) -> f64) -> impl Fn(Cell, Cell, f64) -> f64 {
-    move |p, q, length| {
-        if p.x == q.x || p.y == q.y {
-            return length * 0.5 * (factor(p) + factor(q));
-        }
-        let block = [p, q, Cell::new(q.x, p.y), Cell::new(p.x, q.y)];
-        let free: Vec<f64> = block
-            .into_iter()
-            .filter(|&c| grid.is_passable(c))
-            .map(&factor)
-            .collect();
-        length * free.iter().sum::<f64>() / free.len() as f64
-    }
 }

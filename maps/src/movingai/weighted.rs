@@ -52,8 +52,8 @@ pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
         line,
         kind,
     };
-    let mut costs = BTreeMap::new();
-    let mut lines_of = BTreeMap::new();
+    // Each terrain's cost, and the line that priced it.
+    let mut costs: BTreeMap<char, (f64, usize)> = BTreeMap::new();
     let mut levels: Vec<f64> = Vec::new();
     for (number, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
         if line.is_empty() {
@@ -76,7 +76,7 @@ pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
             let cost = cost.to_string();
             return Err(fail(number, ParseErrorKind::TerrainCost { terrain, cost }));
         };
-        if let Some(&first) = lines_of.get(&terrain) {
+        if let Some(&(_, first)) = costs.get(&terrain) {
             return Err(fail(
                 number,
                 ParseErrorKind::RepeatedTerrain { terrain, first },
@@ -88,15 +88,14 @@ pub fn parse_costs(text: &str, path: &Path) -> Result<TerrainCosts, LoadError> {
             }
             levels.push(value);
         }
-        lines_of.insert(terrain, number);
-        costs.insert(terrain, value);
+        costs.insert(terrain, (value, number));
     }
     if costs.is_empty() {
         return Err(fail(text.lines().count().max(1), ParseErrorKind::Empty));
     }
     levels.sort_by(f64::total_cmp);
     let class_of = (costs.into_iter())
-        .map(|(terrain, cost)| {
+        .map(|(terrain, (cost, _))| {
             let class = levels.iter().position(|&l| l == cost).map(|k| k as u8);
             (terrain, class)
         })

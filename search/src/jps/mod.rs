@@ -15,17 +15,15 @@
 //! with the A* engine. A path between two jump points is their diagonal-first line, which is
 //! the way the scan went.
 
-use crate::astar::{Outcome, Pruning, SearchSpec, Status};
+use crate::astar::{Outcome, SearchSpec, Status};
 use crate::bitgrid::{JumpMap, Stop};
-use crate::g_buckets::GBuckets;
-use crate::grid::{Cell, NodeId, padded_cell, padded_node};
+use crate::grid::{Cell, NodeId, padded_node};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
-use crate::open_list::{Keyed, OpenEntry};
+use crate::jump_frontier::{Frontier, Popped, axis_distances};
 use crate::sparse_table::SparseTable;
-use std::collections::BinaryHeap;
 
 mod scan;
-use scan::{Scan, axis_distances};
+use scan::Scan;
 
 /// Improvements below this are floating-point noise (as in the A* engine).
 const COST_EPS: f64 = 1e-9;
@@ -110,31 +108,32 @@ struct Heading {
 
 #[derive(Debug, Clone, Copy)]
 struct Query {
-    target: NodeId,
     target_cell: Cell,
     heuristic: Heuristic,
-    track_gmin: bool,
-    record_closed: bool,
 }
 
-/// One jump point search direction, reusable across queries.
+/// One jump point search direction, reusable across queries: its [`Frontier`] (which it
+/// dereferences to: the costs, paths, logs and bound of the jump points reached) and the
+/// scans that lead on from them.
 #[derive(Debug, Default)]
 pub struct Jps {
-    /// The state of the jump points reached: few, scattered, so hashed.
-    table: SparseTable,
-    /// Jump points are few, and a jump can raise `f` by far more than the A* engine's ring
-    /// of buckets covers: one binary heap.
-    open: BinaryHeap<OpenEntry>,
-    open_by_g: GBuckets,
-    stride: u32,
+    /// Jump points are few and scattered: hashed.
+    frontier: Frontier<SparseTable>,
     query: Option<Query>,
-    status: Option<Status>,
-    expansions: u64,
-    closed_log: Vec<NodeId>,
-    pruned_log: Vec<NodeId>,
-    /// Jump points with `f` at or above this are closed unexpanded.
-    bound: f64,
-    pruned: u64,
+}
+
+impl std::ops::Deref for Jps {
+    type Target = Frontier<SparseTable>;
+
+    fn deref(&self) -> &Self::Target {
+        &self.frontier
+    }
+}
+
+impl std::ops::DerefMut for Jps {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.frontier
+    }
 }
 
 impl Jps {
@@ -151,37 +150,27 @@ impl Jps {
         let (width, height) = (map.width(), map.height());
         assert!(spec.root.x < width && spec.root.y < height);
         assert!(spec.target.x < width && spec.target.y < height);
-        self.stride = width + 2;
-        self.table.begin();
-        self.open.clear();
-        self.open_by_g.clear();
-        self.closed_log.clear();
-        self.pruned_log.clear();
-        self.bound = f64::INFINITY;
-        self.pruned = 0;
-        self.expansions = 0;
-        let root = padded_node(self.stride, spec.root);
+        let stride = width + 2;
         let query = Query {
-            target: padded_node(self.stride, spec.target),
             target_cell: spec.target,
             heuristic: spec.heuristic,
-            track_gmin: spec.track_gmin,
-            record_closed: spec.record_closed,
         };
         self.query = Some(query);
-        self.table.open(root, 0.0, root);
-        let h = self.h(spec.root);
-        self.open.push(OpenEntry::new(h, 0.0, root));
-        if query.track_gmin {
-            self.open_by_g.add(0.0);
-        }
-        self.status = Some(Status::Searching);
+        let ends = (
+            padded_node(stride, spec.root),
+            padded_node(stride, spec.target),
+        );
+        let (dx, dy) = axis_distances(spec.root, spec.target);
+        let h = query.heuristic.estimate(dx, dy);
+        let nodes = stride as usize * (height as usize + 2);
+        self.frontier
+            .begin((stride, nodes), ends, h, spec.record_closed);
     }
 
     /// Expands up to `budget` jump points and says where the search stands.
     pub fn expand(&mut self, map: &impl Jumps, budget: u64) -> Status {
         let query = self.query.expect("expand called before begin");
-        if self.status != Some(Status::Searching) {
+        if !self.frontier.is_searching() {
             return self.status();
         }
         let status = match query.heuristic {
@@ -191,154 +180,24 @@ impl Jps {
             Heuristic::Manhattan => self.expand_with::<Manhattan>(map, budget),
             Heuristic::Zero => self.expand_with::<Zero>(map, budget),
         };
-        self.status = Some(status);
+        self.frontier.set_status(status);
         status
-    }
-
-    pub fn status(&self) -> Status {
-        self.status.unwrap_or(Status::Searching)
-    }
-
-    /// Jump points expanded in this query.
-    pub fn expansions(&self) -> u64 {
-        self.expansions
-    }
-
-    /// Cost from the root to the jump point `node`, if this query has reached it.
-    pub fn g(&self, node: NodeId) -> Option<f64> {
-        self.table.g(node)
-    }
-
-    /// The jump point `node` was reached from (the root is its own parent).
-    pub fn parent(&self, node: NodeId) -> Option<NodeId> {
-        self.table.parent(node)
-    }
-
-    /// Whether the jump point `node` has been expanded (or pruned) in this query.
-    pub fn is_closed(&self, node: NodeId) -> bool {
-        self.table.is_closed(node)
-    }
-
-    /// Moves the jump points expanded since the last call (and the target, once reached)
-    /// into `into`. Nothing unless the spec set `record_closed`.
-    pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
-        into.append(&mut self.closed_log);
-    }
-
-    /// Moves the jump points pruned since the last call into `into`.
-    pub fn take_pruned(&mut self, into: &mut Vec<NodeId>) {
-        into.append(&mut self.pruned_log);
-    }
-
-    /// Jump points closed unexpanded by the bound, in this query.
-    pub fn pruned(&self) -> u64 {
-        self.pruned
-    }
-
-    /// Prunes with the cost of the best connection known: a jump point whose `f` reaches it
-    /// cannot lie on a cheaper path. Only `best` is used: NBA*'s second test needs the other
-    /// side's frontier to cut every path, and a jump point frontier does not.
-    pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
-        self.bound = pruning.map_or(f64::INFINITY, |p| p.best);
-    }
-
-    /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
-    pub fn fmin(&mut self) -> Option<f64> {
-        while let Some(&top) = self.open.peek() {
-            if self.table.open_g(top.node).is_some_and(|g| top.has_g(g)) {
-                return Some(top.f());
-            }
-            self.open.pop();
-        }
-        None
-    }
-
-    /// A lower bound on the smallest `g` on the open list.
-    ///
-    /// # Panics
-    /// If the query was started without `track_gmin`.
-    pub fn gmin(&mut self) -> Option<f64> {
-        assert!(
-            self.query.is_some_and(|q| q.track_gmin),
-            "gmin needs track_gmin"
-        );
-        self.open_by_g.min()
-    }
-
-    /// Every cell from the root to the jump point `node`, if the query has reached it.
-    pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
-        let cells = self.cells_to(node)?;
-        Some(
-            cells
-                .into_iter()
-                .map(|c| padded_node(self.stride, c))
-                .collect(),
-        )
-    }
-
-    /// [`Jps::path_to`] as cells, in one allocation.
-    pub fn cells_to(&self, node: NodeId) -> Option<Vec<Cell>> {
-        let jump_points = self.table.path_to(node)?;
-        let corners: Vec<Cell> = jump_points.iter().map(|&n| self.cell(n)).collect();
-        let moves: usize = corners
-            .windows(2)
-            .map(|leg| leg[0].x.abs_diff(leg[1].x).max(leg[0].y.abs_diff(leg[1].y)) as usize)
-            .sum();
-        let mut cells = Vec::with_capacity(moves + 1);
-        cells.push(corners[0]);
-        for leg in corners.windows(2) {
-            push_line(leg[0], leg[1], &mut cells);
-        }
-        Some(cells)
-    }
-
-    fn cell(&self, node: NodeId) -> Cell {
-        padded_cell(self.stride, node)
-    }
-
-    fn h(&self, cell: Cell) -> f64 {
-        let query = self.query.expect("query begun");
-        let (dx, dy) = axis_distances(cell, query.target_cell);
-        query.heuristic.estimate(dx, dy)
     }
 
     fn expand_with<H: Estimate>(&mut self, map: &impl Jumps, budget: u64) -> Status {
         let query = self.query.expect("query begun");
-        let mut done = 0u64;
-        while done < budget {
-            let Some(top) = self.open.pop() else {
-                return Status::Exhausted;
+        for _ in 0..budget {
+            let (node, g, parent, f) = match self.frontier.pop() {
+                Popped::Expand { node, g, parent, f } => (node, g, parent, f),
+                Popped::Reached => return Status::Reached,
+                Popped::Exhausted => return Status::Exhausted,
             };
-            let node = top.node;
-            // Outdated: the node was expanded since, or improved and pushed again.
-            let Some((g, parent)) = self.table.close_if(node, |g| top.has_g(g)) else {
-                continue;
-            };
-            if query.track_gmin {
-                self.open_by_g.remove(g);
-            }
-            if node == query.target {
-                if query.record_closed {
-                    self.closed_log.push(node);
-                }
-                return Status::Reached;
-            }
-            if top.f() >= self.bound {
-                self.pruned += 1;
-                self.pruned_log.push(node);
-                continue;
-            }
-            if query.record_closed {
-                self.closed_log.push(node);
-            }
-            done += 1;
-            self.expansions += 1;
             let mut scan = Scan::<_, H> {
                 map,
                 search: self,
                 query,
                 parent: node,
-                f: top.f(),
+                f,
                 target_settled: false,
                 _heuristic: std::marker::PhantomData,
             };
@@ -350,37 +209,10 @@ impl Jps {
     /// Offers `node` at cost `g` through `parent`.
     #[inline]
     fn relax<H: Estimate>(&mut self, query: &Query, cell: Cell, g: f64, parent: NodeId) {
-        let node = padded_node(self.stride, cell);
-        let Some(replaced) = self.table.improve(node, g, parent, COST_EPS) else {
-            return;
-        };
-        if query.track_gmin {
-            if let Some((old, true)) = replaced {
-                self.open_by_g.remove(old);
-            }
-            self.open_by_g.add(g);
-        }
+        let node = padded_node(self.frontier.stride(), cell);
         let (dx, dy) = axis_distances(cell, query.target_cell);
-        self.open
-            .push(OpenEntry::new(g + H::estimate(dx, dy), g, node));
-    }
-}
-
-/// Appends the cells after `from` up to `to` along their diagonal-first line: the diagonal
-/// moves, then the straight ones.
-pub(crate) fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
-    let step = |a: u32, b: u32| if b >= a { 1i64 } else { -1 };
-    let (sx, sy) = (step(from.x, to.x), step(from.y, to.y));
-    let (dx, dy) = (from.x.abs_diff(to.x), from.y.abs_diff(to.y));
-    let diagonal = dx.min(dy);
-    let at = |x: i64, y: i64| Cell::new(x as u32, y as u32);
-    let (x0, y0) = (i64::from(from.x), i64::from(from.y));
-    cells.extend((1..=i64::from(diagonal)).map(|i| at(x0 + i * sx, y0 + i * sy)));
-    let (x1, y1) = (x0 + i64::from(diagonal) * sx, y0 + i64::from(diagonal) * sy);
-    if dx > dy {
-        cells.extend((1..=i64::from(dx - diagonal)).map(|i| at(x1 + i * sx, y1)));
-    } else {
-        cells.extend((1..=i64::from(dy - diagonal)).map(|i| at(x1, y1 + i * sy)));
+        let f = g + H::estimate(dx, dy);
+        self.frontier.improve(node, g, parent, f, COST_EPS);
     }
 }
 
@@ -414,10 +246,5 @@ pub fn jps_within(
 /// jump points; `map` is the one it ran on.
 pub fn jps_resume(search: &mut Jps, map: &impl Jumps, goal: Cell, limit: u64) -> Option<Outcome> {
     let status = search.expand(map, limit);
-    let goal = padded_node(map.width() + 2, goal);
-    let path_to_goal = || {
-        let cells = search.cells_to(goal).expect("a reached goal has a path");
-        (cells, search.g(goal).expect("a reached goal has a cost"))
-    };
-    Outcome::finished(status, path_to_goal, search.expansions())
+    search.outcome(status, goal)
 }

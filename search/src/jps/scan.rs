@@ -24,10 +24,6 @@ fn from_steps<const DX: i32, const DY: i32>(from: Cell, steps: u32) -> Cell {
     Cell::new(step(from.x, DX), step(from.y, DY))
 }
 
-pub(super) fn axis_distances(a: Cell, b: Cell) -> (f64, f64) {
-    (f64::from(a.x.abs_diff(b.x)), f64::from(a.y.abs_diff(b.y)))
-}
-
 /// The scans of one expansion.
 pub(super) struct Scan<'a, 's, J, H> {
     pub(super) map: &'a J,

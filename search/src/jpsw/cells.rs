@@ -8,7 +8,7 @@
 //! row and per column so that a change of a few cells rebuilds only the words around them.
 
 use crate::costs::{Factors, MAX_COST};
-use crate::grid::NodeId;
+use crate::grid::{Cell, NodeId, padded_node};
 use crate::moves::DELTAS;
 use std::f64::consts::SQRT_2;
 
@@ -54,8 +54,8 @@ impl CostCells {
         for y in 0..height {
             for x in 0..width {
                 if free(x, y) {
-                    let node = (y + 1) as usize * stride as usize + (x + 1) as usize;
-                    labels[node] = class(x, y).min(MAX_COST) + 1;
+                    let node = padded_node(stride, Cell::new(x, y));
+                    labels[node as usize] = class(x, y).min(MAX_COST) + 1;
                 }
             }
         }

@@ -24,14 +24,12 @@ mod neighbourhood;
 
 pub use cells::CostCells;
 
-use crate::astar::{Outcome, Pruning, SearchSpec, Status};
-use crate::grid::{Cell, NodeId, padded_cell, padded_node};
+use crate::astar::{Outcome, SearchSpec, Status};
+use crate::grid::{Cell, NodeId, padded_node};
 use crate::heuristic::{Chebyshev, Estimate, Euclidean, Heuristic, Manhattan, Octile, Zero};
-use crate::jps::push_line;
+use crate::jump_frontier::{Frontier, Popped, axis_distances};
 use crate::node_table::NodeTable;
-use crate::open_list::{Keyed, OpenEntry};
 use neighbourhood::{Neighbourhoods, all_moves};
-use std::collections::BinaryHeap;
 
 /// The straight directions ([`crate::moves::DELTAS`] indices), then the diagonals with their
 /// two straight parts.
@@ -55,7 +53,7 @@ fn below(a: f64, b: f64) -> bool {
 #[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
 struct Offer {
     prospective: f64,
-    /// The query's generation when `prospective` was set.
+    /// The query's [`Jpsw::generation`] when `prospective` was set.
     stamp: u32,
     straight: bool,
     successors: u8,
@@ -67,25 +65,42 @@ struct Query {
     target: NodeId,
     target_cell: Cell,
     heuristic: Heuristic,
-    record_closed: bool,
 }
 
-/// One weighted jump point search direction, reusable across queries and maps.
+/// The node being expanded: what its jumps reach is its successor.
+#[derive(Debug, Clone, Copy)]
+struct Expanding {
+    node: NodeId,
+    g: f64,
+}
+
+/// One weighted jump point search direction, reusable across queries and maps: its
+/// [`Frontier`] (which it dereferences to, as [`crate::Jps`] does) and the offers and
+/// neighbourhoods that lead on from its nodes.
 #[derive(Debug, Default)]
 pub struct Jpsw {
-    table: NodeTable,
+    /// In inflation bands it reaches every cell: one entry a node.
+    frontier: Frontier<NodeTable>,
+    /// Per padded node, the offers of this query (those of older ones have another stamp).
     offers: Vec<Offer>,
-    open: BinaryHeap<OpenEntry>,
+    /// This query's stamp of the offers.
+    generation: u32,
     neighbourhoods: Neighbourhoods,
-    stride: u32,
     query: Option<Query>,
-    status: Option<Status>,
-    expansions: u64,
-    closed_log: Vec<NodeId>,
-    pruned_log: Vec<NodeId>,
-    /// Nodes with `f` at or above this are closed unexpanded.
-    bound: f64,
-    pruned: u64,
+}
+
+impl std::ops::Deref for Jpsw {
+    type Target = Frontier<NodeTable>;
+
+    fn deref(&self) -> &Self::Target {
+        &self.frontier
+    }
+}
+
+impl std::ops::DerefMut for Jpsw {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.frontier
+    }
 }
 
 impl Jpsw {
@@ -100,43 +115,38 @@ impl Jpsw {
     pub fn begin(&mut self, cells: &CostCells, spec: SearchSpec) {
         assert!(spec.root.x < cells.width() && spec.root.y < cells.height());
         assert!(spec.target.x < cells.width() && spec.target.y < cells.height());
-        self.stride = cells.stride();
-        let nodes = self.stride as usize * (cells.height() as usize + 2);
-        self.table.begin(nodes);
-        if self.offers.len() != nodes || self.table.generation == 1 {
-            self.offers = bytemuck::zeroed_vec(nodes);
+        let stride = cells.stride();
+        self.generation = self.generation.wrapping_add(1);
+        if self.offers.len() != cells.node_count() || self.generation == 0 {
+            self.offers = bytemuck::zeroed_vec(cells.node_count());
+            self.generation = 1;
         }
         self.neighbourhoods.use_cells(cells);
-        self.open.clear();
-        self.closed_log.clear();
-        self.pruned_log.clear();
-        self.bound = f64::INFINITY;
-        self.pruned = 0;
-        self.expansions = 0;
-        let root = padded_node(self.stride, spec.root);
+        let (root, target) = (
+            padded_node(stride, spec.root),
+            padded_node(stride, spec.target),
+        );
         let query = Query {
             root,
-            target: padded_node(self.stride, spec.target),
+            target,
             target_cell: spec.target,
             heuristic: spec.heuristic,
-            record_closed: spec.record_closed,
         };
         self.query = Some(query);
-        self.status = Some(Status::Searching);
-        self.table.open(root, 0.0, root);
+        let (dx, dy) = axis_distances(spec.root, spec.target);
+        let h = query.heuristic.estimate(dx, dy);
+        let map = (stride, cells.node_count());
+        (self.frontier).begin(map, (root, target), h, spec.record_closed);
         let successors = all_moves(&cells.labels_around(root));
         self.offers[root as usize].successors = successors;
         self.prospect(root, 0.0, true);
         self.offer_neighbours(cells, root, 0.0, successors);
-        let (dx, dy) = axis_distances(spec.root, spec.target);
-        let h = query.heuristic.estimate(dx, dy);
-        self.open.push(OpenEntry::new(h, 0.0, root));
     }
 
     /// Expands up to `budget` nodes and says where the search stands.
     pub fn expand(&mut self, cells: &CostCells, budget: u64) -> Status {
         let query = self.query.expect("expand called before begin");
-        if self.status != Some(Status::Searching) {
+        if !self.frontier.is_searching() {
             return self.status();
         }
         let status = match query.heuristic {
@@ -146,136 +156,35 @@ impl Jpsw {
             Heuristic::Manhattan => self.expand_with::<Manhattan>(cells, budget),
             Heuristic::Zero => self.expand_with::<Zero>(cells, budget),
         };
-        self.status = Some(status);
+        self.frontier.set_status(status);
         status
-    }
-
-    pub fn status(&self) -> Status {
-        self.status.unwrap_or(Status::Searching)
-    }
-
-    /// Nodes expanded in this query.
-    pub fn expansions(&self) -> u64 {
-        self.expansions
-    }
-
-    /// Cost from the root to the node `node`, if this query has generated it.
-    pub fn g(&self, node: NodeId) -> Option<f64> {
-        self.table.g(node)
-    }
-
-    /// The node `node` was reached from (the root is its own parent).
-    pub fn parent(&self, node: NodeId) -> Option<NodeId> {
-        self.table.parent(node)
-    }
-
-    /// Whether `node` has been expanded (or pruned) in this query.
-    pub fn is_closed(&self, node: NodeId) -> bool {
-        self.table.is_closed(node)
-    }
-
-    /// Moves the nodes expanded since the last call (and the target, once reached) into
-    /// `into`. Nothing unless the spec set `record_closed`.
-    pub fn take_closed(&mut self, into: &mut Vec<NodeId>) {
-        into.append(&mut self.closed_log);
-    }
-
-    /// Moves the nodes pruned since the last call into `into`.
-    pub fn take_pruned(&mut self, into: &mut Vec<NodeId>) {
-        into.append(&mut self.pruned_log);
-    }
-
-    /// Nodes closed unexpanded by the bound, in this query.
-    pub fn pruned(&self) -> u64 {
-        self.pruned
-    }
-
-    /// Prunes with the cost of the best connection known (as [`crate::Jps::set_pruning`]).
-    pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
-        self.bound = pruning.map_or(f64::INFINITY, |p| p.best);
-    }
-
-    /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.
-    pub fn fmin(&mut self) -> Option<f64> {
-        while let Some(&top) = self.open.peek() {
-            let node = top.node;
-            if self.table.is_open(node) && top.has_g(self.table.nodes[node as usize].g) {
-                return Some(top.f());
-            }
-            self.open.pop();
-        }
-        None
-    }
-
-    /// Every cell from the root to `node`, if the query has reached it.
-    pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
-        let cells = self.cells_to(node)?;
-        Some(
-            cells
-                .into_iter()
-                .map(|c| padded_node(self.stride, c))
-                .collect(),
-        )
-    }
-
-    /// [`Jpsw::path_to`] as cells.
-    pub fn cells_to(&self, node: NodeId) -> Option<Vec<Cell>> {
-        let corners: Vec<Cell> = (self.table.path_to(node)?.iter())
-            .map(|&n| padded_cell(self.stride, n))
-            .collect();
-        let mut cells = vec![corners[0]];
-        for leg in corners.windows(2) {
-            push_line(leg[0], leg[1], &mut cells);
-        }
-        Some(cells)
     }
 
     fn expand_with<H: Estimate>(&mut self, cells: &CostCells, budget: u64) -> Status {
         let query = self.query.expect("query begun");
-        let mut done = 0u64;
-        while done < budget {
-            let Some(top) = self.open.pop() else {
-                return Status::Exhausted;
-            };
-            let node = top.node;
-            let state = self.table.nodes[node as usize];
-            // Outdated: expanded since, or improved and pushed again.
-            if state.stamp != self.table.open_stamp() || !top.has_g(state.g) {
-                continue;
-            }
-            self.table.nodes[node as usize].stamp = self.table.closed_stamp();
-            if node == query.target {
-                if query.record_closed {
-                    self.closed_log.push(node);
+        for _ in 0..budget {
+            match self.frontier.pop() {
+                Popped::Expand { node, g, .. } => {
+                    self.lead_on::<H>(cells, &query, Expanding { node, g });
                 }
-                return Status::Reached;
+                Popped::Reached => return Status::Reached,
+                Popped::Exhausted => return Status::Exhausted,
             }
-            if top.f() >= self.bound {
-                self.pruned += 1;
-                self.pruned_log.push(node);
-                continue;
-            }
-            if query.record_closed {
-                self.closed_log.push(node);
-            }
-            done += 1;
-            self.expansions += 1;
-            self.lead_on::<H>(cells, &query, node, state.g);
         }
         Status::Searching
     }
 
-    /// Jumps from the expanded node `node` of cost `g` wherever it leads on and its offer is
-    /// still the best.
-    fn lead_on<H: Estimate>(&mut self, cells: &CostCells, query: &Query, node: NodeId, g: f64) {
+    /// Jumps from the expanded node wherever it leads on and its offer is still the best.
+    fn lead_on<H: Estimate>(&mut self, cells: &CostCells, query: &Query, from: Expanding) {
+        let Expanding { node, g } = from;
         let mut successors = self.offers[node as usize].successors;
         for d in STRAIGHT {
             if successors & 1 << d == 0 {
                 continue;
             }
-            let first = cells.step(node, d);
-            if self.is_best_offer(first, g + cells.move_cost(node, d)) {
-                self.jump_straight::<H>(cells, query, node, g, node, d, 0.0);
+            let (best, _) = self.offered(cells.step(node, d), g + cells.move_cost(node, d));
+            if best {
+                self.jump_straight::<H>(cells, query, from, node, d, 0.0);
             } else {
                 successors &= !(1 << d);
             }
@@ -284,94 +193,72 @@ impl Jpsw {
             if successors & 1 << d == 0 {
                 continue;
             }
-            let first = cells.step(node, d);
-            let offer = self.offers[first as usize];
-            if self.is_best_offer(first, g + cells.move_cost(node, d)) && !offer.straight {
-                self.jump_diagonal::<H>(cells, query, node, g, d, parts, successors);
+            let (best, straight) = self.offered(cells.step(node, d), g + cells.move_cost(node, d));
+            if best && !straight {
+                self.jump_diagonal::<H>(cells, query, from, d, parts, successors);
             }
         }
     }
 
-    fn is_best_offer(&self, node: NodeId, g: f64) -> bool {
+    /// Whether `g` is still the best offer to `node`, and whether a straight move made it.
+    fn offered(&self, node: NodeId, g: f64) -> (bool, bool) {
         let offer = self.offers[node as usize];
-        offer.stamp != self.table.generation || same(offer.prospective, g)
+        match offer.stamp == self.generation {
+            true => (same(offer.prospective, g), offer.straight),
+            false => (true, false),
+        }
     }
 
-    /// The straight jump from `from` (the expanded node `parent` of cost `g`, or a cell of one
-    /// of its diagonal rays `spent` further) in direction `d`: to the first cell that is not
-    /// uniform, or the target on the way.
-    #[allow(clippy::too_many_arguments)]
+    /// The straight jump in direction `d` from `at` (the expanded node, or a cell of one of
+    /// its diagonal rays `spent` further): to the first cell that is not uniform, or the
+    /// target on the way.
     fn jump_straight<H: Estimate>(
         &mut self,
         cells: &CostCells,
         query: &Query,
-        parent: NodeId,
-        g: f64,
-        from: NodeId,
+        from: Expanding,
+        at: NodeId,
         d: usize,
         spent: f64,
     ) {
-        let run = cells.run(from, d);
-        let moves = self.target_on_ray(from, d, run).unwrap_or(run);
-        let first = cells.step(from, d);
+        let run = cells.run(at, d);
+        let moves = target_on_ray(cells, query, at, d, run).unwrap_or(run);
+        let first = cells.step(at, d);
         let cost = if cells.is_uniform(first) {
             f64::from(moves) * cells.factor(first)
         } else {
-            cells.move_cost(from, d)
+            cells.move_cost(at, d)
         };
-        let end = cells.steps(from, d, moves);
-        if end == query.target || self.leads_on(cells, end, d) {
-            self.reach::<H>(cells, query, end, d, g + spent + cost, parent);
+        let end = cells.steps(at, d, moves);
+        if end == query.target || self.neighbourhoods.at(cells, end, d) != 0 {
+            self.reach::<H>(cells, query, end, d, from.g + spent + cost, from.node);
         }
     }
 
-    /// Whether `node`, entered by a move in direction `d`, leads on anywhere.
-    fn leads_on(&mut self, cells: &CostCells, node: NodeId, d: usize) -> bool {
-        self.neighbourhoods.at(cells, node, d) != 0
-    }
-
-    /// How many moves from `from` in direction `d` the target lies, if within `run`.
-    fn target_on_ray(&self, from: NodeId, d: usize, run: u32) -> Option<u32> {
-        let query = self.query.expect("query begun");
-        let (at, target) = (
-            padded_cell(self.stride, from),
-            padded_cell(self.stride, query.target),
-        );
-        let ahead = match d {
-            0 => (at.x == target.x && target.y < at.y).then(|| at.y - target.y),
-            1 => (at.y == target.y && target.x > at.x).then(|| target.x - at.x),
-            2 => (at.x == target.x && target.y > at.y).then(|| target.y - at.y),
-            _ => (at.y == target.y && target.x < at.x).then(|| at.x - target.x),
-        };
-        ahead.filter(|&moves| moves <= run)
-    }
-
-    /// The diagonal ray from the expanded node `parent` of cost `g` in direction `d`: across
-    /// uniform cells, scanning from each along the straight `parts` that `successors` keeps,
-    /// to the first cell that is not uniform or the target, which it generates.
-    #[allow(clippy::too_many_arguments)]
+    /// The diagonal ray from the expanded node in direction `d`: across uniform cells,
+    /// scanning from each along the straight `parts` that `successors` keeps, to the first
+    /// cell that is not uniform or the target, which it generates.
     fn jump_diagonal<H: Estimate>(
         &mut self,
         cells: &CostCells,
         query: &Query,
-        parent: NodeId,
-        g: f64,
+        from: Expanding,
         d: usize,
         parts: [usize; 2],
         successors: u8,
     ) {
-        let mut spent = cells.move_cost(parent, d);
-        let mut at = cells.step(parent, d);
+        let mut spent = cells.move_cost(from.node, d);
+        let mut at = cells.step(from.node, d);
         while at != query.target && cells.is_uniform(at) {
             for part in parts {
                 if successors & 1 << part != 0 {
-                    self.jump_straight::<H>(cells, query, parent, g, at, part, spent);
+                    self.jump_straight::<H>(cells, query, from, at, part, spent);
                 }
             }
             spent += cells.move_cost(at, d);
             at = cells.step(at, d);
         }
-        self.reach::<H>(cells, query, at, d, g + spent, parent);
+        self.reach::<H>(cells, query, at, d, from.g + spent, from.node);
     }
 
     /// Generates `node`, entered by a move in direction `d`, at cost `g` through `parent`.
@@ -385,28 +272,26 @@ impl Jpsw {
         parent: NodeId,
     ) {
         let straight = d < 4;
-        let state = self.table.nodes[node as usize];
-        let generated = state.stamp >> 1 == self.table.generation;
-        if generated && !below(g, state.g) {
-            if same(g, state.g) && node != query.root {
-                let these = self.neighbourhoods.at(cells, node, d);
-                let offer = &mut self.offers[node as usize];
-                offer.successors &= these;
-                offer.straight |= straight && same(offer.prospective, g);
+        if let Some(old) = self.frontier.table().g(node) {
+            if !below(g, old) {
+                if same(g, old) && node != query.root {
+                    let these = self.neighbourhoods.at(cells, node, d);
+                    let offer = &mut self.offers[node as usize];
+                    offer.successors &= these;
+                    offer.straight |= straight && same(offer.prospective, g);
+                }
+                return;
             }
-            return;
-        }
-        if state.stamp == self.table.closed_stamp() {
-            return; // final already: a cheaper way is rounding
+            if self.frontier.is_closed(node) {
+                return; // final already: a cheaper way is rounding
+            }
         }
         let successors = self.neighbourhoods.at(cells, node, d);
         self.offers[node as usize].successors = successors;
         self.prospect(node, g, straight);
         self.offer_neighbours(cells, node, g, successors);
-        self.table.open(node, g, parent);
-        let (dx, dy) = axis_distances(padded_cell(self.stride, node), query.target_cell);
-        self.open
-            .push(OpenEntry::new(g + H::estimate(dx, dy), g, node));
+        let (dx, dy) = axis_distances(self.frontier.cell(node), query.target_cell);
+        self.frontier.push(node, g, parent, g + H::estimate(dx, dy));
     }
 
     /// Offers each neighbour `node` leads on to the cost of the move there.
@@ -421,7 +306,7 @@ impl Jpsw {
 
     /// Offers `node` the cost `g`, by a straight move or not.
     fn prospect(&mut self, node: NodeId, g: f64, straight: bool) {
-        let generation = self.table.generation;
+        let generation = self.generation;
         let offer = &mut self.offers[node as usize];
         if offer.stamp != generation || below(g, offer.prospective) {
             offer.prospective = g;
@@ -433,9 +318,18 @@ impl Jpsw {
     }
 }
 
-/// Absolute differences of two cells' coordinates, padded or not.
-fn axis_distances(a: Cell, b: Cell) -> (f64, f64) {
-    (f64::from(a.x.abs_diff(b.x)), f64::from(a.y.abs_diff(b.y)))
+/// How many moves from `at` in direction `d` the query's target lies, if within `run`.
+fn target_on_ray(cells: &CostCells, query: &Query, at: NodeId, d: usize, run: u32) -> Option<u32> {
+    let stride = cells.stride();
+    let (x, y) = (at % stride, at / stride);
+    let (tx, ty) = (query.target % stride, query.target / stride);
+    let ahead = match d {
+        0 => (x == tx && ty < y).then(|| y - ty),
+        1 => (y == ty && tx > x).then(|| tx - x),
+        2 => (x == tx && ty > y).then(|| ty - y),
+        _ => (y == ty && tx < x).then(|| x - tx),
+    };
+    ahead.filter(|&moves| moves <= run)
 }
 
 /// Weighted jump point search from `start` to `goal` on `cells`, reusing `search`, giving up
@@ -461,10 +355,5 @@ pub fn jpsw_resume(
     limit: u64,
 ) -> Option<Outcome> {
     let status = search.expand(cells, limit);
-    let goal = padded_node(cells.stride(), goal);
-    let path_to_goal = || {
-        let path = search.cells_to(goal).expect("a reached goal has a path");
-        (path, search.g(goal).expect("a reached goal has a cost"))
-    };
-    Outcome::finished(status, path_to_goal, search.expansions())
+    search.outcome(status, goal)
 }

@@ -11,9 +11,7 @@
 use super::CostCells;
 use crate::grid::NodeId;
 use crate::moves::DELTAS;
-use std::collections::HashMap;
 use std::f64::consts::SQRT_2;
-use std::hash::{BuildHasherDefault, Hasher};
 
 /// Costs within this are equal (sums of a few factors of at most a few hundred).
 const TIE: f64 = 1e-9;
@@ -30,7 +28,9 @@ const CENTRE: usize = local(0, 0);
 pub(crate) struct Neighbourhoods {
     /// The factor table the cached sets were computed with.
     table: Option<u64>,
-    cache: HashMap<u128, u8, BuildHasherDefault<KeyHasher>>,
+    /// Keyed by the nine labels and the arrival packed in one integer: FxHash, as std's
+    /// default hashing is several times slower for it.
+    cache: rustc_hash::FxHashMap<u128, u8>,
     /// The cells [`Self::by_cell`] holds sets of.
     cells: Option<u64>,
     /// Per node and arrival, the complement of its set (a set never holds all eight: not the
@@ -159,27 +159,6 @@ fn canonical_successors(labels: &[u8; 9], arrival: usize, factors: &[f64]) -> u8
         }
     }
     successors
-}
-
-/// A multiplicative hash of the packed key (std's default hashing is ten times slower here).
-#[derive(Debug, Default)]
-pub(crate) struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for &byte in bytes {
-            self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-
-    fn write_u128(&mut self, key: u128) {
-        let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
-        self.0 = folded.wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(31);
-    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@
 //! of the transposed copy ([`JumpMap`]), so that they scan words too.
 
 use crate::grid::{Cell, Grid, Terrain};
+use crate::rect::Rect;
 
 /// Blocked bits before a row's first cell: one whole word, so that a westward window ending
 /// at any cell starts inside the row.
@@ -58,6 +59,18 @@ impl BitGrid {
 
     pub fn height(&self) -> u32 {
         self.height
+    }
+
+    /// Makes `(x, y)`, a cell of the map, free or blocked.
+    pub fn set(&mut self, x: u32, y: u32, free: bool) {
+        assert!(
+            x < self.width && y < self.height,
+            "({x}, {y}) is off the map"
+        );
+        let bit = LEAD + x as usize;
+        let word = &mut self.words[(y as usize + 1) * self.words_per_row + bit / 64];
+        let mask = 1u64 << (bit % 64);
+        *word = if free { *word | mask } else { *word & !mask };
     }
 
     /// The same cells with `x` and `y` exchanged.
@@ -177,6 +190,15 @@ impl JumpMap {
     pub fn new(rows: BitGrid) -> Self {
         let columns = rows.transposed();
         Self { rows, columns }
+    }
+
+    /// Takes the cells of `rect` from `free(x, y)` (the map changed there since it was made).
+    pub fn update(&mut self, rect: Rect, free: impl Fn(u32, u32) -> bool) {
+        for cell in rect.cells() {
+            let free = free(cell.x, cell.y);
+            self.rows.set(cell.x, cell.y, free);
+            self.columns.set(cell.y, cell.x, free);
+        }
     }
 
     pub fn width(&self) -> u32 {

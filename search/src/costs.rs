@@ -38,6 +38,7 @@
 //! ```
 
 use crate::grid::{Cell, Grid, NodeId};
+use crate::rect::Rect;
 
 /// The largest traversal cost (nav2's `INSCRIBED_INFLATED_OBSTACLE - 1`).
 pub const MAX_COST: u8 = 252;
@@ -123,6 +124,37 @@ impl CostLayer {
         Ok(())
     }
 
+    /// The costs of `rect` as a layer of their own (`rect`'s first cell its `(0, 0)`).
+    ///
+    /// # Panics
+    /// If `rect` leaves the layer.
+    pub fn window(&self, rect: Rect) -> CostLayer {
+        let mut window = CostLayer::new(rect.width, rect.height);
+        window.copy_rect(self, rect, Cell::new(0, 0));
+        window
+    }
+
+    /// Copies the costs of `from`'s rectangle `rect` here, its first cell to `to`.
+    ///
+    /// # Panics
+    /// If either rectangle leaves its layer.
+    pub fn copy_rect(&mut self, from: &CostLayer, rect: Rect, to: Cell) {
+        assert!(
+            rect.x_end() <= from.width && rect.y_end() <= from.height,
+            "{rect} leaves the layer"
+        );
+        assert!(
+            to.x + rect.width <= self.width && to.y + rect.height <= self.height,
+            "{rect} does not fit at {to}"
+        );
+        for row in 0..rect.height {
+            let source = from.index(Cell::new(rect.x, rect.y + row));
+            let target = self.index(Cell::new(to.x, to.y + row));
+            let width = rect.width as usize;
+            self.cells[target..target + width].copy_from_slice(&from.cells[source..source + width]);
+        }
+    }
+
     /// Raises every cell to `other`'s cost where that is higher: nav2's layers combined by
     /// their maximum.
     ///
@@ -204,6 +236,14 @@ impl MoveCosts {
             per_node: per_node(grid, layer),
             factors,
         })
+    }
+
+    /// Takes the costs of `layer`'s cells in `rect` (the layer of `grid`'s size, changed
+    /// there since these costs were made).
+    pub fn update(&mut self, grid: &Grid, layer: &CostLayer, rect: Rect) {
+        for cell in rect.cells() {
+            self.per_node[grid.node(cell) as usize] = layer.cost(cell);
+        }
     }
 
     /// The factor of each cost.

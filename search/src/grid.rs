@@ -5,6 +5,7 @@
 //! in-map cell has eight neighbours in the array and the search never tests bounds.
 
 use crate::error::{GridError, QueryError};
+use crate::rect::Rect;
 
 /// Largest accepted side length. Node ids are `u32` over the padded grid, so the padded area
 /// must fit; the per-node search state (16 bytes) also bounds what is sensible.
@@ -157,6 +158,38 @@ impl Grid {
             self.terrain[self.node(cell) as usize]
         } else {
             Terrain::Blocked
+        }
+    }
+
+    /// The cells of `rect` as a map of their own (`rect`'s first cell its `(0, 0)`).
+    ///
+    /// # Panics
+    /// If `rect` leaves the map.
+    pub fn window(&self, rect: Rect) -> Grid {
+        let mut window = Grid::new(rect.width, rect.height).expect("a rectangle of the map");
+        window.copy_rect(self, rect, Cell::new(0, 0));
+        window
+    }
+
+    /// Copies the cells of `from`'s rectangle `rect` here, its first cell to `to`.
+    ///
+    /// # Panics
+    /// If either rectangle leaves its map.
+    pub fn copy_rect(&mut self, from: &Grid, rect: Rect, to: Cell) {
+        assert!(
+            rect.x_end() <= from.width && rect.y_end() <= from.height,
+            "{rect} leaves the map"
+        );
+        assert!(
+            to.x + rect.width <= self.width && to.y + rect.height <= self.height,
+            "{rect} does not fit at {to}"
+        );
+        for row in 0..rect.height {
+            let source = from.node(Cell::new(rect.x, rect.y + row)) as usize;
+            let target = self.node(Cell::new(to.x, to.y + row)) as usize;
+            let width = rect.width as usize;
+            self.terrain[target..target + width]
+                .copy_from_slice(&from.terrain[source..source + width]);
         }
     }
 

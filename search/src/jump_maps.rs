@@ -11,6 +11,7 @@ use crate::heuristic::Heuristic;
 use crate::jps::{Jps, jps_resume, jps_within};
 use crate::jpsw::CostCells;
 use crate::jump_table::JumpTable;
+use crate::rect::Rect;
 
 /// Terrain codes ([`crate::grid::Terrain::code`]) index the maps.
 const TERRAINS: usize = 4;
@@ -105,6 +106,33 @@ impl JumpMaps {
             self.tables[usize::from(code)] = Some(table);
         }
         self.tables[usize::from(code)].as_ref().expect("just built")
+    }
+
+    /// Takes the cells of `rect` (the map changed there) into every map, table and set of
+    /// cells built so far, rebuilding only what the change reaches; `terrain` and `costs` are
+    /// the changed map's, as [`Self::cost_cells`] reads them.
+    pub fn update(
+        &mut self,
+        rect: Rect,
+        terrain: impl Fn(u32, u32) -> u8,
+        costs: Option<CostView<'_>>,
+    ) {
+        for code in 0..TERRAINS {
+            let ours = |x, y| usize::from(terrain(x, y)) == code;
+            if let Some(map) = &mut self.maps[code] {
+                map.update(rect, ours);
+                if let Some(table) = &mut self.tables[code] {
+                    table.update(map, rect);
+                }
+            }
+            if let Some(cells) = &mut self.cost_cells[code] {
+                let stride = cells.width() + 2;
+                let class = |x, y| {
+                    costs.map_or(0, |costs| costs.class(padded_node(stride, Cell::new(x, y))))
+                };
+                cells.update(rect, ours, class);
+            }
+        }
     }
 
     /// Builds what `engine` needs (the maps for `jps`, the tables for `jps+`, the cells of

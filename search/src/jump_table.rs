@@ -10,6 +10,7 @@
 
 use crate::bitgrid::{JumpMap, Stop};
 use crate::jps::{Jumps, Leg};
+use crate::rect::Rect;
 
 /// The high bit of a label: the scan ends at a jump point (a diagonal ray: at a cell whose
 /// straight scans along its components find one). The other 15 bits count the steps, which
@@ -65,10 +66,11 @@ impl JumpTable {
             free,
             labels: vec![[0; 8]; cells],
         };
-        table.fill_straight::<1, 0>();
-        table.fill_straight::<-1, 0>();
-        table.fill_straight::<0, 1>();
-        table.fill_straight::<0, -1>();
+        let whole = Rect::whole(width, height);
+        table.fill_straight::<1, 0>(whole, None);
+        table.fill_straight::<-1, 0>(whole, None);
+        table.fill_straight::<0, 1>(whole, None);
+        table.fill_straight::<0, -1>(whole, None);
         table.fill_diagonal::<1, 1>();
         table.fill_diagonal::<1, -1>();
         table.fill_diagonal::<-1, 1>();
@@ -94,20 +96,63 @@ impl JumpTable {
         self.labels[self.index(x, y)][direction(DX, DY)]
     }
 
-    /// Visits every free cell after the cell one step along `(DX, DY)` from it, so that a
-    /// label can be built from its neighbour's, and sets the label `label` gives for the
-    /// cell's padded index.
-    fn fill<const DX: i32, const DY: i32>(&mut self, label: impl Fn(&Self, usize) -> u16) {
+    /// Takes the cells of `map` (the map the table was made from, changed since in `rect`)
+    /// and rebuilds the labels the change reaches: the straight labels of the rows and columns
+    /// through it (a straight scan crosses its whole line), and the diagonal labels of cells
+    /// whose rays pass a cell whose straight scans now end differently, followed back along
+    /// each ray until a label comes out as it was.
+    pub fn update(&mut self, map: &JumpMap, rect: Rect) {
+        for cell in rect.cells() {
+            let i = self.index(cell.x, cell.y);
+            self.free[i] = u8::from(map.is_free(cell.x, cell.y));
+        }
         let (width, height) = (self.width, self.height);
-        for row in 0..height {
-            let y = if DY > 0 { height - 1 - row } else { row };
-            for column in 0..width {
-                let x = if DX > 0 { width - 1 - column } else { column };
+        let around = rect.grown(1, width, height);
+        let rows = Rect::new(0, around.y, width, around.height);
+        let columns = Rect::new(around.x, 0, around.width, height);
+        let [mut east, mut west, mut south, mut north] = Default::default();
+        self.fill_straight::<1, 0>(rows, Some(&mut east));
+        self.fill_straight::<-1, 0>(rows, Some(&mut west));
+        self.fill_straight::<0, 1>(columns, Some(&mut south));
+        self.fill_straight::<0, -1>(columns, Some(&mut north));
+        let local: Vec<usize> = around.cells().map(|c| self.index(c.x, c.y)).collect();
+        self.follow_diagonal::<1, 1>(&local, [&east, &south]);
+        self.follow_diagonal::<1, -1>(&local, [&east, &north]);
+        self.follow_diagonal::<-1, 1>(&local, [&west, &south]);
+        self.follow_diagonal::<-1, -1>(&local, [&west, &north]);
+    }
+
+    /// Visits the cells of `rect` each after the cell one step along `(DX, DY)` from it, so
+    /// that a label can be built from its neighbour's, and sets the label `label` gives for a
+    /// free cell's padded index (0 for a blocked one). Adds to `turned`, when given, the cells
+    /// whose label now ends at a jump point where it did not, or the other way round.
+    fn fill<const DX: i32, const DY: i32>(
+        &mut self,
+        rect: Rect,
+        label: impl Fn(&Self, usize) -> u16,
+        mut turned: Option<&mut Vec<usize>>,
+    ) {
+        for row in 0..rect.height {
+            let y = if DY > 0 {
+                rect.y_end() - 1 - row
+            } else {
+                rect.y + row
+            };
+            for column in 0..rect.width {
+                let x = if DX > 0 {
+                    rect.x_end() - 1 - column
+                } else {
+                    rect.x + column
+                };
                 let i = self.index(x, y);
-                if self.free[i] != 0 {
-                    let value = label(self, i);
-                    self.labels[i][direction(DX, DY)] = value;
+                let value = if self.free[i] != 0 { label(self, i) } else { 0 };
+                let slot = &mut self.labels[i][direction(DX, DY)];
+                if (*slot ^ value) & LOOK != 0
+                    && let Some(turned) = turned.as_deref_mut()
+                {
+                    turned.push(i);
                 }
+                *slot = value;
             }
         }
     }
@@ -118,47 +163,98 @@ impl JumpTable {
     }
 
     /// The rule of [`crate::bitgrid`]'s scans, a cell at a time: the scan stops before a
-    /// blocked cell, or at a cell beside which a free cell follows a blocked one.
-    fn fill_straight<const DX: i32, const DY: i32>(&mut self) {
+    /// blocked cell, or at a cell beside which a free cell follows a blocked one. `rect` holds
+    /// whole lines along the direction.
+    fn fill_straight<const DX: i32, const DY: i32>(
+        &mut self,
+        rect: Rect,
+        turned: Option<&mut Vec<usize>>,
+    ) {
         let ahead = self.offset(DX, DY);
         let sides = if DY == 0 {
             [self.offset(0, -1), self.offset(0, 1)]
         } else {
             [self.offset(-1, 0), self.offset(1, 0)]
         };
-        self.fill::<DX, DY>(|table, i| {
-            if !table.free_at(i, ahead) {
-                return 0;
-            }
-            let forced = sides
-                .iter()
-                .any(|&side| table.free_at(i, ahead + side) && !table.free_at(i, side));
-            if forced {
-                LOOK | 1
-            } else {
-                table.labels[i.wrapping_add_signed(ahead)][direction(DX, DY)] + 1
-            }
-        });
+        self.fill::<DX, DY>(
+            rect,
+            |table, i| {
+                if !table.free_at(i, ahead) {
+                    return 0;
+                }
+                let forced = sides
+                    .iter()
+                    .any(|&side| table.free_at(i, ahead + side) && !table.free_at(i, side));
+                if forced {
+                    LOOK | 1
+                } else {
+                    table.labels[i.wrapping_add_signed(ahead)][direction(DX, DY)] + 1
+                }
+            },
+            turned,
+        );
     }
 
-    /// The ray goes while the diagonal move is allowed and ends at the first cell whose
-    /// straight scans along `DX` or `DY` end at a jump point.
-    fn fill_diagonal<const DX: i32, const DY: i32>(&mut self) {
+    /// The diagonal label of the cell at `i`: the ray goes while the diagonal move is allowed
+    /// and ends at the first cell whose straight scans along `DX` or `DY` end at a jump point.
+    #[inline(always)]
+    fn diagonal_label<const DX: i32, const DY: i32>(&self, i: usize) -> u16 {
         let (along_x, along_y, ahead) =
             (self.offset(DX, 0), self.offset(0, DY), self.offset(DX, DY));
-        self.fill::<DX, DY>(|table, i| {
-            let open =
-                table.free_at(i, along_x) && table.free_at(i, along_y) && table.free_at(i, ahead);
-            if !open {
-                return 0;
+        let open = self.free[i] != 0
+            && self.free_at(i, along_x)
+            && self.free_at(i, along_y)
+            && self.free_at(i, ahead);
+        if !open {
+            return 0;
+        }
+        let next = &self.labels[i.wrapping_add_signed(ahead)];
+        if (next[direction(DX, 0)] | next[direction(0, DY)]) & LOOK != 0 {
+            LOOK | 1
+        } else {
+            next[direction(DX, DY)] + 1
+        }
+    }
+
+    fn fill_diagonal<const DX: i32, const DY: i32>(&mut self) {
+        let whole = Rect::whole(self.width, self.height);
+        self.fill::<DX, DY>(whole, |table, i| table.diagonal_label::<DX, DY>(i), None);
+    }
+
+    /// Rebuilds the `(DX, DY)` labels that depend on the cells at `local` (changed themselves
+    /// or beside a change) or on the straight scans of the cells in `turned` (which end at a
+    /// jump point where they did not, or the other way round): from each such cell back along
+    /// its ray while labels change. Cells are taken the ray's far end first, so that a label
+    /// is rebuilt from its neighbour's final one.
+    fn follow_diagonal<const DX: i32, const DY: i32>(
+        &mut self,
+        local: &[usize],
+        turned: [&[usize]; 2],
+    ) {
+        let ahead = self.offset(DX, DY);
+        let mut seeds: Vec<usize> = local.to_vec();
+        let behind = turned.iter().flat_map(|cells| cells.iter());
+        seeds.extend(behind.map(|&i| i.wrapping_add_signed(-ahead)));
+        // Rows are ordered by index: the far end of a ray going down has the larger one.
+        seeds.sort_unstable();
+        seeds.dedup();
+        if DY > 0 {
+            seeds.reverse();
+        }
+        let last = self.free.len();
+        for seed in seeds {
+            let mut i = seed;
+            while i < last {
+                let value = self.diagonal_label::<DX, DY>(i);
+                let slot = &mut self.labels[i][direction(DX, DY)];
+                let same = *slot == value;
+                *slot = value;
+                if same {
+                    break;
+                }
+                i = i.wrapping_add_signed(-ahead);
             }
-            let next = &table.labels[i.wrapping_add_signed(ahead)];
-            if (next[direction(DX, 0)] | next[direction(0, DY)]) & LOOK != 0 {
-                LOOK | 1
-            } else {
-                next[direction(DX, DY)] + 1
-            }
-        });
+        }
     }
 }
 
@@ -236,6 +332,36 @@ mod tests {
                     prop_assert_eq!(table.diagonal::<-1, 1>(x, y), ray::<-1, 1>(&map, x, y));
                     prop_assert_eq!(table.diagonal::<-1, -1>(x, y), ray::<-1, -1>(&map, x, y));
                 }
+            }
+        }
+    }
+
+    proptest! {
+        /// A table updated after changes of rectangles is the table made on the changed map.
+        #[test]
+        fn an_updated_table_is_a_new_one(
+            width in 1u32..70,
+            height in 1u32..50,
+            density in 0.0f64..0.5,
+            seed in any::<u64>(),
+            patches in prop::collection::vec((any::<u32>(), any::<u32>(), 1u32..12, 1u32..12, 0.0f64..1.0), 1..6),
+        ) {
+            use rand::SeedableRng;
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+            let mut free: Vec<bool> = (0..width * height).map(|_| !rng.random_bool(density)).collect();
+            let map_of = |free: &[bool]| JumpMap::from_fn(width, height, |x, y| free[(y * width + x) as usize]);
+            let mut map = map_of(&free);
+            let mut table = JumpTable::new(&map);
+            for (x, y, w, h, blocked) in patches {
+                let (x, y) = (x % width, y % height);
+                let rect = Rect::new(x, y, w.min(width - x), h.min(height - y));
+                for cell in rect.cells() {
+                    free[(cell.y * width + cell.x) as usize] = !rng.random_bool(blocked);
+                }
+                map.update(rect, |x, y| free[(y * width + x) as usize]);
+                prop_assert_eq!(&map, &map_of(&free));
+                table.update(&map, rect);
+                prop_assert_eq!(&table, &JumpTable::new(&map));
             }
         }
     }

@@ -33,6 +33,7 @@ mod node_table;
 mod open_list;
 pub mod random;
 pub mod range;
+pub mod rect;
 mod sparse_table;
 
 pub use astar::{
@@ -48,3 +49,4 @@ pub use jpsw::{CostCells, Jpsw, jpsw_resume, jpsw_within};
 pub use jump_maps::{JumpMaps, JumpSource};
 pub use jump_table::JumpTable;
 pub use moves::{Connectivity, Graph, GraphView, MoveRules};
+pub use rect::Rect;

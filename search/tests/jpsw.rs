@@ -3,144 +3,12 @@
 //! gradients and noise of costs, weights 0 to 100, obstacles or none, every answer's cost and
 //! its path's own cost.
 
-use oracle::{move_cost, weighted_dijkstra};
+mod common;
+
+use common::{cells_of, check_answers, costs, pattern};
 use proptest::prelude::*;
-use search::costs::factors;
 use search::random::random_grid;
-use search::{Cell, CostCells, Grid, Heuristic, Jpsw, MoveRules, jpsw_within};
-
-/// How costs are laid out.
-#[derive(Debug, Clone, Copy)]
-enum Pattern {
-    /// Rectangles of one cost over a cost-free floor.
-    Plateaus,
-    /// Costs falling off around a few centres, as an inflation layer's.
-    Gradients,
-    /// An independent cost per cell from a few classes.
-    Noise,
-}
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-
-    fn below(&mut self, n: u32) -> u32 {
-        (self.next() % u64::from(n.max(1))) as u32
-    }
-}
-
-fn costs(width: u32, height: u32, pattern: Pattern, seed: u64) -> Vec<u8> {
-    let mut rng = Rng(seed | 1);
-    let mut costs = vec![0u8; (width * height) as usize];
-    match pattern {
-        Pattern::Plateaus => {
-            for _ in 0..1 + rng.below(6) {
-                let (x0, y0) = (rng.below(width), rng.below(height));
-                let (w, h) = (1 + rng.below(width / 2 + 1), 1 + rng.below(height / 2 + 1));
-                let cost = [50u8, 120, 252][rng.below(3) as usize];
-                for y in y0..(y0 + h).min(height) {
-                    for x in x0..(x0 + w).min(width) {
-                        costs[(y * width + x) as usize] = cost;
-                    }
-                }
-            }
-        }
-        Pattern::Gradients => {
-            let centres: Vec<(f64, f64)> = (0..1 + rng.below(4))
-                .map(|_| (f64::from(rng.below(width)), f64::from(rng.below(height))))
-                .collect();
-            for y in 0..height {
-                for x in 0..width {
-                    let near = (centres.iter())
-                        .map(|&(cx, cy)| (cx - f64::from(x)).hypot(cy - f64::from(y)))
-                        .fold(f64::INFINITY, f64::min);
-                    costs[(y * width + x) as usize] = (252.0 * (-0.4 * near).exp()) as u8;
-                }
-            }
-        }
-        Pattern::Noise => {
-            let classes = [0u8, 0, 0, 30, 90, 252];
-            for cost in &mut costs {
-                *cost = classes[rng.below(classes.len() as u32) as usize];
-            }
-        }
-    }
-    costs
-}
-
-fn check_map(grid: &Grid, costs: &[u8], weight: f64, queries: &[(Cell, Cell)]) {
-    let width = grid.width();
-    let table = factors(weight);
-    let factor = |c: Cell| table[usize::from(costs[(c.y * width + c.x) as usize])];
-    let cost = move_cost(grid, factor);
-    let cells = CostCells::new(
-        width,
-        grid.height(),
-        |x, y| grid.is_passable(Cell::new(x, y)),
-        |x, y| costs[(y * width + x) as usize],
-        &table,
-    );
-    let rules = MoveRules::default();
-    let mut search = Jpsw::new();
-    for &(start, goal) in queries {
-        let reference = weighted_dijkstra(grid, rules, start, &cost);
-        let best = reference[(goal.y * width + goal.x) as usize];
-        let outcome = jpsw_within(
-            &mut search,
-            &cells,
-            start,
-            goal,
-            Heuristic::Octile,
-            u64::MAX,
-        )
-        .expect("no limit");
-        match outcome.path {
-            None => assert!(
-                best.is_infinite(),
-                "{start} to {goal}: none, Dijkstra {best}"
-            ),
-            Some(path) => {
-                let tolerance = 1e-9 * best.max(1.0);
-                assert!(
-                    (path.cost - best).abs() <= tolerance,
-                    "{start} to {goal}: {} against Dijkstra's {best}",
-                    path.cost
-                );
-                assert_eq!((path.cells[0], *path.cells.last().unwrap()), (start, goal));
-                let walked: f64 = (path.cells.windows(2))
-                    .map(|w| {
-                        let (p, q) = (w[0], w[1]);
-                        assert!(search::moves::is_move_allowed(grid, rules, p, q), "{p} {q}");
-                        let length = if p.x == q.x || p.y == q.y {
-                            1.0
-                        } else {
-                            2f64.sqrt()
-                        };
-                        cost(p, q, length)
-                    })
-                    .sum();
-                assert!(
-                    (walked - best).abs() <= tolerance,
-                    "walked {walked}, {best}"
-                );
-            }
-        }
-    }
-}
-
-fn pattern() -> impl Strategy<Value = Pattern> {
-    prop_oneof![
-        Just(Pattern::Plateaus),
-        Just(Pattern::Gradients),
-        Just(Pattern::Noise)
-    ]
-}
+use search::{Cell, Jpsw};
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
@@ -162,6 +30,7 @@ proptest! {
         let costs = costs(width, height, pattern, seed);
         let queries: Vec<(Cell, Cell)> =
             picks.iter().map(|(a, b)| (*a.get(&free), *b.get(&free))).collect();
-        check_map(&grid, &costs, weight, &queries);
+        let cells = cells_of(&grid, &costs, weight);
+        check_answers(&grid, &costs, weight, &cells, &mut Jpsw::new(), &queries);
     }
 }

@@ -10,10 +10,16 @@
 use crate::costs::{Factors, MAX_COST};
 use crate::grid::{Cell, NodeId, padded_node};
 use crate::moves::DELTAS;
+use crate::rect::Rect;
 use std::f64::consts::SQRT_2;
 
-/// Labels, uniformity and factors of one map for one terrain.
-#[derive(Debug, Clone, PartialEq)]
+/// Changes a set of cells remembers, for searches that cached what they found on its cells
+/// before them.
+const CHANGES_KEPT: usize = 64;
+
+/// Labels, uniformity and factors of one map for one terrain. Two are equal when they hold the
+/// same cells, whatever their history.
+#[derive(Debug, Clone)]
 pub struct CostCells {
     width: u32,
     height: u32,
@@ -31,9 +37,24 @@ pub struct CostCells {
     offsets: [i64; 8],
     /// The factors' fingerprint: neighbourhoods cached for one table are not another's.
     table: u64,
-    /// Which cells these are: each new map (and each change of one) has its own, so that what a
-    /// search caches per cell is never read on other cells.
+    /// Which cells these are: each new map has its own, so that what a search caches per cell
+    /// is never read on other cells.
     id: u64,
+    /// How many times the cells changed since they were made ([`Self::update`]).
+    revision: u64,
+    /// The rectangles of the last changes, the latest last: change `revision - k` is
+    /// `changes[len - k]`.
+    changes: std::collections::VecDeque<Rect>,
+}
+
+impl PartialEq for CostCells {
+    fn eq(&self, other: &Self) -> bool {
+        (self.width, self.height) == (other.width, other.height)
+            && self.labels == other.labels
+            && self.factors == other.factors
+            && self.rows == other.rows
+            && self.columns == other.columns
+    }
 }
 
 /// The next [`CostCells::id`].
@@ -80,9 +101,48 @@ impl CostCells {
             offsets: DELTAS.map(|(dx, dy)| i64::from(dy) * i64::from(stride) + i64::from(dx)),
             table,
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            revision: 0,
+            changes: Default::default(),
         };
         cells.mark_uniform(1..=width, 1..=height);
         cells
+    }
+
+    /// Takes the cells of `rect` from `free` and `class` (as [`Self::new`] reads them: the map
+    /// changed there) and marks again the cells whose neighbourhoods hold them.
+    pub fn update(
+        &mut self,
+        rect: Rect,
+        free: impl Fn(u32, u32) -> bool,
+        class: impl Fn(u32, u32) -> u8,
+    ) {
+        for cell in rect.cells() {
+            let node = padded_node(self.stride, cell);
+            self.labels[node as usize] = match free(cell.x, cell.y) {
+                true => class(cell.x, cell.y).min(MAX_COST) + 1,
+                false => 0,
+            };
+        }
+        let around = rect.grown(1, self.width, self.height);
+        // Padded coordinates: the map's cell (x, y) is (x + 1, y + 1).
+        self.mark_uniform(around.x + 1..=around.x_end(), around.y + 1..=around.y_end());
+        self.revision += 1;
+        if self.changes.len() == CHANGES_KEPT {
+            self.changes.pop_front();
+        }
+        self.changes.push_back(rect);
+    }
+
+    /// The rectangles that changed since `revision` of these cells, or `None` when they are
+    /// no longer all known.
+    pub(crate) fn changes_since(&self, revision: u64) -> Option<impl Iterator<Item = &Rect>> {
+        let missed = usize::try_from(self.revision.checked_sub(revision)?).ok()?;
+        let kept = self.changes.len();
+        (missed <= kept).then(|| self.changes.range(kept - missed..))
+    }
+
+    pub(crate) fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// Sets the uniform bits of the padded columns `xs` and rows `ys` from the labels.

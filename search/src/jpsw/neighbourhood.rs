@@ -31,8 +31,8 @@ pub(crate) struct Neighbourhoods {
     /// Keyed by the nine labels and the arrival packed in one integer: FxHash, as std's
     /// default hashing is several times slower for it.
     cache: rustc_hash::FxHashMap<u128, u8>,
-    /// The cells [`Self::by_cell`] holds sets of.
-    cells: Option<u64>,
+    /// The cells [`Self::by_cell`] holds sets of, and their revision.
+    cells: Option<(u64, u64)>,
     /// Per node and arrival, the complement of its set (a set never holds all eight: not the
     /// cell entered from), 0 where not computed yet.
     by_cell: Vec<[u8; 8]>,
@@ -45,10 +45,26 @@ impl Neighbourhoods {
             self.cache.clear();
             self.table = Some(cells.table());
         }
-        if self.cells != Some(cells.id()) {
-            self.by_cell = bytemuck::zeroed_vec(cells.node_count());
-            self.cells = Some(cells.id());
+        let now = (cells.id(), cells.revision());
+        match self.cells {
+            Some(known) if known == now => {}
+            // The same cells, changed since: forget the sets around each change.
+            Some((id, revision))
+                if id == now.0
+                    && let Some(changes) = cells.changes_since(revision) =>
+            {
+                let stride = cells.stride() as usize;
+                for rect in changes {
+                    let around = rect.grown(1, cells.width(), cells.height());
+                    for y in around.y..around.y_end() {
+                        let row = (y as usize + 1) * stride + around.x as usize + 1;
+                        self.by_cell[row..row + around.width as usize].fill([0; 8]);
+                    }
+                }
+            }
+            _ => self.by_cell = bytemuck::zeroed_vec(cells.node_count()),
         }
+        self.cells = Some(now);
     }
 
     /// The directions in which `node` of `cells` leads on when entered by a move in direction

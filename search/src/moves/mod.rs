@@ -11,6 +11,7 @@ pub use check::{InvalidPath, check_path, is_move_allowed, path_length};
 
 use crate::costs::CostView;
 use crate::grid::{Cell, Grid, NodeId};
+use crate::rect::Rect;
 use std::f64::consts::SQRT_2;
 
 /// 4- or 8-connected moves.
@@ -67,42 +68,25 @@ pub struct Graph {
 
 impl Graph {
     pub fn new(grid: &Grid, rules: MoveRules) -> Self {
-        let stride = grid.stride() as i64;
-        let offsets = offsets(grid.stride());
-        let mut masks = vec![0u8; grid.node_count()];
-        for y in 0..grid.height() {
-            for x in 0..grid.width() {
-                let node = grid.node(Cell::new(x, y));
-                if !grid.is_passable_node(node) {
-                    continue;
-                }
-                // A move, and each side a diagonal passes, needs the terrain moved on.
-                let terrain = grid.terrain_node(node);
-                let free =
-                    |d: usize| grid.terrain_node((node as i64 + offsets[d]) as NodeId) == terrain;
-                let mut mask = 0u8;
-                for (d, &free_d) in [free(0), free(1), free(2), free(3)].iter().enumerate() {
-                    mask |= (free_d as u8) << d;
-                }
-                if rules.connectivity == Connectivity::Eight {
-                    for (i, &(a, b)) in DIAGONAL_SIDES.iter().enumerate() {
-                        let d = 4 + i;
-                        let sides = free(a) as u8 + free(b) as u8;
-                        let needed = if rules.corner_cutting { 1 } else { 2 };
-                        if free(d) && sides >= needed {
-                            mask |= 1 << d;
-                        }
-                    }
-                }
-                masks[node as usize] = mask;
-            }
-        }
-        debug_assert_eq!(stride * (grid.height() as i64 + 2), masks.len() as i64);
-        Self {
+        let mut graph = Self {
             width: grid.width(),
             height: grid.height(),
             rules,
-            masks,
+            masks: vec![0u8; grid.node_count()],
+        };
+        graph.update(grid, Rect::whole(grid.width(), grid.height()));
+        graph
+    }
+
+    /// Takes the moves of `grid` (of the graph's size) from the cells of `rect` and those
+    /// around them: a move needs its cells, and a diagonal its sides, so a change of the cells
+    /// in `rect` reaches the moves of the cells one step around.
+    pub fn update(&mut self, grid: &Grid, rect: Rect) {
+        let offsets = offsets(grid.stride());
+        let rules = self.rules;
+        for cell in rect.grown(1, self.width, self.height).cells() {
+            let node = grid.node(cell);
+            self.masks[node as usize] = mask_of(grid, node, rules, &offsets);
         }
     }
 
@@ -114,6 +98,32 @@ impl Graph {
     pub fn view(&self) -> GraphView<'_> {
         GraphView::new(self.width, self.height, &self.masks)
     }
+}
+
+/// The moves out of `node`: to the neighbours of its terrain, a diagonal only past sides of
+/// it as `rules` say (0 for a node that cannot be entered).
+fn mask_of(grid: &Grid, node: NodeId, rules: MoveRules, offsets: &[i64; 8]) -> u8 {
+    if !grid.is_passable_node(node) {
+        return 0;
+    }
+    // A move, and each side a diagonal passes, needs the terrain moved on.
+    let terrain = grid.terrain_node(node);
+    let free = |d: usize| grid.terrain_node((node as i64 + offsets[d]) as NodeId) == terrain;
+    let mut mask = 0u8;
+    for (d, &free_d) in [free(0), free(1), free(2), free(3)].iter().enumerate() {
+        mask |= (free_d as u8) << d;
+    }
+    if rules.connectivity == Connectivity::Eight {
+        for (i, &(a, b)) in DIAGONAL_SIDES.iter().enumerate() {
+            let d = 4 + i;
+            let sides = free(a) as u8 + free(b) as u8;
+            let needed = if rules.corner_cutting { 1 } else { 2 };
+            if free(d) && sides >= needed {
+                mask |= 1 << d;
+            }
+        }
+    }
+    mask
 }
 
 /// Borrowed search graph: what a search needs and nothing more, so that it can equally sit on

@@ -1,10 +1,12 @@
-//! Map patches while clients plan: every answer on the map version it names.
+//! Map patches while clients plan: every answer on the map version it names, on a map
+//! without costs and on one whose inflation costs each patch moves.
 
 mod common;
 
 use common::leftovers;
 use common::server::{Server, wall};
-use oracle::dijkstra;
+use oracle::{move_cost, weighted_dijkstra};
+use search::costs::factors;
 use search::{Cell, Grid, MoveRules};
 use std::collections::HashMap;
 use twinstar_client::{CellState, Client, MapPatch, Query, Status};
@@ -14,14 +16,51 @@ use twinstar_client::{CellState, Client, MapPatch, Query, Status};
 /// flat.
 #[test]
 fn map_patches_while_queries_run_are_planned_on_the_version_they_name() {
+    patches_while_planning("patches", &["--inline", "0"], None);
+}
+
+/// The same on costs: the server rebuilds the grown obstacles and the inflation around each
+/// patch, and every answer is the weighted optimum of its version's costs.
+#[test]
+fn patches_of_a_costmap_are_planned_on_the_costs_of_their_version() {
+    patches_while_planning(
+        "patch-costs",
+        &["--inline", "0", "--cost-weight", "2"],
+        Some(2.0),
+    );
+}
+
+/// What a server of cost weight `weight` plans on for `obstacles`: the map grown by the
+/// default robot's radius and nav2's inflation for it (the obstacles as they are without).
+fn planning_map(obstacles: &Grid, weight: Option<f64>) -> (Grid, Option<Vec<f64>>) {
+    let Some(weight) = weight else {
+        return (obstacles.clone(), None);
+    };
+    let robot = smoothing::robot::Robot::default();
+    let inflation = costmap::Inflation::nav2_defaults(robot.radius);
+    let layer = costmap::inflation_layer(obstacles, 0.05, &inflation).unwrap();
+    let table = factors(weight);
+    let factor = layer
+        .cells()
+        .iter()
+        .map(|&c| table[usize::from(c)])
+        .collect();
+    (
+        smoothing::clearance::inflate_for(obstacles, &robot),
+        Some(factor),
+    )
+}
+
+fn patches_while_planning(tag: &str, args: &[&str], weight: Option<f64>) {
     let base = maps::default_map::default_map();
-    let server = Server::start("patches", &["--inline", "0"]);
+    let server = Server::start(tag, args);
     // Patches stay within columns 20 to 43; the queries go between the sides of the map.
     let patches = patch_sequence(1000);
     let starts = [Cell::new(2, 2), Cell::new(2, 44)];
     let goals = [Cell::new(60, 38), Cell::new(60, 4)];
+    let (grown, _) = planning_map(&base, weight);
     for &cell in starts.iter().chain(&goals) {
-        assert!(base.is_passable(cell));
+        assert!(grown.is_passable(cell));
     }
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let planners: Vec<_> = (0..2)
@@ -65,22 +104,30 @@ fn map_patches_while_queries_run_are_planned_on_the_version_they_name() {
         apply(&mut next, patch, cells);
         maps.push(next);
     }
+    let mut planned: HashMap<u64, (Grid, Option<Vec<f64>>)> = HashMap::new();
     let mut distances: HashMap<(u64, Cell), Vec<f64>> = HashMap::new();
     let mut versions = std::collections::HashSet::new();
     let mut found = 0;
     for (start, goal, answer) in &answers {
         let v = answer.map_version;
         versions.insert(v);
-        let grid = &maps[v as usize];
-        let dist = distances
-            .entry((v, *start))
-            .or_insert_with(|| dijkstra(grid, MoveRules::default(), *start));
-        let best = dist[(goal.y * grid.width() + goal.x) as usize];
+        let (grid, factor) =
+            (planned.entry(v)).or_insert_with(|| planning_map(&maps[v as usize], weight));
+        let width = grid.width();
+        let dist = distances.entry((v, *start)).or_insert_with(|| {
+            let factor = |c: Cell| {
+                factor
+                    .as_ref()
+                    .map_or(1.0, |f| f[(c.y * width + c.x) as usize])
+            };
+            weighted_dijkstra(grid, MoveRules::default(), *start, move_cost(grid, factor))
+        });
+        let best = dist[(goal.y * width + goal.x) as usize];
         match answer.status {
             Status::Found => {
                 found += 1;
                 assert!(
-                    (answer.cost - best).abs() < 1e-9,
+                    (answer.cost - best).abs() < 1e-9 * best.max(1.0),
                     "version {v}: {} against {best}",
                     answer.cost
                 );

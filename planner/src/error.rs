@@ -34,17 +34,19 @@ pub fn check_same_size(old: &Grid, new: &Grid) -> Result<(), MapChange> {
     if (old.width(), old.height()) == (new.width(), new.height()) {
         Ok(())
     } else {
-        Err(MapChange {
+        Err(MapChange::Size {
             old: (old.width(), old.height()),
             new: (new.width(), new.height()),
         })
     }
 }
 
-/// A map replaced by one of another size.
+/// A change of the map a planner cannot take.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("a {}x{} map cannot replace the {}x{} one", new.0, new.1, old.0, old.1)]
-pub struct MapChange {
-    old: (u32, u32),
-    new: (u32, u32),
+pub enum MapChange {
+    #[error("a {}x{} map cannot replace the {}x{} one", new.0, new.1, old.0, old.1)]
+    Size { old: (u32, u32), new: (u32, u32) },
+    /// The planner weighs its moves by costs and the change brought none.
+    #[error("the map's moves are weighted by costs, and its change brought none")]
+    NoCosts,
 }

@@ -1,10 +1,10 @@
 //! One search in this process.
 
-use crate::error::check_same_size;
+use crate::error::{MapChange, check_same_size};
 use crate::{AnsweredBy, Explored, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::costs::{CostLayer, MoveCosts};
 use search::{
-    Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, Jpsw, JumpMaps, MoveRules, Search,
+    Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, Jpsw, JumpMaps, MoveRules, Rect, Search,
     astar_resume, astar_within, jpsw_resume, jpsw_within,
 };
 use std::time::Instant;
@@ -277,15 +277,26 @@ impl Planner for InProcessPlanner {
         self.plan_by(request, request.deadline(Instant::now()))
     }
 
-    fn replace_map(
+    fn update_map(
         &mut self,
-        grid: Grid,
-        engine: Engine,
-        costs: Option<(&CostLayer, f64)>,
+        grid: &Grid,
+        costs: Option<&CostLayer>,
+        changed: Rect,
     ) -> Result<(), PlanError> {
-        check_same_size(&self.grid, &grid)?;
-        *self = Self::new(grid, self.rules()).weighted_by(costs);
-        self.prepare(engine);
+        check_same_size(&self.grid, grid)?;
+        let costs = match &self.costs {
+            Some(_) => Some(costs.ok_or(MapChange::NoCosts)?),
+            None => None,
+        };
+        (self.grid).copy_rect(grid, changed, Cell::new(changed.x, changed.y));
+        if let (Some(moves), Some(layer)) = (&mut self.costs, costs) {
+            moves.update(&self.grid, layer, changed);
+        }
+        self.graph.update(&self.grid, changed);
+        let grid = &self.grid;
+        let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
+        let costs = self.costs.as_ref().map(MoveCosts::view);
+        self.jump_maps.update(changed, terrain, costs);
         Ok(())
     }
 }

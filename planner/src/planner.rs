@@ -2,7 +2,7 @@
 
 use crate::{PlanError, PlanOutcome, PlanRequest};
 use search::costs::CostLayer;
-use search::{Cell, Engine, Grid, MoveRules};
+use search::{Cell, Grid, MoveRules, Rect};
 use smoothing::Robot;
 use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
 use smoothing::pipeline::Outcome;
@@ -53,15 +53,15 @@ pub trait Planner {
         ))
     }
 
-    /// Plans on `grid`, of the same size as the map it replaces, from now on, its moves
-    /// weighted by `costs` when given (as they were or were not before: the layout of a
-    /// group's shared map does not change), prepared for queries with `engine`. Called
-    /// between queries (none is in flight).
-    fn replace_map(
+    /// Plans from now on on the map it plans on changed in `changed`: takes the cells of
+    /// `changed` from `grid` (of the same size) and, when its moves are weighted, their costs
+    /// from `costs`, and rebuilds what it derives from them (move tables, jump tables) only
+    /// where the change reaches. Called between queries (none is in flight).
+    fn update_map(
         &mut self,
-        grid: Grid,
-        engine: Engine,
-        costs: Option<(&CostLayer, f64)>,
+        grid: &Grid,
+        costs: Option<&CostLayer>,
+        changed: Rect,
     ) -> Result<(), PlanError>;
 
     /// Answers many queries, calling `done` with each request's index as its answer is

@@ -24,8 +24,8 @@
 //! ```
 
 use costmap::{Inflation, InflationError, inflation_of_distances, obstacle_distances};
-use search::Grid;
 use search::costs::CostLayer;
+use search::{Cell, Grid, Rect};
 use smoothing::Robot;
 
 /// Where a planner's traversal costs come from.
@@ -57,7 +57,7 @@ pub struct MapSpec {
 }
 
 /// What a planner plans on.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PlanningMap {
     /// The obstacles grown by the robot's radius (as they are without a robot).
     pub grid: Grid,
@@ -126,6 +126,52 @@ impl MapSpec {
         })
     }
 
+    /// How many cells a change of the obstacles reaches into the planning map: the robot's
+    /// radius (the obstacles it grows) and the inflation's (the costs), and a cell more.
+    pub fn reach(&self) -> u32 {
+        let robot = self.robot.map_or(0.0, |robot| robot.radius_cells());
+        let inflation = (self.costs.as_ref()).map_or(0.0, |costs| {
+            costs.sources.inflation.inflation_radius / self.resolution
+        });
+        // Both are checked finite and the map's sides bound what they reach.
+        robot
+            .max(inflation)
+            .ceil()
+            .min(f64::from(search::grid::MAX_SIDE)) as u32
+            + 1
+    }
+
+    /// Takes into `map` (this spec's map on the obstacles before) the change of `obstacles`
+    /// in `rect`: rebuilds the cells within [`Self::reach`] of it from the obstacles within
+    /// that of them (no obstacle further away grows into them or prices them), with
+    /// [`Self::build`] on that window. Returns the rectangle of `map` that was rebuilt.
+    pub fn patch(
+        &self,
+        obstacles: &Grid,
+        map: &mut PlanningMap,
+        rect: Rect,
+    ) -> Result<Rect, InflationError> {
+        let (width, height) = (obstacles.width(), obstacles.height());
+        let reach = self.reach();
+        let changed = rect.grown(reach, width, height);
+        let window = changed.grown(reach + 1, width, height);
+        let costs = self.costs.as_ref().map(|costs| Costs {
+            sources: CostSources {
+                inflation: costs.sources.inflation,
+                map_costs: (costs.sources.map_costs.as_ref()).map(|layer| layer.window(window)),
+            },
+            weight: costs.weight,
+        });
+        let spec = Self { costs, ..*self };
+        let part = spec.build(&obstacles.window(window))?;
+        let (inner, at) = (changed.within(window), Cell::new(changed.x, changed.y));
+        map.grid.copy_rect(&part.grid, inner, at);
+        if let (Some(layer), Some(part)) = (&mut map.costs, &part.costs) {
+            layer.copy_rect(part, inner, at);
+        }
+        Ok(changed)
+    }
+
     /// The weight the planner's moves give the costs (0 without costs).
     pub fn weight(&self) -> f64 {
         self.costs.as_ref().map_or(0.0, |costs| costs.weight)
@@ -140,6 +186,64 @@ impl PlanningMap {
             grid,
             costs: Some(costs),
             weight: Some(weight),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use search::random::random_grid;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 60, ..ProptestConfig::default() })]
+
+        /// After each change of obstacles in a rectangle, the patched map is the map built on
+        /// the changed obstacles: for a point and for robots, with and without costs (the
+        /// inflation's, raised to a map's own), on maps smaller and larger than the reach.
+        #[test]
+        fn a_patched_map_is_the_map_built_anew(
+            width in 1u32..90,
+            height in 1u32..90,
+            density in 0.0f64..0.2,
+            seed in any::<u64>(),
+            radius in prop_oneof![Just(None), (0.05f64..0.4).prop_map(Some)],
+            costs in prop_oneof![Just(None), (0.0f64..0.8, 0.5f64..20.0, any::<bool>()).prop_map(Some)],
+            changes in prop::collection::vec((any::<u32>(), any::<u32>(), 1u32..12, 1u32..12, 0.0f64..1.0, any::<u64>()), 1..5),
+        ) {
+            let resolution = 0.05;
+            let mut obstacles = random_grid(width, height, density, seed).unwrap();
+            let robot = radius.map(|radius| Robot { radius, resolution, ..Robot::default() });
+            let costs = costs.map(|(extra, cost_scaling_factor, own)| {
+                let inscribed_radius = radius.unwrap_or(0.1);
+                let map_costs = own.then(|| {
+                    let cells = (0..width * height).map(|i| (i.wrapping_mul(2_654_435_761) >> 7) as u8 % 200).collect();
+                    CostLayer::from_cells(width, height, cells).unwrap()
+                });
+                Costs {
+                    sources: CostSources {
+                        inflation: Inflation {
+                            inscribed_radius,
+                            inflation_radius: inscribed_radius + extra,
+                            cost_scaling_factor,
+                        },
+                        map_costs,
+                    },
+                    weight: 2.0,
+                }
+            });
+            let spec = MapSpec { robot, costs, resolution };
+            let mut map = spec.build(&obstacles).unwrap();
+            for (x, y, w, h, density, seed) in changes {
+                let (x, y) = (x % width, y % height);
+                let rect = Rect::new(x, y, w.min(width - x), h.min(height - y));
+                let noise = random_grid(rect.width, rect.height, density, seed).unwrap();
+                obstacles.copy_rect(&noise, Rect::whole(rect.width, rect.height), Cell::new(x, y));
+                let rebuilt = spec.patch(&obstacles, &mut map, rect).unwrap();
+                prop_assert_eq!(rebuilt, rect.grown(spec.reach(), width, height));
+                prop_assert_eq!(&map, &spec.build(&obstacles).unwrap());
+            }
         }
     }
 }

@@ -182,7 +182,7 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
                 Worker::new::<Forward>(pair, map, 0, Carry::default()),
                 Worker::new::<Backward>(pair, map, 0, Carry::default()),
             ];
-            sides.iter_mut().for_each(|w| w.prepare(case.engine));
+            sides.iter_mut().for_each(|w| w.take_map(case.engine, None));
             sides
         })
         .collect();

@@ -17,7 +17,7 @@ use coordinator::feed::{Feed, Next};
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use planner::Settings;
-use planner::planning_map::MapSpec;
+use planner::planning_map::{MapSpec, PlanningMap};
 use planner::{PlanError, PlanOutcome};
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
@@ -64,16 +64,16 @@ pub enum ServeError {
     Inflation(costmap::InflationError),
 }
 
-/// Serves `planner`, whose map was made from `obstacles` (of which `unknown` says which
+/// Serves `planner`, whose map `map` was made from `obstacles` (of which `unknown` says which
 /// cells are of unknown occupancy, when the map says) lying at `frame` by the options'
-/// [`MapSpec`], with the traversal `costs` it made when it has costs, until
-/// Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every request taken is
-/// answered, a failure with its reason.
+/// [`MapSpec`], until Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every
+/// request taken is answered, a failure with its reason. A patch rebuilds only the part of
+/// the map it reaches, here and in the planner.
 pub fn serve(
     planner: &mut dyn Serve,
     mut obstacles: Grid,
     mut unknown: Option<Vec<bool>>,
-    mut costs: Option<CostLayer>,
+    mut map: PlanningMap,
     frame: MapFrame,
     options: &ServeOptions,
 ) -> Result<Served, ServeError> {
@@ -102,7 +102,7 @@ pub fn serve(
             frame: &frame,
             obstacles: &obstacles,
             unknown: unknown.as_deref(),
-            costs: costs.as_ref(),
+            costs: map.costs.as_ref(),
             options,
             map_version: status.map_version,
             in_flight: HashMap::new(),
@@ -136,14 +136,11 @@ pub fn serve(
         )?;
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
-        if taken.applied > 0 {
-            let map = options
-                .spec
-                .build(&obstacles)
-                .map_err(ServeError::Inflation)?;
-            let weighted = map.costs.as_ref().zip(map.weight);
-            planner.replace_map(map.grid, options.defaults.engine, weighted)?;
-            costs = map.costs;
+        if let Some(rect) = taken.changed {
+            let spec = &options.spec;
+            let changed =
+                (spec.patch(&obstacles, &mut map, rect)).map_err(ServeError::Inflation)?;
+            planner.update_map(&map.grid, map.costs.as_ref(), changed)?;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {

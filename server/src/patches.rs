@@ -2,7 +2,7 @@
 //! patch is applied whole or refused whole, with its reason in the server's status.
 
 use super::ports::ServicePorts;
-use search::{Cell, Grid};
+use search::{Cell, Grid, Rect};
 use transport::ipc_err;
 use twinstar_api::{CellState, IpcError, MapPatch, PatchAck, ServerStatus};
 
@@ -21,6 +21,8 @@ pub struct Taken {
     pub applied: u64,
     pub refused: u64,
     pub acks: Vec<PatchAck>,
+    /// The rectangle holding every applied patch.
+    pub changed: Option<Rect>,
 }
 
 /// Applies every waiting patch to `grid` in arrival order, recording each in `status`; the
@@ -41,6 +43,8 @@ pub fn take(
         let ack = match check(&patch, sample.payload(), grid, status.map_version) {
             Ok(()) => {
                 apply(&patch, sample.payload(), grid, unknown.as_deref_mut());
+                let rect = Rect::new(patch.x, patch.y, patch.width, patch.height);
+                taken.changed = Some(taken.changed.map_or(rect, |held| held.union(rect)));
                 status.map_version = patch.version;
                 status.patches_applied += 1;
                 taken.applied += 1;

@@ -95,14 +95,37 @@ pub struct MapHeader {
     /// jump point maps or tables for every terrain as the map arrives.
     pub engine: u32,
     /// 1 when moves are weighted by traversal costs ([`search::costs`]): the payload then
-    /// ends with each node's cost, each cost weighs its [`MapHeader::factors`], and every
-    /// query runs A*.
+    /// ends with each node's cost, each cost weighs its [`MapHeader::factors`], and jump
+    /// point search runs weighted ([`Engine::resolve`]).
     pub weighted: u32,
     /// Counts the maps the group has had, from 0: a start command names the version its
     /// query is for, and a worker on an older one takes the newer map first.
     pub version: u64,
+    /// This map differs from every version since `changed_since` only in the cells of the
+    /// rectangle [`MapHeader::changed`], so that a worker built on one of them rebuilds only
+    /// what the change reaches; [`NO_VERSION`] when it may differ anywhere.
+    pub changed_since: u64,
+    /// The changed rectangle: its first column and row, its width and its height.
+    pub changed: [u32; 4],
     /// The factor of each cost when weighted: from a weight, or a weighted map's table.
     pub factors: search::costs::Factors,
+}
+
+/// No map version ([`MapHeader::changed_since`]).
+pub const NO_VERSION: u64 = u64::MAX;
+
+impl MapHeader {
+    /// The rectangle changed since [`MapHeader::changed_since`], if it names a version and
+    /// the rectangle is on the map (it comes from another process).
+    pub fn change(&self) -> Option<(u64, search::Rect)> {
+        let [x, y, width, height] = self.changed;
+        let on_map = width > 0
+            && height > 0
+            && x.checked_add(width).is_some_and(|end| end <= self.width)
+            && y.checked_add(height).is_some_and(|end| end <= self.height);
+        (self.changed_since != NO_VERSION && on_map)
+            .then(|| (self.changed_since, search::Rect::new(x, y, width, height)))
+    }
 }
 
 impl Default for MapHeader {
@@ -113,6 +136,8 @@ impl Default for MapHeader {
             engine: 0,
             weighted: 0,
             version: 0,
+            changed_since: NO_VERSION,
+            changed: [0; 4],
             factors: [1.0; search::costs::MAX_COST as usize + 1],
         }
     }

@@ -118,7 +118,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let weighted = map.costs.as_ref().zip(map.weight);
     let mut planner = args
         .search
-        .planner_on_costs(map.grid, Queries::Many, weighted)?;
+        .planner_on_costs(map.grid.clone(), Queries::Many, weighted)?;
     let mut settings = args.search.settings(Queries::Many)?;
     // A server answers many clients: none of them may hold it for long unless told.
     settings.time_limit.get_or_insert(DEFAULT_MAX_PLANNING_TIME);
@@ -129,14 +129,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             pairs: planner.pairs() as u32,
             spec,
         };
-        let served = server::serve(
-            &mut *planner,
-            obstacles,
-            unknown,
-            map.costs,
-            frame,
-            &options,
-        )?;
+        let served = server::serve(&mut *planner, obstacles, unknown, map, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         // It serves until Ctrl-C or SIGTERM, and says so as `serve` on its input does.
         return Ok(Exit::Interrupted);

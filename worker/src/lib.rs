@@ -104,7 +104,7 @@ fn serve<D: Direction>(args: &WorkerArgs, child: Child) -> Result<(), WorkerErro
         let engine =
             Engine::from_code(header.engine).ok_or(WorkerError::MapEngine(header.engine))?;
         let mut worker = Worker::new::<D>(args.pair, shared, header.version, carry);
-        worker.prepare(engine);
+        worker.take_map(engine, header.change());
         carry = loop {
             if SignalHandler::termination_requested() {
                 return Ok(());

@@ -26,13 +26,13 @@ pub use children::WorkerExit;
 pub use error::{GroupError, PairFault};
 use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::{PairSlot, Starting};
-use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner, check_same_size};
+use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use ports::Ports;
 pub use protocol::ProtocolError;
 use query::Pending;
 use router::Router;
 use search::costs::CostLayer;
-use search::{Cell, Engine, Grid, Heuristic, MoveRules};
+use search::{Cell, Engine, Grid, Heuristic, MoveRules, Rect};
 use shared::*;
 use smoothing::pipeline::Outcome;
 use smoothing::robot::Robot;
@@ -53,6 +53,8 @@ const NEWS_SPIN: Duration = Duration::from_micros(50);
 pub const DEFAULT_INLINE: u64 = 64;
 /// Expansions per batch when not given: measured (ARCHITECTURE.md, "Batch size").
 pub const DEFAULT_BATCH: u32 = 1024;
+/// Changes of the map a new version describes at most ([`MapHeader::changed`]).
+const CHANGES_SHARED: usize = 16;
 
 /// Whether Ctrl-C or SIGTERM has arrived since the last check. Once a group has started,
 /// iceoryx2's handler catches both signals, so long work outside the group's own waits (for
@@ -111,6 +113,11 @@ pub struct GroupPlanner {
     next_query: u64,
     /// The map queries are planned on ([`MapHeader::version`]).
     map_version: u64,
+    /// The engine the coordinator and the workers prepare the map for.
+    engine: Engine,
+    /// The versions of the last changes of the map and the rectangle each changed, the
+    /// latest last ([`MapHeader::changed`]).
+    changes: VecDeque<(u64, Rect)>,
     /// Set after a group error: every later query fails with it.
     broken: Option<GroupError>,
     /// The tracker, once a path has been smoothed.
@@ -151,6 +158,7 @@ impl GroupPlanner {
         let map_len = layers * local.graph().view().masks().len();
         let ports = Ports::create(&node, pairs, map_len)?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
+        let engine = engine.resolve(local.rules(), Heuristic::Octile, local.costs().is_some());
         let mut planner = Self {
             local,
             options: GroupOptions { pairs, ..options },
@@ -165,6 +173,8 @@ impl GroupPlanner {
             turns: Turns::default(),
             next_query: 0,
             map_version: 0,
+            engine,
+            changes: VecDeque::new(),
             broken: None,
             tracker: None,
             ports,
@@ -174,22 +184,29 @@ impl GroupPlanner {
             supervised: Instant::now(),
         };
         planner.await_workers()?;
-        planner.share_map(engine)?;
+        planner.share_map()?;
+        planner.local.prepare(planner.engine);
         Ok(planner)
     }
 
-    /// Sends the coordinator's map to every worker, which prepares it for `engine` (as the
-    /// coordinator does meanwhile): the move table, then the terrain of every node.
-    fn share_map(&mut self, engine: Engine) -> Result<(), GroupError> {
+    /// Sends the coordinator's map to every worker, which prepares it for the group's engine
+    /// or, when it has one of the versions the latest changes began from, rebuilds what they
+    /// reach: the move table, then the terrain of every node, then any costs.
+    fn share_map(&mut self) -> Result<(), GroupError> {
         let costs = self.local.costs();
-        let engine = engine.resolve(self.local.rules(), Heuristic::Octile, costs.is_some());
         let grid = self.local.grid();
+        let (changed_since, changed) = match self.recent_change() {
+            Some((since, rect)) => (since, [rect.x, rect.y, rect.width, rect.height]),
+            None => (NO_VERSION, [0; 4]),
+        };
         let header = MapHeader {
             width: grid.width(),
             height: grid.height(),
-            engine: engine.code(),
+            engine: self.engine.code(),
             version: self.map_version,
             weighted: u32::from(costs.is_some()),
+            changed_since,
+            changed,
             factors: costs.map_or(MapHeader::default().factors, |costs| *costs.factors()),
         };
         let mut map = self.local.graph().view().masks().to_vec();
@@ -198,8 +215,24 @@ impl GroupPlanner {
             map.extend_from_slice(costs.per_node());
         }
         self.ports.map.send_slice(header, &map)?;
-        self.local.prepare(engine);
         Ok(())
+    }
+
+    /// The version before the oldest of the latest changes and the rectangle holding them
+    /// all: as many changes as keep it to an eighth of the map, so that a worker a few
+    /// versions behind still rebuilds little.
+    fn recent_change(&self) -> Option<(u64, Rect)> {
+        let grid = self.local.grid();
+        let most = u64::from(grid.width()) * u64::from(grid.height()) / 8;
+        let mut held: Option<(u64, Rect)> = None;
+        for &(version, rect) in self.changes.iter().rev() {
+            let union = held.map_or(rect, |(_, held)| held.union(rect));
+            if u64::from(union.width) * u64::from(union.height) > most && held.is_some() {
+                break;
+            }
+            held = Some((version - 1, union));
+        }
+        held
     }
 
     pub fn group_id(&self) -> &GroupId {
@@ -299,30 +332,27 @@ impl Planner for GroupPlanner {
     }
 
     /// The workers take the new map between two queries, in place: each finds the new version
-    /// in its next start command and maps the new sample before it starts.
-    fn replace_map(
+    /// in its next start command and maps the new sample before it starts, rebuilding what
+    /// the changes since its own map reach.
+    fn update_map(
         &mut self,
-        grid: Grid,
-        engine: Engine,
-        costs: Option<(&CostLayer, f64)>,
+        grid: &Grid,
+        costs: Option<&CostLayer>,
+        changed: Rect,
     ) -> Result<(), PlanError> {
         assert!(
             self.nothing_in_flight(),
             "the map changes only between queries"
         );
-        check_same_size(self.local.grid(), &grid)?;
+        self.local.update_map(grid, costs, changed)?;
         self.unless_broken(|group| {
-            // Weighted or not as the planner decides it (a weight of 0 weighs nothing).
-            let local = InProcessPlanner::new(grid, group.local.rules()).weighted_by(costs);
-            assert_eq!(
-                local.costs().is_some(),
-                group.local.costs().is_some(),
-                "the shared map keeps its layout"
-            );
-            group.local = local;
             group.map_version += 1;
+            if group.changes.len() == CHANGES_SHARED {
+                group.changes.pop_front();
+            }
+            group.changes.push_back((group.map_version, changed));
             // The tracker takes the new terrain with the next path to smooth.
-            group.share_map(engine)
+            group.share_map()
         })
     }
 }

@@ -17,7 +17,7 @@ mod tests;
 
 use search::grid::Terrain;
 use search::meeting::{Connection, Mirror};
-use search::{Cell, Engine, NodeId, SearchSpec};
+use search::{Cell, Engine, NodeId, Rect, SearchSpec};
 use searcher::Searcher;
 pub use searcher::SharedMap;
 use shared::*;
@@ -70,6 +70,8 @@ pub struct Carry {
     early: Vec<(BatchHeader, Vec<ClosedNode>)>,
     /// The start command that named the newer map, to run first.
     start: Option<Command>,
+    /// The search and the version of the map it was built on ([`Worker::take_map`]).
+    search: Option<(u64, Searcher)>,
 }
 
 impl Carry {
@@ -142,6 +144,8 @@ pub struct Worker<'map> {
     /// The map's version ([`MapHeader::version`]).
     map_version: u64,
     search: Searcher,
+    /// The map version the search was built on ([`Worker::take_map`]).
+    built_on: Option<u64>,
     mirror: Mirror,
     job: Option<Running>,
     /// The last query started (queries arrive in increasing order).
@@ -158,20 +162,23 @@ pub struct Worker<'map> {
 }
 
 impl<'map> Worker<'map> {
-    /// A worker on `map` of `map_version`, going on from `carry`.
+    /// A worker on `map` of `map_version`, going on from `carry`; its search takes the map
+    /// in [`Worker::take_map`].
     pub fn new<D: Direction>(
         pair: u32,
         map: SharedMap<'map>,
         map_version: u64,
         carry: Carry,
     ) -> Self {
+        let (built_on, search) = carry.search.unzip();
         Self {
             side: D::SIDE,
             ends: D::root_and_target,
             pair,
             map,
             map_version,
-            search: Searcher::default(),
+            search: search.unwrap_or_default(),
+            built_on,
             mirror: Mirror::default(),
             job: None,
             last_query: carry.last_query,
@@ -183,9 +190,20 @@ impl<'map> Worker<'map> {
         }
     }
 
-    /// Builds what queries with `engine` need, before the first one arrives.
-    pub fn prepare(&mut self, engine: Engine) {
-        self.search.prepare(self.map, engine);
+    /// Builds what queries with `engine` need, before the first one arrives: only what
+    /// `change` reaches (a rectangle changed since a version, [`shared::MapHeader::change`])
+    /// when the search was built on a map of that version or later, else everything.
+    pub fn take_map(&mut self, engine: Engine, change: Option<(u64, Rect)>) {
+        match (self.built_on, change) {
+            (Some(built), Some((since, rect))) if (since..self.map_version).contains(&built) => {
+                self.search.update(self.map, rect)
+            }
+            _ => {
+                self.search = Searcher::default();
+                self.search.prepare(self.map, engine);
+            }
+        }
+        self.built_on = Some(self.map_version);
     }
 
     /// What the next worker needs: no query runs between two maps.
@@ -194,6 +212,7 @@ impl<'map> Worker<'map> {
             last_query: self.last_query,
             early: self.early,
             start: self.start,
+            search: self.built_on.map(|built| (built, self.search)),
         }
     }
 

@@ -3,7 +3,7 @@
 //! not depend on the engine.
 
 use search::{
-    Cell, Engine, GraphView, Jps, Jpsw, JumpMaps, NodeId, Pruning, Search, SearchSpec, Status,
+    Cell, Engine, GraphView, Jps, Jpsw, JumpMaps, NodeId, Pruning, Rect, Search, SearchSpec, Status,
 };
 
 /// The shared map as a worker sees it: the move table, and the terrain of every node (for
@@ -40,6 +40,13 @@ impl Searcher {
         let (width, height) = (map.graph.width(), map.graph.height());
         let terrain = |x, y| map.terrain_code(x, y);
         (self.jump_maps).prepare(engine, width, height, terrain, map.graph.costs());
+    }
+
+    /// Takes the cells of `rect` from `map` (the map it was built on, changed there) into
+    /// what it built, rebuilding only what the change reaches.
+    pub fn update(&mut self, map: SharedMap<'_>, rect: Rect) {
+        let terrain = |x, y| map.terrain_code(x, y);
+        self.jump_maps.update(rect, terrain, map.graph.costs());
     }
 
     /// Starts a query with `engine` (one that applies: the coordinator resolved it).

@@ -43,6 +43,21 @@ fn cost_bench_measures_what_costs_buy_on_the_warehouse() {
     let smoothing = &weighted["smoothing"];
     assert!(get(smoothing, "cost_ratio") < 1.5, "{smoothing}");
     assert!(get(smoothing, "cost_ratio_unchecked") > 2.0 * get(smoothing, "cost_ratio"));
+    // Patches of 8 x 8 and 100 x 100 cells (at most the map's 240 rows) at both weights, each
+    // size's first ones also built anew and found equal (or the run fails).
+    let patches = warehouse["patches"].as_array().unwrap();
+    let sizes: Vec<(f64, u64)> = (patches.iter())
+        .map(|row| (get(row, "weight"), row["side"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(sizes, [(0.0, 8), (0.0, 100), (2.0, 8), (2.0, 100)]);
+    for row in patches {
+        assert_eq!(row["patches"].as_u64(), Some(20), "{row}");
+        assert!(
+            get(row, "mean_us") > 0.0 && get(row, "max_us") >= get(row, "mean_us"),
+            "{row}"
+        );
+        assert!(get(row, "rebuild_mean_us") > 0.0, "{row}");
+    }
 }
 
 #[test]

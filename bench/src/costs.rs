@@ -12,6 +12,7 @@ use search::{Cell, Engine, Grid, MoveRules, Path};
 use smoothing::costs::CostAware;
 use smoothing::robot::Robot;
 
+use crate::patch_times::{self, PatchRow, PatchSetup};
 use planner::Settings;
 
 /// A map to measure: its obstacles (at `resolution` metres a cell) and queries in cells.
@@ -36,7 +37,12 @@ pub struct CostSetup {
     pub settings: Settings,
     /// The tolerance of the smoothing's cost-aware shortcuts ([`CostAware`]).
     pub shortcut_tolerance: f64,
+    /// Patches of each of [`PATCH_SIDES`] timed at every weight (0: none).
+    pub patches: usize,
 }
+
+/// The sides of the square patches timed, cells.
+pub const PATCH_SIDES: [u32; 2] = [8, 100];
 
 /// One weight's paths on one map.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -92,6 +98,8 @@ pub struct CostReport {
     pub robot_fits: usize,
     pub measured: usize,
     pub rows: Vec<WeightRow>,
+    /// What patches cost, per weight and size.
+    pub patches: Vec<PatchRow>,
 }
 
 /// Why a map could not be measured.
@@ -118,6 +126,28 @@ pub enum CostBenchError {
         engine: Engine,
         found: f64,
         astar: f64,
+    },
+    #[error("{map}: patch {patch} of {side} x {side} cells made another map than a rebuild")]
+    PatchDiffers {
+        map: String,
+        side: u32,
+        patch: usize,
+    },
+    #[error("{map}: a patch")]
+    Patch {
+        map: String,
+        #[source]
+        source: PlanError,
+    },
+    #[error(
+        "{map}: query {start} to {goal} costs {found} after patches and {expected} on a new planner"
+    )]
+    PatchedAnswer {
+        map: String,
+        start: Cell,
+        goal: Cell,
+        found: f64,
+        expected: f64,
     },
     #[error(
         "{map}: query {start} to {goal} has a path at weight {found} and none at weight {missing}"
@@ -246,7 +276,22 @@ pub fn run(case: &CostCase, setup: &CostSetup) -> Result<CostReport, CostBenchEr
             weight_row(weight, paths, &figures[0], timing, smoothing)
         })
         .collect();
+    let mut patches = Vec::new();
+    for &weight in setup.weights.iter().filter(|_| setup.patches > 0) {
+        let patch_setup = PatchSetup {
+            map: &case.name,
+            obstacles: &case.obstacles,
+            spec: &spec,
+            weight,
+            settings: setup.settings,
+            queries: &fitting,
+        };
+        for side in PATCH_SIDES {
+            patches.push(patch_times::measure(&patch_setup, side, setup.patches)?);
+        }
+    }
     Ok(CostReport {
+        patches,
         name: case.name.clone(),
         width: case.obstacles.width(),
         height: case.obstacles.height(),
@@ -426,6 +471,7 @@ mod tests {
                 time_limit: None,
             },
             shortcut_tolerance: 0.1,
+            patches: 0,
         };
         let report = run(&corridor(), &setup).unwrap();
         // The second query starts inside the robot's radius of the wall.

@@ -9,6 +9,7 @@ use std::time::Instant;
 pub mod costs;
 mod judge;
 pub mod paper_table;
+pub mod patch_times;
 pub mod smooth;
 
 pub use judge::{Optima, Verdict, judge};

@@ -173,7 +173,7 @@ fn simulate(case: &Case, rng: &mut ChaCha8Rng) -> Result<Vec<Option<f64>>, Strin
     let terrain = case.grid.padded_terrain_codes();
     let map = SharedMap {
         graph: graph.view(),
-        terrain: &terrain,
+        terrain,
     };
     let now = Instant::now();
     let mut workers: Vec<[Worker<'_>; 2]> = (0..case.pairs as u32)

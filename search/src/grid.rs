@@ -42,7 +42,7 @@ pub type NodeId = u32;
 /// Moving AI rule: water (`W`) and trees (`T`) can be crossed from the same terrain but not
 /// entered from ground, so for a robot on ground they are obstacles, while a scenario that
 /// starts in water stays in water.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, bytemuck::NoUninit)]
 #[repr(u8)]
 pub enum Terrain {
     #[default]
@@ -218,8 +218,8 @@ impl Grid {
     }
 
     /// The terrain code of every node of the padded array, border included.
-    pub fn padded_terrain_codes(&self) -> Vec<u8> {
-        self.terrain.iter().map(|t| t.code()).collect()
+    pub fn padded_terrain_codes(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.terrain)
     }
 
     /// The grid whose terrain codes, row by row, are `codes`; `None` when the size or a code

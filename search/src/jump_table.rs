@@ -66,15 +66,14 @@ impl JumpTable {
             free,
             labels: vec![[0; 8]; cells],
         };
-        let whole = Rect::whole(width, height);
-        table.fill_straight::<1, 0>(whole, None);
-        table.fill_straight::<-1, 0>(whole, None);
-        table.fill_straight::<0, 1>(whole, None);
-        table.fill_straight::<0, -1>(whole, None);
-        table.fill_diagonal::<1, 1>();
-        table.fill_diagonal::<1, -1>();
-        table.fill_diagonal::<-1, 1>();
-        table.fill_diagonal::<-1, -1>();
+        table.fill::<1, 0>(Self::straight_label::<1, 0>);
+        table.fill::<-1, 0>(Self::straight_label::<-1, 0>);
+        table.fill::<0, 1>(Self::straight_label::<0, 1>);
+        table.fill::<0, -1>(Self::straight_label::<0, -1>);
+        table.fill::<1, 1>(Self::diagonal_label::<1, 1>);
+        table.fill::<1, -1>(Self::diagonal_label::<1, -1>);
+        table.fill::<-1, 1>(Self::diagonal_label::<-1, 1>);
+        table.fill::<-1, -1>(Self::diagonal_label::<-1, -1>);
         table
     }
 
@@ -97,62 +96,38 @@ impl JumpTable {
     }
 
     /// Takes the cells of `map` (the map the table was made from, changed since in `rect`)
-    /// and rebuilds the labels the change reaches: the straight labels of the rows and columns
-    /// through it (a straight scan crosses its whole line), and the diagonal labels of cells
-    /// whose rays pass a cell whose straight scans now end differently, followed back along
-    /// each ray until a label comes out as it was.
+    /// and rebuilds the labels the change reaches: those of the cells beside it, and from each
+    /// of these back along the direction (a scan that reaches it starts there) while labels
+    /// change; for a diagonal also from each cell whose straight scans now end at a jump
+    /// point where they did not, or the other way round.
     pub fn update(&mut self, map: &JumpMap, rect: Rect) {
         for cell in rect.cells() {
             let i = self.index(cell.x, cell.y);
             self.free[i] = u8::from(map.is_free(cell.x, cell.y));
         }
-        let (width, height) = (self.width, self.height);
-        let around = rect.grown(1, width, height);
-        let rows = Rect::new(0, around.y, width, around.height);
-        let columns = Rect::new(around.x, 0, around.width, height);
-        let [mut east, mut west, mut south, mut north] = Default::default();
-        self.fill_straight::<1, 0>(rows, Some(&mut east));
-        self.fill_straight::<-1, 0>(rows, Some(&mut west));
-        self.fill_straight::<0, 1>(columns, Some(&mut south));
-        self.fill_straight::<0, -1>(columns, Some(&mut north));
+        let around = rect.grown(1, self.width, self.height);
         let local: Vec<usize> = around.cells().map(|c| self.index(c.x, c.y)).collect();
+        let [mut east, mut west, mut south, mut north] = Default::default();
+        self.follow::<1, 0>(&local, &[], Self::straight_label::<1, 0>, Some(&mut east));
+        self.follow::<-1, 0>(&local, &[], Self::straight_label::<-1, 0>, Some(&mut west));
+        self.follow::<0, 1>(&local, &[], Self::straight_label::<0, 1>, Some(&mut south));
+        self.follow::<0, -1>(&local, &[], Self::straight_label::<0, -1>, Some(&mut north));
         self.follow_diagonal::<1, 1>(&local, [&east, &south]);
         self.follow_diagonal::<1, -1>(&local, [&east, &north]);
         self.follow_diagonal::<-1, 1>(&local, [&west, &south]);
         self.follow_diagonal::<-1, -1>(&local, [&west, &north]);
     }
 
-    /// Visits the cells of `rect` each after the cell one step along `(DX, DY)` from it, so
-    /// that a label can be built from its neighbour's, and sets the label `label` gives for a
-    /// free cell's padded index (0 for a blocked one). Adds to `turned`, when given, the cells
-    /// whose label now ends at a jump point where it did not, or the other way round.
-    fn fill<const DX: i32, const DY: i32>(
-        &mut self,
-        rect: Rect,
-        label: impl Fn(&Self, usize) -> u16,
-        mut turned: Option<&mut Vec<usize>>,
-    ) {
-        for row in 0..rect.height {
-            let y = if DY > 0 {
-                rect.y_end() - 1 - row
-            } else {
-                rect.y + row
-            };
-            for column in 0..rect.width {
-                let x = if DX > 0 {
-                    rect.x_end() - 1 - column
-                } else {
-                    rect.x + column
-                };
+    /// Visits every cell of the map after the cell one step along `(DX, DY)` from it, so that
+    /// a label can be built from its neighbour's, and sets the label `label` gives.
+    fn fill<const DX: i32, const DY: i32>(&mut self, label: impl Fn(&Self, usize) -> u16) {
+        let (width, height) = (self.width, self.height);
+        for row in 0..height {
+            let y = if DY > 0 { height - 1 - row } else { row };
+            for column in 0..width {
+                let x = if DX > 0 { width - 1 - column } else { column };
                 let i = self.index(x, y);
-                let value = if self.free[i] != 0 { label(self, i) } else { 0 };
-                let slot = &mut self.labels[i][direction(DX, DY)];
-                if (*slot ^ value) & LOOK != 0
-                    && let Some(turned) = turned.as_deref_mut()
-                {
-                    turned.push(i);
-                }
-                *slot = value;
+                self.labels[i][direction(DX, DY)] = label(self, i);
             }
         }
     }
@@ -162,37 +137,28 @@ impl JumpTable {
         self.free[i.wrapping_add_signed(offset)] != 0
     }
 
-    /// The rule of [`crate::bitgrid`]'s scans, a cell at a time: the scan stops before a
-    /// blocked cell, or at a cell beside which a free cell follows a blocked one. `rect` holds
-    /// whole lines along the direction.
-    fn fill_straight<const DX: i32, const DY: i32>(
-        &mut self,
-        rect: Rect,
-        turned: Option<&mut Vec<usize>>,
-    ) {
+    /// The straight label of the cell at `i`, by the rule of [`crate::bitgrid`]'s scans a
+    /// cell at a time: the scan stops before a blocked cell, or at a cell beside which a free
+    /// cell follows a blocked one (0 for a blocked cell).
+    #[inline(always)]
+    fn straight_label<const DX: i32, const DY: i32>(&self, i: usize) -> u16 {
         let ahead = self.offset(DX, DY);
         let sides = if DY == 0 {
             [self.offset(0, -1), self.offset(0, 1)]
         } else {
             [self.offset(-1, 0), self.offset(1, 0)]
         };
-        self.fill::<DX, DY>(
-            rect,
-            |table, i| {
-                if !table.free_at(i, ahead) {
-                    return 0;
-                }
-                let forced = sides
-                    .iter()
-                    .any(|&side| table.free_at(i, ahead + side) && !table.free_at(i, side));
-                if forced {
-                    LOOK | 1
-                } else {
-                    table.labels[i.wrapping_add_signed(ahead)][direction(DX, DY)] + 1
-                }
-            },
-            turned,
-        );
+        if self.free[i] == 0 || !self.free_at(i, ahead) {
+            return 0;
+        }
+        let forced = sides
+            .iter()
+            .any(|&side| self.free_at(i, ahead + side) && !self.free_at(i, side));
+        if forced {
+            LOOK | 1
+        } else {
+            self.labels[i.wrapping_add_signed(ahead)][direction(DX, DY)] + 1
+        }
     }
 
     /// The diagonal label of the cell at `i`: the ray goes while the diagonal move is allowed
@@ -216,45 +182,59 @@ impl JumpTable {
         }
     }
 
-    fn fill_diagonal<const DX: i32, const DY: i32>(&mut self) {
-        let whole = Rect::whole(self.width, self.height);
-        self.fill::<DX, DY>(whole, |table, i| table.diagonal_label::<DX, DY>(i), None);
+    /// Rebuilds the `(DX, DY)` labels that depend on the cells at `local` (in index order)
+    /// and at `more`: each seed's, and from it back against the direction while labels
+    /// change. A label depends on its cell's neighbourhood and on the next cell's label only,
+    /// so a walk that meets a label that comes out as it was leaves the rest right, in any
+    /// order of seeds; taking `local` the far end first saves walks. `turned`, when given,
+    /// gets the cells whose label now ends at a jump point where it did not, or the other way
+    /// round.
+    fn follow<const DX: i32, const DY: i32>(
+        &mut self,
+        local: &[usize],
+        more: &[usize],
+        label: impl Fn(&Self, usize) -> u16,
+        mut turned: Option<&mut Vec<usize>>,
+    ) {
+        let ahead = self.offset(DX, DY);
+        // The neighbour a label is built from has the larger index when `ahead` is positive.
+        let ordered: &mut dyn Iterator<Item = &usize> = match ahead > 0 {
+            true => &mut local.iter().rev(),
+            false => &mut local.iter(),
+        };
+        let last = self.free.len();
+        for &seed in ordered.chain(more) {
+            let mut i = seed;
+            while i < last {
+                let value = label(self, i);
+                let slot = &mut self.labels[i][direction(DX, DY)];
+                let old = std::mem::replace(slot, value);
+                if (old ^ value) & LOOK != 0
+                    && let Some(turned) = turned.as_deref_mut()
+                {
+                    turned.push(i);
+                }
+                if old == value {
+                    break;
+                }
+                i = i.wrapping_add_signed(-ahead);
+            }
+        }
     }
 
-    /// Rebuilds the `(DX, DY)` labels that depend on the cells at `local` (changed themselves
-    /// or beside a change) or on the straight scans of the cells in `turned` (which end at a
-    /// jump point where they did not, or the other way round): from each such cell back along
-    /// its ray while labels change. Cells are taken the ray's far end first, so that a label
-    /// is rebuilt from its neighbour's final one.
+    /// [`Self::follow`] for a diagonal, from the cells at `local` and from the cells whose
+    /// ray reaches a cell in `turned` (whose straight scans along the ray's components now
+    /// end differently) next.
     fn follow_diagonal<const DX: i32, const DY: i32>(
         &mut self,
         local: &[usize],
         turned: [&[usize]; 2],
     ) {
         let ahead = self.offset(DX, DY);
-        let mut seeds: Vec<usize> = local.to_vec();
-        let behind = turned.iter().flat_map(|cells| cells.iter());
-        seeds.extend(behind.map(|&i| i.wrapping_add_signed(-ahead)));
-        // Rows are ordered by index: the far end of a ray going down has the larger one.
-        seeds.sort_unstable();
-        seeds.dedup();
-        if DY > 0 {
-            seeds.reverse();
-        }
-        let last = self.free.len();
-        for seed in seeds {
-            let mut i = seed;
-            while i < last {
-                let value = self.diagonal_label::<DX, DY>(i);
-                let slot = &mut self.labels[i][direction(DX, DY)];
-                let same = *slot == value;
-                *slot = value;
-                if same {
-                    break;
-                }
-                i = i.wrapping_add_signed(-ahead);
-            }
-        }
+        let behind: Vec<usize> = (turned.iter().flat_map(|cells| cells.iter()))
+            .map(|&i| i.wrapping_add_signed(-ahead))
+            .collect();
+        self.follow::<DX, DY>(local, &behind, Self::diagonal_label::<DX, DY>, None);
     }
 }
 

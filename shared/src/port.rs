@@ -71,20 +71,40 @@ impl<T: Debug + ZeroCopySend + Copy + 'static, H: Debug + ZeroCopySend + Default
     /// Publishes `header` and `items` without waking anyone; returns how many subscribers
     /// got them.
     pub fn publish_slice(&self, header: H, items: &[T]) -> Result<usize, IpcError> {
+        self.publish_parts(header, &[items])
+    }
+
+    /// Publishes `header` and the items of `parts` one after another, written straight into
+    /// the message (a map of a few megabytes is not gathered in a buffer first).
+    pub fn publish_parts(&self, header: H, parts: &[&[T]]) -> Result<usize, IpcError> {
+        let len = parts.iter().map(|part| part.len()).sum();
         let mut sample = self
             .publisher
-            .loan_slice_uninit(items.len())
+            .loan_slice_uninit(len)
             .map_err(|e| self.failed("loan", e))?;
         *sample.user_header_mut() = header;
-        sample
-            .write_from_slice(items)
-            .send()
-            .map_err(|e| self.failed("send", e))
+        let mut rest = sample.payload_mut();
+        for part in parts {
+            let (here, after) = rest.split_at_mut(part.len());
+            for (slot, &item) in here.iter_mut().zip(part.iter()) {
+                slot.write(item);
+            }
+            rest = after;
+        }
+        // SAFETY: the parts' lengths add up to the payload's, and each was written above.
+        let sample = unsafe { sample.assume_init() };
+        sample.send().map_err(|e| self.failed("send", e))
     }
 
     /// Publishes, and wakes the receivers when any got it.
     pub fn send_slice(&self, header: H, items: &[T]) -> Result<usize, IpcError> {
         let delivered = self.publish_slice(header, items)?;
+        self.woken(delivered)
+    }
+
+    /// [`Self::publish_parts`], and wakes the receivers when any got it.
+    pub fn send_parts(&self, header: H, parts: &[&[T]]) -> Result<usize, IpcError> {
+        let delivered = self.publish_parts(header, parts)?;
         self.woken(delivered)
     }
 }

@@ -54,6 +54,12 @@ pub struct CostBenchArgs {
           help = SHORTCUT_TOLERANCE.help("How much more than the cells it replaces a smoothing shortcut may cost, a fraction"),
           value_parser = |s: &str| SHORTCUT_TOLERANCE.parse(s))]
     shortcut_tolerance: f64,
+    /// Patches timed on every map at every weight, of each size (8 x 8 and 100 x 100 cells,
+    /// at most the map): in place against a rebuild of the map and the planner (0 to 1,000;
+    /// 0 times none).
+    #[arg(long, value_name = "N", default_value_t = 20,
+          value_parser = clap::value_parser!(u32).range(0..=1000))]
+    patches: u32,
     /// Print the reports as JSON.
     #[arg(long)]
     json: bool,
@@ -111,6 +117,7 @@ pub fn run(args: CostBenchArgs) -> anyhow::Result<Exit> {
             time_limit: None,
         },
         shortcut_tolerance: args.shortcut_tolerance,
+        patches: args.patches as usize,
     };
     let queries = args.queries as usize;
     let mut cases = vec![warehouse(args.resolution, queries)?];
@@ -259,6 +266,24 @@ fn print_report(report: &CostReport) {
             f(s.key_points, 1),
             f(s.cost_ratio_unchecked, 2),
             f(s.key_points_unchecked, 1)
+        );
+    }
+    if !report.patches.is_empty() {
+        println!(
+            "  {:>6}  {:>9}  {:>7}  {:>16}  {:>15}  {:>9}",
+            "weight", "patch", "patches", "in place us mean", "(max)", "rebuild us"
+        );
+    }
+    for row in &report.patches {
+        println!(
+            "  {:>6}  {:>9}  {:>7}  {:>16}  {:>15}  {:>9} ({:.0}x)",
+            search::range::show(row.weight),
+            format!("{0} x {0}", row.side),
+            row.patches,
+            f(row.mean_us, 1),
+            f(row.max_us, 1),
+            f(row.rebuild_mean_us, 0),
+            row.rebuild_mean_us / row.mean_us
         );
     }
 }

@@ -8,6 +8,7 @@ mod cost_bench;
 mod gen_map;
 mod options;
 mod paper_table;
+mod patch_latency;
 mod plan;
 mod plan_report;
 mod serve;

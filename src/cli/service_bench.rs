@@ -3,6 +3,7 @@
 //! processes.
 
 use super::client_bench::Latency;
+use super::patch_latency::{self, PatchLatency};
 use super::{Queries, SearchArgs};
 use crate::exit::Exit;
 use anyhow::Context;
@@ -34,10 +35,24 @@ pub struct ServiceBenchArgs {
     /// against the Rust client's.
     #[arg(long, env = "TWINSTAR_PYTHON")]
     python: Option<PathBuf>,
+    /// Patches of each size (8 x 8 and 100 x 100 cells) whose acknowledgement is timed, on
+    /// servers of the map with and without costs (at weight 2), in a group and in process
+    /// (0 to 10,000; 0 times none).
+    #[arg(long, value_name = "N", default_value_t = 100,
+          value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    patches: u32,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
 }
+
+/// The servers patches are timed on: their options besides the name and the map.
+const PATCHED_SERVERS: [&[&str]; 4] = [
+    &[],
+    &["--cost-weight", "2"],
+    &["--mode", "inproc"],
+    &["--mode", "inproc", "--cost-weight", "2"],
+];
 
 /// Latency of one way of asking.
 #[derive(Debug, serde::Serialize)]
@@ -65,6 +80,8 @@ struct Report {
     service_added_p50_us: Added,
     /// Queries a second with 1, 2, 4 and 8 client processes at once.
     throughput: Vec<(usize, f64)>,
+    /// How long patches take to be acknowledged.
+    patches: Vec<PatchLatency>,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -159,7 +176,16 @@ pub fn run(args: ServiceBenchArgs) -> anyhow::Result<Exit> {
         way
     };
     let (service, python, throughput) = through_the_service(&me, &map, &work, &args)?;
+    let mut patches = Vec::new();
+    for options in PATCHED_SERVERS.iter().filter(|_| args.patches > 0) {
+        let name = format!("patch-bench-{}", std::process::id());
+        let mut server = start_server(&me, &name, &map, options)?;
+        let timed = patch_latency::measure(&name, &grid, &options.join(" "), args.patches as usize);
+        stop(&mut server)?;
+        patches.extend(timed?);
+    }
     let report = Report {
+        patches,
         scen: args.scen.clone(),
         service_added_p50_us: Added::over(&service, &group_in_process),
         python_added_p50_us: python.as_ref().map(|python| Added::over(python, &service)),
@@ -191,7 +217,7 @@ fn through_the_service(
     args: &ServiceBenchArgs,
 ) -> anyhow::Result<Served> {
     let name = format!("service-bench-{}", std::process::id());
-    let mut server = start_server(me, &name, map)?;
+    let mut server = start_server(me, &name, map, &[])?;
     let result = (|| -> anyhow::Result<Served> {
         let mut client = Client::new(&name)?.with_timeout(Duration::from_secs(60));
         let service = work.time(|s, g| {
@@ -282,6 +308,17 @@ fn print_report(r: &Report) {
     for (clients, qps) in &r.throughput {
         println!("throughput with {clients} client process(es): {qps:.0} queries/s");
     }
+    for row in &r.patches {
+        let options = if row.server.is_empty() {
+            "(defaults)"
+        } else {
+            &row.server
+        };
+        println!(
+            "patches of {0} x {0} cells, serve {options}: acknowledged in {1:.0} us mean, {2:.0} us p50, {3:.0} us p99 ({4} patches)",
+            row.side, row.ack_us.mean, row.ack_us.p50, row.ack_us.p99, row.patches
+        );
+    }
 }
 
 /// A start and a free neighbour of it.
@@ -334,10 +371,11 @@ impl StdinServe {
     }
 }
 
-fn start_server(me: &Path, name: &str, map: &Path) -> anyhow::Result<Child> {
+fn start_server(me: &Path, name: &str, map: &Path, options: &[&str]) -> anyhow::Result<Child> {
     let mut server = Command::new(me)
         .args(["serve", "--name", name, "--map"])
         .arg(map)
+        .args(options)
         .stdin(Stdio::null())
         .spawn()
         .context("start twinstar serve --name")?;

@@ -209,12 +209,13 @@ impl GroupPlanner {
             changed,
             factors: costs.map_or(MapHeader::default().factors, |costs| *costs.factors()),
         };
-        let mut map = self.local.graph().view().masks().to_vec();
-        map.extend(grid.padded_terrain_codes());
-        if let Some(costs) = costs {
-            map.extend_from_slice(costs.per_node());
-        }
-        self.ports.map.send_slice(header, &map)?;
+        let masks = self.local.graph().view().masks();
+        let terrain = grid.padded_terrain_codes();
+        let parts = match costs {
+            Some(costs) => &[masks, terrain, costs.per_node()][..],
+            None => &[masks, terrain][..],
+        };
+        self.ports.map.send_parts(header, parts)?;
         Ok(())
     }
 

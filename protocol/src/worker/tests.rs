@@ -53,7 +53,7 @@ impl Bench {
     fn new() -> Self {
         let grid = Grid::new(60, 60).unwrap();
         let graph = Graph::new(&grid, MoveRules::default());
-        let terrain = grid.padded_terrain_codes();
+        let terrain = grid.padded_terrain_codes().to_vec();
         Self {
             grid,
             graph,

@@ -296,7 +296,7 @@ impl Planner for InProcessPlanner {
         let grid = &self.grid;
         let terrain = |x, y| grid.terrain(Cell::new(x, y)).code();
         let costs = self.costs.as_ref().map(MoveCosts::view);
-        self.jump_maps.update(changed, terrain, costs);
+        (self.jump_maps).update(changed, grid.width(), grid.height(), terrain, costs);
         Ok(())
     }
 }

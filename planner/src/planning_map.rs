@@ -155,6 +155,10 @@ impl MapSpec {
         let reach = self.reach();
         let changed = rect.grown(reach, width, height);
         let window = changed.grown(reach + 1, width, height);
+        if window == Rect::whole(width, height) {
+            *map = self.build(obstacles)?;
+            return Ok(changed);
+        }
         let costs = self.costs.as_ref().map(|costs| Costs {
             sources: CostSources {
                 inflation: costs.sources.inflation,

@@ -109,26 +109,46 @@ impl JumpMaps {
     }
 
     /// Takes the cells of `rect` (the map changed there) into every map, table and set of
-    /// cells built so far, rebuilding only what the change reaches; `terrain` and `costs` are
+    /// cells built so far, rebuilding only what the change reaches (all of it when the change
+    /// covers half the map or more: following it would cost more); `terrain` and `costs` are
     /// the changed map's, as [`Self::cost_cells`] reads them.
     pub fn update(
         &mut self,
         rect: Rect,
-        terrain: impl Fn(u32, u32) -> u8,
+        width: u32,
+        height: u32,
+        terrain: impl Fn(u32, u32) -> u8 + Copy,
         costs: Option<CostView<'_>>,
     ) {
+        let area = |w: u32, h: u32| u64::from(w) * u64::from(h);
+        let anew = 2 * area(rect.width, rect.height) >= area(width, height);
         for code in 0..TERRAINS {
             let ours = |x, y| usize::from(terrain(x, y)) == code;
             if let Some(map) = &mut self.maps[code] {
-                map.update(rect, ours);
+                match anew {
+                    true => *map = JumpMap::from_fn(width, height, ours),
+                    false => map.update(rect, ours),
+                }
                 if let Some(table) = &mut self.tables[code] {
-                    table.update(map, rect);
+                    match anew {
+                        true => *table = JumpTable::new(map),
+                        false => table.update(map, rect),
+                    }
                 }
             }
-            if let Some(cells) = &mut self.cost_cells[code] {
-                let stride = cells.width() + 2;
+            if self.cost_cells[code].is_some() {
+                let cells = match anew {
+                    true => {
+                        self.cost_cells[code] = None;
+                        _ = self.cost_cells(code as u8, width, height, terrain, costs);
+                        continue;
+                    }
+                    false => self.cost_cells[code].as_mut().expect("built"),
+                };
                 let class = |x, y| {
-                    costs.map_or(0, |costs| costs.class(padded_node(stride, Cell::new(x, y))))
+                    costs.map_or(0, |costs| {
+                        costs.class(padded_node(width + 2, Cell::new(x, y)))
+                    })
                 };
                 cells.update(rect, ours, class);
             }

@@ -73,7 +73,7 @@ proptest! {
             prop_assert_eq!(&graph, &Graph::new(&grid, rules));
             moves.update(&grid, &changed, rect);
             prop_assert_eq!(&moves, &MoveCosts::new(&grid, &changed, weight));
-            maps.update(rect, terrain(&grid), Some(moves.view()));
+            maps.update(rect, width, height, terrain(&grid), Some(moves.view()));
             check_built(&maps, &grid, &costs, weight);
             let free: Vec<Cell> = grid.passable_cells().collect();
             if free.is_empty() {

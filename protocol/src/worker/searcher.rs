@@ -46,7 +46,8 @@ impl Searcher {
     /// what it built, rebuilding only what the change reaches.
     pub fn update(&mut self, map: SharedMap<'_>, rect: Rect) {
         let terrain = |x, y| map.terrain_code(x, y);
-        self.jump_maps.update(rect, terrain, map.graph.costs());
+        let (width, height) = (map.graph.width(), map.graph.height());
+        (self.jump_maps).update(rect, width, height, terrain, map.graph.costs());
     }
 
     /// Starts a query with `engine` (one that applies: the coordinator resolved it).

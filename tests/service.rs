@@ -253,6 +253,7 @@ fn a_server_on_costs_plans_at_the_weighted_optimum_of_each_version() {
         y: 18,
         width: 6,
         height: 6,
+        ..MapPatch::default()
     };
     client
         .patch_map(block, &[CellState::Blocked.code() as u8; 36])
@@ -291,6 +292,7 @@ fn a_server_at_cost_weight_0_takes_patches() {
         y: 18,
         width: 6,
         height: 6,
+        ..MapPatch::default()
     };
     client
         .patch_map(block, &[CellState::Blocked.code() as u8; 36])

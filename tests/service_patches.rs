@@ -189,6 +189,7 @@ fn patch_sequence(count: u64) -> Vec<(MapPatch, Vec<u8>)> {
                         y,
                         width: 3,
                         height: 3,
+                        ..MapPatch::default()
                     },
                     cells,
                 )

@@ -71,10 +71,22 @@ transport::code_enum! {
 }
 
 transport::code_enum! {
-    /// What a map patch's cell bytes mean.
+    /// What a map patch's cell bytes mean ([`PatchKind::Cells`]).
     pub enum CellState as "cell" {
         Free = 0, "free";
         Blocked = 1, "blocked";
+    }
+}
+
+transport::code_enum! {
+    /// What a map patch carries.
+    pub enum PatchKind as "patch kind" {
+        /// A [`CellState`] a cell.
+        Cells = 0, "cells";
+        /// A nav2 costmap value a cell (0 to 252 a cost the moves weigh, 253 inscribed and
+        /// 254 lethal closed to the robot's centre, 255 unknown as the server's `--unknown`
+        /// says), for a server on a costmap.
+        Costs = 1, "costs";
     }
 }
 

@@ -3,7 +3,8 @@
 //! prints it; the Python client's test compares its `ctypes` structures with it).
 
 use crate::codes::{
-    Answerer, CellState, EngineChoice, HeuristicChoice, SmoothChoice, Smoothing, Status, Units,
+    Answerer, CellState, EngineChoice, HeuristicChoice, PatchKind, SmoothChoice, Smoothing, Status,
+    Units,
 };
 use crate::payloads::{MapPatch, PatchAck, PlanAnswer, PlanQuery, Point, REASON_LEN, ServerStatus};
 use std::collections::BTreeMap;
@@ -122,7 +123,8 @@ pub fn layout() -> Layout {
                     x,
                     y,
                     width,
-                    height
+                    height,
+                    kind
                 }),
             ),
             (
@@ -159,6 +161,7 @@ pub fn layout() -> Layout {
             Status,
             Answerer,
             CellState,
+            PatchKind,
             SmoothChoice,
             Smoothing
         ),

@@ -2,7 +2,8 @@
 //! read in place. Fields that carry codes are `u32`s read through [`crate::codes`].
 
 use crate::codes::{
-    Answerer, CellState, EngineChoice, HeuristicChoice, SmoothChoice, Smoothing, Status, Units,
+    Answerer, CellState, EngineChoice, HeuristicChoice, PatchKind, SmoothChoice, Smoothing, Status,
+    Units,
 };
 use iceoryx2::prelude::ZeroCopySend;
 use transport::UnknownCode;
@@ -207,9 +208,11 @@ impl PlanAnswer {
     }
 }
 
-/// The header of a `map` sample: a rectangle of new cells. The payload holds
-/// `width * height` [`CellState`] codes, row by row from the rectangle's top left; the whole
-/// map is the rectangle at (0, 0) of the map's size.
+/// The header of a `map` sample: a rectangle of new cells. The payload holds a byte a cell,
+/// `width * height` of them row by row from the rectangle's top left (the map's rows run
+/// downwards: [`nav2_rows`] turns nav2's bottom-up rows around), each a [`CellState`] code
+/// or, for [`PatchKind::Costs`], a nav2 costmap value; the whole map is the rectangle at
+/// (0, 0) of the map's size.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[type_name("twinstar::api::MapPatch")]
@@ -223,6 +226,8 @@ pub struct MapPatch {
     pub y: u32,
     pub width: u32,
     pub height: u32,
+    /// [`PatchKind`]: what the payload's bytes are.
+    pub kind: u32,
 }
 
 impl MapPatch {
@@ -230,6 +235,56 @@ impl MapPatch {
     pub fn cell_state(code: u8) -> Result<CellState, UnknownCode> {
         CellState::from_code(u32::from(code))
     }
+
+    pub fn kind(&self) -> Result<PatchKind, UnknownCode> {
+        PatchKind::from_code(self.kind)
+    }
+
+    /// The patch of nav2 costmap values (rows as twinstar's, from the top: [`nav2_rows`])
+    /// of the rectangle `(x, y, width, height)` of cells that makes map version `version`.
+    pub fn costs(version: u64, x: u32, y: u32, width: u32, height: u32) -> Self {
+        Self {
+            version,
+            x,
+            y,
+            width,
+            height,
+            kind: PatchKind::Costs.code(),
+            ..Self::default()
+        }
+    }
+}
+
+/// A rectangle of a nav2 costmap or occupancy grid (`map_msgs/OccupancyGridUpdate`: `x`,
+/// `y`, `width`, `height` in cells from the map's bottom left, `data` row by row from its
+/// bottom row up) as twinstar's: the rectangle's top left cell counted from the map's top
+/// left, and the rows from the top down. `map_height` is the whole map's, in cells.
+///
+/// ```
+/// use twinstar_api::nav2_rows;
+///
+/// // The two bottom rows of a 3-row map: [0, 1] is its bottom row.
+/// let (y, rows) = nav2_rows(3, 0, 2, &[0, 1, 2, 3], 2).unwrap();
+/// assert_eq!((y, rows), (1, vec![2, 3, 0, 1]));
+/// ```
+pub fn nav2_rows(
+    map_height: u32,
+    y: u32,
+    height: u32,
+    data: &[u8],
+    width: u32,
+) -> Option<(u32, Vec<u8>)> {
+    let top = map_height.checked_sub(y.checked_add(height)?)?;
+    if width == 0 || data.len() as u64 != u64::from(width) * u64::from(height) {
+        return None;
+    }
+    let rows = data
+        .chunks(width as usize)
+        .rev()
+        .flatten()
+        .copied()
+        .collect();
+    Some((top, rows))
 }
 
 /// The `status` service's one sample: the server is up, and on which map.

@@ -20,8 +20,8 @@ pub use search::frame::MapFrame;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 pub use twinstar_api::{
-    Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, ServerStatus, SmoothChoice,
-    Smoothing, Status, Units,
+    Answerer, CellState, EngineChoice, HeuristicChoice, MapPatch, PatchKind, ServerStatus,
+    SmoothChoice, Smoothing, Status, Units, nav2_rows,
 };
 use twinstar_api::{PlanQuery, services};
 

@@ -120,9 +120,18 @@ pub fn point(value: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 2]> {
     ])
 }
 
-/// A patch's rows of cells: a rectangle of at least one cell of 0 (free) or 1 (blocked),
-/// row by row; its width, height and the cells.
-pub fn rows(value: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
+/// What a patch's cells may be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellBytes {
+    /// 0 (free) or 1 (blocked).
+    States,
+    /// A nav2 costmap value, 0 to 255.
+    Costs,
+}
+
+/// A patch's rows of cells: a rectangle of at least one cell, each one of `bytes`, row by
+/// row; its width, height and the cells.
+pub fn rows(value: &Bound<'_, PyAny>, bytes: CellBytes) -> PyResult<(u32, u32, Vec<u8>)> {
     let rows: Vec<Bound<'_, PyAny>> = value
         .try_iter()
         .map_err(|_| PyTypeError::new_err("rows must be a sequence of rows of cells"))?
@@ -137,7 +146,7 @@ pub fn rows(value: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
             .enumerate()
         {
             let code: u8 = whole(&state?, &format!("cell ({x}, {y}) of the patch"))?;
-            if code > 1 {
+            if bytes == CellBytes::States && code > 1 {
                 return Err(PyValueError::new_err(format!(
                     "cell ({x}, {y}) of the patch is {code}: 0 (free) or 1 (blocked)"
                 )));

@@ -7,15 +7,16 @@ mod answer;
 mod convert;
 
 use answer::{Answer, Smooth};
-use convert::{cell, finite, point, rows, whole};
+use convert::{CellBytes, cell, finite, point, rows, whole};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use std::time::Duration;
 use twinstar_client as rust;
 use twinstar_client::{
-    ClientError as Error, EngineChoice, HeuristicChoice, MapPatch, Query, RobotLimits, ServerStatus,
+    ClientError as Error, EngineChoice, HeuristicChoice, MapPatch, PatchKind, Query, RobotLimits,
+    ServerStatus,
 };
 
 create_exception!(
@@ -189,16 +190,23 @@ impl Client {
         Ok(Answer::new(answer))
     }
 
-    /// Sets the rectangle at cell (`x`, `y`) to `rows` as map version `version`.
-    fn patch_map<'py>(
+    /// Sets the rectangle at cell (`x`, `y`) to `rows` as map version `version`: cell states
+    /// for `kind` "cells", nav2 costmap values for "costs".
+    fn patch<'py>(
         &mut self,
         py: Python<'py>,
         version: &Bound<'py, PyAny>,
         x: &Bound<'py, PyAny>,
         y: &Bound<'py, PyAny>,
         cells: &Bound<'py, PyAny>,
+        kind: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (width, height, cells) = rows(cells)?;
+        let kind = choice(PatchKind::ALL, kind, "kind", PatchKind::name)?;
+        let bytes = match kind {
+            PatchKind::Cells => CellBytes::States,
+            PatchKind::Costs => CellBytes::Costs,
+        };
+        let (width, height, cells) = rows(cells, bytes)?;
         let patch = MapPatch {
             version: whole(version, "version")?,
             publisher: 0, // the client's own id
@@ -206,11 +214,54 @@ impl Client {
             y: whole(y, "y")?,
             width,
             height,
+            kind: kind.code(),
         };
         let status =
             waiting(py, &mut self.inner, |c| c.patch_map(patch, &cells)).map_err(raised)?;
         status_dict(py, &status)
     }
+}
+
+/// nav2's rectangle `(x, y, width, height)` of `data` (cells from the map's bottom left, rows
+/// from the bottom up, a map of `map_height` rows) as twinstar's: `(x, y, rows)`, `y` from
+/// the top and the rows top down.
+#[pyfunction]
+fn nav2_rect<'py>(
+    py: Python<'py>,
+    map_height: &Bound<'py, PyAny>,
+    rect: (
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+    ),
+    data: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let map_height: u32 = whole(map_height, "map_height")?;
+    let (x, y, width, height): (u32, u32, u32, u32) = (
+        whole(&rect.0, "x")?,
+        whole(&rect.1, "y")?,
+        whole(&rect.2, "width")?,
+        whole(&rect.3, "height")?,
+    );
+    let values: Vec<u8> = (data.try_iter())
+        .map_err(|_| PyTypeError::new_err("data must be a sequence of costmap values"))?
+        .enumerate()
+        .map(|(i, value)| whole(&value?, &format!("data[{i}]")))
+        .collect::<PyResult<_>>()?;
+    let (top, rows) = rust::nav2_rows(map_height, y, height, &values, width).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "rows {y} to {} of a {map_height}-row map with {} values for {width} x {height} cells: \
+             the rectangle leaves the map or the data does not fill it",
+            u64::from(y) + u64::from(height),
+            values.len()
+        ))
+    })?;
+    // Lists of ints, as `patch_costs` takes them (a `Vec<u8>` would become `bytes`).
+    let rows: Vec<Vec<u16>> = (rows.chunks(width as usize))
+        .map(|row| row.iter().map(|&value| u16::from(value)).collect())
+        .collect();
+    (x, top, rows).into_pyobject(py)
 }
 
 /// A span of time given in seconds: above 0, at most a day.
@@ -293,6 +344,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let py = m.py();
     m.add_class::<Client>()?;
+    m.add_function(wrap_pyfunction!(nav2_rect, m)?)?;
     m.add_class::<Answer>()?;
     m.add_class::<Smooth>()?;
     m.add("ClientError", py.get_type::<ClientError>())?;

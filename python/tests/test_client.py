@@ -17,6 +17,7 @@ import threading
 
 from twinstar_client import (
     Client,
+    nav2_rect,
     NoServer,
     OutOfTime,
     PatchRefused,
@@ -210,6 +211,8 @@ def test_answers_carry_metres(shared_server):
         (lambda c: c.patch_map(1, 30, 0, [[1, 2]]), ValueError, "cell (1, 0) of the patch is 2"),
         (lambda c: c.patch_map(1, 30, 0, [[1, 1], [1]]), ValueError, "every row has the same length"),
         (lambda c: c.patch_map(1, 30, 0, []), ValueError, "at least one cell"),
+        (lambda c: c.patch_costs(1, 30, 0, [[256]]), ValueError, "cell (0, 0) of the patch = 256"),
+        (lambda c: c.patch_costs(1, 30, 0, [[0.5]]), TypeError, "cell (0, 0) of the patch"),
     ],
 )
 def test_values_that_cannot_be_sent_exactly_are_refused(shared_server, call, error, says):
@@ -297,3 +300,41 @@ def test_the_package_leaves_no_files_of_its_own(shared_server):
     for new in made:
         assert new.startswith(f"iox2_twinstar{uid}_"), new
         assert os.stat(os.path.join("/dev/shm", new)).st_mode & 0o077 == 0, new
+
+
+def test_a_costmap_server_takes_nav2_costmap_values(tmp_path):
+    """A server on a saved costmap (a 40 x 20 floor free of cost) takes a nav2 update of
+    costmap values, given as nav2 gives it (rows from the bottom up): a dear band across the
+    map with a lethal top; a server on an occupancy map refuses such values."""
+    width, height = 40, 20
+    with open(tmp_path / "costmap.pgm", "wb") as image:
+        image.write(b"P5 %d %d 255\n" % (width, height) + bytes([255]) * (width * height))
+    (tmp_path / "costmap.yaml").write_text(
+        "image: costmap.pgm\nmode: scale\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n"
+        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n"
+    )
+    name = f"pycostmap{os.getpid()}"
+    with serving(name, "--costmap", str(tmp_path / "costmap.yaml")):
+        client = Client(name, timeout=30)
+        status = client.status()
+        assert status.cost_weight == 2.0
+        flat = client.plan((2, 10), (37, 10))
+        # nav2's rows from the bottom: its rows 16 to 19 are the map's top four, lethal.
+        data = [254 if row >= 16 else 200 for row in range(height) for _ in range(4)]
+        x, y, rows = nav2_rect(height, 18, 0, 4, height, data)
+        assert (x, y, len(rows)) == (18, 0, height)
+        assert rows[0] == [254] * 4 and rows[-1] == [200] * 4
+        assert client.patch_costs(status.map_version + 1, x, y, rows).map_version == 1
+        dear = client.plan((2, 10), (37, 10))
+        assert dear.map_version == 1 and dear.cost > flat.cost + 1
+        assert all(not (18 <= cx < 22 and cy < 4) for cx, cy in dear.path)
+        with pytest.raises(ValueError, match="leaves the map"):
+            nav2_rect(height, 0, 18, 1, 3, [0, 0, 0])
+
+
+def test_an_occupancy_server_refuses_costmap_values(server):
+    name, _ = server
+    client = Client(name, timeout=30)
+    with pytest.raises(PatchRefused, match="serve --costmap"):
+        client.patch_costs(1, 0, 0, [[100]])
+    assert client.status().map_version == 0

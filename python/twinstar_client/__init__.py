@@ -49,6 +49,7 @@ __all__ = [
     "Smooth",
     "Status",
     "Timeout",
+    "nav2_rect",
 ]
 
 
@@ -119,4 +120,22 @@ class Client:
         """Sets the rectangle at cell (x, y) to `rows` (0 free, 1 blocked, row by row) as map
         version `version`, the map's next (its `map_version` plus one); returns once the
         server has applied it."""
-        return Status(**self._native().patch_map(version, x, y, rows))
+        return Status(**self._native().patch(version, x, y, rows, "cells"))
+
+    def patch_costs(self, version: int, x: int, y: int, rows: Sequence[Sequence[int]]) -> Status:
+        """Sets the rectangle at cell (x, y) to `rows` of nav2 costmap values (0 to 252 a cost,
+        253 inscribed and 254 lethal closed to the robot's centre, 255 unknown as the server's
+        `--unknown` says; rows from the top, as `nav2_rect` gives them) as map version
+        `version`, on a server started on a costmap (`serve --costmap`); returns once the
+        server has applied it."""
+        return Status(**self._native().patch(version, x, y, rows, "costs"))
+
+
+def nav2_rect(
+    map_height: int, x: int, y: int, width: int, height: int, data: Sequence[int]
+) -> Tuple[int, int, list]:
+    """A rectangle of a nav2 costmap update (`map_msgs/OccupancyGridUpdate`'s x, y, width,
+    height and data: cells from the map's bottom left, rows from the bottom up, on a map of
+    `map_height` rows) as the (x, y, rows) that `patch_costs` takes: y from the top, rows top
+    down."""
+    return _native.nav2_rect(map_height, (x, y, width, height), data)

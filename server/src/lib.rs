@@ -10,6 +10,7 @@
 mod patches;
 mod ports;
 mod requests;
+mod served_map;
 mod smoothed;
 
 use coordinator::Serve;
@@ -17,11 +18,12 @@ use coordinator::feed::{Feed, Next};
 use iceoryx2::port::listener::Listener;
 use maps::rosmap::MapFrame;
 use planner::Settings;
-use planner::planning_map::{MapSpec, PlanningMap};
+use planner::planning_map::MapSpec;
 use planner::{PlanError, PlanOutcome};
 use ports::{Request, ServicePorts, respond};
 use search::Grid;
 use search::costs::CostLayer;
+pub use served_map::ServedMap;
 use smoothed::SmoothJob;
 use std::collections::{HashMap, VecDeque};
 use std::time::{Duration, Instant};
@@ -64,16 +66,13 @@ pub enum ServeError {
     Inflation(costmap::InflationError),
 }
 
-/// Serves `planner`, whose map `map` was made from `obstacles` (of which `unknown` says which
-/// cells are of unknown occupancy, when the map says) lying at `frame` by the options'
-/// [`MapSpec`], until Ctrl-C or SIGTERM (then `Ok`) or until the planner fails; every
-/// request taken is answered, a failure with its reason. A patch rebuilds only the part of
-/// the map it reaches, here and in the planner.
+/// Serves `planner`, whose map is `map`'s planning map, lying at `frame`, until Ctrl-C or
+/// SIGTERM (then `Ok`) or until the planner fails; every request taken is answered, a failure
+/// with its reason. A patch rebuilds only the part of the map it reaches, here and in the
+/// planner.
 pub fn serve(
     planner: &mut dyn Serve,
-    mut obstacles: Grid,
-    mut unknown: Option<Vec<bool>>,
-    mut map: PlanningMap,
+    mut map: ServedMap,
     frame: MapFrame,
     options: &ServeOptions,
 ) -> Result<Served, ServeError> {
@@ -84,11 +83,11 @@ pub fn serve(
         resolution: frame.resolution,
         origin: frame.origin,
         robot_radius: options.spec.robot.map_or(0.0, |robot| robot.radius),
-        cost_weight: options.spec.weight(),
+        cost_weight: map.planning.weight.unwrap_or(0.0),
         max_planning_time: (options.defaults.time_limit).map_or(0.0, |limit| limit.as_secs_f64()),
         pid: std::process::id(),
-        width: obstacles.width(),
-        height: obstacles.height(),
+        width: map.obstacles.width(),
+        height: map.obstacles.height(),
         pairs: options.pairs,
     };
     ports.publish_status(status)?;
@@ -100,9 +99,9 @@ pub fn serve(
             ports: &mut ports,
             waiting: &mut waiting,
             frame: &frame,
-            obstacles: &obstacles,
-            unknown: unknown.as_deref(),
-            costs: map.costs.as_ref(),
+            obstacles: &map.obstacles,
+            unknown: map.unknown.as_deref(),
+            costs: map.planning.costs.as_ref(),
             options,
             map_version: status.map_version,
             in_flight: HashMap::new(),
@@ -128,19 +127,13 @@ pub fn serve(
         if let Some(e) = broken {
             return Err(e.into());
         }
-        let taken = patches::take(
-            &mut ports,
-            &mut obstacles,
-            unknown.as_deref_mut(),
-            &mut status,
-        )?;
+        let taken = patches::take(&mut ports, &mut map, &mut status)?;
         served.patches_applied += taken.applied;
         served.patches_refused += taken.refused;
         if let Some(rect) = taken.changed {
-            let spec = &options.spec;
-            let changed =
-                (spec.patch(&obstacles, &mut map, rect)).map_err(ServeError::Inflation)?;
-            planner.update_map(&map.grid, map.costs.as_ref(), changed)?;
+            let changed = (map.rebuild(&options.spec, rect)).map_err(ServeError::Inflation)?;
+            let planning = &map.planning;
+            planner.update_map(&planning.grid, planning.costs.as_ref(), changed)?;
         }
         ports.publish_status(status)?;
         for ack in &taken.acks {

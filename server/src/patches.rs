@@ -2,9 +2,10 @@
 //! patch is applied whole or refused whole, with its reason in the server's status.
 
 use super::ports::ServicePorts;
-use search::{Cell, Grid, Rect};
+use super::served_map::ServedMap;
+use search::{Grid, Rect};
 use transport::ipc_err;
-use twinstar_api::{CellState, IpcError, MapPatch, PatchAck, ServerStatus};
+use twinstar_api::{IpcError, MapPatch, PatchAck, ServerStatus};
 
 /// Whether a patch is waiting.
 pub fn waiting(ports: &ServicePorts) -> Result<bool, IpcError> {
@@ -25,12 +26,11 @@ pub struct Taken {
     pub changed: Option<Rect>,
 }
 
-/// Applies every waiting patch to `grid` in arrival order, recording each in `status`; the
-/// cells it sets are known from then on (`unknown`, when the map says which are not).
+/// Applies every waiting patch to `map` in arrival order, recording each in `status` (the
+/// planning map follows in [`ServedMap::rebuild`]).
 pub fn take(
     ports: &mut ServicePorts,
-    grid: &mut Grid,
-    mut unknown: Option<&mut [bool]>,
+    map: &mut ServedMap,
     status: &mut ServerStatus,
 ) -> Result<Taken, IpcError> {
     let mut taken = Taken::default();
@@ -40,9 +40,12 @@ pub fn take(
         .map_err(ipc_err("receive a map patch"))?
     {
         let patch = *sample.user_header();
-        let ack = match check(&patch, sample.payload(), grid, status.map_version) {
+        let cells = sample.payload();
+        let checked = check(&patch, cells, &map.obstacles, status.map_version)
+            .and_then(|()| map.check(&patch, cells));
+        let ack = match checked {
             Ok(()) => {
-                apply(&patch, sample.payload(), grid, unknown.as_deref_mut());
+                map.apply(&patch, cells);
                 let rect = Rect::new(patch.x, patch.y, patch.width, patch.height);
                 taken.changed = Some(taken.changed.map_or(rect, |held| held.union(rect)));
                 status.map_version = patch.version;
@@ -61,7 +64,8 @@ pub fn take(
     Ok(taken)
 }
 
-/// Why `patch` cannot apply to `grid` at version `current`.
+/// Why `patch` cannot apply to a map of `grid`'s size at version `current` (what its bytes
+/// may be, [`ServedMap::check`] says).
 fn check(patch: &MapPatch, cells: &[u8], grid: &Grid, current: u64) -> Result<(), String> {
     // The map's versions count its patches: one that skipped ahead (to u64::MAX, say) would
     // leave no version for the next, and a patch made on an older map would undo one made
@@ -109,30 +113,7 @@ fn check(patch: &MapPatch, cells: &[u8], grid: &Grid, current: u64) -> Result<()
             patch.height
         ));
     }
-    if let Some(at) = cells.iter().position(|&c| MapPatch::cell_state(c).is_err()) {
-        let (dx, dy) = (at as u32 % patch.width, at as u32 / patch.width);
-        return Err(format!(
-            "patch version {}: cell ({}, {}) has state {}, which is none (0 free, 1 blocked)",
-            patch.version,
-            patch.x + dx,
-            patch.y + dy,
-            cells[at]
-        ));
-    }
     Ok(())
-}
-
-fn apply(patch: &MapPatch, cells: &[u8], grid: &mut Grid, mut unknown: Option<&mut [bool]>) {
-    let width = grid.width() as usize;
-    for (row, line) in cells.chunks(patch.width as usize).enumerate() {
-        for (column, &code) in line.iter().enumerate() {
-            let cell = Cell::new(patch.x + column as u32, patch.y + row as u32);
-            grid.set_passable(cell, MapPatch::cell_state(code) == Ok(CellState::Free));
-            if let Some(unknown) = unknown.as_deref_mut() {
-                unknown[cell.y as usize * width + cell.x as usize] = false;
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -147,21 +128,8 @@ mod tests {
             y,
             width,
             height,
+            ..MapPatch::default()
         }
-    }
-
-    #[test]
-    fn a_patch_applies_row_by_row() {
-        let mut grid = Grid::new(4, 3).unwrap();
-        let p = patch(1, 1, 1, 3, 2);
-        let cells = [1, 0, 1, 0, 1, 0];
-        check(&p, &cells, &grid, 0).unwrap();
-        apply(&p, &cells, &mut grid, None);
-        let blocked: Vec<_> = (0..3)
-            .flat_map(|y| (0..4).map(move |x| Cell::new(x, y)))
-            .filter(|&c| !grid.is_passable(c))
-            .collect();
-        assert_eq!(blocked, [Cell::new(1, 1), Cell::new(3, 1), Cell::new(2, 2)]);
     }
 
     #[test]
@@ -178,7 +146,6 @@ mod tests {
         );
         assert!(refused(patch(6, 0, 0, 2, 2), &[0; 3]).contains("3 cell bytes for a 2x2"));
         assert!(refused(patch(6, 0, 0, 0, 2), &[]).contains("empty rectangle"));
-        assert!(refused(patch(6, 1, 1, 2, 1), &[0, 7]).contains("cell (2, 1) has state 7"));
         assert!(refused(patch(6, u32::MAX, 0, 2, 1), &[0, 0]).contains("leave the 4x3 map"));
     }
 }

@@ -267,6 +267,7 @@ fn patch(args: MapArgs) -> anyhow::Result<Exit> {
         y: args.at.y,
         width,
         height,
+        ..MapPatch::default()
     };
     let status = client.patch_map(patch, &cells)?;
     println!("{}", serde_json::to_string_pretty(&status_json(&status))?);

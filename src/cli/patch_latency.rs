@@ -72,6 +72,7 @@ pub fn measure(
                 y: rect.y,
                 width: rect.width,
                 height: rect.height,
+                ..MapPatch::default()
             };
             let sent = Instant::now();
             let status = client.patch_map(patch, &cells)?;

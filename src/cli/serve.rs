@@ -7,18 +7,25 @@
 //! error line naming it, and the planner goes on; a worker that crashes is replaced and the
 //! query run again.
 
-use super::{Acting, CostArgs, Queries, RobotArgs, SearchArgs, UnknownArg, load_map, refuse_idle};
+use super::{
+    Acting, CostArgs, DEFAULT_COST_WEIGHT, Queries, RobotArgs, SearchArgs, UnknownArg, load_map,
+    refuse_idle,
+};
 use crate::exit::Exit;
+use anyhow::Context;
 use clap::Args;
+use costmap::split_costmap;
 use crossbeam_channel::RecvTimeoutError;
+use maps::costmap_image::read_costmap;
 use maps::queries::{self as lines, Line, LineError};
 use maps::rosmap::MapFrame;
 use planner::Settings;
+use planner::planning_map::MapSpec;
 use planner::{AnsweredBy, PlanError, Planner};
 use search::Cell;
-use server::ServeOptions;
+use server::{ServeOptions, ServedMap};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// How often an idle server looks after its group and for Ctrl-C: often enough that a dead
@@ -35,6 +42,12 @@ pub struct ServeArgs {
     /// The map (any format `plan --map` reads); the embedded map without it.
     #[arg(long)]
     map: Option<PathBuf>,
+    /// A costmap saved by nav2 (`map_saver_cli -t <costmap topic> --mode scale`), planned on
+    /// as it is, as `plan --costmap` does (its costs weigh the moves at --cost-weight, default
+    /// 2); with --name, patches may carry nav2 costmap values as well as free and blocked
+    /// cells.
+    #[arg(long, conflicts_with = "map")]
+    costmap: Option<PathBuf>,
     /// What unknown cells of a map_server map or image are.
     #[arg(long, value_enum, default_value_t = UnknownArg::Blocked)]
     unknown: UnknownArg,
@@ -93,32 +106,21 @@ enum Answer {
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
-    let map = match &args.map {
-        Some(path) => load_map(path, args.unknown, args.robot.scale.resolution)?,
-        None => super::embedded_map(&args.robot.scale),
-    };
-    let (obstacles, frame, map_costs, unknown) = (map.grid, map.frame, map.costs, map.unknown);
-    let resolution = frame.resolution;
     // Queries may ask a server started with --smooth for the smooth path and the run.
     let acting = Acting {
         smooth: args.smooth,
         track: args.smooth,
-        costs: args.costs.cost_weight.is_some(),
-        saved_costmap: false,
+        costs: args.costs.cost_weight.is_some() || args.costmap.is_some(),
+        saved_costmap: args.costmap.is_some(),
     };
     refuse_idle(acting)?;
-    let spec = super::map_spec(
-        &args.robot,
-        acting.footprint(),
-        &args.costs,
-        map_costs,
-        resolution,
-    )?;
-    let map = spec.build(&obstacles).map_err(crate::exit::Usage::from)?;
-    let weighted = map.costs.as_ref().zip(map.weight);
-    let mut planner = args
-        .search
-        .planner_on_costs(map.grid.clone(), Queries::Many, weighted)?;
+    let (map, frame, spec) = match &args.costmap {
+        Some(path) => served_costmap(path, &args, acting)?,
+        None => served_map(&args, acting)?,
+    };
+    let weighted = map.planning.costs.as_ref().zip(map.planning.weight);
+    let grid = map.planning.grid.clone();
+    let mut planner = (args.search).planner_on_costs(grid, Queries::Many, weighted)?;
     let mut settings = args.search.settings(Queries::Many)?;
     // A server answers many clients: none of them may hold it for long unless told.
     settings.time_limit.get_or_insert(DEFAULT_MAX_PLANNING_TIME);
@@ -129,12 +131,59 @@ pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
             pairs: planner.pairs() as u32,
             spec,
         };
-        let served = server::serve(&mut *planner, obstacles, unknown, map, frame, &options)?;
+        let served = server::serve(&mut *planner, map, frame, &options)?;
         tracing::info!(?served, restarts = planner.restarts(), "stopped serving");
         // It serves until Ctrl-C or SIGTERM, and says so as `serve` on its input does.
         return Ok(Exit::Interrupted);
     }
     serve_stdin(&mut *planner, settings, &frame, args.paths)
+}
+
+/// The occupancy map `serve` is given (or the embedded one), and the spec its options plan
+/// on it by.
+fn served_map(args: &ServeArgs, acting: Acting) -> anyhow::Result<(ServedMap, MapFrame, MapSpec)> {
+    let map = match &args.map {
+        Some(path) => load_map(path, args.unknown, args.robot.scale.resolution)?,
+        None => super::embedded_map(&args.robot.scale),
+    };
+    let resolution = map.frame.resolution;
+    let spec = super::map_spec(
+        &args.robot,
+        acting.footprint(),
+        &args.costs,
+        map.costs,
+        resolution,
+    )?;
+    let planning = spec.build(&map.grid).map_err(crate::exit::Usage::from)?;
+    Ok((
+        ServedMap::occupancy(map.grid, map.unknown, planning),
+        map.frame,
+        spec,
+    ))
+}
+
+/// The saved costmap at `path`, planned on as it is; the spec gives smoothing its robot.
+fn served_costmap(
+    path: &Path,
+    args: &ServeArgs,
+    acting: Acting,
+) -> anyhow::Result<(ServedMap, MapFrame, MapSpec)> {
+    let saved = read_costmap(path)?;
+    for warning in &saved.warnings {
+        eprintln!("twinstar: warning: {warning}");
+    }
+    let (width, height) = (saved.frame.width, saved.frame.height);
+    let unknown_free = matches!(args.unknown, UnknownArg::Free);
+    let split = split_costmap(width, height, &saved.values, unknown_free)
+        .with_context(|| path.display().to_string())?;
+    let weight = args.costs.cost_weight.unwrap_or(DEFAULT_COST_WEIGHT);
+    let resolution = saved.frame.resolution;
+    let spec = match acting.smooth {
+        true => MapSpec::for_robot(args.robot.robot(resolution)?, None, resolution),
+        false => MapSpec::point(resolution),
+    };
+    let map = ServedMap::costmap(saved.values, unknown_free, split, weight);
+    Ok((map, saved.frame, spec))
 }
 
 /// Answers the queries of standard input, a line each, until it ends.

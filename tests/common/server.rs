@@ -96,5 +96,6 @@ pub fn wall(version: u64) -> MapPatch {
         y: 0,
         width: 2,
         height: 48,
+        ..MapPatch::default()
     }
 }

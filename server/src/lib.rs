@@ -42,9 +42,10 @@ pub struct ServeOptions {
     pub defaults: Settings,
     /// Pairs of the planner's group (0 in process), for the status.
     pub pairs: u32,
-    /// How its planner's map is made from the obstacles, at the start and after every
-    /// patch: grown by the robot's radius when it plans for a robot (queries may then ask
-    /// for smooth paths), weighted by the inflation's costs when it has costs.
+    /// How its planner's map is made from the obstacles of an occupancy map, at the start
+    /// and around every patch: grown by the robot's radius when it plans for a robot
+    /// (queries may then ask for smooth paths), weighted by the inflation's costs when it has
+    /// costs. On a costmap, planned on as it is, it gives smoothing its robot.
     pub spec: MapSpec,
 }
 

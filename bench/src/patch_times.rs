@@ -1,7 +1,6 @@
 //! What a map patch costs the planner: rebuilt in place around it ([`MapSpec::patch`],
-//! [`Planner::update_map`]) against built anew, as the service did before. Each patch blocks
-//! a random share of a square's cells and the next one puts them back, so the map stays the
-//! map; the first few are also built anew, and the patched map and planner must equal the
+//! [`Planner::update_map`]) against built anew, as the service did before, on the patches of
+//! a [`PatchSequence`]; the first few are also built anew, and the patched map and planner must equal the
 //! new ones (the map cell for cell, the answers cost for cost).
 
 use crate::costs::CostBenchError;
@@ -43,6 +42,54 @@ pub struct PatchSetup<'a> {
     pub queries: &'a [(Cell, Cell)],
 }
 
+/// Patches of a square of `side` cells (at most the map's): one blocks a random 30 % of a
+/// random square's cells, the next puts them back, so the map stays the map.
+#[derive(Debug, Clone)]
+pub struct PatchSequence {
+    side: u32,
+    random: u64,
+    /// The last patch's rectangle and its cells before it.
+    put_back: Option<(Rect, Grid)>,
+}
+
+impl PatchSequence {
+    pub fn new(side: u32, seed: u64) -> Self {
+        Self {
+            side,
+            random: seed | 1,
+            put_back: None,
+        }
+    }
+
+    fn next_random(&mut self) -> u64 {
+        self.random ^= self.random << 13;
+        self.random ^= self.random >> 7;
+        self.random ^= self.random << 17;
+        self.random
+    }
+
+    /// Makes the next patch on `obstacles`; returns the rectangle it changed.
+    pub fn next_on(&mut self, obstacles: &mut Grid) -> Rect {
+        if let Some((rect, cells)) = self.put_back.take() {
+            let whole = Rect::whole(rect.width, rect.height);
+            obstacles.copy_rect(&cells, whole, Cell::new(rect.x, rect.y));
+            return rect;
+        }
+        let (width, height) = (obstacles.width(), obstacles.height());
+        let (side_x, side_y) = (self.side.min(width), self.side.min(height));
+        let x = (self.next_random() % u64::from(width - side_x + 1)) as u32;
+        let y = (self.next_random() % u64::from(height - side_y + 1)) as u32;
+        let rect = Rect::new(x, y, side_x, side_y);
+        self.put_back = Some((rect, obstacles.window(rect)));
+        for cell in rect.cells() {
+            if self.next_random() % 10 < 3 {
+                obstacles.set_passable(cell, false);
+            }
+        }
+        rect
+    }
+}
+
 /// Measures `count` patches of a square of `side` cells.
 pub fn measure(
     setup: &PatchSetup<'_>,
@@ -50,43 +97,12 @@ pub fn measure(
     count: usize,
 ) -> Result<PatchRow, CostBenchError> {
     let mut obstacles = setup.obstacles.clone();
-    let (width, height) = (obstacles.width(), obstacles.height());
-    let (side_x, side_y) = (side.min(width), side.min(height));
     let mut map = setup.spec.build(&obstacles)?;
     let mut planner = planner_on(&map, setup);
-    let mut random = 0x9e37_79b9_7f4a_7c15u64 ^ u64::from(side);
-    let mut next = move || {
-        random ^= random << 13;
-        random ^= random >> 7;
-        random ^= random << 17;
-        random
-    };
+    let mut patches = PatchSequence::new(side, 0x9e37_79b9_7f4a_7c15 ^ u64::from(side));
     let (mut times, mut rebuilds) = (Vec::new(), Vec::new());
-    let mut before: Option<(Rect, Grid)> = None;
     for patch in 0..count {
-        let rect = match before.take() {
-            // Put back what the last patch blocked.
-            Some((rect, cells)) => {
-                obstacles.copy_rect(
-                    &cells,
-                    Rect::whole(rect.width, rect.height),
-                    Cell::new(rect.x, rect.y),
-                );
-                rect
-            }
-            None => {
-                let x = (next() % u64::from(width - side_x + 1)) as u32;
-                let y = (next() % u64::from(height - side_y + 1)) as u32;
-                let rect = Rect::new(x, y, side_x, side_y);
-                before = Some((rect, obstacles.window(rect)));
-                for cell in rect.cells() {
-                    if next() % 10 < 3 {
-                        obstacles.set_passable(cell, false);
-                    }
-                }
-                rect
-            }
-        };
+        let rect = patches.next_on(&mut obstacles);
         let started = Instant::now();
         let changed = setup.spec.patch(&obstacles, &mut map, rect)?;
         planner

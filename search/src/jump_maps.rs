@@ -70,11 +70,10 @@ impl JumpMaps {
         costs: Option<CostView<'_>>,
     ) -> &CostCells {
         self.cost_cells[usize::from(code)].get_or_insert_with(|| {
-            let node = |x, y| padded_node(width + 2, Cell::new(x, y));
-            let class = |x, y| costs.map_or(0, |costs| costs.class(node(x, y)));
             let uniform = factors(0.0);
             let table = costs.map_or(&uniform, |costs| costs.factors());
-            CostCells::new(width, height, |x, y| terrain(x, y) == code, class, table)
+            let ours = |x, y| terrain(x, y) == code;
+            CostCells::new(width, height, ours, class_of(costs, width), table)
         })
     }
 
@@ -136,21 +135,13 @@ impl JumpMaps {
                     }
                 }
             }
-            if self.cost_cells[code].is_some() {
-                let cells = match anew {
-                    true => {
-                        self.cost_cells[code] = None;
-                        _ = self.cost_cells(code as u8, width, height, terrain, costs);
-                        continue;
-                    }
-                    false => self.cost_cells[code].as_mut().expect("built"),
-                };
-                let class = |x, y| {
-                    costs.map_or(0, |costs| {
-                        costs.class(padded_node(width + 2, Cell::new(x, y)))
-                    })
-                };
-                cells.update(rect, ours, class);
+            match &mut self.cost_cells[code] {
+                Some(_) if anew => {
+                    self.cost_cells[code] = None;
+                    _ = self.cost_cells(code as u8, width, height, terrain, costs);
+                }
+                Some(cells) => cells.update(rect, ours, class_of(costs, width)),
+                None => {}
             }
         }
     }
@@ -184,6 +175,15 @@ impl JumpMaps {
                 }
             }
         }
+    }
+}
+
+/// The cost class of the cell `(x, y)` of a map `width` cells wide in `costs` (0 without).
+fn class_of(costs: Option<CostView<'_>>, width: u32) -> impl Fn(u32, u32) -> u8 + '_ {
+    move |x, y| {
+        costs.map_or(0, |costs| {
+            costs.class(padded_node(width + 2, Cell::new(x, y)))
+        })
     }
 }
 

@@ -1,10 +1,10 @@
 //! What a map patch costs a client of the service: the time from sending it to its
 //! acknowledgement, when the server has rebuilt what the patch reaches and its planner plans
-//! on the new map. Each patch blocks a random share of a square's cells and the next one puts
-//! them back, so the map stays the map.
+//! on the new map, on the patches of a [`PatchSequence`].
 
 use super::client_bench::Latency;
-use search::{Cell, Grid, Rect};
+use bench::patch_times::PatchSequence;
+use search::{Cell, Grid};
 use std::time::{Duration, Instant};
 use twinstar_client::{CellState, Client, MapPatch};
 
@@ -33,37 +33,19 @@ pub fn measure(
 ) -> anyhow::Result<Vec<PatchLatency>> {
     let mut client = Client::new(name)?.with_timeout(Duration::from_secs(60));
     let mut version = client.status()?.map_version;
-    let mut random = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move || {
-        random ^= random << 13;
-        random ^= random >> 7;
-        random ^= random << 17;
-        random
-    };
+    // The server's map as the patches leave it.
+    let mut map = grid.clone();
     let mut rows = Vec::new();
     for side in SIDES {
-        let (width, height) = (side.min(grid.width()), side.min(grid.height()));
+        let mut patches = PatchSequence::new(side, 0x2545_f491_4f6c_dd1d);
         let mut times = Vec::new();
-        let mut put_back: Option<(Rect, Vec<u8>)> = None;
         for _ in 0..count {
-            let (rect, cells) = match put_back.take() {
-                Some(earlier) => earlier,
-                None => {
-                    let x = (next() % u64::from(grid.width() - width + 1)) as u32;
-                    let y = (next() % u64::from(grid.height() - height + 1)) as u32;
-                    let rect = Rect::new(x, y, width, height);
-                    let state = |cell: Cell| match grid.is_passable(cell) {
-                        true => CellState::Free.code() as u8,
-                        false => CellState::Blocked.code() as u8,
-                    };
-                    put_back = Some((rect, rect.cells().map(state).collect()));
-                    let blocked = CellState::Blocked.code() as u8;
-                    let cells = rect
-                        .cells()
-                        .map(|c| if next() % 10 < 3 { blocked } else { state(c) });
-                    (rect, cells.collect())
-                }
+            let rect = patches.next_on(&mut map);
+            let state = |cell: Cell| match map.is_passable(cell) {
+                true => CellState::Free.code() as u8,
+                false => CellState::Blocked.code() as u8,
             };
+            let cells: Vec<u8> = rect.cells().map(state).collect();
             version += 1;
             let patch = MapPatch {
                 version,

@@ -240,6 +240,20 @@ impl MapPatch {
         PatchKind::from_code(self.kind)
     }
 
+    /// The patch of [`CellState`] codes of the rectangle `(x, y, width, height)` of cells
+    /// that makes map version `version`.
+    pub fn cells(version: u64, x: u32, y: u32, width: u32, height: u32) -> Self {
+        Self {
+            version,
+            x,
+            y,
+            width,
+            height,
+            kind: PatchKind::Cells.code(),
+            ..Self::default()
+        }
+    }
+
     /// The patch of nav2 costmap values (rows as twinstar's, from the top: [`nav2_rows`])
     /// of the rectangle `(x, y, width, height)` of cells that makes map version `version`.
     pub fn costs(version: u64, x: u32, y: u32, width: u32, height: u32) -> Self {

@@ -11,6 +11,8 @@ mod paper_table;
 mod patch_latency;
 mod plan;
 mod plan_report;
+mod ros;
+mod ros_bench;
 mod serve;
 mod service_bench;
 mod worker;
@@ -47,6 +49,12 @@ enum Command {
     Serve(serve::ServeArgs),
     /// Call a running `serve --name NAME`: plan, patch its map, read its status.
     Client(client::ClientArgs),
+    /// A ROS 2 node in nav2's planner server's place, over rmw_zenoh: nav2's planner
+    /// actions, /plan, the map or a costmap topic, /tf.
+    Ros(ros::RosArgs),
+    /// Measure the ROS 2 node on loopback: goal round trips, and costmap updates to the
+    /// first answer on them.
+    RosBench(ros_bench::RosBenchArgs),
     /// Run a Moving AI scenario file and check every cost against the published optimum.
     Bench(bench::BenchArgs),
     /// Measure the service: latency of a trivial and of typical queries through it, against
@@ -110,6 +118,8 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Demo(args) => plan::demo(args),
         Command::Serve(args) => serve::run(args),
         Command::Client(args) => client::run(args),
+        Command::Ros(args) => ros::run(args),
+        Command::RosBench(args) => ros_bench::run(args),
         Command::Bench(args) => bench::run(args),
         Command::ServiceBench(args) => service_bench::run(args),
         Command::CostBench(args) => cost_bench::run(args),
@@ -130,7 +140,7 @@ impl Command {
             Command::Demo(args) => &args.search,
             Command::Serve(args) => &args.search,
             Command::Bench(args) => &args.search,
-            Command::PaperTable(_) | Command::ServiceBench(_) => return true,
+            Command::PaperTable(_) | Command::ServiceBench(_) | Command::Ros(_) => return true,
             _ => return false,
         };
         search.mode == Mode::Group

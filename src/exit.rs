@@ -104,7 +104,7 @@ pub fn classify(error: &anyhow::Error) -> Exit {
         match plan {
             Some(PlanError::Query(_)) => return Exit::BadQuery,
             Some(PlanError::MapChange(_)) => return Exit::BadInput,
-            Some(PlanError::Interrupted) => return Exit::Interrupted,
+            Some(PlanError::Interrupted | PlanError::Cancelled) => return Exit::Interrupted,
             Some(PlanError::OutOfTime { .. }) => return Exit::OutOfTime,
             // Only the process group fails as a planner.
             Some(PlanError::Failed(_)) => return Exit::GroupFailure,

@@ -1,80 +1,15 @@
-//! Pictures of a real-looking ROS map, written by the test pixel by pixel: mostly unknown
-//! space around a small arena, an origin that is not zero and a yaw, as map_saver writes a
-//! robot's map. The picture is cropped to what is known, and its metric grid puts an
-//! obstacle at its metric position.
+//! Pictures of a real-looking ROS map ([`common::arena`]: mostly unknown space around a
+//! small arena, an origin that is not zero and a yaw, as map_saver writes a robot's map).
+//! The picture is cropped to what is known, and its metric grid puts an obstacle at its
+//! metric position.
 //!
 //! `TWINSTAR_PICTURE_OUT=FILE.png` also writes the picture there (the README's).
 
 mod common;
 
-use common::{code, stderr, twinstar, write};
+use common::arena::{PILLAR, PILLAR_CELLS, RESOLUTION, cell_of, to_world, write_map};
+use common::{code, stderr, twinstar};
 use std::path::Path;
-
-const WIDTH: u32 = 384;
-const HEIGHT: u32 = 384;
-const RESOLUTION: f64 = 0.05;
-const ORIGIN: [f64; 3] = [-10.0, -10.0, 0.3];
-/// The obstacle's centre, metres in the map frame, and its side in cells.
-const PILLAR: [f64; 2] = [-0.3, 0.6];
-const PILLAR_CELLS: u32 = 6;
-
-/// World position of a cell-unit point (x right, y down from the top), as the map frame has it.
-fn to_world(x: f64, y: f64) -> [f64; 2] {
-    let local = [x * RESOLUTION, (f64::from(HEIGHT) - y) * RESOLUTION];
-    let (sin, cos) = ORIGIN[2].sin_cos();
-    [
-        ORIGIN[0] + cos * local[0] - sin * local[1],
-        ORIGIN[1] + sin * local[0] + cos * local[1],
-    ]
-}
-
-/// The cell whose centre is nearest to a world point.
-fn cell_of(world: [f64; 2]) -> (u32, u32) {
-    let (dx, dy) = (world[0] - ORIGIN[0], world[1] - ORIGIN[1]);
-    let (sin, cos) = ORIGIN[2].sin_cos();
-    let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
-    (
-        (lx / RESOLUTION).floor() as u32,
-        (f64::from(HEIGHT) - ly / RESOLUTION).floor() as u32,
-    )
-}
-
-/// A map_saver map (the TurtleBot3 world's thresholds): unknown (205) everywhere but a
-/// walled octagon of 4 x 3 m around the world's origin, with four round posts and a square
-/// pillar at [`PILLAR`].
-fn write_map(dir: &Path) -> std::path::PathBuf {
-    let (cx, cy) = cell_of([0.0, 0.0]);
-    let (px, py) = cell_of(PILLAR);
-    let half = PILLAR_CELLS / 2;
-    let image = image::GrayImage::from_fn(WIDTH, HEIGHT, |x, y| {
-        let (dx, dy) = (x as i64 - cx as i64, y as i64 - cy as i64);
-        // An octagon, walled, with four round posts and the square pillar.
-        let octagon =
-            |r: i64, s: i64| dx.abs() < r && dy.abs() < s && dx.abs() + dy.abs() < r + s - 12;
-        let inside = octagon(40, 30);
-        let wall = inside && !octagon(38, 28);
-        let post = [(-22, -15), (22, -15), (-22, 15), (22, 15)]
-            .iter()
-            .any(|&(ox, oy)| (dx - ox).pow(2) + (dy - oy).pow(2) <= 9);
-        let pillar =
-            (px - half..px + half).contains(&x) && (py - half..py + half).contains(&y) || post;
-        image::Luma([match (inside, wall || pillar) {
-            (false, _) => 205,
-            (true, true) => 0,
-            (true, false) => 254,
-        }])
-    });
-    image.save(dir.join("arena.pgm.png")).unwrap();
-    write(
-        dir,
-        "arena.yaml",
-        &format!(
-            "image: arena.pgm.png\nmode: trinary\nresolution: {RESOLUTION}\norigin: [{}, {}, {}]\n\
-             negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
-            ORIGIN[0], ORIGIN[1], ORIGIN[2]
-        ),
-    )
-}
 
 /// The value of an attribute of an SVG element's text.
 fn attribute(element: &str, name: &str) -> String {

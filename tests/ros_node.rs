@@ -24,10 +24,10 @@ fn a_ros_client_gets_nav2s_answers_checked_against_dijkstra() {
     let node = Ros::start_node(dir.path(), port, params, &[]);
     let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
     let grid = test_map();
-    let height = grid.height();
+    let place = Place::test(grid.height());
     let goal = |start: Cell, goal: Cell| ComputePathToPoseGoal {
-        goal: pose_at(height, goal, 0.7),
-        start: pose_at(height, start, 0.0),
+        goal: place.pose_at(goal, 0.7),
+        start: place.pose_at(start, 0.0),
         planner_id: String::new(),
         use_start: true,
     };
@@ -47,16 +47,16 @@ fn a_ros_client_gets_nav2s_answers_checked_against_dijkstra() {
         assert_eq!(answer.error_code, error_code::NONE, "{}", answer.error_msg);
         let distances = dijkstra(&grid, rules, start);
         let optimum = distances[oracle::index(&grid, end)];
-        let cost = path_cost(&grid, &answer.path, |_| 1.0);
+        let cost = place.path_cost(&grid, &answer.path, |_| 1.0);
         assert!(
             (cost - optimum).abs() < 1e-9,
             "{start} to {end}: {cost} against {optimum}"
         );
         let path = &answer.path;
         assert_eq!(path.header.frame_id, "map");
-        assert_eq!(cell_of(height, path.poses[0].pose.position), start);
+        assert_eq!(place.cell_of(path.poses[0].pose.position), start);
         let last = path.poses.last().unwrap();
-        assert_eq!(cell_of(height, last.pose.position), end);
+        assert_eq!(place.cell_of(last.pose.position), end);
         assert!(
             (last.pose.orientation.yaw() - 0.7).abs() < 1e-9,
             "the goal's orientation"
@@ -96,8 +96,8 @@ fn a_ros_client_gets_nav2s_answers_checked_against_dijkstra() {
     let stops = [Cell::new(30, 2), Cell::new(45, 35)];
     let (id, accepted) = (ros.through_poses)
         .send_goal(ComputePathThroughPosesGoal {
-            goals: stops.iter().map(|&c| pose_at(height, c, 0.0)).collect(),
-            start: pose_at(height, Cell::new(2, 2), 0.0),
+            goals: stops.iter().map(|&c| place.pose_at(c, 0.0)).collect(),
+            start: place.pose_at(Cell::new(2, 2), 0.0),
             planner_id: String::new(),
             use_start: true,
         })
@@ -107,7 +107,7 @@ fn a_ros_client_gets_nav2s_answers_checked_against_dijkstra() {
     assert_eq!(answer.error_code, error_code::NONE, "{}", answer.error_msg);
     let legs = dijkstra(&grid, rules, Cell::new(2, 2))[oracle::index(&grid, stops[0])]
         + dijkstra(&grid, rules, stops[0])[oracle::index(&grid, stops[1])];
-    assert!((path_cost(&grid, &answer.path, |_| 1.0) - legs).abs() < 1e-9);
+    assert!((place.path_cost(&grid, &answer.path, |_| 1.0) - legs).abs() < 1e-9);
     let (id, _) = (ros.through_poses)
         .send_goal(ComputePathThroughPosesGoal::default())
         .unwrap();
@@ -172,6 +172,7 @@ fn version_of(message: &str) -> u64 {
 #[test]
 fn costmap_updates_while_goals_run_are_planned_on_version_by_version() {
     let (width, height) = (40, 30);
+    let place = Place::test(height);
     let port = free_port();
     let ros = Ros::new(port);
     let dir = tempfile::tempdir().unwrap();
@@ -192,14 +193,11 @@ fn costmap_updates_while_goals_run_are_planned_on_version_by_version() {
         "OccupancyGridUpdate",
     );
     let mut values = costmap_values(width, height);
-    let message = |values: &[u8]| {
-        grid_message(width, height, |x, y| {
-            published(values[(y * width + x) as usize])
-        })
-    };
+    let message =
+        |values: &[u8]| place.message(width, |x, y| published(values[(y * width + x) as usize]));
     let goal = |start: Cell, goal: Cell| ComputePathToPoseGoal {
-        goal: pose_at(height, goal, 0.0),
-        start: pose_at(height, start, 0.0),
+        goal: place.pose_at(goal, 0.0),
+        start: place.pose_at(start, 0.0),
         planner_id: String::new(),
         use_start: true,
     };
@@ -264,7 +262,7 @@ fn costmap_updates_while_goals_run_are_planned_on_version_by_version() {
                 "{}",
                 answer.error_msg
             );
-            let cost = path_cost(&grid, &answer.path, cost_factor(seen, width));
+            let cost = place.path_cost(&grid, &answer.path, cost_factor(seen, width));
             assert!(
                 (cost - optimum).abs() < 1e-9 * optimum,
                 "version {version}: {cost} against {optimum}"
@@ -288,14 +286,11 @@ fn a_goal_past_its_time_limit_fails_with_timeout() {
     let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
     // A long wall: A* fills the pocket before it goes round, thousands of expansions.
     let (width, height) = (200, 200);
-    let message = grid_message(
-        width,
-        height,
-        |x, y| if x == 100 && y > 4 { 100 } else { 0 },
-    );
+    let place = Place::test(height);
+    let message = place.message(width, |x, y| if x == 100 && y > 4 { 100 } else { 0 });
     let far = ComputePathToPoseGoal {
-        goal: pose_at(height, Cell::new(190, 190), 0.0),
-        start: pose_at(height, Cell::new(10, 190), 0.0),
+        goal: place.pose_at(Cell::new(190, 190), 0.0),
+        start: place.pose_at(Cell::new(10, 190), 0.0),
         planner_id: String::new(),
         use_start: true,
     };
@@ -320,4 +315,82 @@ fn a_goal_past_its_time_limit_fails_with_timeout() {
     );
     node.signal(libc::SIGTERM);
     assert_eq!(common::code(&node.finish()), 130);
+}
+
+/// Seconds of a ROS duration.
+fn seconds(duration: &ros_msgs::Duration) -> f64 {
+    f64::from(duration.sec) + f64::from(duration.nanosec) * 1e-9
+}
+
+#[test]
+fn a_goal_canceled_while_it_is_planned_ends_canceled_and_its_search_stops() {
+    // A long wall with a gap at the top: A* fills the pocket before it goes round.
+    let (width, height) = (600, 600);
+    let place = Place::test(height);
+    let message = place.message(width, |x, y| if x == 300 && y > 4 { 100 } else { 0 });
+    let goal = |start: Cell, goal: Cell| ComputePathToPoseGoal {
+        goal: place.pose_at(goal, 0.0),
+        start: place.pose_at(start, 0.0),
+        planner_id: String::new(),
+        use_start: true,
+    };
+    let far = goal(Cell::new(10, 590), Cell::new(590, 590));
+    let near = goal(Cell::new(10, 590), Cell::new(12, 590));
+    // In the node's process, and in a group (the coordinator's own search or a pair's try).
+    for pairs in [0, 1] {
+        let port = free_port();
+        let ros = Ros::new(port);
+        let dir = tempfile::tempdir().unwrap();
+        let params = format!(
+            "planner_server:\n  ros__parameters:\n    GridBased:\n      engine: astar\n      \
+             pairs: {pairs}\n      max_planning_time: 600.0\n"
+        );
+        let node = Ros::start_node(dir.path(), port, &params, &[]);
+        let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
+        ros.until_planned(|| map.publish(message.clone()).unwrap(), near.clone());
+        let (status, whole) = ros.plan(far.clone());
+        assert_eq!(
+            status,
+            GoalStatusEnum::Succeeded as i8,
+            "{}",
+            whole.error_msg
+        );
+        let (id, accepted) = ros.to_pose.send_goal(far.clone()).unwrap();
+        assert!(accepted);
+        let response = ros.to_pose.cancel_goal(id).unwrap();
+        assert_eq!(
+            response.return_code,
+            ros2_client::action_msgs::CancelGoalResponseEnum::None
+        );
+        assert_eq!(response.goals_canceling.len(), 1);
+        assert_eq!(response.goals_canceling[0].goal_id, id);
+        let (status, canceled) = ros.to_pose.get_result(id).unwrap();
+        ros.drain();
+        assert_eq!(status, GoalStatusEnum::Canceled as i8, "{pairs} pairs");
+        assert!(canceled.path.poses.is_empty());
+        // It stopped well before the whole search would have ended.
+        let (stopped, searched) = (
+            seconds(&canceled.planning_time),
+            seconds(&whole.planning_time),
+        );
+        assert!(
+            stopped < searched / 2.0,
+            "{pairs} pairs: canceled after {stopped} s, the whole search takes {searched} s"
+        );
+        // The next goal runs to its end, and a goal that has ended cannot be canceled.
+        let (status, answer) = ros.plan(near.clone());
+        assert_eq!(
+            status,
+            GoalStatusEnum::Succeeded as i8,
+            "{}",
+            answer.error_msg
+        );
+        let again = ros.to_pose.cancel_goal(id).unwrap();
+        assert_eq!(
+            again.return_code,
+            ros2_client::action_msgs::CancelGoalResponseEnum::GoalTerminated
+        );
+        node.signal(libc::SIGTERM);
+        assert_eq!(common::code(&node.finish()), 130);
+    }
 }

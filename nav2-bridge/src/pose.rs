@@ -67,10 +67,17 @@ pub fn cell_of(frame: &MapFrame, pose: &Pose) -> Option<Cell> {
     frame.cell_at([pose.position.x, pose.position.y])
 }
 
-/// The centres of `cells` in the map frame, each facing the next (the last as the one
-/// before it): a cell path as poses.
-pub fn along_cells(frame: &MapFrame, cells: &[Cell]) -> Vec<Planar> {
-    let points: Vec<[f64; 2]> = cells.iter().map(|&cell| frame.cell_centre(cell)).collect();
+/// A cell path as poses from where the robot stands: `start` (a map-frame point in the
+/// first cell), then the centres of the other `cells`, each facing the next (the last as the
+/// one before it).
+pub fn along_cells(frame: &MapFrame, start: [f64; 2], cells: &[Cell]) -> Vec<Planar> {
+    let centres = cells.iter().skip(1).map(|&cell| frame.cell_centre(cell));
+    let points: Vec<[f64; 2]> = cells
+        .first()
+        .map(|_| start)
+        .into_iter()
+        .chain(centres)
+        .collect();
     along(&points)
 }
 
@@ -146,7 +153,7 @@ mod tests {
         };
         // Right, then up-right (rows run down, so y grows in the world).
         let cells = [Cell::new(0, 3), Cell::new(1, 3), Cell::new(2, 2)];
-        let poses = along_cells(&frame, &cells);
+        let poses = along_cells(&frame, frame.cell_centre(cells[0]), &cells);
         let yaws: Vec<f64> = poses.iter().map(|pose| pose.yaw).collect();
         assert!((yaws[0] - 0.0).abs() < 1e-12 && (yaws[1] - FRAC_PI_4).abs() < 1e-12);
         assert_eq!(yaws[2], yaws[1]);

@@ -12,6 +12,9 @@ pub enum PlanError {
     /// The query ran past its time limit ([`crate::PlanRequest::time_limit`]).
     #[error("planning took longer than its time limit of {limit:?}")]
     OutOfTime { limit: std::time::Duration },
+    /// The query's [`crate::Cancel`] was raised while the planner worked on it.
+    #[error("canceled")]
+    Cancelled,
     /// Ctrl-C or SIGTERM arrived while the planner worked.
     #[error("interrupted")]
     Interrupted,

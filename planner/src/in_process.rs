@@ -1,7 +1,7 @@
 //! One search in this process.
 
 use crate::error::{MapChange, check_same_size};
-use crate::{AnsweredBy, Explored, PlanError, PlanOutcome, PlanRequest, Planner};
+use crate::{AnsweredBy, Cancel, Explored, PlanError, PlanOutcome, PlanRequest, Planner};
 use search::costs::{CostLayer, MoveCosts};
 use search::{
     Cell, Engine, Graph, GraphView, Grid, Heuristic, Jps, Jpsw, JumpMaps, MoveRules, Rect, Search,
@@ -26,6 +26,8 @@ pub struct InProcessPlanner {
     /// ([`crate::turns`]).
     pub(crate) spares: Vec<Scratch>,
     jump_maps: JumpMaps,
+    /// Looked at with the deadline by [`Self::plan_by`] and [`Self::resume_by`].
+    cancel: Option<Cancel>,
 }
 
 /// The state of one search, for either engine: reused from query to query, and set aside
@@ -55,6 +57,7 @@ impl InProcessPlanner {
             scratch: Scratch::default(),
             spares: Vec::new(),
             jump_maps: Default::default(),
+            cancel: None,
         }
     }
 
@@ -158,9 +161,9 @@ impl InProcessPlanner {
         mut fresh: bool,
     ) -> Result<PlanOutcome, PlanError> {
         let started = Instant::now();
-        let slice = match deadline {
-            Some(_) => EXPANSIONS_PER_CLOCK_LOOK,
-            None => u64::MAX,
+        let slice = match deadline.is_some() || self.cancel.is_some() {
+            true => EXPANSIONS_PER_CLOCK_LOOK,
+            false => u64::MAX,
         };
         loop {
             if let Some(outcome) = self.search_within(request, slice, fresh)? {
@@ -168,6 +171,9 @@ impl InProcessPlanner {
                 return Ok(PlanOutcome { elapsed, ..outcome });
             }
             fresh = false;
+            if self.cancel.as_ref().is_some_and(Cancel::is_raised) {
+                return Err(PlanError::Cancelled);
+            }
             if deadline.is_some_and(|at| Instant::now() >= at) {
                 let limit = request.time_limit.unwrap_or_default();
                 return Err(PlanError::OutOfTime { limit });
@@ -277,6 +283,10 @@ impl Planner for InProcessPlanner {
         self.plan_by(request, request.deadline(Instant::now()))
     }
 
+    fn cancel_with(&mut self, cancel: Cancel) {
+        self.cancel = Some(cancel);
+    }
+
     fn update_map(
         &mut self,
         grid: &Grid,
@@ -372,6 +382,30 @@ pub(crate) mod tests {
             assert_eq!(within.expansions, whole.expansions, "{engine}");
             let near = planner.plan(request(Cell::new(1, 0), none)).unwrap();
             assert_eq!(near.path.map(|p| p.cost), Some(1.0), "{engine}");
+        }
+    }
+
+    #[test]
+    fn a_raised_cancel_stops_the_search_and_a_lowered_one_does_not() {
+        let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
+        let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
+        grid.set_passable(start, true);
+        grid.set_passable(goal, true);
+        let mut planner = InProcessPlanner::new(grid, MoveRules::default());
+        let cancel = Cancel::default();
+        planner.cancel_with(cancel.clone());
+        for engine in Engine::ALL {
+            planner.prepare(engine);
+            let request = octile(engine, None).request(start, goal);
+            let whole = planner.plan(request).unwrap();
+            assert!(whole.expansions > EXPANSIONS_PER_CLOCK_LOOK, "{engine}");
+            cancel.raise();
+            assert!(
+                matches!(planner.plan(request), Err(PlanError::Cancelled)),
+                "{engine}"
+            );
+            cancel.lower();
+            assert_eq!(planner.plan(request).unwrap().path, whole.path, "{engine}");
         }
     }
 }

@@ -3,6 +3,7 @@
 //! this process ([`InProcessPlanner`]), and the map it plans on, made one way everywhere ([`planning_map`]). The
 //! process group (`coordinator`) is another `Planner`.
 
+mod cancel;
 pub mod ends;
 mod error;
 mod in_process;
@@ -12,6 +13,7 @@ mod request;
 mod robot_plan;
 pub mod turns;
 
+pub use cancel::Cancel;
 pub use error::{MapChange, PlanError, check_same_size};
 pub use in_process::{EXPANSIONS_PER_CLOCK_LOOK, InProcessPlanner};
 pub use planner::Planner;

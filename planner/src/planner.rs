@@ -1,6 +1,6 @@
 //! What answers planning queries: one search in this process, or a process group.
 
-use crate::{PlanError, PlanOutcome, PlanRequest};
+use crate::{Cancel, PlanError, PlanOutcome, PlanRequest};
 use search::costs::CostLayer;
 use search::{Cell, Grid, MoveRules, Rect};
 use smoothing::Robot;
@@ -16,6 +16,11 @@ pub trait Planner {
     /// runs: [`Engine::resolve`]).
     fn is_weighted(&self) -> bool;
     fn plan(&mut self, request: PlanRequest) -> Result<PlanOutcome, PlanError>;
+
+    /// From now on, a query gives up with [`crate::PlanError::Cancelled`] soon after
+    /// `cancel` is raised (looked at as often as its deadline); whoever raises it lowers it
+    /// for the next query.
+    fn cancel_with(&mut self, cancel: Cancel);
 
     /// Forward/backward pairs the planner runs (0 for one process).
     fn pairs(&self) -> usize {

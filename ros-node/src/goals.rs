@@ -1,7 +1,8 @@
 //! The goals of one action as ROS 2's action protocol keeps them, without I/O: goals are
 //! accepted in order and planned one at a time, as nav2's planner server does; a result
 //! asked for before its goal ends is answered when it does; a cancel ends a goal that has not
-//! started, and one that has ended is reported terminated. Ended goals keep their results for
+//! started, turns the one being planned to canceling (it ends canceled when its planner has
+//! given up), and one that has ended is reported terminated. Ended goals keep their results for
 //! the last [`RESULTS_KEPT`] goals.
 
 use std::collections::{BTreeMap, VecDeque};
@@ -16,6 +17,7 @@ pub enum Status {
     Unknown = 0,
     Accepted = 1,
     Executing = 2,
+    Canceling = 3,
     Succeeded = 4,
     Canceled = 5,
     Aborted = 6,
@@ -91,10 +93,14 @@ impl<Id: Ord + Copy, Req, G, R: Clone + Default> Goals<Id, Req, G, R> {
         None
     }
 
-    /// Ends the executing goal `id` as `status` (succeeded or aborted) with `result`.
+    /// Ends the executing goal `id` as `status` (succeeded or aborted) with `result`; a goal
+    /// canceled while it was planned ends canceled.
     pub fn finish(&mut self, id: Id, status: Status, result: R) {
         if let Some(entry) = self.goals.get_mut(&id) {
-            entry.status = status;
+            entry.status = match entry.status {
+                Status::Canceling => Status::Canceled,
+                _ => status,
+            };
             entry.result = Some(result);
             self.ended(id);
         }
@@ -109,27 +115,45 @@ impl<Id: Ord + Copy, Req, G, R: Clone + Default> Goals<Id, Req, G, R> {
         }
     }
 
+    /// Whether goal `id` is being planned and was canceled: its planner should give up.
+    pub fn is_canceling(&self, id: Id) -> bool {
+        self.goals
+            .get(&id)
+            .is_some_and(|e| e.status == Status::Canceling)
+    }
+
     /// Cancels goal `id`, or every goal when `id` is `None` (ROS's zero goal id); returns
-    /// the code and the goals canceled.
+    /// the code and the goals canceled or now canceling.
     pub fn cancel(&mut self, id: Option<Id>) -> (CancelCode, Vec<Id>) {
         let ids: Vec<Id> = match id {
             Some(id) if !self.goals.contains_key(&id) => return (CancelCode::UnknownGoal, vec![]),
             Some(id) => vec![id],
             None => self.goals.keys().copied().collect(),
         };
-        let mut canceled = Vec::new();
+        let (mut canceled, mut canceling) = (Vec::new(), Vec::new());
         for id in ids {
             let entry = self.goals.get_mut(&id).expect("known");
-            if entry.status == Status::Accepted {
-                entry.status = Status::Canceled;
-                entry.goal = None;
-                entry.result = Some(R::default());
-                canceled.push(id);
+            match entry.status {
+                Status::Accepted => {
+                    entry.status = Status::Canceled;
+                    entry.goal = None;
+                    entry.result = Some(R::default());
+                    canceled.push(id);
+                }
+                Status::Executing | Status::Canceling => {
+                    if entry.status == Status::Executing {
+                        entry.status = Status::Canceling;
+                        self.revision += 1;
+                    }
+                    canceling.push(id);
+                }
+                _ => {}
             }
         }
         for &id in &canceled {
             self.ended(id);
         }
+        canceled.extend(canceling);
         match (canceled.is_empty(), id) {
             (false, _) | (true, None) => (CancelCode::None, canceled),
             (true, Some(_)) => (CancelCode::Terminated, canceled),
@@ -226,9 +250,26 @@ mod tests {
             "the canceled goal is skipped"
         );
         goals.accept(4, "d");
-        assert_eq!(goals.cancel(None), (CancelCode::None, vec![4]));
+        assert_eq!(goals.cancel(None), (CancelCode::None, vec![4, 3]));
         goals.ask("r", 2);
         assert_eq!(goals.answers(), [("r", Status::Canceled, String::new())]);
+        // Goal 3 was being planned: canceling until its planner gives up, then canceled with
+        // what the planner said.
+        assert!(goals.is_canceling(3) && !goals.is_canceling(4));
+        goals.ask("c", 3);
+        assert!(goals.answers().is_empty());
+        let seen = goals.revision();
+        assert_eq!(
+            goals.cancel(Some(3)),
+            (CancelCode::None, vec![3]),
+            "asked again"
+        );
+        assert_eq!(goals.revision(), seen, "no status changed");
+        goals.finish(3, Status::Aborted, "canceled".into());
+        assert_eq!(
+            goals.answers(),
+            [("c", Status::Canceled, "canceled".into())]
+        );
     }
 
     #[test]

@@ -1,20 +1,23 @@
-//! The node's I/O: a thin loop around [`Goals`] and [`Planning`]. Each turn it takes what
-//! the map topics and `/tf` brought (a map or update is a new version before any goal that
-//! comes after it is planned), then the actions' goals, cancels and result requests; a goal
-//! is planned when it is its turn, its path published on `/plan`, and its result sent to the
-//! clients that asked. It sleeps a little only when a turn found nothing.
+//! The node's I/O: a thin loop around [`Goals`] and the [`PlanningThread`]. Each turn it
+//! hands what the map topics brought to the planning thread (a map or update is a new
+//! version before any goal that comes after it is planned), takes `/tf`, then the actions'
+//! goals, cancels and result requests; when no goal is being planned, the next one is sent to
+//! the thread with the transforms known then. A planned goal's path is published on `/plan`
+//! and its result sent to the clients that asked. A cancel of the goal being planned makes
+//! its planner give up. The loop sleeps a little only when a turn found nothing.
 
 use crate::goals::{CancelCode, Goals, Status};
-use crate::planning::{Planned, Planning, Refusal, result};
+use crate::params::NodeParams;
+use crate::planning::{MakePlanner, result};
+use crate::planning_thread::{Done, PlanningThread, Request};
 use crate::transport::{ConfigError, Endpoints};
-use nav2_bridge::{MapTopic, Planar, TfTree};
+use nav2_bridge::{MapTopic, TfTree};
+use planner::Settings;
 use ros_msgs::jazzy::{
     ComputePathThroughPosesGoal, ComputePathToPoseGoal, ComputePathToPoseResult, NoFeedback,
     error_code, through_poses_code,
 };
-use ros_msgs::{
-    Header, OccupancyGrid, OccupancyGridUpdate, Path, Pose, PoseStamped, TfMessage, Time,
-};
+use ros_msgs::{OccupancyGrid, OccupancyGridUpdate, Path, TfMessage, Time};
 use ros2_client::action_msgs::{CancelGoalResponseEnum, GoalInfo, GoalStatus, GoalStatusEnum};
 use ros2_client::builtin_interfaces::Time as RosTime;
 use ros2_client::ros2::QosProfile;
@@ -60,14 +63,6 @@ fn ros(what: &'static str) -> impl FnOnce(String) -> NodeError {
     move |reason| NodeError::Ros { what, reason }
 }
 
-/// A goal of either action: poses to reach in turn, and where from.
-#[derive(Debug, Clone)]
-struct Request {
-    goals: Vec<PoseStamped>,
-    start: Option<PoseStamped>,
-    planner_id: String,
-}
-
 type Table = Goals<GoalId, RmwRequestId, Request, ComputePathToPoseResult>;
 
 /// One planner action: its server and its goals.
@@ -78,6 +73,20 @@ struct Action<G> {
     /// The goals' [`Goals::revision`] last published on the status topic (0: none yet,
     /// nor any goal to publish).
     status_sent: u64,
+}
+
+/// A goal of either action (`through`: compute_path_through_poses).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ticket {
+    through: bool,
+    id: GoalId,
+}
+
+/// The goal the planning thread works on, and when it was sent.
+#[derive(Debug, Clone, Copy)]
+struct Executing {
+    ticket: Ticket,
+    started: Instant,
 }
 
 /// What the node did, for its last log line.
@@ -102,14 +111,22 @@ pub struct RosNode {
     tf_static: Subscription<TfMessage>,
     plan: Publisher<Path>,
     tree: TfTree,
-    planning: Planning,
-    robot_frame: String,
+    planning: PlanningThread<Ticket>,
+    executing: Option<Executing>,
+    /// How often planning is expected, to say when it is slower.
+    expected_period: f64,
     ran: Ran,
 }
 
 impl RosNode {
-    /// Opens the session and the node's topics and actions.
-    pub fn open(setup: &NodeSetup, planning: Planning) -> Result<Self, NodeError> {
+    /// Opens the session and the node's topics and actions, and starts its planning thread
+    /// (planning with `settings` on the planners `make` builds, as `params` say).
+    pub fn open(
+        setup: &NodeSetup,
+        params: NodeParams,
+        settings: Settings,
+        make: MakePlanner,
+    ) -> Result<Self, NodeError> {
         let options = ContextOptions::new().zenoh_config(setup.endpoints.config()?);
         let context =
             Context::with_options(options).map_err(|e| ros("open the session")(e.to_string()))?;
@@ -173,8 +190,9 @@ impl RosNode {
             tf_static,
             plan,
             tree: TfTree::default(),
-            planning,
-            robot_frame: setup.robot_frame.clone(),
+            expected_period: 1.0 / params.expected_planner_frequency,
+            planning: PlanningThread::start(params, settings, make, setup.robot_frame.clone()),
+            executing: None,
             ran: Ran::default(),
         })
     }
@@ -200,18 +218,28 @@ impl RosNode {
         }
         busy |= take_requests(&mut self.to_pose);
         busy |= take_requests(&mut self.through_poses);
-        if let Some((id, request)) = self.to_pose.goals.start_next() {
-            self.execute(false, id, request);
-            busy = true;
-        } else if let Some((id, request)) = self.through_poses.goals.start_next() {
-            self.execute(true, id, request);
-            busy = true;
+        if let Some(Executing { ticket, .. }) = self.executing
+            && self.goals(ticket.through).is_canceling(ticket.id)
+        {
+            self.planning.cancel();
+        }
+        busy |= self.take_done();
+        if self.executing.is_none() {
+            busy |= self.start_next();
         }
         busy |= answer(&mut self.to_pose);
         busy |= answer(&mut self.through_poses);
         busy
     }
 
+    fn goals(&mut self, through: bool) -> &mut Table {
+        match through {
+            true => &mut self.through_poses.goals,
+            false => &mut self.to_pose.goals,
+        }
+    }
+
+    /// Hands the maps and updates that arrived to the planning thread.
     fn take_maps(&mut self) -> bool {
         let mut busy = false;
         // The newest whole map is the one that counts.
@@ -221,56 +249,87 @@ impl RosNode {
         }
         if let Some(message) = newest {
             busy = true;
-            match self.planning.take_map(&message, self.topic) {
-                Ok(version) => {
-                    self.ran.maps += 1;
-                    tracing::info!(
-                        version,
-                        width = message.info.width,
-                        height = message.info.height,
-                        "took a map"
-                    );
-                }
-                Err(error) => {
-                    self.ran.refused_maps += 1;
-                    tracing::warn!(%error, "refused a map");
-                }
-            }
+            let (width, height) = (message.info.width, message.info.height);
+            tracing::debug!(width, height, "a map arrived");
+            self.planning.take_map(message, self.topic);
         }
         if let Some(updates) = &self.updates {
             while let Ok(Some((update, _))) = updates.try_take() {
                 busy = true;
-                match self.planning.take_update(&update) {
-                    Ok(_) => self.ran.updates += 1,
-                    Err(error) => {
-                        self.ran.refused_maps += 1;
-                        tracing::warn!(%error, "refused a costmap update");
+                self.planning.take_update(update);
+            }
+        }
+        busy
+    }
+
+    /// Sends the next goal of either action to the planning thread.
+    fn start_next(&mut self) -> bool {
+        let next = (self.to_pose.goals.start_next().map(|goal| (false, goal)))
+            .or_else(|| (self.through_poses.goals.start_next()).map(|goal| (true, goal)));
+        let Some((through, (id, request))) = next else {
+            return false;
+        };
+        let ticket = Ticket { through, id };
+        self.planning
+            .plan(ticket, request, self.tree.clone(), now());
+        self.executing = Some(Executing {
+            ticket,
+            started: Instant::now(),
+        });
+        true
+    }
+
+    /// Takes what the planning thread did: maps taken, goals planned.
+    fn take_done(&mut self) -> bool {
+        let done = self.planning.done();
+        let busy = !done.is_empty();
+        for done in done {
+            match done {
+                Done::Map { whole, taken } => self.took_map(whole, taken),
+                Done::Planned {
+                    ticket,
+                    planned,
+                    header,
+                } => {
+                    let Some(executing) = self.executing.take_if(|e| e.ticket == ticket) else {
+                        tracing::error!(?ticket, "planned a goal the node did not send");
+                        continue;
+                    };
+                    let canceled = self.goals(ticket.through).is_canceling(ticket.id);
+                    if let Ok(planned) = &planned
+                        && !canceled
+                        && let Err(error) = self.plan.publish(planned.path.clone())
+                    {
+                        tracing::warn!(%error, "could not publish /plan");
                     }
+                    let answer = result(planned, executing.started, &header);
+                    self.finish(executing, answer);
                 }
             }
         }
         busy
     }
 
-    /// Plans one goal of the action (`through`: compute_path_through_poses) and ends it.
-    fn execute(&mut self, through: bool, id: GoalId, request: Request) {
-        let started = Instant::now();
-        let stamp = now();
-        let planned = self.plan(&request, stamp);
-        let header = Header {
-            stamp,
-            frame_id: "map".into(),
-        };
-        if let Ok(planned) = &planned
-            && let Err(error) = self.plan.publish(planned.path.clone())
-        {
-            tracing::warn!(%error, "could not publish /plan");
+    fn took_map(&mut self, whole: bool, taken: Result<u64, crate::planning::MapError>) {
+        match (taken, whole) {
+            (Ok(version), true) => {
+                self.ran.maps += 1;
+                tracing::info!(version, "took a map");
+            }
+            (Ok(_), false) => self.ran.updates += 1,
+            (Err(error), _) => {
+                self.ran.refused_maps += 1;
+                tracing::warn!(%error, whole, "refused a map or update");
+            }
         }
-        let mut answer = result(planned, started, &header);
+    }
+
+    /// Ends the goal planned with its result.
+    fn finish(&mut self, executing: Executing, mut answer: ComputePathToPoseResult) {
         // As nav2's planner server does: say when planning is slower than it is asked for.
-        let period = 1.0 / self.planning.params().expected_planner_frequency;
-        let took = started.elapsed().as_secs_f64();
-        if took > period {
+        let took = executing.started.elapsed().as_secs_f64();
+        if took > self.expected_period {
+            let period = self.expected_period;
             tracing::warn!(
                 took,
                 period,
@@ -281,62 +340,12 @@ impl RosNode {
             error_code::NONE => Status::Succeeded,
             _ => Status::Aborted,
         };
+        let Ticket { through, id } = executing.ticket;
         if through {
             answer.error_code = through_poses_code(answer.error_code);
         }
         self.ran.goals += 1;
-        let action_goals = match through {
-            true => &mut self.through_poses.goals,
-            false => &mut self.to_pose.goals,
-        };
-        action_goals.finish(id, status, answer);
-    }
-
-    fn plan(&mut self, request: &Request, stamp: Time) -> Result<Planned, Refusal> {
-        let id = &request.planner_id;
-        let ours = &self.planning.params().planner_id;
-        if !id.is_empty() && id != ours {
-            return Err(Refusal::new(
-                error_code::INVALID_PLANNER,
-                format!("planner `{id}` is not served here: `{ours}` is"),
-            ));
-        }
-        if request.goals.is_empty() {
-            // Before the start is looked up in TF: no goal is the first thing wrong.
-            return Err(Refusal::new(
-                error_code::NO_VIAPOINTS_GIVEN,
-                "no goal given",
-            ));
-        }
-        let map_frame = "map";
-        let in_map = |tree: &TfTree, pose: &PoseStamped| -> Result<Pose, Refusal> {
-            let frame = pose.header.frame_id.as_str();
-            if frame.is_empty() || frame.trim_start_matches('/') == map_frame {
-                return Ok(pose.pose);
-            }
-            let frame_pose = tree
-                .pose_in(map_frame, frame)
-                .map_err(|e| Refusal::new(error_code::TF_ERROR, e.to_string()))?;
-            let mut placed = frame_pose.then(Planar::of_pose(&pose.pose)).pose();
-            placed.position.z = pose.pose.position.z;
-            Ok(placed)
-        };
-        let start = match &request.start {
-            Some(start) => in_map(&self.tree, start)?,
-            None => {
-                let robot = self
-                    .tree
-                    .pose_in(map_frame, &self.robot_frame)
-                    .map_err(|e| {
-                        Refusal::new(error_code::TF_ERROR, format!("the robot's pose: {e}"))
-                    })?;
-                robot.pose()
-            }
-        };
-        let goals: Vec<Pose> = (request.goals.iter())
-            .map(|goal| in_map(&self.tree, goal))
-            .collect::<Result<_, _>>()?;
-        self.planning.plan(&start, &goals, stamp)
+        self.goals(through).finish(id, status, answer);
     }
 }
 
@@ -441,6 +450,7 @@ fn goal_status(status: Status) -> GoalStatusEnum {
         Status::Unknown => GoalStatusEnum::Unknown,
         Status::Accepted => GoalStatusEnum::Accepted,
         Status::Executing => GoalStatusEnum::Executing,
+        Status::Canceling => GoalStatusEnum::Canceling,
         Status::Succeeded => GoalStatusEnum::Succeeded,
         Status::Canceled => GoalStatusEnum::Canceled,
         Status::Aborted => GoalStatusEnum::Aborted,

@@ -8,7 +8,7 @@ use costmap::Inflation;
 use maps::rosmap::MapFrame;
 use nav2_bridge::{BridgeError, MapTopic, Planar, TopicMap, along_cells, path_message};
 use planner::planning_map::{CostSources, Costs, MapSpec};
-use planner::{PlanError, Planner, Settings};
+use planner::{Cancel, PlanError, Planner, Settings};
 use ros_msgs::jazzy::{ComputePathToPoseResult, error_code};
 use ros_msgs::{Duration, Header, OccupancyGrid, OccupancyGridUpdate, Path, Pose};
 use search::{Cell, Grid, QueryError, Rect};
@@ -17,12 +17,15 @@ use smoothing::Robot;
 use std::time::Instant;
 use twinstar_api::{CellState, MapPatch};
 
+/// The map frame of nav2's defaults (`global_frame: map`).
+const DEFAULT_FRAME: &str = "map";
+
 /// nav2's values of lethal and unknown cells.
 const LETHAL: u8 = 254;
 const UNKNOWN: u8 = 255;
 
 /// Makes the planner of a new map (in process or a group, as the binary's options say).
-pub type MakePlanner = Box<dyn FnMut(&ServedMap) -> Result<Box<dyn Planner>, PlanError>>;
+pub type MakePlanner = Box<dyn FnMut(&ServedMap) -> Result<Box<dyn Planner>, PlanError> + Send>;
 
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
@@ -56,6 +59,8 @@ pub struct Planning {
     params: NodeParams,
     settings: Settings,
     make: MakePlanner,
+    /// Every planner made gives up its query when it is raised.
+    cancel: Cancel,
     current: Option<Current>,
 }
 
@@ -83,17 +88,27 @@ impl Refusal {
 }
 
 impl Planning {
-    pub fn new(params: NodeParams, settings: Settings, make: MakePlanner) -> Self {
+    pub fn new(params: NodeParams, settings: Settings, make: MakePlanner, cancel: Cancel) -> Self {
         Self {
             params,
             settings,
             make,
+            cancel,
             current: None,
         }
     }
 
     pub fn params(&self) -> &NodeParams {
         &self.params
+    }
+
+    /// The frame the map now planned on lies in (its message's `header.frame_id`; `map`
+    /// before any map, or for a map that names none): goals and the robot are placed in it.
+    pub fn frame_id(&self) -> &str {
+        match &self.current {
+            Some(current) if !current.frame_id.is_empty() => &current.frame_id,
+            _ => DEFAULT_FRAME,
+        }
     }
 
     /// The version planned on now (each map or update makes the next), if any.
@@ -118,7 +133,11 @@ impl Planning {
                     .update_map(&planning.grid, planning.costs.as_ref(), whole)?;
                 current.planner
             }
-            _ => (self.make)(&map)?,
+            _ => {
+                let mut planner = (self.make)(&map)?;
+                planner.cancel_with(self.cancel.clone());
+                planner
+            }
         };
         self.current = Some(Current {
             version,
@@ -208,16 +227,17 @@ impl Planning {
         goals: &[Pose],
         stamp: ros_msgs::Time,
     ) -> Result<Planned, Refusal> {
+        let header = Header {
+            stamp,
+            frame_id: self.frame_id().into(),
+        };
         let current = self.current.as_mut().ok_or_else(|| {
             Refusal::new(
                 error_code::UNKNOWN,
                 "no map yet: the node waits for its map topic",
             )
         })?;
-        let header = Header {
-            stamp,
-            frame_id: current.frame_id.clone(),
-        };
+
         let Some(last) = goals.last() else {
             return Err(Refusal::new(
                 error_code::NO_VIAPOINTS_GIVEN,
@@ -258,11 +278,8 @@ impl Planning {
             cells.extend_from_slice(&path.cells[skip..]);
             from = to;
         }
-        let mut poses: Vec<Planar> = along_cells(&current.frame, &cells);
-        if let Some(first) = poses.first_mut() {
-            first.x = start.position.x;
-            first.y = start.position.y;
-        }
+        let from_robot = [start.position.x, start.position.y];
+        let poses: Vec<Planar> = along_cells(&current.frame, from_robot, &cells);
         Ok(Planned {
             path: path_message(&header, &poses, last.orientation),
             version: current.version,

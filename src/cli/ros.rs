@@ -9,7 +9,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE};
 use planner::PlanError;
-use ros_node::{Endpoints, MapSource, NodeParams, NodeSetup, Planning, RosNode, read_params};
+use ros_node::{Endpoints, MapSource, NodeParams, NodeSetup, RosNode, read_params};
 use search::{Engine, Heuristic};
 use std::path::PathBuf;
 
@@ -98,8 +98,7 @@ pub fn run(args: RosArgs) -> anyhow::Result<Exit> {
         },
         robot_frame: args.robot_frame,
     };
-    let planning = Planning::new(params, settings, make);
-    let mut node = RosNode::open(&setup, planning).context("twinstar ros")?;
+    let mut node = RosNode::open(&setup, params, settings, make).context("twinstar ros")?;
     tracing::info!(name = setup.name, "the node is up");
     eprintln!("twinstar: ros node `{}` is up", setup.name);
     let ran = node.run(&coordinator::group::interrupted);

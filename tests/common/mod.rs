@@ -6,6 +6,7 @@
 
 #![allow(dead_code)] // each test file uses its own subset
 
+pub mod arena;
 pub mod ros;
 pub mod server;
 

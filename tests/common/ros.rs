@@ -41,41 +41,132 @@ pub fn test_map() -> Grid {
     grid
 }
 
-/// An OccupancyGrid of `width` x `height` whose cell (x, y) of twinstar's rows (from the
-/// top) holds `value(x, y)`: ROS's rows run from the origin upwards.
-pub fn grid_message(width: u32, height: u32, value: impl Fn(u32, u32) -> i8) -> OccupancyGrid {
-    let mut data = Vec::with_capacity((width * height) as usize);
-    for ros_y in 0..height {
-        for x in 0..width {
-            data.push(value(x, height - 1 - ros_y));
+/// Where a test's map lies: its frame, metres a cell, origin (x, y, yaw) and height in cells.
+/// Cells are twinstar's (rows from the top); ROS's rows run from the origin upwards.
+#[derive(Debug, Clone)]
+pub struct Place {
+    pub frame: String,
+    pub resolution: f64,
+    pub origin: [f64; 3],
+    pub height: u32,
+}
+
+impl Place {
+    /// The place of most tests' maps: frame `map`, [`RESOLUTION`], [`ORIGIN`], no yaw.
+    pub fn test(height: u32) -> Self {
+        Self {
+            frame: "map".into(),
+            resolution: f64::from(RESOLUTION),
+            origin: [ORIGIN[0], ORIGIN[1], 0.0],
+            height,
         }
     }
-    OccupancyGrid {
-        header: Header {
-            frame_id: "map".into(),
-            ..Header::default()
-        },
-        info: MapMetaData {
-            resolution: RESOLUTION,
-            width,
-            height,
-            origin: Pose {
-                position: Point {
-                    x: ORIGIN[0],
-                    y: ORIGIN[1],
-                    z: 0.0,
-                },
-                orientation: Quaternion::default(),
+
+    /// The map-frame position of a cell-unit point (x right, y down from the top).
+    pub fn world(&self, x: f64, y: f64) -> [f64; 2] {
+        let local = [
+            x * self.resolution,
+            (f64::from(self.height) - y) * self.resolution,
+        ];
+        let (sin, cos) = self.origin[2].sin_cos();
+        [
+            self.origin[0] + cos * local[0] - sin * local[1],
+            self.origin[1] + sin * local[0] + cos * local[1],
+        ]
+    }
+
+    /// The twinstar cell a map-frame point lies in.
+    pub fn cell_of(&self, point: Point) -> Cell {
+        let (dx, dy) = (point.x - self.origin[0], point.y - self.origin[1]);
+        let (sin, cos) = self.origin[2].sin_cos();
+        let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+        let x = (lx / self.resolution).floor() as u32;
+        let ros_y = (ly / self.resolution).floor() as u32;
+        Cell::new(x, self.height - 1 - ros_y)
+    }
+
+    /// The map-frame pose at the centre of `cell`, turned `yaw` in the map frame.
+    pub fn pose_at(&self, cell: Cell, yaw: f64) -> PoseStamped {
+        let [x, y] = self.world(f64::from(cell.x) + 0.5, f64::from(cell.y) + 0.5);
+        PoseStamped {
+            header: Header {
+                frame_id: self.frame.clone(),
+                ..Header::default()
             },
-            ..MapMetaData::default()
-        },
-        data,
+            pose: Pose {
+                position: Point { x, y, z: 0.0 },
+                orientation: Quaternion::from_yaw(yaw),
+            },
+        }
+    }
+
+    /// An OccupancyGrid `width` cells wide whose cell (x, y) holds `value(x, y)`.
+    pub fn message(&self, width: u32, value: impl Fn(u32, u32) -> i8) -> OccupancyGrid {
+        let height = self.height;
+        let mut data = Vec::with_capacity((width * height) as usize);
+        for ros_y in 0..height {
+            for x in 0..width {
+                data.push(value(x, height - 1 - ros_y));
+            }
+        }
+        OccupancyGrid {
+            header: Header {
+                frame_id: self.frame.clone(),
+                ..Header::default()
+            },
+            info: MapMetaData {
+                resolution: self.resolution as f32,
+                width,
+                height,
+                origin: Pose {
+                    position: Point {
+                        x: self.origin[0],
+                        y: self.origin[1],
+                        z: 0.0,
+                    },
+                    orientation: Quaternion::from_yaw(self.origin[2]),
+                },
+                ..MapMetaData::default()
+            },
+            data,
+        }
+    }
+
+    /// The cost of a path's poses as cell moves on `grid` (each cell's factor `factor`),
+    /// after checking that each is a legal move and that the path is in this map's frame.
+    pub fn path_cost(&self, grid: &Grid, path: &Path, factor: impl Fn(Cell) -> f64) -> f64 {
+        assert_eq!(path.header.frame_id, self.frame, "the path's frame");
+        let cells: Vec<Cell> = (path.poses.iter())
+            .map(|p| self.cell_of(p.pose.position))
+            .collect();
+        let price = move_cost(grid, factor);
+        let mut cost = 0.0;
+        for pair in cells.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let (dx, dy) = (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64);
+            assert!(
+                dx.abs() <= 1 && dy.abs() <= 1 && (dx, dy) != (0, 0),
+                "{a} to {b} is no move"
+            );
+            assert!(grid.is_passable(b), "{b} is blocked");
+            let mut length = 1.0;
+            if dx != 0 && dy != 0 {
+                let sides = [Cell::new(b.x, a.y), Cell::new(a.x, b.y)];
+                assert!(
+                    sides.iter().all(|&c| grid.is_passable(c)),
+                    "{a} to {b} cuts a corner"
+                );
+                length = std::f64::consts::SQRT_2;
+            }
+            cost += price(a, b, length);
+        }
+        cost
     }
 }
 
 /// The grid as map_server publishes it: 100 occupied, 0 free.
 pub fn occupancy(grid: &Grid) -> OccupancyGrid {
-    grid_message(grid.width(), grid.height(), |x, y| {
+    Place::test(grid.height()).message(grid.width(), |x, y| {
         match grid.is_passable(Cell::new(x, y)) {
             true => 0,
             false => 100,
@@ -99,65 +190,6 @@ pub fn read_back(cost: u8) -> u8 {
     (0..=255u8)
         .find(|&c| published(c) == published(cost))
         .unwrap()
-}
-
-/// The map-frame pose at the centre of twinstar cell `cell` of a map `height` cells high.
-pub fn pose_at(height: u32, cell: Cell, yaw: f64) -> PoseStamped {
-    let resolution = f64::from(RESOLUTION);
-    let ros_y = height - 1 - cell.y;
-    PoseStamped {
-        header: Header {
-            frame_id: "map".into(),
-            ..Header::default()
-        },
-        pose: Pose {
-            position: Point {
-                x: ORIGIN[0] + (f64::from(cell.x) + 0.5) * resolution,
-                y: ORIGIN[1] + (f64::from(ros_y) + 0.5) * resolution,
-                z: 0.0,
-            },
-            orientation: Quaternion::from_yaw(yaw),
-        },
-    }
-}
-
-/// The twinstar cell a map-frame point lies in.
-pub fn cell_of(height: u32, point: Point) -> Cell {
-    let resolution = f64::from(RESOLUTION);
-    let x = ((point.x - ORIGIN[0]) / resolution).floor() as u32;
-    let ros_y = ((point.y - ORIGIN[1]) / resolution).floor() as u32;
-    Cell::new(x, height - 1 - ros_y)
-}
-
-/// The cost of a path's poses as cell moves on `grid` (each cell's factor `factor`), after
-/// checking that each is a legal move.
-pub fn path_cost(grid: &Grid, path: &Path, factor: impl Fn(Cell) -> f64) -> f64 {
-    let height = grid.height();
-    let cells: Vec<Cell> = (path.poses.iter())
-        .map(|p| cell_of(height, p.pose.position))
-        .collect();
-    let price = move_cost(grid, factor);
-    let mut cost = 0.0;
-    for pair in cells.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let (dx, dy) = (b.x as i64 - a.x as i64, b.y as i64 - a.y as i64);
-        assert!(
-            dx.abs() <= 1 && dy.abs() <= 1 && (dx, dy) != (0, 0),
-            "{a} to {b} is no move"
-        );
-        assert!(grid.is_passable(b), "{b} is blocked");
-        let mut length = 1.0;
-        if dx != 0 && dy != 0 {
-            let sides = [Cell::new(b.x, a.y), Cell::new(a.x, b.y)];
-            assert!(
-                sides.iter().all(|&c| grid.is_passable(c)),
-                "{a} to {b} cuts a corner"
-            );
-            length = std::f64::consts::SQRT_2;
-        }
-        cost += price(a, b, length);
-    }
-    cost
 }
 
 /// A ROS node of the test, on its own zenoh session.

@@ -26,7 +26,7 @@ pub use children::WorkerExit;
 pub use error::{GroupError, PairFault};
 use iceoryx2_bb_posix::signal::SignalHandler;
 use pairs::{PairSlot, Starting};
-use planner::{InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
+use planner::{Cancel, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Planner};
 use ports::Ports;
 pub use protocol::ProtocolError;
 use query::Pending;
@@ -122,6 +122,8 @@ pub struct GroupPlanner {
     broken: Option<GroupError>,
     /// The tracker, once a path has been smoothed.
     tracker: Option<Tracker>,
+    /// Raised, it gives up the queries in flight ([`Planner::cancel_with`]).
+    cancel: Cancel,
     // Dropped in this order: the shutdown in `Drop` runs first, then the ports close, then
     // any worker still running is killed and reaped, then the node goes, then the group's
     // last file.
@@ -177,6 +179,7 @@ impl GroupPlanner {
             changes: VecDeque::new(),
             broken: None,
             tracker: None,
+            cancel: Cancel::default(),
             ports,
             children,
             node,
@@ -310,6 +313,13 @@ impl Planner for GroupPlanner {
         let mut answer = None;
         self.plan_all(&[request], &mut |_, outcome| answer = Some(outcome))?;
         answer.expect("plan_all answers every request or fails")
+    }
+
+    /// The coordinator's own search stops at it as an in-process one does; a pair's try is
+    /// given up on at the next wake-up (at most [`SUPERVISION_PERIOD`] away).
+    fn cancel_with(&mut self, cancel: Cancel) {
+        self.local.cancel_with(cancel.clone());
+        self.cancel = cancel;
     }
 
     fn smooth(

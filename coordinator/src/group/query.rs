@@ -238,18 +238,20 @@ impl GroupPlanner {
     }
 
     /// Gives up on every query whose try over a pair has run past its time (or whose
-    /// worker said so), and stops that pair (it takes a query again once its halves are in):
+    /// worker said so, or that was canceled: [`PlanError::Cancelled`]), and stops that pair (it takes a query again once its halves are in):
     /// a query past its own deadline fails with [`PlanError::OutOfTime`], one the router
     /// gave up on is answered by the coordinator (within what is left of its time). The
     /// whole time of the query, the wait included, goes into the router's exploration
     /// budget.
     pub(super) fn give_up_late_tries(&mut self, feed: &mut dyn Feed) -> Result<(), GroupError> {
         let now = Instant::now();
+        let cancelled = self.cancel.is_raised();
         for pair in 0..self.pairs.len() {
             let Some(active) = self.pairs[pair].active_mut() else {
                 continue;
             };
-            let due = active.out_of_time || active.give_up_at().is_some_and(|at| now >= at);
+            let due =
+                cancelled || active.out_of_time || active.give_up_at().is_some_and(|at| now >= at);
             if active.exchange.stopped() || !due {
                 continue;
             }
@@ -263,6 +265,7 @@ impl GroupPlanner {
             let (routed, deadline) = (active.routed, active.deadline());
             self.ports.command(pair, active.exchange.abandon())?;
             let answer = match deadline {
+                _ if cancelled => Some(Err(PlanError::Cancelled)),
                 Some(at) if now >= at => Some(Err(PlanError::OutOfTime {
                     limit: request.time_limit.unwrap_or_default(),
                 })),
@@ -271,7 +274,10 @@ impl GroupPlanner {
             let Some(answer) = answer else {
                 continue; // set aside: measured when it ends
             };
-            if let Some(routed) = routed {
+            // A canceled try says nothing about how long the route takes.
+            if let Some(routed) = routed
+                && !cancelled
+            {
                 self.record_pair(&request, routed, asked, asked.elapsed());
             }
             feed.answer(index, answer);

@@ -4,6 +4,9 @@
 //! OccupancyGrid. The client is a separate process joined to the node only by zenoh over TCP
 //! on 127.0.0.1, as two hosts would be. Every path is checked against a Dijkstra on the map
 //! or the published optimum, and the node's answers against `twinstar serve`'s in process.
+//!
+//! `TWINSTAR_ROS_PICTURE_OUT=FILE.png` draws the first `/plan` path on the arena there (the
+//! README's picture).
 
 mod common;
 
@@ -12,7 +15,7 @@ use common::ros::*;
 use oracle::dijkstra;
 use ros_msgs::jazzy::{ComputePathToPoseGoal, error_code};
 use ros_msgs::{
-    Header, OccupancyGrid, Point, Quaternion, TfMessage, Transform, TransformStamped, Vector3,
+    Header, OccupancyGrid, Path, Point, Quaternion, TfMessage, Transform, TransformStamped, Vector3,
 };
 use ros2_client::action_msgs::GoalStatusEnum;
 use search::{Cell, Grid, MoveRules};
@@ -59,6 +62,45 @@ fn arena_grid() -> Grid {
     grid
 }
 
+/// Draws a `/plan` path on the arena with twinstar's picture code (the README's picture).
+fn draw(plan: &Path, start: Cell, goal: Cell, png: &std::path::Path) {
+    let place = arena::place();
+    let mut obstacles = Grid::new(arena::WIDTH, arena::HEIGHT).unwrap();
+    let mut unknown = Vec::new();
+    for y in 0..arena::HEIGHT {
+        for x in 0..arena::WIDTH {
+            let seen = arena::seen(x, y);
+            obstacles.set_passable(Cell::new(x, y), seen != Seen::Occupied);
+            unknown.push(seen == Seen::Unknown);
+        }
+    }
+    let path: Vec<Cell> = (plan.poses.iter())
+        .map(|pose| place.cell_of(pose.pose.position))
+        .collect();
+    let frame = search::frame::MapFrame {
+        resolution: arena::RESOLUTION,
+        origin: arena::ORIGIN,
+        height: arena::HEIGHT,
+        width: arena::WIDTH,
+    };
+    let scene = picture::Scene {
+        title: "/plan from twinstar ros on a TurtleBot3-style map, the robot's start from /tf"
+            .into(),
+        obstacles: &obstacles,
+        frame: &frame,
+        unknown: Some(&unknown),
+        grown: None,
+        start,
+        goal,
+        path: &path,
+        explored: None,
+        smooth: None,
+        robot: None,
+        costs: None,
+    };
+    picture::write_png(png, &scene, picture::Options::default()).unwrap();
+}
+
 #[test]
 fn on_a_turtlebot_map_the_robot_starts_where_tf_puts_it() {
     let port = free_port();
@@ -70,6 +112,7 @@ fn on_a_turtlebot_map_the_robot_starts_where_tf_puts_it() {
     let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
     let tf = ros.publisher::<TfMessage>("/", "tf", "tf2_msgs", "TFMessage");
     let tf_static = ros.publisher::<TfMessage>("/", "tf_static", "tf2_msgs", "TFMessage");
+    let plans = (ros.subscription::<Path>("/", "plan", "nav_msgs", "Path")).unwrap();
     let place = arena::place();
     let message = place.message(arena::WIDTH, |x, y| match arena::seen(x, y) {
         Seen::Unknown => -1,
@@ -155,6 +198,26 @@ fn on_a_turtlebot_map_the_robot_starts_where_tf_puts_it() {
         );
         let poses = &answer.path.poses;
         assert_eq!(place.cell_of(poses[0].pose.position), robot_cell);
+        // The path went out on /plan too, as RViz gets it.
+        let deadline = Instant::now() + PATIENCE;
+        let published = loop {
+            match plans.try_take() {
+                Ok(Some((path, _))) if path == answer.path => break path,
+                Ok(Some(_)) => {}
+                _ => std::thread::sleep(Duration::from_millis(10)),
+            }
+            assert!(Instant::now() < deadline, "the path never came on /plan");
+        };
+        if robot == robots[0]
+            && let Some(png) = std::env::var_os("TWINSTAR_ROS_PICTURE_OUT")
+        {
+            draw(
+                &published,
+                robot_cell,
+                goal_cell,
+                std::path::Path::new(&png),
+            );
+        }
         let last = poses.last().unwrap().pose;
         assert_eq!(place.cell_of(last.position), goal_cell);
         assert!((last.orientation.yaw() + 0.5).abs() < 1e-9);
@@ -318,4 +381,85 @@ fn a_moving_ai_map_as_an_occupancy_grid_gets_the_optima_and_the_in_process_paths
         node.signal(libc::SIGTERM);
         assert_eq!(common::code(&node.finish()), 130);
     }
+}
+
+#[test]
+fn with_smoothing_on_the_plan_is_the_robots_smooth_path() {
+    let port = free_port();
+    let ros = Ros::new(port);
+    let dir = tempfile::tempdir().unwrap();
+    let radius = 0.105;
+    let params = format!(
+        "planner_server:\n  ros__parameters:\n    GridBased:\n      allow_unknown: false\n      \
+         robot_radius: {radius}\n      smoothing: true\n"
+    );
+    let node = Ros::start_node(dir.path(), port, &params, &[]);
+    let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
+    let place = arena::place();
+    let message = place.message(arena::WIDTH, |x, y| match arena::seen(x, y) {
+        Seen::Unknown => -1,
+        Seen::Free => 0,
+        Seen::Occupied => 100,
+    });
+    let at = |[x, y]: [f64; 2], yaw: f64| ros_msgs::PoseStamped {
+        header: Header {
+            frame_id: "map".into(),
+            ..Header::default()
+        },
+        pose: ros_msgs::Pose {
+            position: Point { x, y, z: 0.0 },
+            orientation: Quaternion::from_yaw(yaw),
+        },
+    };
+    let (start, end) = ([-1.4, -0.6], [1.4, 0.9]);
+    let goal = ComputePathToPoseGoal {
+        goal: at(end, 0.4),
+        start: at(start, 0.0),
+        planner_id: String::new(),
+        use_start: true,
+    };
+    ros.until_planned(|| map.publish(message.clone()).unwrap(), goal.clone());
+    let (status, answer) = ros.plan(goal);
+    assert_eq!(
+        status,
+        GoalStatusEnum::Succeeded as i8,
+        "{}",
+        answer.error_msg
+    );
+    let poses = &answer.path.poses;
+    let cell = arena::RESOLUTION;
+    let near = |p: Point, q: [f64; 2]| (p.x - q[0]).hypot(p.y - q[1]) < cell;
+    assert!(near(poses[0].pose.position, start) && near(poses.last().unwrap().pose.position, end));
+    // Dense, clear of every obstacle by the robot's radius, each pose facing along the curve.
+    let occupied: Vec<Cell> = (0..arena::HEIGHT)
+        .flat_map(|y| (0..arena::WIDTH).map(move |x| Cell::new(x, y)))
+        .filter(|c| arena::seen(c.x, c.y) == Seen::Occupied)
+        .collect();
+    for pair in poses.windows(2) {
+        let (a, b) = (pair[0].pose, pair[1].pose);
+        let (dx, dy) = (b.position.x - a.position.x, b.position.y - a.position.y);
+        assert!(
+            dx.hypot(dy) <= cell,
+            "{dx} {dy}: samples a cell apart at most"
+        );
+        if dx.hypot(dy) > 1e-6 {
+            let turn = a.orientation.yaw() - dy.atan2(dx);
+            assert!(turn.sin().abs() < 0.2 && turn.cos() > 0.0, "{turn}");
+        }
+    }
+    for pose in poses {
+        let [x, y] = place.local(pose.pose.position);
+        let clearance = (occupied.iter())
+            .map(|c| {
+                let dx = (f64::from(c.x) - x).max(x - f64::from(c.x + 1)).max(0.0);
+                let dy = (f64::from(c.y) - y).max(y - f64::from(c.y + 1)).max(0.0);
+                dx.hypot(dy) * cell
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(clearance >= radius - 1e-9, "{clearance} m at {x}, {y}");
+    }
+    let last = poses.last().unwrap().pose.orientation.yaw();
+    assert!((last - 0.4).abs() < 1e-9);
+    node.signal(libc::SIGTERM);
+    assert_eq!(common::code(&node.finish()), 130);
 }

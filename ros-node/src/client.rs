@@ -8,9 +8,12 @@ use ros_msgs::jazzy::{
     ComputePathThroughPosesGoal, ComputePathToPoseGoal, ComputePathToPoseResult, NoFeedback,
 };
 use ros2_client::ros2::QosProfile;
-use ros2_client::zenoh::{ActionClient, Context, ContextOptions, Node, Publisher};
+use ros2_client::zenoh::{
+    ActionClient, Context, ContextOptions, Node, Publisher, Subscription, Topic,
+};
 use ros2_client::{ActionTypeName, MessageTypeName, Name, NodeName, NodeOptions};
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 pub type ToPose = ActionClient<ComputePathToPoseGoal, ComputePathToPoseResult, NoFeedback>;
 pub type ThroughPoses =
@@ -59,6 +62,22 @@ impl PlannerClient {
         })
     }
 
+    /// Topic `namespace/base` of type `package/type_name`.
+    fn topic(
+        &self,
+        namespace: &str,
+        base: &str,
+        package: &str,
+        type_name: &str,
+    ) -> Result<Topic, NodeError> {
+        let name =
+            Name::new(namespace, base).map_err(|e| failed("a topic's name")(e.to_string()))?;
+        let type_name = MessageTypeName::new(package, type_name);
+        Ok(self
+            .node
+            .create_topic(&name, type_name, &QosProfile::default()))
+    }
+
     /// A publisher on topic `namespace/base` of type `package/type_name`.
     pub fn publisher<M: Serialize>(
         &self,
@@ -67,14 +86,21 @@ impl PlannerClient {
         package: &str,
         type_name: &str,
     ) -> Result<Publisher<M>, NodeError> {
-        let name =
-            Name::new(namespace, base).map_err(|e| failed("a topic's name")(e.to_string()))?;
-        let topic = self.node.create_topic(
-            &name,
-            MessageTypeName::new(package, type_name),
-            &QosProfile::default(),
-        );
+        let topic = self.topic(namespace, base, package, type_name)?;
         (self.node.create_publisher(&topic, None)).map_err(|e| failed("publish")(e.to_string()))
+    }
+
+    /// A subscription to topic `namespace/base` of type `package/type_name` (`/plan`).
+    pub fn subscription<M: DeserializeOwned>(
+        &self,
+        namespace: &str,
+        base: &str,
+        package: &str,
+        type_name: &str,
+    ) -> Result<Subscription<M>, NodeError> {
+        let topic = self.topic(namespace, base, package, type_name)?;
+        (self.node.create_subscription(&topic, None))
+            .map_err(|e| failed("subscribe")(e.to_string()))
     }
 
     /// Takes the goals' statuses and feedback the actions' servers published: their channels

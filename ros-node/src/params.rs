@@ -2,7 +2,7 @@
 //! `planner_server: ros__parameters:` keys that apply (`expected_planner_frequency`,
 //! `planner_plugins`, and under the plugin `tolerance` and `allow_unknown`) and twinstar's
 //! own beside them under the plugin (`engine`, `pairs`, `cost_weight`, `robot_radius`,
-//! `max_planning_time`). Keys that mean something to another planner are reported, not
+//! `smoothing`, `max_planning_time`). Keys that mean something to another planner are reported, not
 //! obeyed: the caller prints them.
 
 use search::Engine;
@@ -27,6 +27,9 @@ pub struct NodeParams {
     /// How much a costmap's costs weigh against length (twinstar's `--cost-weight`).
     pub cost_weight: f64,
     pub robot_radius: Option<f64>,
+    /// Send the smooth path for the robot (its samples, each facing along it) instead of the
+    /// grid path; needs `robot_radius`.
+    pub smoothing: bool,
     /// The most a goal may take before it fails with TIMEOUT, seconds.
     pub max_planning_time: f64,
 }
@@ -43,6 +46,7 @@ impl Default for NodeParams {
             pairs: 0,
             cost_weight: 2.0,
             robot_radius: None,
+            smoothing: false,
             max_planning_time: 5.0,
         }
     }
@@ -156,6 +160,13 @@ pub fn parse_params(text: &str, path: &str) -> Result<(NodeParams, Vec<String>),
             }
         }
     }
+    if params.smoothing && params.robot_radius.is_none() {
+        return Err(bad(
+            &format!("{name}.smoothing"),
+            &Value::Bool(true),
+            "true only with robot_radius: the robot the path is smoothed for",
+        ));
+    }
     Ok((params, warnings))
 }
 
@@ -197,6 +208,7 @@ fn read_plugin_key(
         "max_planning_time" => {
             params.max_planning_time = positive(value).ok_or("seconds above 0")?;
         }
+        "smoothing" => params.smoothing = value.as_bool().ok_or("true or false")?,
         "use_astar"
         | "use_final_approach_orientation"
         | "downsample_costmap"
@@ -263,6 +275,7 @@ planner_server:
                 pairs: 1,
                 cost_weight: 3.5,
                 robot_radius: None,
+                smoothing: false,
                 max_planning_time: 0.5,
             }
         );
@@ -281,6 +294,11 @@ planner_server:
         let text = NAV2_PARAMS.replace("[\"GridBased\"]", "[\"A\", \"B\"]");
         let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
         assert!(error.contains("planner_plugins"), "{error}");
+        let text = NAV2_PARAMS.replace("pairs: 1", "pairs: 1\n      smoothing: true");
+        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        assert!(error.contains("GridBased.smoothing is true"), "{error}");
+        let text = text.replace("pairs: 1", "pairs: 1\n      robot_radius: 0.2");
+        assert!(parse_params(&text, "p.yaml").unwrap().0.smoothing);
         let error = parse_params("planner_server: [", "p.yaml").unwrap_err();
         assert!(matches!(error, ParamsError::Yaml { .. }), "{error}");
     }

@@ -14,6 +14,7 @@ use ros_msgs::{Duration, Header, OccupancyGrid, OccupancyGridUpdate, Path, Pose}
 use search::{Cell, Grid, QueryError, Rect};
 use server::ServedMap;
 use smoothing::Robot;
+use smoothing::costs::{CostAware, DEFAULT_TOLERANCE};
 use std::time::Instant;
 use twinstar_api::{CellState, MapPatch};
 
@@ -279,7 +280,10 @@ impl Planning {
             from = to;
         }
         let from_robot = [start.position.x, start.position.y];
-        let poses: Vec<Planar> = along_cells(&current.frame, from_robot, &cells);
+        let poses: Vec<Planar> = match smoothed(&self.params, current, &cells, deadline)? {
+            Some(samples) => samples,
+            None => along_cells(&current.frame, from_robot, &cells),
+        };
         Ok(Planned {
             path: path_message(&header, &poses, last.orientation),
             version: current.version,
@@ -314,6 +318,47 @@ fn spec_for(params: &NodeParams, resolution: f64) -> MapSpec {
         weight: params.cost_weight,
     });
     MapSpec::for_robot(robot, costs, resolution)
+}
+
+/// The smooth path along `cells` for the robot the map was grown for, when the params ask
+/// for it: its samples in the map frame (from the start cell's centre), each facing along the
+/// curve. `None` when they do not, or when the smooth path is not valid (it would cut an
+/// obstacle or break the curvature limit: the grid path goes out then, and a warning says
+/// so); TIMEOUT when `deadline` passes first.
+fn smoothed(
+    params: &NodeParams,
+    current: &Current,
+    cells: &[Cell],
+    deadline: Instant,
+) -> Result<Option<Vec<Planar>>, Refusal> {
+    let (true, Some(robot)) = (params.smoothing, current.spec.robot.as_ref()) else {
+        return Ok(None);
+    };
+    let costs = (current.map.planning.costs.as_ref()).map(|layer| CostAware {
+        layer,
+        tolerance: DEFAULT_TOLERANCE,
+    });
+    let obstacles = &current.map.obstacles;
+    let outcome =
+        smoothing::pipeline::run_by(obstacles, cells, robot, false, costs, Some(deadline))
+            .ok_or_else(|| {
+                Refusal::new(
+                    error_code::TIMEOUT,
+                    "planning took longer than max_planning_time (while smoothing)",
+                )
+            })?;
+    if !outcome.smooth.valid {
+        tracing::warn!("the smooth path is not valid for the robot: the grid path goes out");
+        return Ok(None);
+    }
+    let frame = &current.frame;
+    let samples = (outcome.smooth.samples.iter()).map(|&[x, y, heading, _]| {
+        let [x, y] = frame.to_world(x, y);
+        // Cell rows grow downwards: the map frame mirrors headings.
+        let yaw = frame.origin[2] - heading;
+        Planar { x, y, yaw }
+    });
+    Ok(Some(samples.collect()))
 }
 
 /// The free cell nearest `goal` within `radius` cells of it, if any.

@@ -75,14 +75,22 @@ impl Place {
         ]
     }
 
-    /// The twinstar cell a map-frame point lies in.
-    pub fn cell_of(&self, point: Point) -> Cell {
+    /// A map-frame point in cell units (x right, y down from the top): [`Self::world`]
+    /// undone.
+    pub fn local(&self, point: Point) -> [f64; 2] {
         let (dx, dy) = (point.x - self.origin[0], point.y - self.origin[1]);
         let (sin, cos) = self.origin[2].sin_cos();
         let (lx, ly) = (cos * dx + sin * dy, -sin * dx + cos * dy);
-        let x = (lx / self.resolution).floor() as u32;
-        let ros_y = (ly / self.resolution).floor() as u32;
-        Cell::new(x, self.height - 1 - ros_y)
+        [
+            lx / self.resolution,
+            f64::from(self.height) - ly / self.resolution,
+        ]
+    }
+
+    /// The twinstar cell a map-frame point lies in.
+    pub fn cell_of(&self, point: Point) -> Cell {
+        let [x, y] = self.local(point);
+        Cell::new(x.floor() as u32, y.floor() as u32)
     }
 
     /// The map-frame pose at the centre of `cell`, turned `yaw` in the map frame.

@@ -71,6 +71,9 @@ class Peer:
         config = zenoh.Config()
         config.insert_json5("mode", '"peer"')
         config.insert_json5("scouting/multicast/enabled", "false")
+        # The Python package's shared memory leaves a segment in /dev/shm behind; TCP is
+        # what two hosts would use anyway.
+        config.insert_json5("transport/shared_memory/enabled", "false")
         config.insert_json5("listen/endpoints", f'["tcp/127.0.0.1:{port}"]')
         self.session = zenoh.open(config)
         self.store = get_typestore(Stores.ROS2_JAZZY)

@@ -6,50 +6,25 @@
 //! it installs the package from `python/` on every run (maturin builds the Rust module;
 //! cargo rebuilds only what changed), so that the tests run the code as it is.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
 fn repository() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The Python to test with, or why there is none.
-fn python() -> Result<PathBuf, String> {
-    if let Some(python) = std::env::var_os("TWINSTAR_PYTHON") {
-        return Ok(PathBuf::from(python));
-    }
-    let venv = repository().join("target/python-venv");
-    let python = venv.join("bin/python");
-    let run = |command: &mut Command| -> Result<(), String> {
-        let output = command.output().map_err(|e| format!("{command:?}: {e}"))?;
-        if output.status.success() {
-            Ok(())
-        } else {
-            Err(format!(
-                "{command:?}: {}",
-                String::from_utf8_lossy(&output.stderr)
-            ))
-        }
-    };
-    if !python.exists() {
-        run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
-    }
-    run(Command::new(&python)
-        .args(["-m", "pip", "install", "--quiet"])
-        .arg(format!("{}[test]", repository().join("python").display())))?;
-    Ok(python)
-}
-
 #[test]
 fn python_client_tests_pass() {
-    let python = match python() {
-        Ok(python) => python,
-        Err(why) => {
-            let ci = std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false");
-            assert!(!ci, "no Python to test the Python client with: {why}");
-            eprintln!("SKIPPED: no Python to test the Python client with: {why}");
-            return;
-        }
+    let package = format!("{}[test]", repository().join("python").display());
+    let Some(python) = common::python::python(
+        "TWINSTAR_PYTHON",
+        "python-venv",
+        &[package.into()],
+        "to test the Python client with",
+    ) else {
+        return;
     };
     let output = Command::new(&python)
         .args([

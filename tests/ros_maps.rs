@@ -272,22 +272,12 @@ fn on_a_turtlebot_map_the_robot_starts_where_tf_puts_it() {
     assert_eq!(common::code(&node.finish()), 130);
 }
 
-/// A Moving AI map's passable cells and its text's size.
+/// A Moving AI map's passable cells.
 fn read_movingai(text: &str) -> Grid {
-    let mut lines = text.lines();
-    let mut size = (0, 0);
-    for line in lines.by_ref() {
-        let mut words = line.split_whitespace();
-        match (words.next(), words.next()) {
-            (Some("height"), Some(h)) => size.1 = h.parse().unwrap(),
-            (Some("width"), Some(w)) => size.0 = w.parse().unwrap(),
-            (Some("map"), None) => break,
-            _ => {}
-        }
-    }
-    let mut grid = Grid::new(size.0, size.1).unwrap();
-    for (y, row) in lines.take(size.1 as usize).enumerate() {
-        for (x, c) in row.bytes().take(size.0 as usize).enumerate() {
+    let ((width, height), rows) = common::movingai_rows(text);
+    let mut grid = Grid::new(width as u32, height as u32).unwrap();
+    for (y, row) in rows.iter().enumerate() {
+        for (x, c) in row.bytes().take(width).enumerate() {
             grid.set_passable(Cell::new(x as u32, y as u32), b".GS".contains(&c));
         }
     }

@@ -17,40 +17,14 @@ fn repository() -> &'static Path {
 
 /// A Python with the peer's packages, or `None` (the test is skipped) outside CI.
 fn python() -> Option<PathBuf> {
-    match made_python() {
-        Ok(python) => Some(python),
-        Err(why) => {
-            let ci = std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false");
-            assert!(!ci, "no Python with zenoh and rosbags: {why}");
-            eprintln!("SKIPPED: no Python with zenoh and rosbags: {why}");
-            None
-        }
-    }
-}
-
-fn made_python() -> Result<PathBuf, String> {
-    if let Some(python) = std::env::var_os("TWINSTAR_ROS_PYTHON") {
-        return Ok(PathBuf::from(python));
-    }
-    let venv = repository().join("target/ros-venv");
-    let python = venv.join("bin/python");
-    let run = |command: &mut Command| -> Result<(), String> {
-        let output = command.output().map_err(|e| format!("{command:?}: {e}"))?;
-        match output.status.success() {
-            true => Ok(()),
-            false => Err(format!(
-                "{command:?}: {}",
-                String::from_utf8_lossy(&output.stderr)
-            )),
-        }
-    };
-    if !python.exists() {
-        run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
-    }
-    run(Command::new(&python)
-        .args(["-m", "pip", "install", "--quiet", "-r"])
-        .arg(repository().join("tests/ros/requirements.txt")))?;
-    Ok(python)
+    let requirements = repository().join("tests/ros/requirements.txt");
+    let install = ["-r".into(), requirements.into_os_string()];
+    common::python::python(
+        "TWINSTAR_ROS_PYTHON",
+        "ros-venv",
+        &install,
+        "with zenoh and rosbags",
+    )
 }
 
 #[test]

@@ -355,17 +355,27 @@ pub(crate) mod tests {
         }
     }
 
+    /// A planner on a random 300 x 300 map and a query across it that takes more than one
+    /// look at the clock; the start's right neighbour is free too.
+    fn long_query() -> (InProcessPlanner, Cell, Cell) {
+        let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
+        let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
+        for cell in [start, goal, Cell::new(1, 0)] {
+            grid.set_passable(cell, true);
+        }
+        (
+            InProcessPlanner::new(grid, MoveRules::default()),
+            start,
+            goal,
+        )
+    }
+
     /// A query past its time limit fails at the next look at the clock; one within it gets
     /// the answer of a search without a limit; one of fewer expansions than go between two
     /// looks is answered whatever its limit.
     #[test]
     fn a_search_stops_at_its_time_limit() {
-        let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
-        let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
-        grid.set_passable(start, true);
-        grid.set_passable(goal, true);
-        grid.set_passable(Cell::new(1, 0), true);
-        let mut planner = InProcessPlanner::new(grid, MoveRules::default());
+        let (mut planner, start, goal) = long_query();
         for engine in Engine::ALL {
             planner.prepare(engine);
             let request = |goal, time_limit| octile(engine, time_limit).request(start, goal);
@@ -387,11 +397,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_raised_cancel_stops_the_search_and_a_lowered_one_does_not() {
-        let mut grid = random_grid(300, 300, 0.3, 5).unwrap();
-        let (start, goal) = (Cell::new(0, 0), Cell::new(299, 299));
-        grid.set_passable(start, true);
-        grid.set_passable(goal, true);
-        let mut planner = InProcessPlanner::new(grid, MoveRules::default());
+        let (mut planner, start, goal) = long_query();
         let cancel = Cancel::default();
         planner.cancel_with(cancel.clone());
         for engine in Engine::ALL {

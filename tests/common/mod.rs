@@ -7,6 +7,7 @@
 #![allow(dead_code)] // each test file uses its own subset
 
 pub mod arena;
+pub mod python;
 pub mod ros;
 pub mod server;
 
@@ -24,13 +25,18 @@ pub fn data_dir() -> Option<PathBuf> {
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/movingai")
         });
-    let ci = std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false");
     assert!(
-        dir.is_dir() || !ci,
+        dir.is_dir() || !under_ci(),
         "no Moving AI data at {} (CI is set, so the data must be there)",
         dir.display()
     );
     dir.is_dir().then_some(dir)
+}
+
+/// Whether the tests run under CI (`CI` set, and not `false`): there nothing they need may
+/// be missing.
+pub fn under_ci() -> bool {
+    std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "false")
 }
 
 /// The map and scenario files of the Moving AI map `name` (`maze512-1-0.map`), or `None`
@@ -306,16 +312,9 @@ pub fn scen_rows(map: &str, size: (u32, u32), rows: &[(u32, u32, u32, u32, f64)]
     text
 }
 
-/// Writes a Moving AI map's text as a map_server pair `<name>.yaml` + `<name>.pgm` in `dir`
-/// (passable `.`, `G`, `S` white, the rest black), written here rather than by twinstar so
-/// that the reader is checked against an independent writer.
-pub fn movingai_to_ros(
-    map_text: &str,
-    dir: &Path,
-    name: &str,
-    resolution: f64,
-    origin: [f64; 3],
-) -> PathBuf {
+/// A Moving AI map text's size (width, height) and its rows, read here apart from twinstar's
+/// reader.
+pub fn movingai_rows(map_text: &str) -> ((usize, usize), Vec<&str>) {
     let mut lines = map_text.lines();
     let mut size = (0usize, 0usize);
     for line in lines.by_ref() {
@@ -327,8 +326,23 @@ pub fn movingai_to_ros(
             _ => {}
         }
     }
+    let rows = lines.take(size.1).collect();
+    (size, rows)
+}
+
+/// Writes a Moving AI map's text as a map_server pair `<name>.yaml` + `<name>.pgm` in `dir`
+/// (passable `.`, `G`, `S` white, the rest black), written here rather than by twinstar so
+/// that the reader is checked against an independent writer.
+pub fn movingai_to_ros(
+    map_text: &str,
+    dir: &Path,
+    name: &str,
+    resolution: f64,
+    origin: [f64; 3],
+) -> PathBuf {
+    let (size, rows) = movingai_rows(map_text);
     let mut pgm = format!("P5\n{} {}\n255\n", size.0, size.1).into_bytes();
-    for row in lines.take(size.1) {
+    for row in rows {
         let row = row.trim_end_matches('\r');
         pgm.extend(
             row.bytes()

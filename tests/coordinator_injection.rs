@@ -92,6 +92,7 @@ fn case(fault: &str, replaces: bool) {
         batch: DEFAULT_BATCH,
         prune: true,
         inline: 0,
+        jump_pairs: None,
         executable: std::env::current_exe().unwrap(),
     };
     let mut group = GroupPlanner::start(

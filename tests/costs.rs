@@ -119,6 +119,7 @@ proptest! {
             batch,
             prune: true,
             inline,
+            jump_pairs: None,
             executable: env!("CARGO_BIN_EXE_twinstar").into(),
         };
         let mut group = coordinator::start_planner(

@@ -137,6 +137,7 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
             batch: 16,
             prune: false,
             explored: false,
+            meet_at_cells: false,
             time_limit: None,
             map_version: 0,
         };

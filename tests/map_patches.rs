@@ -35,6 +35,7 @@ proptest! {
             prune: true,
             // Every query on a pair: the workers plan on every version.
             inline: 0,
+            jump_pairs: None,
             executable: env!("CARGO_BIN_EXE_twinstar").into(),
         };
         let start = |grid: &search::Grid, costs: &[u8]| {

@@ -79,6 +79,9 @@ pub struct GroupSummary {
     /// Of the queries a pair answered, those it answered with A* (with jump point search
     /// asked for: those the router found faster with A* on both sides).
     pub answered_by_astar_pairs: u64,
+    /// Of the queries a pair answered, those whose jump point searches met between jump
+    /// points.
+    pub answered_by_meeting_pairs: u64,
     pub expansions_fwd: u64,
     pub expansions_bwd: u64,
     pub messages_per_query: f64,
@@ -375,12 +378,15 @@ struct GroupTotals {
     inline: u64,
     /// Queries a pair answered with A* (counted in `queries`).
     astar: u64,
+    /// Queries a pair answered meeting between jump points (counted in `queries`).
+    meeting: u64,
 }
 
 impl GroupTotals {
     fn add(&mut self, stats: &GroupStats, engine: Engine) {
         self.queries += 1;
         self.astar += u64::from(engine == Engine::Astar);
+        self.meeting += u64::from(stats.met_at_cells);
         let sum = &mut self.sum;
         sum.expansions_fwd += stats.expansions_fwd;
         sum.expansions_bwd += stats.expansions_bwd;
@@ -400,6 +406,7 @@ impl GroupTotals {
             GroupSummary {
                 answered_by_coordinator: self.inline,
                 answered_by_astar_pairs: self.astar,
+                answered_by_meeting_pairs: self.meeting,
                 expansions_fwd: s.expansions_fwd,
                 expansions_bwd: s.expansions_bwd,
                 messages_per_query: s.messages as f64 / q,

@@ -89,6 +89,7 @@ pub fn run(experiment: &Experiment) -> Result<Vec<Row>, ExperimentError> {
                     batch: DEFAULT_BATCH,
                     prune: true,
                     inline: 0,
+                    jump_pairs: None,
                     executable: experiment.executable.clone(),
                 };
                 let engine = match meet {

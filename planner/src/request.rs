@@ -95,6 +95,8 @@ pub struct GroupStats {
     /// Worker time spent sending and receiving, and spent expanding (both workers).
     pub messaging_ns: u64,
     pub search_ns: u64,
+    /// The pair's jump point searches met between jump points (else they raced, or ran A*).
+    pub met_at_cells: bool,
 }
 
 /// How every query of a run is asked.

@@ -15,6 +15,7 @@ pub(crate) fn job(start: NodeId, goal: NodeId) -> Job {
         batch: 16,
         prune: false,
         explored: false,
+        meet_at_cells: false,
         time_limit: None,
         map_version: 0,
     }

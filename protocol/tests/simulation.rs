@@ -56,6 +56,8 @@ struct Case {
     heuristic: Heuristic,
     meet_rule: MeetRule,
     prune: bool,
+    /// Jump point search that meets between jump points ([`Job::meet_at_cells`]).
+    meet_at_cells: bool,
     batch: u32,
     explored: bool,
     queries: Vec<(Cell, Cell)>,
@@ -90,6 +92,7 @@ impl Case {
             .collect();
         let heuristic = admissible[rng.random_range(0..admissible.len())];
         let queries = random_queries(&grid, rng.random_range(1..5), rng.next_u64());
+        let meet_at_cells = engine.is_jump_point_search() && rng.random_bool(0.6);
         Case {
             rules,
             pairs: rng.random_range(1..3),
@@ -97,9 +100,43 @@ impl Case {
             heuristic,
             meet_rule,
             prune: rng.random_bool(0.7),
+            meet_at_cells,
             batch: [1, 2, 3, 8, 64, 1024][rng.random_range(0..6)],
             explored: rng.random_bool(0.15),
             queries,
+            report_capacity: rng.random_range(1..6),
+            batch_capacity: rng.random_range(1..8),
+            grid,
+        }
+    }
+}
+
+impl Case {
+    /// A case for a jump point pair that meets between jump points: larger and more open
+    /// maps and longer queries than [`Case::draw`]'s, with small batches, so that the sides
+    /// meet far from both ends and the g test, not a side reaching its target, decides.
+    fn draw_meeting(rng: &mut ChaCha8Rng) -> Case {
+        let (width, height) = (rng.random_range(12..64), rng.random_range(8..48));
+        let density = rng.random_range(0.0..0.35);
+        let grid = random_grid(width, height, density, rng.next_u64()).unwrap();
+        let engine = [Engine::Jps, Engine::JpsPlus][rng.random_range(0..2)];
+        let rules = MoveRules::default();
+        let heuristics = [
+            Heuristic::Octile,
+            Heuristic::Euclidean,
+            Heuristic::Chebyshev,
+        ];
+        Case {
+            rules,
+            pairs: rng.random_range(1..3),
+            engine,
+            heuristic: heuristics[rng.random_range(0..heuristics.len())],
+            meet_rule: MeetRule::Optimal,
+            prune: rng.random_bool(0.7),
+            meet_at_cells: true,
+            batch: [1, 2, 4, 16, 64][rng.random_range(0..5)],
+            explored: rng.random_bool(0.1),
+            queries: random_queries(&grid, rng.random_range(1..4), rng.next_u64()),
             report_capacity: rng.random_range(1..6),
             batch_capacity: rng.random_range(1..8),
             grid,
@@ -258,6 +295,7 @@ fn job(case: &Case, (start, goal): (Cell, Cell)) -> Job {
         batch: case.batch,
         prune: case.prune,
         explored: case.explored,
+        meet_at_cells: case.meet_at_cells,
         time_limit: None,
         map_version: 0,
     }
@@ -365,10 +403,10 @@ fn send(wires: &mut PairWires, command: Command) {
     wires.commands.iter_mut().for_each(|q| q.push_back(command));
 }
 
-/// Runs one seeded case and checks its answers against Dijkstra's.
-fn check(seed: u64) -> Result<(), String> {
+/// Runs one seeded case drawn by `draw` and checks its answers against Dijkstra's.
+fn check(seed: u64, draw: fn(&mut ChaCha8Rng) -> Case) -> Result<(), String> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let case = Case::draw(&mut rng);
+    let case = draw(&mut rng);
     let answers = simulate(&case, &mut rng)?;
     for (&(start, goal), answer) in case.queries.iter().zip(answers) {
         let truth =
@@ -380,26 +418,34 @@ fn check(seed: u64) -> Result<(), String> {
         };
         if !fine {
             return Err(format!(
-                "{start} -> {goal}: answered {answer:?}, Dijkstra says {truth} ({:?} {:?}, {} pairs, batch {}, prune {}, explored {})",
-                case.engine, case.meet_rule, case.pairs, case.batch, case.prune, case.explored
+                "{start} -> {goal}: answered {answer:?}, Dijkstra says {truth} ({:?} {:?}, {} pairs, batch {}, prune {}, at cells {}, explored {})",
+                case.engine,
+                case.meet_rule,
+                case.pairs,
+                case.batch,
+                case.prune,
+                case.meet_at_cells,
+                case.explored
             ));
         }
     }
     Ok(())
 }
 
-#[test]
-fn every_schedule_answers_as_dijkstra() {
+/// Runs the seeds the environment names (`TWINSTAR_SIM_SEED`, `TWINSTAR_SIM_CASES`, else
+/// `cases`) and fails with the first few that answer unlike Dijkstra.
+fn check_seeds(cases: u64, draw: fn(&mut ChaCha8Rng) -> Case) {
     let seeds: Vec<u64> = match std::env::var("TWINSTAR_SIM_SEED") {
         Ok(seed) => vec![seed.parse().expect("TWINSTAR_SIM_SEED is a number")],
         Err(_) => {
-            let cases = std::env::var("TWINSTAR_SIM_CASES")
-                .map_or(2000, |n| n.parse().expect("TWINSTAR_SIM_CASES is a number"));
+            let cases = std::env::var("TWINSTAR_SIM_CASES").map_or(cases, |n| {
+                n.parse().expect("TWINSTAR_SIM_CASES is a number")
+            });
             (0..cases).collect()
         }
     };
     let failures: Vec<String> = (seeds.iter())
-        .filter_map(|&seed| check(seed).err().map(|e| format!("seed {seed}: {e}")))
+        .filter_map(|&seed| check(seed, draw).err().map(|e| format!("seed {seed}: {e}")))
         .collect();
     assert!(
         failures.is_empty(),
@@ -408,4 +454,14 @@ fn every_schedule_answers_as_dijkstra() {
         seeds.len(),
         failures[..failures.len().min(10)].join("\n")
     );
+}
+
+#[test]
+fn every_schedule_answers_as_dijkstra() {
+    check_seeds(2000, Case::draw);
+}
+
+#[test]
+fn every_schedule_of_a_pair_that_meets_between_jump_points_answers_as_dijkstra() {
+    check_seeds(1000, Case::draw_meeting);
 }

@@ -331,6 +331,26 @@ impl<T: Table> Frontier<T> {
         None
     }
 
+    /// The smallest g of the open jump points whose `f` is below `bound`, or of their
+    /// parents (`of_parents`), or `None` when there is none: a bound on the g of what the
+    /// search has not covered yet, for a pair that meets between jump points (a jump point at
+    /// or above the best connection cannot lead to a cheaper one). One pass over the open
+    /// list, which holds few jump points.
+    pub fn gmin_below(&self, bound: f64, of_parents: bool) -> Option<f64> {
+        (self.open.iter())
+            .filter(|entry| entry.f() < bound)
+            .filter(|entry| (self.table.open_g(entry.node)).is_some_and(|g| entry.has_g(g)))
+            .filter_map(|entry| {
+                let g = self.table.g(entry.node)?;
+                if of_parents {
+                    self.table.parent(entry.node).and_then(|p| self.table.g(p))
+                } else {
+                    Some(g)
+                }
+            })
+            .min_by(f64::total_cmp)
+    }
+
     /// Every cell from the root to the jump point `node`, if the query has reached it.
     pub fn path_to(&self, node: NodeId) -> Option<Vec<NodeId>> {
         let cells = self.cells_to(node)?;
@@ -362,7 +382,7 @@ impl<T: Table> Frontier<T> {
 
 /// Appends the cells after `from` up to `to` along their diagonal-first line: the diagonal
 /// moves, then the straight ones.
-fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
+pub fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
     let step = |a: u32, b: u32| if b >= a { 1i64 } else { -1 };
     let (sx, sy) = (step(from.x, to.x), step(from.y, to.y));
     let (dx, dy) = (from.x.abs_diff(to.x), from.y.abs_diff(to.y));

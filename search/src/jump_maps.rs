@@ -229,6 +229,12 @@ impl JumpSource<'_> {
         on_source!(self, jumps => jps_within(search, jumps, start, goal, heuristic, limit))
     }
 
+    /// [`crate::jps::sweep`] on this source: the cells the expansion of the jump point at
+    /// `here`, reached from `came`, covers.
+    pub fn sweep(self, here: Cell, came: Option<Cell>, visit: impl FnMut(Cell, f64)) {
+        on_source!(self, jumps => crate::jps::sweep(jumps, here, came, visit))
+    }
+
     /// [`jps_resume`] on this source.
     pub fn resume(self, search: &mut Jps, goal: Cell, limit: u64) -> Option<Outcome> {
         on_source!(self, jumps => jps_resume(search, jumps, goal, limit))

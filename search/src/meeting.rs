@@ -47,6 +47,64 @@ impl Mirror {
     }
 }
 
+/// The cheapest known way to each cell and the jump point it leads on from, for a pair that
+/// meets between jump points: one side's covered cells, or the cells next to the other side's
+/// lines. Reused across queries through generation stamps.
+#[derive(Debug, Default)]
+pub struct Reach {
+    cells: Vec<Reached>,
+    generation: u32,
+}
+
+/// A cell reached at `g` from the jump point `anchor`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Reached {
+    pub g: f64,
+    pub anchor: NodeId,
+    stamp: u32,
+}
+
+impl Reach {
+    /// Forgets the previous query.
+    pub fn begin(&mut self, node_count: usize) {
+        if self.cells.len() != node_count {
+            self.cells = vec![Reached::default(); node_count];
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.cells.fill(Reached::default());
+            self.generation = 1;
+        }
+    }
+
+    /// Records `node` reached at `g` from `anchor` unless it is known at most as dear; true
+    /// when it was not.
+    #[inline]
+    pub fn offer(&mut self, node: NodeId, g: f64, anchor: NodeId) -> bool {
+        let generation = self.generation;
+        let cell = &mut self.cells[node as usize];
+        let better = cell.stamp != generation || g < cell.g;
+        if better {
+            *cell = Reached {
+                g,
+                anchor,
+                stamp: generation,
+            };
+        }
+        better
+    }
+
+    /// How `node` is reached, if it is.
+    #[inline]
+    pub fn get(&self, node: NodeId) -> Option<Reached> {
+        self.cells
+            .get(node as usize)
+            .filter(|cell| cell.stamp == self.generation)
+            .copied()
+    }
+}
+
 /// A start-goal connection through one node: `cost = gF(node) + gB(node)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Connection {
@@ -97,6 +155,19 @@ mod tests {
         mirror.begin(10);
         assert_eq!(mirror.get(3), None);
         assert_eq!(mirror.get(99), None);
+    }
+
+    #[test]
+    fn reach_keeps_the_cheaper_way_and_forgets_old_queries() {
+        let mut reach = Reach::default();
+        reach.begin(10);
+        assert!(reach.offer(3, 5.0, 1));
+        assert!(!reach.offer(3, 6.0, 2));
+        assert!(reach.offer(3, 4.0, 2));
+        assert_eq!(reach.get(3).map(|r| (r.g, r.anchor)), Some((4.0, 2)));
+        reach.begin(10);
+        assert_eq!(reach.get(3), None);
+        assert_eq!(reach.get(99), None);
     }
 
     #[test]

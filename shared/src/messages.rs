@@ -167,6 +167,9 @@ pub struct Command {
     pub explored: u32,
     /// [`Engine::code`]: the engine the coordinator resolved for the query.
     pub engine: u32,
+    /// 1: [`Job::meet_at_cells`].
+    pub meet_at_cells: u32,
+    pub reserved: u32,
     /// [`Job::time_limit`] in microseconds; 0 for none.
     pub time_limit_us: u64,
     /// [`Job::map_version`].
@@ -328,6 +331,8 @@ impl Command {
             prune: u32::from(job.prune),
             explored: u32::from(job.explored),
             engine: job.engine.code(),
+            meet_at_cells: u32::from(job.meet_at_cells),
+            reserved: 0,
             time_limit_us: job.time_limit.map_or(0, |limit| {
                 u64::try_from(limit.as_micros()).unwrap_or(u64::MAX).max(1)
             }),
@@ -373,6 +378,7 @@ impl Command {
             batch: self.batch,
             prune: self.prune == 1,
             explored: self.explored == 1,
+            meet_at_cells: self.meet_at_cells == 1,
             time_limit: (self.time_limit_us > 0).then(|| Duration::from_micros(self.time_limit_us)),
             map_version: self.map_version,
         })
@@ -394,6 +400,11 @@ pub struct Job {
     pub prune: bool,
     /// Send every node this side closes with the half path (for pictures).
     pub explored: bool,
+    /// Jump point search that meets in the middle: a connection is any cell one side's
+    /// scans cover next to (or on) a line of the other's, not only a jump point both
+    /// reached, so the g test of the optimal rule applies (ARCHITECTURE.md, "Meeting between
+    /// jump points"). Otherwise a pair of jump point searches races.
+    pub meet_at_cells: bool,
     /// How long a side may search, from when it starts the job: then it stops and reports
     /// [`WorkerState::OutOfTime`]. The coordinator sets it on a try of a route that may be
     /// slow (`group::router`), so that the try gives the cores back on time.

@@ -362,7 +362,10 @@ fn print_text(report: &BenchReport) {
 /// How the process group shared the run.
 fn print_group(report: &BenchReport, g: &bench::GroupSummary) {
     let astar = if report.engine.is_jump_point_search() {
-        format!(" ({} of them with A*)", g.answered_by_astar_pairs)
+        format!(
+            " ({} of them with A*, {} meeting between jump points)",
+            g.answered_by_astar_pairs, g.answered_by_meeting_pairs
+        )
     } else {
         String::new()
     };

@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, ValueEnum};
 use coordinator::Serve;
-use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions};
+use coordinator::group::{DEFAULT_BATCH, DEFAULT_INLINE, GroupOptions, JumpPairs};
 use maps::rosmap::LoadedMap;
 use planner::planning_map::{CostSources, Costs, MapSpec};
 use planner::{InProcessPlanner, MAX_PLANNING_TIME, Settings};
@@ -64,6 +64,12 @@ pub(super) struct SearchArgs {
     /// there than the wake-ups of a pair's answer.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_INLINE)]
     pub(super) inline: u64,
+    /// How a pair of jump point searches (`jps`, `jps+`) finds its answer: `race`, each side
+    /// alone until one proves its path, or `meet`, meeting between jump points at any cell
+    /// one side's scans cover next to the other's lines. Without it the router measures both
+    /// and a query sent straight to a pair (`--inline 0`) races.
+    #[arg(long, value_enum)]
+    pub(super) jump_pairs: Option<JumpPairsArg>,
 }
 
 impl SearchArgs {
@@ -104,6 +110,17 @@ impl SearchArgs {
         if self.mode == Mode::Group && coordinator::group::interrupted() {
             return Err(coordinator::group::GroupError::Interrupted.into());
         }
+        if let Some(jump_pairs) = self.jump_pairs {
+            let why = match (self.mode, self.meet) {
+                (Mode::Inproc, _) => Some("one search in this process has no pairs"),
+                (_, MeetArg::Paper) => Some("the paper's rule runs A* on both sides"),
+                _ => None,
+            };
+            if let Some(why) = why {
+                let option = format!("--jump-pairs {}", jump_pairs.name());
+                return Err(Usage::Idle { option, why }.into());
+            }
+        }
         let mode = match self.mode {
             Mode::Inproc => coordinator::Mode::InProcess,
             Mode::Group => coordinator::Mode::Group(GroupOptions {
@@ -117,6 +134,10 @@ impl SearchArgs {
                 batch: self.batch,
                 prune: !self.no_prune,
                 inline: self.inline,
+                jump_pairs: self.jump_pairs.map(|arg| match arg {
+                    JumpPairsArg::Race => JumpPairs::Race,
+                    JumpPairsArg::Meet => JumpPairs::Meet,
+                }),
                 executable: std::env::current_exe()
                     .context("cannot find the twinstar executable to start workers from")?,
             }),
@@ -197,6 +218,21 @@ pub(super) enum Mode {
     Group,
     /// One search (the engine chosen, jump point search by default) in this process.
     Inproc,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub(super) enum JumpPairsArg {
+    Race,
+    Meet,
+}
+
+impl JumpPairsArg {
+    fn name(self) -> &'static str {
+        match self {
+            JumpPairsArg::Race => "race",
+            JumpPairsArg::Meet => "meet",
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

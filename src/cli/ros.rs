@@ -123,5 +123,6 @@ fn search_args(params: &NodeParams) -> SearchArgs {
         no_prune: false,
         max_planning_time: Some(params.max_planning_time),
         inline: DEFAULT_INLINE,
+        jump_pairs: None,
     }
 }

@@ -30,6 +30,7 @@ use planner::{Cancel, InProcessPlanner, PlanError, PlanOutcome, PlanRequest, Pla
 use ports::Ports;
 pub use protocol::ProtocolError;
 use query::Pending;
+pub use router::JumpPairs;
 use router::Router;
 use search::costs::CostLayer;
 use search::{Cell, Engine, Grid, Heuristic, MoveRules, Rect};
@@ -78,6 +79,10 @@ pub struct GroupOptions {
     /// three processes, some 10 us: a query that one search answers in less is answered
     /// here, and one that takes longer loses at most about that much.
     pub inline: u64,
+    /// The only way a pair of jump point searches may search, if one is asked for: racing
+    /// or meeting between jump points. Otherwise the router measures both, and a query no
+    /// router sees (`inline` 0) races.
+    pub jump_pairs: Option<JumpPairs>,
     /// The twinstar executable the workers are started from.
     pub executable: PathBuf,
 }
@@ -161,6 +166,7 @@ impl GroupPlanner {
         let ports = Ports::create(&node, pairs, map_len)?;
         let children = Children::spawn(options.executable.clone(), group.clone(), pairs)?;
         let engine = engine.resolve(local.rules(), Heuristic::Octile, local.costs().is_some());
+        let router = Router::new(options.jump_pairs);
         let mut planner = Self {
             local,
             options: GroupOptions { pairs, ..options },
@@ -171,7 +177,7 @@ impl GroupPlanner {
             retry: VecDeque::new(),
             held: None,
             restarts: 0,
-            router: Router::default(),
+            router,
             turns: Turns::default(),
             next_query: 0,
             map_version: 0,

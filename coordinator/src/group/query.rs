@@ -7,7 +7,7 @@
 use super::GroupPlanner;
 use super::error::GroupError;
 use super::pairs::PairSlot;
-use super::router::{self, Route, Took};
+use super::router::{self, JumpPairs, PairSearch, Route, Took};
 use super::serving::{OwnSearch, own};
 use crate::feed::Feed;
 use planner::{AnsweredBy, Explored, GroupStats, PlanError, PlanOutcome, PlanRequest, Planner};
@@ -88,8 +88,8 @@ pub struct Pending {
 /// How the router sent a query to a pair.
 #[derive(Debug, Clone, Copy)]
 pub struct Routed {
-    /// The engine both sides search with.
-    pub engine: Engine,
+    /// How both sides search.
+    pub search: PairSearch,
     /// For a try of a route that may not be the best: when the coordinator stops waiting
     /// for the pair and answers the query itself.
     pub give_up_at: Option<Instant>,
@@ -121,6 +121,18 @@ impl GroupPlanner {
         }
     }
 
+    /// How a pair searches for `request` when no router chose: with the query's engine,
+    /// meeting between jump points when `--jump-pairs meet` asked for it.
+    fn unrouted(&self, request: &PlanRequest) -> PairSearch {
+        let engine = self.engine_for(request);
+        match self.options.jump_pairs {
+            Some(JumpPairs::Meet) if matches!(engine, Engine::Jps | Engine::JpsPlus) => {
+                PairSearch::meeting(engine)
+            }
+            _ => PairSearch::race(engine),
+        }
+    }
+
     /// Starts a query on `pair`.
     pub(super) fn dispatch(
         &mut self,
@@ -136,16 +148,17 @@ impl GroupPlanner {
         self.next_query += 1;
         let query = self.next_query;
         tracing::debug!(query, pair, ?request, "dispatch");
-        let engine = routed.map_or_else(|| self.engine_for(&request), |r| r.engine);
+        let search = routed.map_or_else(|| self.unrouted(&request), |r| r.search);
         let job = Job {
             start: self.local.grid().node(request.start),
             goal: self.local.grid().node(request.goal),
             heuristic: request.heuristic,
             meet_rule: self.options.meet,
-            engine,
+            engine: search.engine,
             batch: self.options.batch.max(1),
             prune: self.options.prune,
             explored: request.explored,
+            meet_at_cells: search.meet_at_cells,
             time_limit: earliest(routed.and_then(|r| r.give_up_at), request.deadline(asked))
                 .map(|at| at.saturating_duration_since(Instant::now())),
             map_version: self.map_version,
@@ -325,7 +338,7 @@ impl GroupPlanner {
     ) {
         self.record_route(
             request,
-            Route::Pair(routed.engine),
+            Route::Pair(routed.search),
             routed.took(asked, spent),
         );
     }
@@ -408,13 +421,13 @@ impl GroupPlanner {
             optimal: self.options.meet == MeetRule::Optimal
                 && active.request.heuristic.is_admissible(self.local.rules()),
             answered_by: AnsweredBy::Pair,
-            group: Some(group_stats(fwd, bwd, joined.reports)),
+            group: Some(group_stats(fwd, bwd, joined.reports, active.exchange.job())),
         })
     }
 }
 
 /// How the two sides of a pair shared a query, from their half paths' counters.
-fn group_stats(fwd: &HalfHeader, bwd: &HalfHeader, reports_received: u64) -> GroupStats {
+fn group_stats(fwd: &HalfHeader, bwd: &HalfHeader, reports_received: u64, job: &Job) -> GroupStats {
     let batches = fwd.batches_sent + bwd.batches_sent;
     GroupStats {
         expansions_fwd: fwd.expansions,
@@ -425,5 +438,6 @@ fn group_stats(fwd: &HalfHeader, bwd: &HalfHeader, reports_received: u64) -> Gro
         messages: 4 + batches + fwd.reports_sent + bwd.reports_sent + 2,
         messaging_ns: fwd.messaging_ns + bwd.messaging_ns,
         search_ns: fwd.search_ns + bwd.search_ns,
+        met_at_cells: job.meet_at_cells,
     }
 }

@@ -46,11 +46,48 @@ const GIVE_UP_AFTER: f64 = 3.0;
 /// Distance classes: 1 cell, up to 2, up to 4, ..., and the rest.
 const CLASSES: usize = 14;
 
+/// How the two sides of a pair search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PairSearch {
+    pub engine: Engine,
+    /// Jump point searches that meet between jump points (`shared::Job::meet_at_cells`);
+    /// otherwise two jump point searches race.
+    pub meet_at_cells: bool,
+}
+
+impl PairSearch {
+    /// Both sides with `engine`, racing if it is jump point search.
+    pub const fn race(engine: Engine) -> Self {
+        Self {
+            engine,
+            meet_at_cells: false,
+        }
+    }
+
+    /// Both sides with the jump point search `engine`, meeting between jump points.
+    pub const fn meeting(engine: Engine) -> Self {
+        Self {
+            engine,
+            meet_at_cells: true,
+        }
+    }
+}
+
+/// Which of a jump point pair's searches the router may send queries to, and the one a
+/// query goes to when no router is asked (`--inline 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JumpPairs {
+    /// Both sides search alone; the first to prove its path answers.
+    Race,
+    /// Both sides meet between jump points.
+    Meet,
+}
+
 /// A way to finish a long query.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Route {
-    /// A pair, both sides searching with this engine.
-    Pair(Engine),
+    /// A pair, both sides searching so.
+    Pair(PairSearch),
     /// The coordinator's search goes on where its inline try stopped.
     Coordinator,
 }
@@ -127,19 +164,29 @@ struct Routes {
 
 /// The measures of every route, kept apart for each engine that queries resolve to and
 /// each distance class.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Router {
     routes: Vec<Routes>,
+    /// The only way jump point pairs search, if one was asked for; else both are routes.
+    jump_pairs: Option<JumpPairs>,
 }
 
 impl Routes {
-    /// The coordinator, a pair with the query's engine, and for jump point search a pair
-    /// with A*; nothing measured yet.
-    fn new(engine: Engine, class: usize) -> Self {
+    /// The coordinator, a pair with the query's engine (for plain jump point search, racing
+    /// and meeting between jump points, or the one of them `jump_pairs` names), and for
+    /// jump point search a pair with A*; nothing measured yet.
+    fn new(engine: Engine, class: usize, jump_pairs: Option<JumpPairs>) -> Self {
         // The coordinator first: its measure sets how long the others' first tries may take.
-        let mut routes = vec![Route::Coordinator, Route::Pair(engine)];
+        let mut routes = vec![Route::Coordinator];
+        let meets = matches!(engine, Engine::Jps | Engine::JpsPlus);
+        if !(meets && jump_pairs == Some(JumpPairs::Meet)) {
+            routes.push(Route::Pair(PairSearch::race(engine)));
+        }
+        if meets && jump_pairs != Some(JumpPairs::Race) {
+            routes.push(Route::Pair(PairSearch::meeting(engine)));
+        }
         if engine.is_jump_point_search() {
-            routes.push(Route::Pair(Engine::Astar));
+            routes.push(Route::Pair(PairSearch::race(Engine::Astar)));
         }
         let slot = |route| Slot {
             route,
@@ -262,6 +309,14 @@ impl Routes {
 }
 
 impl Router {
+    /// A router whose jump point pairs search only as `jump_pairs` says, if it says.
+    pub fn new(jump_pairs: Option<JumpPairs>) -> Self {
+        Self {
+            routes: Vec::new(),
+            jump_pairs,
+        }
+    }
+
     /// The class of a query of `engine` over `distance` cells; until the engine's first
     /// class has measured every route, every query of the engine goes to that one.
     fn routes(&mut self, engine: Engine, distance: f64) -> &mut Routes {
@@ -278,7 +333,7 @@ impl Router {
                     .min_by_key(|r| r.class.abs_diff(class));
                 let routes = match nearest {
                     Some(nearest) => nearest.seed(class),
-                    None => Routes::new(engine, class),
+                    None => Routes::new(engine, class, self.jump_pairs),
                 };
                 self.routes.push(routes);
                 self.routes.len() - 1
@@ -309,8 +364,9 @@ pub fn distance(start: Cell, goal: Cell) -> f64 {
 mod tests {
     use super::*;
 
-    const JPS: Route = Route::Pair(Engine::JpsPlus);
-    const ASTAR: Route = Route::Pair(Engine::Astar);
+    const JPS: Route = Route::Pair(PairSearch::race(Engine::JpsPlus));
+    const MEET: Route = Route::Pair(PairSearch::meeting(Engine::JpsPlus));
+    const ASTAR: Route = Route::Pair(PairSearch::race(Engine::Astar));
     const FAR: f64 = 100.0;
 
     fn count(routes: &[Route], route: Route) -> usize {
@@ -329,9 +385,30 @@ mod tests {
             .collect()
     }
 
+    /// Jump point pairs race and meet, unless one way is asked for; the weighted engine and
+    /// A* only race.
+    #[test]
+    fn jump_point_pairs_race_and_meet_unless_told() {
+        let warm_up = |jump_pairs| run(&mut Router::new(jump_pairs), 4, |_| 1000);
+        assert_eq!(warm_up(None), [Route::Coordinator, JPS, MEET, ASTAR]);
+        let meet_only = &warm_up(Some(JumpPairs::Meet))[..3];
+        assert_eq!(meet_only, [Route::Coordinator, MEET, ASTAR]);
+        let mut router = Router::new(None);
+        let weighted: Vec<Route> = (0..2)
+            .map(|_| {
+                let route = router.choose(Engine::Jpsw, FAR).route;
+                let took = Took::Answered(Duration::from_micros(1000));
+                router.record(Engine::Jpsw, FAR, route, took);
+                route
+            })
+            .collect();
+        let jpsw_pair = Route::Pair(PairSearch::race(Engine::Jpsw));
+        assert_eq!(weighted, [Route::Coordinator, jpsw_pair]);
+    }
+
     #[test]
     fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
-        let mut router = Router::default();
+        let mut router = Router::new(Some(JumpPairs::Race));
         let warm_up = run(&mut router, 3, |route| match route {
             JPS => 4000,
             Route::Coordinator => 1000,
@@ -371,7 +448,7 @@ mod tests {
 
     #[test]
     fn a_try_of_a_pair_is_given_up_on_after_three_times_the_best_expected_time() {
-        let mut router = Router::default();
+        let mut router = Router::new(Some(JumpPairs::Race));
         let costs = |route| match route {
             Route::Coordinator => 1000,
             _ => 1_000_000,
@@ -419,7 +496,7 @@ mod tests {
 
     #[test]
     fn a_route_seeded_too_cheap_pays_for_its_try_with_the_budget() {
-        let mut router = Router::default();
+        let mut router = Router::new(Some(JumpPairs::Race));
         // Short queries: every route costs the same.
         for _ in 0..3 {
             let route = router.choose(Engine::JpsPlus, 3.0).route;
@@ -446,7 +523,7 @@ mod tests {
 
     #[test]
     fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
-        let mut router = Router::default();
+        let mut router = Router::new(Some(JumpPairs::Race));
         let mut seen = Vec::new();
         for _ in 0..4 {
             let route = router.choose(Engine::Astar, FAR).route;

@@ -244,8 +244,8 @@ impl GroupPlanner {
                 let distance = router::distance(request.start, request.goal);
                 let choice = self.router.choose(engine, distance);
                 return match choice.route {
-                    Route::Pair(engine) => OwnTry::ToPair(Routed {
-                        engine,
+                    Route::Pair(search) => OwnTry::ToPair(Routed {
+                        search,
                         give_up_at: choice.give_up_after.map(|after| asked + after),
                     }),
                     Route::Coordinator => OwnTry::Keep,

@@ -10,11 +10,13 @@
 //! closed sets that the coordinator's stopping rule relies on (ARCHITECTURE.md, "The stopping
 //! rule, and why it is safe with delayed messages").
 
+mod cells;
 mod searcher;
 mod step;
 #[cfg(test)]
 mod tests;
 
+use cells::Cells;
 use search::grid::Terrain;
 use search::meeting::{Connection, Mirror};
 use search::{Cell, Engine, NodeId, Rect, SearchSpec};
@@ -97,6 +99,9 @@ struct Running {
     root: Cell,
     target: NodeId,
     meet_rule: MeetRule,
+    /// Jump point search that meets between jump points ([`Job::meet_at_cells`]): the
+    /// connections are [`Cells`]'s, not the mirror's.
+    at_cells: bool,
     /// Expansions in the next batch: starts small and doubles up to `batch_max`, so that a
     /// short query exchanges its first nodes early and a long one sends few messages.
     batch: u64,
@@ -147,6 +152,8 @@ pub struct Worker<'map> {
     /// The map version the search was built on ([`Worker::take_map`]).
     built_on: Option<u64>,
     mirror: Mirror,
+    /// What a pair that meets between jump points keeps ([`Running::at_cells`]).
+    cells: Cells,
     job: Option<Running>,
     /// The last query started (queries arrive in increasing order).
     last_query: u64,
@@ -180,6 +187,7 @@ impl<'map> Worker<'map> {
             search: search.unwrap_or_default(),
             built_on,
             mirror: Mirror::default(),
+            cells: Cells::default(),
             job: None,
             last_query: carry.last_query,
             start: carry.start,
@@ -290,7 +298,13 @@ impl<'map> Worker<'map> {
                 record_closed: true,
             },
         );
+        let at_cells = job.meet_at_cells
+            && job.meet_rule == MeetRule::Optimal
+            && matches!(job.engine, Engine::Jps | Engine::JpsPlus);
         self.mirror.begin(n);
+        if at_cells {
+            self.cells.begin(n);
+        }
         self.outbox.clear();
         self.last_query = command.query;
         self.job = Some(Running {
@@ -298,6 +312,7 @@ impl<'map> Worker<'map> {
             root,
             target: graph.node(target),
             meet_rule: job.meet_rule,
+            at_cells,
             batch: FIRST_BATCH.min(u64::from(job.batch)),
             batch_max: u64::from(job.batch),
             flushed_at: 0,
@@ -335,6 +350,12 @@ impl<'map> Worker<'map> {
         }
         let path = if command.meet == NO_NODE {
             None
+        } else if job.at_cells && command.meet == self.map.graph.node(job.root) {
+            // The root is this side's half before it has expanded anything.
+            Some(vec![command.meet])
+        } else if job.at_cells {
+            let backward = self.side == Side::Backward;
+            (self.cells).half_to(self.map, &self.search, backward, command.meet)
         } else {
             self.search.path_to(command.meet)
         };
@@ -398,24 +419,39 @@ impl<'map> Worker<'map> {
             return;
         }
         let n = self.mirror.node_count();
+        let graph = self.map.graph;
+        // A line runs from the parent: both ends must be cells of the map.
+        let bad_line = |c: &ClosedNode| {
+            job.at_cells && !(graph.is_map_node(c.node) && graph.is_map_node(c.parent))
+        };
         if let Some(bad) = nodes
             .iter()
-            .find(|c| c.node as usize >= n || !(c.g >= 0.0 && c.g.is_finite()))
+            .find(|c| c.node as usize >= n || !(c.g >= 0.0 && c.g.is_finite()) || bad_line(c))
         {
             tracing::error!(?bad, "rejected a batch with an invalid node");
             return;
         }
         let known = (job.best, job.best_closed);
-        for closed in nodes {
-            self.mirror.insert(closed.node, closed.g);
-            if let Some(own) = self.search.g(closed.node) {
-                let candidate = Connection {
-                    cost: own + closed.g,
-                    node: closed.node,
-                };
-                job.best.improve(candidate);
-                if self.search.is_closed(closed.node) {
-                    job.best_closed.improve(candidate);
+        if job.at_cells {
+            // Only the backward side looks for connections; the forward side takes the
+            // bounds in the header.
+            if self.side == Side::Backward {
+                for &closed in nodes {
+                    job.best.improve(self.cells.take_line(self.map, closed));
+                }
+            }
+        } else {
+            for closed in nodes {
+                self.mirror.insert(closed.node, closed.g);
+                if let Some(own) = self.search.g(closed.node) {
+                    let candidate = Connection {
+                        cost: own + closed.g,
+                        node: closed.node,
+                    };
+                    job.best.improve(candidate);
+                    if self.search.is_closed(closed.node) {
+                        job.best_closed.improve(candidate);
+                    }
                 }
             }
         }

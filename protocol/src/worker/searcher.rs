@@ -102,6 +102,21 @@ impl Searcher {
     }
 }
 
+impl Searcher {
+    /// [`search::JumpSource::sweep`] on the running jump point query's map.
+    pub fn sweep(&self, here: Cell, came: Option<Cell>, visit: impl FnMut(Cell, f64)) {
+        (self.jump_maps.built(self.running, self.terrain))
+            .expect("built when the query began")
+            .sweep(here, came, visit);
+    }
+
+    /// For a jump point pair that meets between jump points: the smallest g of the open jump
+    /// points below `bound`, or of their parents ([`search::jump_frontier::Frontier::gmin_below`]).
+    pub fn jump_gmin_below(&self, bound: f64, of_parents: bool) -> Option<f64> {
+        self.jps.gmin_below(bound, of_parents)
+    }
+}
+
 /// Dispatches a call that does not depend on the map to the running engine.
 macro_rules! running {
     ($self:ident.$call:ident($($arg:expr),*)) => {

@@ -110,15 +110,17 @@ impl Worker<'_> {
         let status = self.search.expand(self.map, budget.max(1));
         let unsent = self.search.expansions() - job.flushed_at;
         let mut closed = std::mem::take(&mut self.closed);
-        // A pruned node the other side has closed is still a connection (and must be
-        // counted before the report that shows the pruned frontier).
-        self.search.take_pruned(&mut closed);
-        for &node in &closed {
-            if let Some(other) = self.mirror.get(node) {
-                let cost = self.search.g(node).expect("pruned nodes have g") + other;
-                let candidate = Connection { cost, node };
-                job.best.improve(candidate);
-                job.best_closed.improve(candidate);
+        if !job.at_cells {
+            // A pruned node the other side has closed is still a connection (and must be
+            // counted before the report that shows the pruned frontier).
+            self.search.take_pruned(&mut closed);
+            for &node in &closed {
+                if let Some(other) = self.mirror.get(node) {
+                    let cost = self.search.g(node).expect("pruned nodes have g") + other;
+                    let candidate = Connection { cost, node };
+                    job.best.improve(candidate);
+                    job.best_closed.improve(candidate);
+                }
             }
         }
         closed.clear();
@@ -129,15 +131,20 @@ impl Worker<'_> {
         let last = closed.last().copied();
         for &node in &closed {
             let g = self.search.g(node).expect("closed nodes have g");
-            self.outbox.push(ClosedNode {
-                node,
-                parent: self
-                    .search
-                    .parent(node)
-                    .expect("closed nodes have a parent"),
-                g,
-            });
-            if let Some(other) = self.mirror.get(node) {
+            let parent = (self.search.parent(node)).expect("closed nodes have a parent");
+            let sent = ClosedNode { node, parent, g };
+            self.outbox.push(sent);
+            if job.at_cells {
+                match self.side {
+                    Side::Forward => self.cells.keep_line(self.map, sent),
+                    // The target ends the search: what lies past it is of no use.
+                    Side::Backward if node != job.target => {
+                        let found = self.cells.cover(self.map, &self.search, node, g);
+                        job.best.improve(found);
+                    }
+                    Side::Backward => {}
+                }
+            } else if let Some(other) = self.mirror.get(node) {
                 let candidate = Connection {
                     cost: g + other,
                     node,
@@ -209,7 +216,12 @@ impl Worker<'_> {
             job.batch = (job.batch * 2).min(job.batch_max);
         }
         job.flushed_at = expansions;
-        let gmin = if job.meet_rule == MeetRule::Optimal {
+        let gmin = if job.at_cells {
+            // The forward side's lines reach only the jump points it closed: what it has not
+            // covered lies beyond the parent of an open one.
+            let of_parents = self.side == Side::Forward;
+            (self.search.jump_gmin_below(job.best.cost, of_parents)).unwrap_or(f64::INFINITY)
+        } else if job.meet_rule == MeetRule::Optimal {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {
             0.0

@@ -23,7 +23,9 @@ use crate::jump_frontier::{Frontier, Popped, axis_distances};
 use crate::sparse_table::SparseTable;
 
 mod scan;
+mod sweep;
 use scan::Scan;
+pub use sweep::sweep;
 
 /// Improvements below this are floating-point noise (as in the A* engine).
 const COST_EPS: f64 = 1e-9;

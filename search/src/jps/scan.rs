@@ -43,51 +43,9 @@ impl<J: Jumps, H: Estimate> Scan<'_, '_, J, H> {
     /// Scans from the expanded node, reached from `from`, whose cost is `g`.
     pub(super) fn successors(&mut self, from: NodeId, g: f64) {
         let here = self.search.cell(self.parent);
-        if from == self.parent {
-            self.straight::<1, 0>(here, g);
-            self.straight::<-1, 0>(here, g);
-            self.straight::<0, 1>(here, g);
-            self.straight::<0, -1>(here, g);
-            self.diagonal::<1, 1>(here, g);
-            self.diagonal::<1, -1>(here, g);
-            self.diagonal::<-1, 1>(here, g);
-            self.diagonal::<-1, -1>(here, g);
-            return;
-        }
-        let came = self.search.cell(from);
-        let heading = arrival(came, here);
-        debug_assert!(
-            heading.dx == 0 || heading.dy == 0,
-            "only the target ends a diagonal"
-        );
-        self.turn(here, heading, g);
-        // Each side: a free cell beside this one whose neighbour behind is blocked could
-        // not be reached on a canonical path that avoids this cell.
+        let came = (from != self.parent).then(|| self.search.cell(from));
         let map = self.map;
-        let free = |dx: i32, dy: i32| {
-            map.is_free(
-                here.x.wrapping_add_signed(dx),
-                here.y.wrapping_add_signed(dy),
-            )
-        };
-        for side in [-1, 1] {
-            let (sx, sy) = if heading.dx != 0 {
-                (0, side)
-            } else {
-                (side, 0)
-            };
-            if free(sx, sy) && !free(sx - heading.dx, sy - heading.dy) {
-                self.turn(here, Heading { dx: sx, dy: sy }, g);
-                self.turn(
-                    here,
-                    Heading {
-                        dx: heading.dx + sx,
-                        dy: heading.dy + sy,
-                    },
-                    g,
-                );
-            }
-        }
+        headings(map, here, came, |heading| self.turn(here, heading, g));
     }
 
     /// The straight scan or diagonal ray of `heading`, compiled once for each.
@@ -197,6 +155,60 @@ impl<J: Jumps, H: Estimate> Scan<'_, '_, J, H> {
         self.search.relax::<H>(&self.query, cell, g, self.parent);
         if cell == self.query.target_cell && g <= self.f + COST_EPS {
             self.target_settled = true;
+        }
+    }
+}
+
+/// The headings a jump point at `here` is scanned along: all eight from the root
+/// (`came` is `None`), else the one it arrived along and, for each side with a forced
+/// neighbour, the turn towards it and the diagonal between them.
+pub(super) fn headings<J: Jumps>(
+    map: &J,
+    here: Cell,
+    came: Option<Cell>,
+    mut each: impl FnMut(Heading),
+) {
+    let Some(came) = came else {
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            each(Heading { dx, dy });
+        }
+        return;
+    };
+    let heading = arrival(came, here);
+    debug_assert!(
+        heading.dx == 0 || heading.dy == 0,
+        "only the target ends a diagonal"
+    );
+    each(heading);
+    // Each side: a free cell beside this one whose neighbour behind is blocked could not be
+    // reached on a canonical path that avoids this cell.
+    let free = |dx: i32, dy: i32| {
+        map.is_free(
+            here.x.wrapping_add_signed(dx),
+            here.y.wrapping_add_signed(dy),
+        )
+    };
+    for side in [-1, 1] {
+        let (sx, sy) = if heading.dx != 0 {
+            (0, side)
+        } else {
+            (side, 0)
+        };
+        if free(sx, sy) && !free(sx - heading.dx, sy - heading.dy) {
+            each(Heading { dx: sx, dy: sy });
+            each(Heading {
+                dx: heading.dx + sx,
+                dy: heading.dy + sy,
+            });
         }
     }
 }

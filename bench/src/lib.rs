@@ -8,6 +8,7 @@ use std::time::Instant;
 
 pub mod costs;
 mod judge;
+pub mod pair_bound;
 pub mod paper_table;
 pub mod patch_times;
 pub mod smooth;

@@ -383,19 +383,24 @@ impl<T: Table> Frontier<T> {
 /// Appends the cells after `from` up to `to` along their diagonal-first line: the diagonal
 /// moves, then the straight ones.
 pub fn push_line(from: Cell, to: Cell, cells: &mut Vec<Cell>) {
+    cells.extend(line_cells(from, to));
+}
+
+/// The cells after `from` up to `to` along their diagonal-first line.
+pub fn line_cells(from: Cell, to: Cell) -> impl Iterator<Item = Cell> {
     let step = |a: u32, b: u32| if b >= a { 1i64 } else { -1 };
     let (sx, sy) = (step(from.x, to.x), step(from.y, to.y));
     let (dx, dy) = (from.x.abs_diff(to.x), from.y.abs_diff(to.y));
-    let diagonal = dx.min(dy);
+    let diagonal = i64::from(dx.min(dy));
+    let straight = i64::from(dx.max(dy)) - diagonal;
     let at = |x: i64, y: i64| Cell::new(x as u32, y as u32);
     let (x0, y0) = (i64::from(from.x), i64::from(from.y));
-    cells.extend((1..=i64::from(diagonal)).map(|i| at(x0 + i * sx, y0 + i * sy)));
-    let (x1, y1) = (x0 + i64::from(diagonal) * sx, y0 + i64::from(diagonal) * sy);
-    if dx > dy {
-        cells.extend((1..=i64::from(dx - diagonal)).map(|i| at(x1 + i * sx, y1)));
-    } else {
-        cells.extend((1..=i64::from(dy - diagonal)).map(|i| at(x1, y1 + i * sy)));
-    }
+    let (x1, y1) = (x0 + diagonal * sx, y0 + diagonal * sy);
+    // Straight along x when the line is wider than tall, else along y.
+    let (ex, ey) = if dx > dy { (sx, 0) } else { (0, sy) };
+    (1..=diagonal)
+        .map(move |i| at(x0 + i * sx, y0 + i * sy))
+        .chain((1..=straight).map(move |i| at(x1 + i * ex, y1 + i * ey)))
 }
 
 /// The absolute differences of two cells' coordinates (padded or not), for the heuristic.

@@ -229,9 +229,9 @@ impl JumpSource<'_> {
         on_source!(self, jumps => jps_within(search, jumps, start, goal, heuristic, limit))
     }
 
-    /// [`crate::jps::sweep`] on this source: the cells the expansion of the jump point at
+    /// [`crate::jps::sweep`] on this source: the stretches the expansion of the jump point at
     /// `here`, reached from `came`, covers.
-    pub fn sweep(self, here: Cell, came: Option<Cell>, visit: impl FnMut(Cell, f64)) {
+    pub fn sweep(self, here: Cell, came: Option<Cell>, visit: impl FnMut(crate::jps::Stretch)) {
         on_source!(self, jumps => crate::jps::sweep(jumps, here, came, visit))
     }
 

@@ -7,6 +7,7 @@ mod convert;
 mod cost_bench;
 mod gen_map;
 mod options;
+mod pair_bound;
 mod paper_table;
 mod patch_latency;
 mod plan;
@@ -64,6 +65,10 @@ enum Command {
     /// robot, on the embedded warehouse and converted Moving AI maps (clearance, length,
     /// cost integral, time per query).
     CostBench(cost_bench::CostBenchArgs),
+    /// What a pair of jump point searches could give at best on a Moving AI scenario file,
+    /// racing and meeting between jump points: both sides in one thread in lockstep against
+    /// the search in this process, every answer checked.
+    PairBound(pair_bound::PairBoundArgs),
     /// Write a map as a map_server map (YAML and PGM), resampled to a finer scale if asked.
     Convert(convert::ConvertArgs),
     /// Write a random obstacle map in Moving AI format.
@@ -126,6 +131,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Exit> {
         Command::Convert(args) => convert::run(args),
         Command::GenMap(args) => gen_map::run(args),
         Command::PaperTable(args) => paper_table::run(args),
+        Command::PairBound(args) => pair_bound::run(args),
         Command::PlannerFwd(args) => worker::run(&args, planner_fwd::run),
         Command::PlannerBwd(args) => worker::run(&args, planner_bwd::run),
         Command::Tracker(args) => worker::run_tracker(&args),

@@ -2,46 +2,54 @@
 //!
 //! The forward side keeps the lines of the jump points it closed (each from its parent, the
 //! diagonal-first way the scan went) and streams those jump points as it always does. The
-//! backward side keeps every cell its expansions' scans cover ([`search::jps::sweep`]) and,
-//! rebuilt from the forward side's batches, every cell on or next to a forward line, at the
-//! cost through it. A connection is a cell in both, found by the backward side whichever
-//! came first; it names the cell, and each side builds its half to it from what it kept.
+//! backward side keeps every cell its expansions' scans cover ([`search::jps::sweep`], kept as
+//! stretches: [`Coverage`]) and, rebuilt from the forward side's batches, the forward lines.
+//! A connection is a covered cell on a line or one move from one, found by the backward side
+//! whichever came first; it names the covered cell, and each side builds its half to it from
+//! what it kept.
 //! Why this lets the optimal rule's g test stop the query: ARCHITECTURE.md, "Meeting between
 //! jump points".
 
+use super::coverage::{Coverage, CrossBits};
 use super::searcher::{Searcher, SharedMap};
 use search::grid::{Cell, NodeId};
-use search::jump_frontier::push_line;
+use search::jump_frontier::{line_cells, push_line};
 use search::meeting::{Connection, Reach};
 use shared::ClosedNode;
 
 /// What one side of a meeting pair keeps of one query.
 #[derive(Debug, Default)]
 pub struct Cells {
-    /// Forward: the cells of this side's lines, each from the closed jump point whose line
-    /// passes there. Backward: the cells this side's scans covered, each from the expanded
-    /// jump point whose scan it was.
-    own: Reach,
-    /// Backward: the cells on or next to a forward line, at the cost through the line.
-    beside_lines: Reach,
+    /// The cells of the forward lines, each from the closed jump point whose line passes
+    /// there: the forward side's own, the backward side's from the batches.
+    lines: Reach,
+    /// Backward: which cells are on a forward line.
+    line_bits: CrossBits,
+    /// Backward: the cells this side's scans covered.
+    covered: Coverage,
 }
 
 impl Cells {
-    /// Forgets the previous query.
-    pub fn begin(&mut self, node_count: usize) {
-        self.own.begin(node_count);
-        self.beside_lines.begin(node_count);
+    /// Forgets the previous query; only the side's own tables are kept.
+    pub fn begin(&mut self, map: SharedMap<'_>, backward: bool) {
+        let graph = map.graph;
+        self.lines.begin(graph.node_count());
+        if backward {
+            self.covered.begin(graph.width(), graph.height());
+            self.line_bits.begin(graph.width(), graph.height());
+        }
     }
 
     /// Forward: keeps the line of the closed jump point `node` (the root's is the root).
     pub fn keep_line(&mut self, map: SharedMap<'_>, closed: ClosedNode) {
         line(map, closed, |node, g| {
-            self.own.offer(node, g, closed.node);
+            self.lines.offer(node, g, closed.node);
         });
     }
 
     /// Backward: keeps the cells the expansion of `node` (cost `g`) covered; the cheapest
-    /// connection with the forward lines among them.
+    /// connection with the forward lines among them: a covered cell on a line or one move
+    /// from one (the rows, or columns, beside a stretch are read a word at a time).
     pub fn cover(
         &mut self,
         map: SharedMap<'_>,
@@ -54,41 +62,90 @@ impl Cells {
             .parent(node)
             .expect("an expanded jump point has a parent");
         let came = (parent != node).then(|| graph.cell(parent));
+        let (width, height) = (graph.width(), graph.height());
         let mut best = Connection::NONE;
-        search.sweep(graph.cell(node), came, |cell, cost| {
-            let reached = graph.node(cell);
-            let at = g + cost;
-            if self.own.offer(reached, at, node)
-                && let Some(line) = self.beside_lines.get(reached)
-            {
-                best.improve(Connection {
-                    cost: at + line.g,
-                    node: reached,
-                });
+        search.sweep(graph.cell(node), came, |stretch| {
+            self.covered.add(stretch, g, node);
+            let (from, end) = (stretch.from, stretch.cell(stretch.length));
+            let horizontal = stretch.dy == 0;
+            // Along the stretch's axis, and across it.
+            let (start, stop, across) = match horizontal {
+                true => (from.x, end.x, from.y),
+                false => (from.y, end.y, from.x),
+            };
+            let (a, b) = (start.min(stop), start.max(stop));
+            let (along_size, across_size) = match horizontal {
+                true => (width, height),
+                false => (height, width),
+            };
+            let at = |along: u32, across: u32| match horizontal {
+                true => Cell::new(along, across),
+                false => Cell::new(across, along),
+            };
+            let first_line = across.saturating_sub(1);
+            let last_line = (across + 1).min(across_size - 1);
+            for line_across in first_line..=last_line {
+                let (low, high) = (a.saturating_sub(1), (b + 1).min(along_size - 1));
+                let mut hit = |along: u32| {
+                    let on_line = at(along, line_across);
+                    let line = self.lines.get(graph.node(on_line)).expect("a line cell");
+                    // The covered cells of the stretch on or next to the line cell.
+                    for covered in along.saturating_sub(1).max(a)..=(along + 1).min(b) {
+                        let cell = at(covered, across);
+                        let Some(step) = move_cost(graph, on_line, cell) else {
+                            continue;
+                        };
+                        let cost = g + stretch.cost + f64::from(covered.abs_diff(start));
+                        best.improve(Connection {
+                            cost: cost + step + line.g,
+                            node: graph.node(cell),
+                        });
+                    }
+                };
+                match horizontal {
+                    true => self.line_bits.each_in_row(line_across, low, high, &mut hit),
+                    false => self
+                        .line_bits
+                        .each_in_column(line_across, low, high, &mut hit),
+                }
             }
         });
         best
     }
 
     /// Backward: takes in the line of a jump point the forward side closed; the cheapest
-    /// connection with the cells this side covered.
-    pub fn take_line(&mut self, map: SharedMap<'_>, closed: ClosedNode) -> Connection {
+    /// connection with the cells this side covered that costs less than `bound` (the best
+    /// known), this side's root being `root`: a covered cell on the line or one move from
+    /// it. A cell whose cost through the line plus its estimate to the root reaches the
+    /// bound is not looked up: no connection there can beat it.
+    pub fn take_line(
+        &mut self,
+        map: SharedMap<'_>,
+        closed: ClosedNode,
+        (bound, root): (f64, Cell),
+    ) -> Connection {
         let graph = map.graph;
         let mut best = Connection::NONE;
-        let mut beside = |node: NodeId, g: f64, own: &Reach| {
-            if self.beside_lines.offer(node, g, closed.node)
-                && let Some(covered) = own.get(node)
+        let mut meet = |node: NodeId, g: f64, covered: &Coverage| {
+            let cell = graph.cell(node);
+            if covered.covers(cell)
+                && g + octile(cell, root) < bound.min(best.cost)
+                && let Some((covered, _)) = covered.get(cell)
             {
                 best.improve(Connection {
-                    cost: g + covered.g,
+                    cost: g + covered,
                     node,
                 });
             }
         };
         line(map, closed, |node, g| {
-            beside(node, g, &self.own);
+            if !self.lines.offer(node, g, closed.node) {
+                return;
+            }
+            self.line_bits.set(graph.cell(node));
+            meet(node, g, &self.covered);
             for (next, cost) in graph.neighbours(node) {
-                beside(next, g + cost, &self.own);
+                meet(next, g + cost, &self.covered);
             }
         });
         best
@@ -104,15 +161,15 @@ impl Cells {
     ) -> Option<Vec<NodeId>> {
         let graph = map.graph;
         if backward {
-            let covered = self.own.get(meet)?;
-            let mut path = search.path_to(covered.anchor)?;
+            let (_, anchor) = self.covered.get(graph.cell(meet))?;
+            let mut path = search.path_to(anchor)?;
             let mut cells = Vec::new();
-            push_line(graph.cell(covered.anchor), graph.cell(meet), &mut cells);
+            push_line(graph.cell(anchor), graph.cell(meet), &mut cells);
             path.extend(cells.into_iter().map(|cell| graph.node(cell)));
             return Some(path);
         }
         // The line cell on or next to `meet` that reaches it cheapest.
-        let on_line = |node: NodeId| self.own.get(node).map(|line| (line, node));
+        let on_line = |node: NodeId| self.lines.get(node).map(|line| (line, node));
         let (line, from, step) = std::iter::once(on_line(meet).map(|(l, n)| (l, n, 0.0)))
             .chain(
                 graph
@@ -136,11 +193,20 @@ impl Cells {
 fn line(map: SharedMap<'_>, closed: ClosedNode, mut visit: impl FnMut(NodeId, f64)) {
     let graph = map.graph;
     let (to, from) = (graph.cell(closed.node), graph.cell(closed.parent));
-    let mut cells = vec![from];
-    push_line(from, to, &mut cells);
-    for cell in cells {
+    for cell in std::iter::once(from).chain(line_cells(from, to)) {
         visit(graph.node(cell), closed.g - octile(cell, to));
     }
+}
+
+/// The cost of the move from `from` to `to` (0 for the same cell), if there is one.
+fn move_cost(graph: search::GraphView<'_>, from: Cell, to: Cell) -> Option<f64> {
+    if from == to {
+        return Some(0.0);
+    }
+    let to = graph.node(to);
+    graph
+        .neighbours(graph.node(from))
+        .find_map(|(next, cost)| (next == to).then_some(cost))
 }
 
 /// The octile distance: the cost of the diagonal-first line between two cells.

@@ -11,6 +11,7 @@
 //! rule, and why it is safe with delayed messages").
 
 mod cells;
+mod coverage;
 mod searcher;
 mod step;
 #[cfg(test)]
@@ -303,7 +304,7 @@ impl<'map> Worker<'map> {
             && matches!(job.engine, Engine::Jps | Engine::JpsPlus);
         self.mirror.begin(n);
         if at_cells {
-            self.cells.begin(n);
+            self.cells.begin(self.map, self.side == Side::Backward);
         }
         self.outbox.clear();
         self.last_query = command.query;
@@ -437,7 +438,9 @@ impl<'map> Worker<'map> {
             // bounds in the header.
             if self.side == Side::Backward {
                 for &closed in nodes {
-                    job.best.improve(self.cells.take_line(self.map, closed));
+                    let bound = (job.best.cost, job.root);
+                    job.best
+                        .improve(self.cells.take_line(self.map, closed, bound));
                 }
             }
         } else {

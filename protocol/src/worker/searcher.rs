@@ -104,7 +104,7 @@ impl Searcher {
 
 impl Searcher {
     /// [`search::JumpSource::sweep`] on the running jump point query's map.
-    pub fn sweep(&self, here: Cell, came: Option<Cell>, visit: impl FnMut(Cell, f64)) {
+    pub fn sweep(&self, here: Cell, came: Option<Cell>, visit: impl FnMut(search::jps::Stretch)) {
         (self.jump_maps.built(self.running, self.terrain))
             .expect("built when the query began")
             .sweep(here, came, visit);

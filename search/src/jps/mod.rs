@@ -25,7 +25,7 @@ use crate::sparse_table::SparseTable;
 mod scan;
 mod sweep;
 use scan::Scan;
-pub use sweep::sweep;
+pub use sweep::{Stretch, sweep};
 
 /// Improvements below this are floating-point noise (as in the A* engine).
 const COST_EPS: f64 = 1e-9;

@@ -1,5 +1,6 @@
-//! The cells one expansion's scans cover, each with its cost from the expanded jump point:
-//! what a bidirectional pair needs to find a meeting between jump points. A cell is covered
+//! The cells one expansion's scans cover, as straight stretches with their cost from the
+//! expanded jump point: what a bidirectional pair needs to find a meeting between jump
+//! points. A cell is covered
 //! when a scan of the expansion passes it, on the diagonal-first line from the jump point,
 //! so its cost from there is the octile distance. The scans are the search's own
 //! ([`super::scan`]): the same headings, straight scans that end at the first jump point or
@@ -12,11 +13,33 @@ use super::scan::headings;
 use crate::grid::Cell;
 use std::f64::consts::SQRT_2;
 
-/// Calls `visit` with every cell the expansion of the jump point at `here` covers (`here`
-/// itself first, at 0) and its cost from `here`. `came` is the cell it was reached from
-/// (`None` for the root); a cell may come twice, from two scans.
-pub fn sweep<J: Jumps>(map: &J, here: Cell, came: Option<Cell>, mut visit: impl FnMut(Cell, f64)) {
-    visit(here, 0.0);
+/// A straight stretch of cells one expansion covered: `from` and the `length` cells after it
+/// along `(dx, dy)` (one of them 0), `from` at `cost` from the expanded jump point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stretch {
+    pub from: Cell,
+    pub dx: i32,
+    pub dy: i32,
+    pub length: u32,
+    pub cost: f64,
+}
+
+impl Stretch {
+    /// The cell `step` cells along the stretch (0 is `from`).
+    pub fn cell(&self, step: u32) -> Cell {
+        Cell::new(
+            self.from.x.wrapping_add_signed(self.dx * step as i32),
+            self.from.y.wrapping_add_signed(self.dy * step as i32),
+        )
+    }
+}
+
+/// Calls `visit` with the stretches the expansion of the jump point at `here` covers, reached
+/// from `came` (`None` for the root): one from `here` along each straight heading, and along
+/// each diagonal ray, from every cell of the ray, one along each of its components. Every
+/// covered cell lies in one at least (`here` too: a jump point always has a straight heading),
+/// on the diagonal-first line from `here`, so its cost is the octile distance.
+pub fn sweep<J: Jumps>(map: &J, here: Cell, came: Option<Cell>, mut visit: impl FnMut(Stretch)) {
     headings(map, here, came, |heading| match (heading.dx, heading.dy) {
         (1, 0) => straight::<_, 1, 0>(map, here, 0.0, &mut visit),
         (-1, 0) => straight::<_, -1, 0>(map, here, 0.0, &mut visit),
@@ -29,31 +52,32 @@ pub fn sweep<J: Jumps>(map: &J, here: Cell, came: Option<Cell>, mut visit: impl 
     });
 }
 
-/// The cells after `from` (cost `base` there) that the straight scan along `(DX, DY)`
-/// passes, up to the jump point it ends at or the last free cell.
+/// The straight scan along `(DX, DY)` from `from` (cost `cost` there): up to the jump point it
+/// ends at or the last free cell.
+#[inline(always)]
 fn straight<J: Jumps, const DX: i32, const DY: i32>(
     map: &J,
     from: Cell,
-    base: f64,
-    visit: &mut impl FnMut(Cell, f64),
+    cost: f64,
+    visit: &mut impl FnMut(Stretch),
 ) {
     let stop = map.straight::<DX, DY>(from.x, from.y);
     let along = if DY == 0 { from.x } else { from.y };
-    for step in 1..=stop.at.abs_diff(along) {
-        let cell = Cell::new(
-            from.x.wrapping_add_signed(DX * step as i32),
-            from.y.wrapping_add_signed(DY * step as i32),
-        );
-        visit(cell, base + f64::from(step));
-    }
+    visit(Stretch {
+        from,
+        dx: DX,
+        dy: DY,
+        length: stop.at.abs_diff(along),
+        cost,
+    });
 }
 
-/// The cells of the diagonal ray from `from` along `(DX, DY)` while the diagonal move is
-/// allowed, and those of the two straight scans from each of them.
+/// The diagonal ray from `from` along `(DX, DY)` while the diagonal move is allowed, with the
+/// two straight scans from each of its cells.
 fn diagonal<J: Jumps, const DX: i32, const DY: i32>(
     map: &J,
     from: Cell,
-    visit: &mut impl FnMut(Cell, f64),
+    visit: &mut impl FnMut(Stretch),
 ) {
     let mut at = from;
     let mut cost = 0.0;
@@ -65,7 +89,6 @@ fn diagonal<J: Jumps, const DX: i32, const DY: i32>(
         }
         at = Cell::new(x, y);
         cost += SQRT_2;
-        visit(at, cost);
         straight::<_, DX, 0>(map, at, cost, visit);
         straight::<_, 0, DY>(map, at, cost, visit);
     }
@@ -80,10 +103,14 @@ mod tests {
 
     fn covered<J: Jumps>(map: &J, here: Cell, came: Option<Cell>) -> Vec<(Cell, u64)> {
         let mut cells = Vec::new();
-        sweep(map, here, came, |cell, cost| {
-            cells.push((cell, (cost * 1e6).round() as u64))
+        sweep(map, here, came, |stretch| {
+            for step in 0..=stretch.length {
+                let cost = stretch.cost + f64::from(step);
+                cells.push((stretch.cell(step), (cost * 1e6).round() as u64));
+            }
         });
         cells.sort_by_key(|&(c, cost)| (c.y, c.x, cost));
+        cells.dedup();
         cells
     }
 
@@ -134,6 +161,7 @@ mod tests {
             });
             let cells = covered(&map, here, came);
             prop_assert_eq!(&cells, &covered(&table, here, came));
+            prop_assert!(cells.iter().any(|&(c, _)| c == here));
             for &(cell, cost) in &cells {
                 prop_assert!(map.is_free(cell.x, cell.y));
                 prop_assert_eq!(cost, (octile(here, cell) * 1e6).round() as u64);

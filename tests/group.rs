@@ -161,20 +161,34 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         let map = write(dir.path(), "random.map", &format_map(&grid));
         let scen = write(dir.path(), "random.map.scen", &scen_rows("maps/x/random.map", (width, height), &rows));
-        // The group with `--inline 0` (every query to a pair with jump point search) and with
-        // its default budget (a query the coordinator does not finish within it goes where
-        // the router says: the coordinator, a jump point pair or an A* pair).
-        for (mode, inline) in [("inproc", "0"), ("group", "0"), ("group", "64")] {
+        // The group with `--inline 0` (every query to a pair with jump point search, racing
+        // or meeting between jump points) and with its default budget (a query the
+        // coordinator does not finish within it goes where the router says: the
+        // coordinator, a jump point pair that races or meets, or an A* pair).
+        let runs: [(&str, &str, &[&str]); 4] = [
+            ("inproc", "0", &[]),
+            ("group", "0", &[]),
+            ("group", "0", &["--jump-pairs", "meet"]),
+            ("group", "64", &[]),
+        ];
+        for (mode, inline, extra) in runs {
             let (pairs, batch) = (pairs.to_string(), batch.to_string());
-            let out = twinstar(&[
+            let mut args = vec![
                 "bench", "--scen", scen.to_str().unwrap(), "--map", map.to_str().unwrap(),
                 "--mode", mode, "--engine", "jps", "--inline", inline, "--pairs", &pairs, "--batch", &batch, "--json",
-            ]);
+            ];
+            args.extend_from_slice(extra);
+            let out = twinstar(&args);
             prop_assert_eq!(code(&out), 0, "{}{}", stdout(&out), stderr(&out));
             let v = json(&out);
             prop_assert_eq!(&v["engine"], "jps");
-            prop_assert_eq!(&v["mismatched"], 0, "{}", mode);
+            prop_assert_eq!(&v["mismatched"], 0, "{} {:?}", mode, extra);
             prop_assert_eq!(&v["matched"], rows.len());
+            if !extra.is_empty() {
+                // Every query a pair answered met between jump points.
+                let group = &v["group"];
+                prop_assert_eq!(&group["answered_by_meeting_pairs"], rows.len() as u64 - group["answered_by_coordinator"].as_u64().unwrap());
+            }
         }
     }
 }

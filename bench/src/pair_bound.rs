@@ -64,9 +64,10 @@ pub fn pair_bound(
         graph: graph.view(),
         terrain: grid.padded_terrain_codes(),
     };
-    let mut sides = (Worker::new::<Forward>(0, map, 0, Carry::default()), {
-        Worker::new::<Backward>(0, map, 0, Carry::default())
-    });
+    let mut sides = (
+        Worker::new::<Forward>(0, map, 0, Carry::default()),
+        Worker::new::<Backward>(0, map, 0, Carry::default()),
+    );
     sides.0.take_map(engine, None);
     sides.1.take_map(engine, None);
     let mut jump_maps = JumpMaps::default();

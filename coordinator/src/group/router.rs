@@ -1,5 +1,6 @@
 //! Who finishes a query that the coordinator's inline try did not, and how: a pair with the
-//! query's engine, a pair with A*, or the coordinator's own search.
+//! query's engine (for jump point search, racing or meeting between jump points), a pair
+//! with A*, or the coordinator's own search.
 //!
 //! A pair's answer pays wake-ups in three processes, and on two cores the pair's race of two
 //! jump point searches does not always beat one search (a map where both directions cost the

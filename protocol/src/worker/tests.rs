@@ -15,6 +15,14 @@ impl Direction for Forward {
     }
 }
 
+struct Backward;
+impl Direction for Backward {
+    const SIDE: Side = Side::Backward;
+    fn root_and_target(start: NodeId, goal: NodeId) -> (NodeId, NodeId) {
+        (goal, start)
+    }
+}
+
 /// What the worker sent.
 #[derive(Default)]
 struct Recorder {
@@ -62,11 +70,15 @@ impl Bench {
     }
 
     fn worker(&self) -> Worker<'_> {
+        self.worker_of::<Forward>()
+    }
+
+    fn worker_of<D: Direction>(&self) -> Worker<'_> {
         let map = SharedMap {
             graph: self.graph.view(),
             terrain: &self.terrain,
         };
-        Worker::new::<Forward>(0, map, 0, Carry::default())
+        Worker::new::<D>(0, map, 0, Carry::default())
     }
 
     fn ends(&self) -> (NodeId, NodeId) {
@@ -286,4 +298,52 @@ fn a_job_out_of_time_says_so_and_answers_the_stop() {
     command(&mut worker, &mut out, Command::stop(7, NO_NODE));
     let (header, path) = out.halves.last().unwrap();
     assert_eq!((header.whole, header.found, path.len()), (0, 0, 0));
+}
+
+/// The backward side of a pair that meets between jump points rebuilds the forward side's
+/// lines from its batches: a line from a node off the map (here the border) is refused with
+/// its batch, and a good one that reaches the cells this side covered is a connection.
+#[test]
+fn a_meeting_backward_side_refuses_lines_off_the_map_and_meets_good_ones() {
+    let bench = Bench::new();
+    let (mut worker, mut out) = (bench.worker_of::<Backward>(), Recorder::default());
+    worker.take_map(Engine::JpsPlus, None);
+    let (s, g) = bench.ends();
+    let meeting = Job {
+        engine: Engine::JpsPlus,
+        meet_at_cells: true,
+        batch: 1,
+        ..job(s, g)
+    };
+    command(&mut worker, &mut out, Command::start(4, meeting));
+    // The first step expands the root alone, whose scans cover the whole open map.
+    let Ok(_) = worker.step(Instant::now(), &mut out);
+    let from_border = ClosedNode {
+        node: s,
+        parent: 0,
+        g: 0.0,
+    };
+    let root_line = ClosedNode {
+        node: s,
+        parent: s,
+        g: 0.0,
+    };
+    for (header, nodes) in [batch(4, 1, &[from_border]), batch(4, 1, &[root_line])] {
+        worker.on_batch(header, &nodes);
+    }
+    let Ok(_) = worker.step(Instant::now(), &mut out);
+    let last = out.reports.last().unwrap();
+    let optimum = 38.0 * std::f64::consts::SQRT_2 + 10.0;
+    // The meeting cell: the forward root or a covered cell one move from it, at the optimum.
+    let (meet, root) = (bench.grid.cell(last.meet), bench.grid.cell(s));
+    assert_eq!(last.seen, 1);
+    assert!(
+        meet.x.abs_diff(root.x).max(meet.y.abs_diff(root.y)) <= 1,
+        "{meet:?}"
+    );
+    assert!(
+        (last.cost - optimum).abs() < 1e-9,
+        "{} vs {optimum}",
+        last.cost
+    );
 }

@@ -6,8 +6,7 @@
 //! stretches: [`Coverage`]) and, rebuilt from the forward side's batches, the forward lines.
 //! A connection is a covered cell on a line or one move from one, found by the backward side
 //! whichever came first; it names the covered cell, and each side builds its half to it from
-//! what it kept.
-//! Why this lets the optimal rule's g test stop the query: ARCHITECTURE.md, "Meeting between
+//! what it kept. Why this lets the optimal rule's g test stop the query: ARCHITECTURE.md, "Meeting between
 //! jump points".
 
 use super::coverage::{Coverage, CrossBits};
@@ -30,7 +29,8 @@ pub struct Cells {
 }
 
 impl Cells {
-    /// Forgets the previous query; only the side's own tables are kept.
+    /// Forgets the previous query (the backward side's coverage and line bits only on the
+    /// backward side, which alone uses them).
     pub fn begin(&mut self, map: SharedMap<'_>, backward: bool) {
         let graph = map.graph;
         self.lines.begin(graph.node_count());

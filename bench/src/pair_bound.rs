@@ -196,17 +196,12 @@ fn lockstep<'map>(
     let now = Instant::now();
     let mut busy = [Duration::ZERO; 2];
     let mut expansions = [0u64; 2];
-    let start = exchange.start_command();
-    for (side, worker) in [(Side::Forward, &mut *fwd), (Side::Backward, &mut *bwd)] {
-        let _ = worker.on_command(
-            start,
-            now,
-            &mut Wire {
-                side,
-                wires: &mut wires,
-            },
-        );
-    }
+    command_both(
+        (&mut *fwd, &mut *bwd),
+        exchange.start_command(),
+        now,
+        &mut wires,
+    );
     for _ in 0..MAX_TURNS {
         for (side, worker) in [(Side::Forward, &mut *fwd), (Side::Backward, &mut *bwd)] {
             let began = Instant::now();
@@ -227,16 +222,7 @@ fn lockstep<'map>(
             let i = side.index();
             expansions[i] = expansions[i].max(report.expansions);
             if let Ok(Heard::Stop(stop)) = exchange.on_report(side, report) {
-                for (side, worker) in [(Side::Forward, &mut *fwd), (Side::Backward, &mut *bwd)] {
-                    let _ = worker.on_command(
-                        stop,
-                        now,
-                        &mut Wire {
-                            side,
-                            wires: &mut wires,
-                        },
-                    );
-                }
+                command_both((&mut *fwd, &mut *bwd), stop, now, &mut wires);
             }
         }
         while let Some((side, header, path)) = wires.halves.pop_front() {
@@ -253,4 +239,16 @@ fn lockstep<'map>(
         }
     }
     None
+}
+
+/// Hands both sides `command` at once.
+fn command_both<'map>(
+    (fwd, bwd): (&mut Worker<'map>, &mut Worker<'map>),
+    command: shared::Command,
+    now: Instant,
+    wires: &mut Wires,
+) {
+    for (side, worker) in [(Side::Forward, fwd), (Side::Backward, bwd)] {
+        let _ = worker.on_command(command, now, &mut Wire { side, wires });
+    }
 }

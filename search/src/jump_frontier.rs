@@ -339,13 +339,12 @@ impl<T: Table> Frontier<T> {
     pub fn gmin_below(&self, bound: f64, of_parents: bool) -> Option<f64> {
         (self.open.iter())
             .filter(|entry| entry.f() < bound)
-            .filter(|entry| (self.table.open_g(entry.node)).is_some_and(|g| entry.has_g(g)))
+            // Entries outdated by a later push of the node are skipped.
             .filter_map(|entry| {
-                let g = self.table.g(entry.node)?;
-                if of_parents {
-                    self.table.parent(entry.node).and_then(|p| self.table.g(p))
-                } else {
-                    Some(g)
+                let g = self.table.open_g(entry.node).filter(|&g| entry.has_g(g))?;
+                match of_parents {
+                    true => self.table.parent(entry.node).and_then(|p| self.table.g(p)),
+                    false => Some(g),
                 }
             })
             .min_by(f64::total_cmp)

@@ -84,8 +84,8 @@ impl Cells {
             };
             let first_line = across.saturating_sub(1);
             let last_line = (across + 1).min(across_size - 1);
+            let (low, high) = (a.saturating_sub(1), (b + 1).min(along_size - 1));
             for line_across in first_line..=last_line {
-                let (low, high) = (a.saturating_sub(1), (b + 1).min(along_size - 1));
                 let mut hit = |along: u32| {
                     let on_line = at(along, line_across);
                     let line = self.lines.get(graph.node(on_line)).expect("a line cell");

@@ -194,27 +194,26 @@ impl Coverage {
 
     /// Keeps `stretch` of the expansion of `anchor`, whose cost is `g`.
     pub fn add(&mut self, stretch: Stretch, g: f64, anchor: NodeId) {
-        let end = stretch.cell(stretch.length);
-        let from = stretch.from;
-        let g = g + stretch.cost;
-        if stretch.dy == 0 {
-            let kept = Kept {
-                first: from.x,
-                last: end.x,
-                g,
-                anchor,
-            };
-            push(&mut self.rows, &mut self.touched_rows, from.y, kept);
-            (self.bits).set_row_run(from.y, from.x.min(end.x), from.x.max(end.x));
+        let (from, end) = (stretch.from, stretch.cell(stretch.length));
+        let horizontal = stretch.dy == 0;
+        // Along the stretch's axis, and the row or column it lies in.
+        let (first, last, line) = match horizontal {
+            true => (from.x, end.x, from.y),
+            false => (from.y, end.y, from.x),
+        };
+        let kept = Kept {
+            first,
+            last,
+            g: g + stretch.cost,
+            anchor,
+        };
+        let (low, high) = (first.min(last), first.max(last));
+        if horizontal {
+            push(&mut self.rows, &mut self.touched_rows, line, kept);
+            self.bits.set_row_run(line, low, high);
         } else {
-            let kept = Kept {
-                first: from.y,
-                last: end.y,
-                g,
-                anchor,
-            };
-            push(&mut self.columns, &mut self.touched_columns, from.x, kept);
-            (self.bits).set_column_run(from.x, from.y.min(end.y), from.y.max(end.y));
+            push(&mut self.columns, &mut self.touched_columns, line, kept);
+            self.bits.set_column_run(line, low, high);
         }
     }
 

@@ -1,0 +1,180 @@
+//! The router against made-up route times: turns, the budget of tries, classes.
+
+use super::*;
+
+const JPS: Route = Route::Pair(PairSearch::race(Engine::JpsPlus));
+const MEET: Route = Route::Pair(PairSearch::meeting(Engine::JpsPlus));
+const ASTAR: Route = Route::Pair(PairSearch::race(Engine::Astar));
+const FAR: f64 = 100.0;
+
+fn count(routes: &[Route], route: Route) -> usize {
+    routes.iter().filter(|&&r| r == route).count()
+}
+
+/// Routes `n` queries of `FAR` cells, each taking the time `cost` gives its route.
+fn run(router: &mut Router, n: usize, mut cost: impl FnMut(Route) -> u64) -> Vec<Route> {
+    (0..n)
+        .map(|_| {
+            let route = router.choose(Engine::JpsPlus, FAR).route;
+            let elapsed = Duration::from_micros(cost(route));
+            router.record(Engine::JpsPlus, FAR, route, Took::Answered(elapsed));
+            route
+        })
+        .collect()
+}
+
+/// Jump point pairs race and meet, unless one way is asked for; the weighted engine and
+/// A* only race.
+#[test]
+fn jump_point_pairs_race_and_meet_unless_told() {
+    let warm_up = |jump_pairs| run(&mut Router::new(jump_pairs), 4, |_| 1000);
+    assert_eq!(warm_up(None), [Route::Coordinator, JPS, MEET, ASTAR]);
+    let meet_only = &warm_up(Some(JumpPairs::Meet))[..3];
+    assert_eq!(meet_only, [Route::Coordinator, MEET, ASTAR]);
+    let mut router = Router::new(None);
+    let weighted: Vec<Route> = (0..2)
+        .map(|_| {
+            let route = router.choose(Engine::Jpsw, FAR).route;
+            let took = Took::Answered(Duration::from_micros(1000));
+            router.record(Engine::Jpsw, FAR, route, took);
+            route
+        })
+        .collect();
+    let jpsw_pair = Route::Pair(PairSearch::race(Engine::Jpsw));
+    assert_eq!(weighted, [Route::Coordinator, jpsw_pair]);
+}
+
+#[test]
+fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
+    let mut router = Router::new(Some(JumpPairs::Race));
+    let warm_up = run(&mut router, 3, |route| match route {
+        JPS => 4000,
+        Route::Coordinator => 1000,
+        _ => 2000,
+    });
+    assert_eq!(warm_up, [Route::Coordinator, JPS, ASTAR]);
+    // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
+    // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
+    // every 192.
+    let costs = |route| match route {
+        JPS => 4000,
+        Route::Coordinator => 1000,
+        _ => 2000,
+    };
+    let routes = run(&mut router, 1000, costs);
+    let (jps, astar) = (count(&routes, JPS), count(&routes, ASTAR));
+    assert!((3..=8).contains(&jps), "{jps} {routes:?}");
+    assert!((11..=20).contains(&astar), "{astar} {routes:?}");
+    // One run ten times slower than usual: the coordinator stays the best.
+    router.record(
+        Engine::JpsPlus,
+        FAR,
+        Route::Coordinator,
+        Took::Answered(Duration::from_millis(10)),
+    );
+    let class = router.routes(Engine::JpsPlus, FAR);
+    assert_eq!(class.best(), Route::Coordinator);
+    // The A* pair turns faster: once tried, it takes over.
+    let routes = run(&mut router, 200, |route| match route {
+        ASTAR => 200,
+        other => costs(other),
+    });
+    assert_eq!(routes.last(), Some(&ASTAR), "{routes:?}");
+    // Short queries are measured apart, starting from what the longer ones measured.
+    assert_eq!(router.choose(Engine::JpsPlus, 3.0).route, ASTAR);
+}
+
+#[test]
+fn a_try_of_a_pair_is_given_up_on_after_three_times_the_best_expected_time() {
+    let mut router = Router::new(Some(JumpPairs::Race));
+    let costs = |route| match route {
+        Route::Coordinator => 1000,
+        _ => 1_000_000,
+    };
+    // Warming up: the coordinator first, then the pairs, limited by its time so far.
+    let first = router.choose(Engine::JpsPlus, FAR);
+    assert_eq!(first, Choice::best(Route::Coordinator));
+    router.record(
+        Engine::JpsPlus,
+        FAR,
+        first.route,
+        Took::Answered(Duration::from_micros(1000)),
+    );
+    let second = router.choose(Engine::JpsPlus, FAR);
+    assert_eq!(second.route, JPS);
+    let limit = second.give_up_after.expect("a try").as_secs_f64();
+    assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
+    router.record(
+        Engine::JpsPlus,
+        FAR,
+        JPS,
+        Took::Answered(Duration::from_micros(4000)),
+    );
+    run(&mut router, 100, costs);
+    for _ in 0..1000 {
+        let choice = router.choose(Engine::JpsPlus, FAR);
+        match choice.route {
+            Route::Coordinator => assert_eq!(choice.give_up_after, None),
+            _ => {
+                let limit = choice.give_up_after.expect("a try").as_secs_f64();
+                assert!((limit - 3e-3).abs() < 1e-4, "{limit}");
+            }
+        }
+        // The tries are given up on: 3 ms, and 1 ms for the coordinator's answer.
+        let took = match choice.give_up_after {
+            Some(after) => Took::GaveUp {
+                after,
+                spent: after + Duration::from_millis(1),
+            },
+            None => Took::Answered(Duration::from_millis(1)),
+        };
+        router.record(Engine::JpsPlus, FAR, choice.route, took);
+    }
+}
+
+#[test]
+fn a_route_seeded_too_cheap_pays_for_its_try_with_the_budget() {
+    let mut router = Router::new(Some(JumpPairs::Race));
+    // Short queries: every route costs the same.
+    for _ in 0..3 {
+        let route = router.choose(Engine::JpsPlus, 3.0).route;
+        router.record(
+            Engine::JpsPlus,
+            3.0,
+            route,
+            Took::Answered(Duration::from_micros(10)),
+        );
+    }
+    // Long ones: the A* pair costs 100 times the others, which the seed does not know.
+    let routes = run(&mut router, 2000, |route| {
+        if route == ASTAR { 100_000 } else { 1000 }
+    });
+    let astar = count(&routes, ASTAR);
+    let total: u64 = routes
+        .iter()
+        .map(|&r| if r == ASTAR { 100_000 } else { 1000 })
+        .sum();
+    let tries = astar as u64 * 100_000;
+    assert!(astar >= 1, "{routes:?}");
+    assert!(tries * 10 < total, "tries {tries} us of {total} us");
+}
+
+#[test]
+fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
+    let mut router = Router::new(Some(JumpPairs::Race));
+    let mut seen = Vec::new();
+    for _ in 0..4 {
+        let route = router.choose(Engine::Astar, FAR).route;
+        seen.push(route);
+        router.record(
+            Engine::Astar,
+            FAR,
+            route,
+            Took::Answered(Duration::from_millis(1)),
+        );
+    }
+    assert_eq!(seen[..2], [Route::Coordinator, ASTAR], "{seen:?}");
+    // A jump point query starts its own warm-up, with the coordinator.
+    let choice = router.choose(Engine::JpsPlus, FAR);
+    assert_eq!(choice, Choice::best(Route::Coordinator));
+}

@@ -77,15 +77,17 @@ fn bench(dir: &Path, costs: &str, extra: &[&str]) -> std::process::Output {
 
 /// Every answer on the weighted map is the oracle's optimum, in the costs file's units: in
 /// process, and in the group (the workers get the costs table with the map), every query to
-/// one pair or routed over two, with weighted jump point search on the coordinator and pairs.
+/// one pair or two, or routed over two, with weighted jump point search on the coordinator
+/// and pairs.
 #[test]
 fn a_weighted_map_is_planned_to_the_oracles_optima() {
     let dir = tempfile::tempdir().unwrap();
     let rows = weighted_case().1.lines().count() as u64 - 1;
     assert!(rows >= 30, "{rows} queries with a path");
-    let modes: [&[&str]; 3] = [
+    let modes: [&[&str]; 4] = [
         &["--mode", "inproc"],
         &["--pairs", "1", "--inline", "0"],
+        &["--pairs", "2", "--inline", "0"],
         &["--pairs", "2"],
     ];
     for mode in modes {
@@ -94,10 +96,13 @@ fn a_weighted_map_is_planned_to_the_oracles_optima() {
         let report = json(&out);
         assert_eq!(report["matched"], rows, "{mode:?}: {report}");
         assert_eq!(report["mismatched"], 0, "{mode:?}: {report}");
-        // Jump point search on the weighted map is the weighted one, and in the group pairs
-        // of it answer too (the router tries them beside A*'s).
+        // Jump point search on the weighted map is the weighted one, and pairs of it answer
+        // the queries sent to pairs (the router's tries of them come from its budget, which
+        // 39 queries hardly fill).
         assert_eq!(report["engine"], "jpsw", "{mode:?}: {report}");
-        if let Some(group) = report["group"].as_object() {
+        if let Some(group) = report["group"].as_object()
+            && mode.contains(&"--inline")
+        {
             let count = |key: &str| group[key].as_u64().unwrap();
             let by_pairs = rows - count("answered_by_coordinator");
             assert!(

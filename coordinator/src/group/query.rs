@@ -90,8 +90,8 @@ pub struct Pending {
 pub struct Routed {
     /// How both sides search.
     pub search: PairSearch,
-    /// For a try of a route that may not be the best: when the coordinator stops waiting
-    /// for the pair and answers the query itself.
+    /// When the coordinator stops waiting for the pair and answers the query itself
+    /// ([`router::Choice::give_up_after`]).
     pub give_up_at: Option<Instant>,
 }
 

@@ -24,8 +24,9 @@ impl GroupPlanner {
         let busy = self
             .ports
             .spin_for_news(NEWS_SPIN, || feed.is_some_and(|feed| feed.ready()))?;
-        if !busy {
-            let give_up = self.next_give_up();
+        let give_up = self.next_give_up();
+        let due = give_up.is_some_and(|at| at <= Instant::now());
+        if !busy && !due {
             let wait = give_up.map_or(SUPERVISION_PERIOD, |at| {
                 at.saturating_duration_since(Instant::now())
                     .min(SUPERVISION_PERIOD)
@@ -107,10 +108,13 @@ impl GroupPlanner {
         Ok(false)
     }
 
-    /// Whether the coordinator takes a request while every pair is busy: for a feed whose
-    /// requests take turns, holding at most one for the next free pair.
+    /// Whether the coordinator takes a request while every pair is busy, holding at most
+    /// one for the next free pair: for a feed whose requests take turns, and for a list
+    /// while every busy pair is only stopping a try given up on (a jump point pair can take
+    /// milliseconds to stop, and the coordinator need not idle meanwhile).
     fn can_hold(&self, feed: &dyn Feed) -> bool {
-        feed.takes_turns() && self.held.is_none() && self.retry.is_empty()
+        let stopping = || (self.pairs.iter()).all(|p| p.active().is_none_or(|a| a.abandoned));
+        (feed.takes_turns() || stopping()) && self.held.is_none() && self.retry.is_empty()
     }
 
     /// Takes one request while every pair is busy ([`Self::can_hold`]): the coordinator

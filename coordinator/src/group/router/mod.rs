@@ -25,13 +25,18 @@
 //! route is expected to take; then it answers the query itself, the route is measured as
 //! taking that long and the budget pays the whole time. So a try costs at most a few times
 //! the best route's time, however slow the route (A* on an open street map, hundreds of
-//! times slower), and every route is tried now and then.
+//! times slower), and every route is tried now and then. A pair that is the best route is
+//! given up on after as many times the coordinator's expected time: a measure taken in
+//! another class or on a try given up on (only a lower bound) can make a slow pair look
+//! best, and one such query must not cost the pair's true time.
 //!
 //! Until every route of an engine has been measured once, all its queries go to its first
-//! class, and the routes take turns, the coordinator first (its time limits the others'
-//! first tries). A new class then starts from the averages of the nearest measured one,
-//! each replaced by the class's first measurement of the route. On the log scale one slow run moves an average
-//! little once it has a few: ten times the usual time raises it by a third.
+//! class. The coordinator is measured first (its time limits the others' first tries);
+//! each other route's first try is paid from the budget like any other, as if it were to
+//! cost the most a try can: a pair's wake-ups alone can cost many short queries' time. A
+//! new class then starts from the averages of the nearest measured one, each replaced by
+//! the class's first measurement of the route. On the log scale one slow run moves an
+//! average little once it has a few: ten times the usual time raises it by a third.
 
 use search::{Cell, Engine, Heuristic};
 use std::time::Duration;
@@ -42,7 +47,8 @@ const EXPLORE_SHARE: f64 = 1.0 / 32.0;
 /// The weight of a new measurement in a route's average, once it has 8 (before, the
 /// average is the mean of the measurements so far).
 const WEIGHT: f64 = 1.0 / 8.0;
-/// How many times the best route's expected time a try of another route may take.
+/// How many times the best route's expected time a try of another route may take (and
+/// the best route, when it is a pair, times the coordinator's).
 const GIVE_UP_AFTER: f64 = 3.0;
 /// Distance classes: 1 cell, up to 2, up to 4, ..., and the rest.
 const CLASSES: usize = 14;
@@ -97,9 +103,9 @@ pub enum Route {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Choice {
     pub route: Route,
-    /// For a try of a pair that may not be the best route: how long the coordinator waits
-    /// for it before it answers the query itself ([`GIVE_UP_AFTER`] times what the best
-    /// route is expected to take), so that a try costs little however slow the route is.
+    /// For a pair: how long the coordinator waits for it before it answers the query itself
+    /// ([`GIVE_UP_AFTER`] times what the best route, or for the best route the coordinator,
+    /// is expected to take), so that a query costs little however slow the pair is.
     pub give_up_after: Option<Duration>,
 }
 
@@ -222,13 +228,12 @@ impl Routes {
         self.slots.iter().all(|s| s.known)
     }
 
-    /// The route with the lowest average.
-    fn best(&self) -> Route {
-        let best = self
-            .slots
-            .iter()
-            .min_by(|a, b| a.log_rate.total_cmp(&b.log_rate));
-        best.expect("routes").route
+    /// The measured route with the lowest average, once one is measured.
+    fn best(&self) -> Option<Route> {
+        (self.slots.iter())
+            .filter(|s| s.known)
+            .min_by(|a, b| a.log_rate.total_cmp(&b.log_rate))
+            .map(|s| s.route)
     }
 
     /// A route's average, in seconds per cell.
@@ -240,41 +245,53 @@ impl Routes {
     fn choose(&mut self, distance: f64) -> Choice {
         self.queries += 1;
         let cells = distance.max(1.0);
-        let choice = if self.warmed_up() {
-            let best = self.best();
-            // Of the other routes, the one longest untried for what it costs beyond the best,
-            // if the budget covers that: the budget is shared out evenly, and a route close
-            // to the best is tried more often than a far slower one. A try costs at most
-            // the time it is given and the coordinator's own answer.
-            let best_rate = self.rate(best);
-            let most = (GIVE_UP_AFTER + 1.0) * best_rate;
-            let excess = |s: &Slot| (s.log_rate.exp().min(most) - best_rate) * cells;
-            let staleness = |s: &Slot| (self.queries - s.chosen_at) as f64 / excess(s);
-            let other = (self.slots.iter())
-                .filter(|s| s.route != best)
-                .max_by(|a, b| staleness(a).total_cmp(&staleness(b)))
-                .filter(|s| self.budget >= excess(s));
-            match other {
-                Some(slot) => Choice::tried(slot.route, best_rate * cells),
-                None => Choice::best(best),
-            }
-        } else {
-            let slot = self
-                .slots
-                .iter()
-                .find(|s| !s.known)
-                .expect("a route to measure");
-            // The coordinator is measured first; the others' first tries are limited by it.
-            let coordinator = &self.slots[0];
-            match coordinator.known {
-                false => Choice::best(slot.route),
-                true => Choice::tried(slot.route, coordinator.log_rate.exp() * cells),
-            }
+        // The coordinator is measured first: its time limits the others' first tries.
+        let choice = match self.best() {
+            None => Choice::best(Route::Coordinator),
+            Some(best) => self.try_or_best(best, cells),
         };
         let queries = self.queries;
         let slot = self.slots.iter_mut().find(|s| s.route == choice.route);
         slot.expect("a route of the class").chosen_at = queries;
         choice
+    }
+
+    /// A try of another route, if the budget covers what it is expected to cost beyond
+    /// `best` over `cells`: a route never measured first (expected to cost the most a try
+    /// can: a pair's wake-ups alone can cost many times a short query), then the one longest
+    /// untried for its cost, so that the budget is shared out evenly and a route close to
+    /// the best is tried more often than a far slower one. A try costs at most the time it
+    /// is given and the coordinator's own answer. Else `best`.
+    fn try_or_best(&self, best: Route, cells: f64) -> Choice {
+        let best_rate = self.rate(best);
+        let most = (GIVE_UP_AFTER + 1.0) * best_rate;
+        let rate = |s: &Slot| {
+            if s.known {
+                s.log_rate.exp().min(most)
+            } else {
+                most
+            }
+        };
+        let excess = |s: &Slot| (rate(s) - best_rate) * cells;
+        let staleness = |s: &Slot| (self.queries - s.chosen_at) as f64 / excess(s);
+        let unmeasured = self.slots.iter().find(|s| !s.known);
+        let other = unmeasured
+            .or_else(|| {
+                (self.slots.iter())
+                    .filter(|s| s.route != best)
+                    .max_by(|a, b| staleness(a).total_cmp(&staleness(b)))
+            })
+            .filter(|s| self.budget >= excess(s));
+        match other {
+            Some(slot) => Choice::tried(slot.route, best_rate * cells),
+            // Even the best pair is given up on after a few times the coordinator's
+            // expected time: its measure may be a try given up on (a lower bound) or
+            // another class's, and a query must not pay a pair's true time for that.
+            None if best != Route::Coordinator => {
+                Choice::tried(best, self.rate(Route::Coordinator) * cells)
+            }
+            None => Choice::best(best),
+        }
     }
 
     fn record(&mut self, route: Route, took: Took, distance: f64) {
@@ -287,8 +304,7 @@ impl Routes {
             debug_assert!(false, "{route:?} is not a route of the class");
             return;
         };
-        if self.warmed_up() {
-            let best = self.best();
+        if let Some(best) = self.best() {
             let expected = self.rate(best) * distance.max(1.0);
             if route == best {
                 // What the query is expected to cost, not what it took: a slow run must not

@@ -11,6 +11,17 @@ fn count(routes: &[Route], route: Route) -> usize {
     routes.iter().filter(|&&r| r == route).count()
 }
 
+/// The routes in the order they were first chosen.
+fn first_seen(routes: &[Route]) -> Vec<Route> {
+    let mut seen = Vec::new();
+    for &route in routes {
+        if !seen.contains(&route) {
+            seen.push(route);
+        }
+    }
+    seen
+}
+
 /// Routes `n` queries of `FAR` cells, each taking the time `cost` gives its route.
 fn run(router: &mut Router, n: usize, mut cost: impl FnMut(Route) -> u64) -> Vec<Route> {
     (0..n)
@@ -27,12 +38,12 @@ fn run(router: &mut Router, n: usize, mut cost: impl FnMut(Route) -> u64) -> Vec
 /// A* only race.
 #[test]
 fn jump_point_pairs_race_and_meet_unless_told() {
-    let warm_up = |jump_pairs| run(&mut Router::new(jump_pairs), 4, |_| 1000);
+    let warm_up = |jump_pairs| first_seen(&run(&mut Router::new(jump_pairs), 1000, |_| 1000));
     assert_eq!(warm_up(None), [Route::Coordinator, JPS, MEET, ASTAR]);
-    let meet_only = &warm_up(Some(JumpPairs::Meet))[..3];
+    let meet_only = warm_up(Some(JumpPairs::Meet));
     assert_eq!(meet_only, [Route::Coordinator, MEET, ASTAR]);
     let mut router = Router::new(None);
-    let weighted: Vec<Route> = (0..2)
+    let weighted: Vec<Route> = (0..1000)
         .map(|_| {
             let route = router.choose(Engine::Jpsw, FAR).route;
             let took = Took::Answered(Duration::from_micros(1000));
@@ -41,18 +52,21 @@ fn jump_point_pairs_race_and_meet_unless_told() {
         })
         .collect();
     let jpsw_pair = Route::Pair(PairSearch::race(Engine::Jpsw));
-    assert_eq!(weighted, [Route::Coordinator, jpsw_pair]);
+    assert_eq!(
+        first_seen(&weighted),
+        [Route::Coordinator, jpsw_pair, ASTAR]
+    );
 }
 
 #[test]
 fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
     let mut router = Router::new(Some(JumpPairs::Race));
-    let warm_up = run(&mut router, 3, |route| match route {
+    let warm_up = run(&mut router, 500, |route| match route {
         JPS => 4000,
         Route::Coordinator => 1000,
         _ => 2000,
     });
-    assert_eq!(warm_up, [Route::Coordinator, JPS, ASTAR]);
+    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
     // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
     // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
     // every 192.
@@ -73,7 +87,7 @@ fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
         Took::Answered(Duration::from_millis(10)),
     );
     let class = router.routes(Engine::JpsPlus, FAR);
-    assert_eq!(class.best(), Route::Coordinator);
+    assert_eq!(class.best(), Some(Route::Coordinator));
     // The A* pair turns faster: once tried, it takes over.
     let routes = run(&mut router, 200, |route| match route {
         ASTAR => 200,
@@ -91,16 +105,25 @@ fn a_try_of_a_pair_is_given_up_on_after_three_times_the_best_expected_time() {
         Route::Coordinator => 1000,
         _ => 1_000_000,
     };
-    // Warming up: the coordinator first, then the pairs, limited by its time so far.
+    // Warming up: the coordinator first, then, once the budget covers the most a try can
+    // cost beyond the coordinator's 1 ms (its 3 ms limit and the coordinator's own answer),
+    // a pair limited by the coordinator's time so far: after 96 queries, each adding 1/32 ms.
     let first = router.choose(Engine::JpsPlus, FAR);
     assert_eq!(first, Choice::best(Route::Coordinator));
-    router.record(
-        Engine::JpsPlus,
-        FAR,
-        first.route,
-        Took::Answered(Duration::from_micros(1000)),
-    );
-    let second = router.choose(Engine::JpsPlus, FAR);
+    let mut second = first;
+    for query in 1..=200 {
+        let took = Took::Answered(Duration::from_micros(1000));
+        router.record(Engine::JpsPlus, FAR, second.route, took);
+        second = router.choose(Engine::JpsPlus, FAR);
+        if second.route != Route::Coordinator {
+            assert!(
+                (96..=97).contains(&query),
+                "the first try after {query} queries"
+            );
+            break;
+        }
+        assert_eq!(second, Choice::best(Route::Coordinator));
+    }
     assert_eq!(second.route, JPS);
     let limit = second.give_up_after.expect("a try").as_secs_f64();
     assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
@@ -163,7 +186,7 @@ fn a_route_seeded_too_cheap_pays_for_its_try_with_the_budget() {
 fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
     let mut router = Router::new(Some(JumpPairs::Race));
     let mut seen = Vec::new();
-    for _ in 0..4 {
+    for _ in 0..200 {
         let route = router.choose(Engine::Astar, FAR).route;
         seen.push(route);
         router.record(
@@ -173,8 +196,68 @@ fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
             Took::Answered(Duration::from_millis(1)),
         );
     }
-    assert_eq!(seen[..2], [Route::Coordinator, ASTAR], "{seen:?}");
+    assert_eq!(first_seen(&seen), [Route::Coordinator, ASTAR], "{seen:?}");
     // A jump point query starts its own warm-up, with the coordinator.
     let choice = router.choose(Engine::JpsPlus, FAR);
     assert_eq!(choice, Choice::best(Route::Coordinator));
+}
+
+#[test]
+fn the_best_pair_is_given_up_on_after_three_times_the_coordinators_expected_time() {
+    let mut router = Router::new(Some(JumpPairs::Race));
+    // A given-up try's time is only a lower bound: the A* pair looks fastest.
+    let warm_up = run(&mut router, 500, |route| match route {
+        ASTAR => 200,
+        _ => 1000,
+    });
+    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
+    let choice = router.choose(Engine::JpsPlus, FAR);
+    assert_eq!(choice.route, ASTAR);
+    let limit = choice.give_up_after.expect("a limit").as_secs_f64();
+    assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
+    // Given up on, it measures at least that: within a few such queries (each 4 ms, not
+    // the pair's true time) the coordinator is the best again.
+    let after = choice.give_up_after.expect("a limit");
+    for _ in 0..8 {
+        let spent = after + Duration::from_millis(1);
+        router.record(Engine::JpsPlus, FAR, ASTAR, Took::GaveUp { after, spent });
+        if router.routes(Engine::JpsPlus, FAR).best() == Some(Route::Coordinator) {
+            return;
+        }
+    }
+    panic!("the A* pair stays the best route");
+}
+
+#[test]
+fn the_first_tries_are_paid_from_the_budget_too() {
+    // The coordinator answers in 10 us; a pair's try, whatever its limit, costs 500 us
+    // before the coordinator can answer (the pair's wake-ups, measured on short queries).
+    let mut router = Router::new(None);
+    let (mut tries, mut total) = (Duration::ZERO, Duration::ZERO);
+    let own = Duration::from_micros(10);
+    let wake_ups = Duration::from_micros(500);
+    for _ in 0..2000 {
+        let choice = router.choose(Engine::JpsPlus, FAR);
+        let took = match choice.give_up_after {
+            Some(after) => Took::GaveUp {
+                after,
+                spent: after.max(wake_ups) + own,
+            },
+            None => Took::Answered(own),
+        };
+        let spent = match took {
+            Took::Answered(time) | Took::GaveUp { spent: time, .. } => time,
+        };
+        if choice.route != Route::Coordinator {
+            tries += spent - own;
+        }
+        total += spent;
+        router.record(Engine::JpsPlus, FAR, choice.route, took);
+    }
+    // 1/32 of the time and the last try's overdraft; not three tries to begin with.
+    let allowed = total / 32 + wake_ups + own;
+    assert!(
+        tries > Duration::ZERO && tries <= allowed,
+        "tries {tries:?} of {total:?}"
+    );
 }

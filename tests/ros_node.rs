@@ -336,14 +336,15 @@ fn a_goal_canceled_while_it_is_planned_ends_canceled_and_its_search_stops() {
     };
     let far = goal(Cell::new(10, 590), Cell::new(590, 590));
     let near = goal(Cell::new(10, 590), Cell::new(12, 590));
-    // In the node's process, and in a group (the coordinator's own search or a pair's try).
-    for pairs in [0, 1] {
+    // In the node's process, and in a group: the coordinator's own search (or a pair's try),
+    // and a pair's search (`inline: 0` sends every goal to the pair).
+    for (pairs, inline) in [(0, ""), (1, ""), (1, "\n      inline: 0")] {
         let port = free_port();
         let ros = Ros::new(port);
         let dir = tempfile::tempdir().unwrap();
         let params = format!(
             "planner_server:\n  ros__parameters:\n    GridBased:\n      engine: astar\n      \
-             pairs: {pairs}\n      max_planning_time: 600.0\n"
+             pairs: {pairs}{inline}\n      max_planning_time: 600.0\n"
         );
         let node = Ros::start_node(dir.path(), port, &params, &[]);
         let map = ros.publisher::<OccupancyGrid>("/", "map", "nav_msgs", "OccupancyGrid");
@@ -366,7 +367,11 @@ fn a_goal_canceled_while_it_is_planned_ends_canceled_and_its_search_stops() {
         assert_eq!(response.goals_canceling[0].goal_id, id);
         let (status, canceled) = ros.to_pose.get_result(id).unwrap();
         ros.drain();
-        assert_eq!(status, GoalStatusEnum::Canceled as i8, "{pairs} pairs");
+        assert_eq!(
+            status,
+            GoalStatusEnum::Canceled as i8,
+            "{pairs} pairs{inline}"
+        );
         assert!(canceled.path.poses.is_empty());
         // It stopped well before the whole search would have ended.
         let (stopped, searched) = (
@@ -375,7 +380,7 @@ fn a_goal_canceled_while_it_is_planned_ends_canceled_and_its_search_stops() {
         );
         assert!(
             stopped < searched / 2.0,
-            "{pairs} pairs: canceled after {stopped} s, the whole search takes {searched} s"
+            "{pairs} pairs{inline}: canceled after {stopped} s, the whole search takes {searched} s"
         );
         // The next goal runs to its end, and a goal that has ended cannot be canceled.
         let (status, answer) = ros.plan(near.clone());

@@ -24,6 +24,9 @@ pub struct NodeParams {
     pub engine: Option<Engine>,
     /// Pairs of the process group; 0 plans in the node's own process.
     pub pairs: u32,
+    /// Expansions the group's coordinator spends on a goal itself before a pair may take it
+    /// (twinstar's `--inline`; 0 sends every goal to a pair); `None` keeps twinstar's.
+    pub inline: Option<u64>,
     /// How much a costmap's costs weigh against length (twinstar's `--cost-weight`).
     pub cost_weight: f64,
     pub robot_radius: Option<f64>,
@@ -44,6 +47,7 @@ impl Default for NodeParams {
             allow_unknown: true,
             engine: None,
             pairs: 0,
+            inline: None,
             cost_weight: 2.0,
             robot_radius: None,
             smoothing: false,
@@ -167,6 +171,15 @@ pub fn parse_params(text: &str, path: &str) -> Result<(NodeParams, Vec<String>),
             "true only with robot_radius: the robot the path is smoothed for",
         ));
     }
+    if let Some(inline) = params.inline
+        && params.pairs == 0
+    {
+        return Err(bad(
+            &format!("{name}.inline"),
+            &Value::from(inline),
+            "a budget only with pairs 1 or more: the node's own process plans every goal alone",
+        ));
+    }
     Ok((params, warnings))
 }
 
@@ -196,6 +209,7 @@ fn read_plugin_key(
                 .filter(|&p| p <= 8)
                 .ok_or("0 (in the node's process) to 8 pairs")?;
         }
+        "inline" => params.inline = Some(value.as_u64().ok_or("expansions, 0 or more")?),
         "cost_weight" => {
             params.cost_weight = value
                 .as_f64()
@@ -257,6 +271,7 @@ planner_server:
       allow_unknown: false
       engine: jpsw
       pairs: 1
+      inline: 16
       cost_weight: 3.5
       max_planning_time: 0.5
 "#;
@@ -273,6 +288,7 @@ planner_server:
                 allow_unknown: false,
                 engine: Some(Engine::Jpsw),
                 pairs: 1,
+                inline: Some(16),
                 cost_weight: 3.5,
                 robot_radius: None,
                 smoothing: false,
@@ -299,6 +315,13 @@ planner_server:
         assert!(error.contains("GridBased.smoothing is true"), "{error}");
         let text = text.replace("pairs: 1", "pairs: 1\n      robot_radius: 0.2");
         assert!(parse_params(&text, "p.yaml").unwrap().0.smoothing);
+        // A coordinator's budget without a group is refused, and so is a budget below 0.
+        let text = NAV2_PARAMS.replace("pairs: 1", "pairs: 0");
+        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        assert!(error.contains("GridBased.inline is 16"), "{error}");
+        let text = NAV2_PARAMS.replace("inline: 16", "inline: -1");
+        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        assert!(error.contains("GridBased.inline is -1"), "{error}");
         let error = parse_params("planner_server: [", "p.yaml").unwrap_err();
         assert!(matches!(error, ParamsError::Yaml { .. }), "{error}");
     }

@@ -122,7 +122,7 @@ fn search_args(params: &NodeParams) -> SearchArgs {
         batch: DEFAULT_BATCH,
         no_prune: false,
         max_planning_time: Some(params.max_planning_time),
-        inline: DEFAULT_INLINE,
+        inline: params.inline.unwrap_or(DEFAULT_INLINE),
         jump_pairs: None,
     }
 }

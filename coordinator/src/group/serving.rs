@@ -110,8 +110,8 @@ impl GroupPlanner {
 
     /// Whether the coordinator takes a request while every pair is busy, holding at most
     /// one for the next free pair: for a feed whose requests take turns, and for a list
-    /// while every busy pair is only stopping a try given up on (a jump point pair can take
-    /// milliseconds to stop, and the coordinator need not idle meanwhile).
+    /// while every busy pair is only stopping a try given up on (a pair takes the stop only
+    /// between its steps, and the coordinator need not idle meanwhile).
     fn can_hold(&self, feed: &dyn Feed) -> bool {
         let stopping = || (self.pairs.iter()).all(|p| p.active().is_none_or(|a| a.abandoned));
         (feed.takes_turns() || stopping()) && self.held.is_none() && self.retry.is_empty()

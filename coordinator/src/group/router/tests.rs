@@ -213,11 +213,10 @@ fn the_best_pair_is_given_up_on_after_three_times_the_coordinators_expected_time
     assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
     let choice = router.choose(Engine::JpsPlus, FAR);
     assert_eq!(choice.route, ASTAR);
-    let limit = choice.give_up_after.expect("a limit").as_secs_f64();
-    assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
+    let after = choice.give_up_after.expect("a limit");
+    assert!((after.as_secs_f64() - 3e-3).abs() < 1e-9, "{after:?}");
     // Given up on, it measures at least that: within a few such queries (each 4 ms, not
     // the pair's true time) the coordinator is the best again.
-    let after = choice.give_up_after.expect("a limit");
     for _ in 0..8 {
         let spent = after + Duration::from_millis(1);
         router.record(Engine::JpsPlus, FAR, ASTAR, Took::GaveUp { after, spent });

@@ -301,26 +301,23 @@ planner_server:
 
     #[test]
     fn bad_values_name_their_key() {
-        let text = NAV2_PARAMS.replace("tolerance: 0.25", "tolerance: -1");
-        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        let refusal = |text: &str| parse_params(text, "p.yaml").unwrap_err().to_string();
+        let error = refusal(&NAV2_PARAMS.replace("tolerance: 0.25", "tolerance: -1"));
         assert_eq!(
             error,
             "p.yaml: GridBased.tolerance is -1: metres, 0 or more"
         );
-        let text = NAV2_PARAMS.replace("[\"GridBased\"]", "[\"A\", \"B\"]");
-        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        let error = refusal(&NAV2_PARAMS.replace("[\"GridBased\"]", "[\"A\", \"B\"]"));
         assert!(error.contains("planner_plugins"), "{error}");
         let text = NAV2_PARAMS.replace("pairs: 1", "pairs: 1\n      smoothing: true");
-        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        let error = refusal(&text);
         assert!(error.contains("GridBased.smoothing is true"), "{error}");
         let text = text.replace("pairs: 1", "pairs: 1\n      robot_radius: 0.2");
         assert!(parse_params(&text, "p.yaml").unwrap().0.smoothing);
         // A coordinator's budget without a group is refused, and so is a budget below 0.
-        let text = NAV2_PARAMS.replace("pairs: 1", "pairs: 0");
-        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        let error = refusal(&NAV2_PARAMS.replace("pairs: 1", "pairs: 0"));
         assert!(error.contains("GridBased.inline is 16"), "{error}");
-        let text = NAV2_PARAMS.replace("inline: 16", "inline: -1");
-        let error = parse_params(&text, "p.yaml").unwrap_err().to_string();
+        let error = refusal(&NAV2_PARAMS.replace("inline: 16", "inline: -1"));
         assert!(error.contains("GridBased.inline is -1"), "{error}");
         let error = parse_params("planner_server: [", "p.yaml").unwrap_err();
         assert!(matches!(error, ParamsError::Yaml { .. }), "{error}");

@@ -126,3 +126,28 @@ fn search_args(params: &NodeParams) -> SearchArgs {
         jump_pairs: None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plugin's `pairs` and `inline` reach the group's options; without `inline`,
+    /// twinstar's budget.
+    #[test]
+    fn pairs_and_inline_reach_the_search() {
+        let alone = search_args(&NodeParams::default());
+        assert_eq!((alone.mode, alone.pairs), (Mode::Inproc, None));
+        let group = NodeParams {
+            pairs: 2,
+            ..NodeParams::default()
+        };
+        let args = search_args(&group);
+        assert_eq!((args.mode, args.pairs), (Mode::Group, Some(2)));
+        assert_eq!(args.inline, DEFAULT_INLINE);
+        let every_goal_to_a_pair = NodeParams {
+            inline: Some(0),
+            ..group
+        };
+        assert_eq!(search_args(&every_goal_to_a_pair).inline, 0);
+    }
+}

@@ -117,8 +117,10 @@ impl Choice {
         }
     }
 
-    /// A try of `route` where the best route is expected to take `expected` seconds.
-    fn tried(route: Route, expected: f64) -> Self {
+    /// `route`, given up on after [`GIVE_UP_AFTER`] times `expected` seconds if it is a
+    /// pair: what the best route (for a try of another), or the coordinator (for the best
+    /// route), is expected to take.
+    fn limited(route: Route, expected: f64) -> Self {
         let give_up_after = match route {
             Route::Pair(_) => Some(Duration::from_secs_f64(GIVE_UP_AFTER * expected)),
             Route::Coordinator => None,
@@ -283,12 +285,12 @@ impl Routes {
             })
             .filter(|s| self.budget >= excess(s));
         match other {
-            Some(slot) => Choice::tried(slot.route, best_rate * cells),
+            Some(slot) => Choice::limited(slot.route, best_rate * cells),
             // Even the best pair is given up on after a few times the coordinator's
             // expected time: its measure may be a try given up on (a lower bound) or
             // another class's, and a query must not pay a pair's true time for that.
             None if best != Route::Coordinator => {
-                Choice::tried(best, self.rate(Route::Coordinator) * cells)
+                Choice::limited(best, self.rate(Route::Coordinator) * cells)
             }
             None => Choice::best(best),
         }

@@ -22,13 +22,24 @@ fn first_seen(routes: &[Route]) -> Vec<Route> {
     seen
 }
 
-/// Routes `n` queries of `FAR` cells, each taking the time `cost` gives its route.
-fn run(router: &mut Router, n: usize, mut cost: impl FnMut(Route) -> u64) -> Vec<Route> {
+/// Routes `n` `jps+` queries of `FAR` cells, each taking the time (us) `cost` gives its
+/// route.
+fn run(router: &mut Router, n: usize, cost: impl FnMut(Route) -> u64) -> Vec<Route> {
+    run_as(router, Engine::JpsPlus, n, cost)
+}
+
+/// [`run`] for queries of `engine`.
+fn run_as(
+    router: &mut Router,
+    engine: Engine,
+    n: usize,
+    mut cost: impl FnMut(Route) -> u64,
+) -> Vec<Route> {
     (0..n)
         .map(|_| {
-            let route = router.choose(Engine::JpsPlus, FAR).route;
+            let route = router.choose(engine, FAR).route;
             let elapsed = Duration::from_micros(cost(route));
-            router.record(Engine::JpsPlus, FAR, route, Took::Answered(elapsed));
+            router.record(engine, FAR, route, Took::Answered(elapsed));
             route
         })
         .collect()
@@ -42,15 +53,7 @@ fn jump_point_pairs_race_and_meet_unless_told() {
     assert_eq!(warm_up(None), [Route::Coordinator, JPS, MEET, ASTAR]);
     let meet_only = warm_up(Some(JumpPairs::Meet));
     assert_eq!(meet_only, [Route::Coordinator, MEET, ASTAR]);
-    let mut router = Router::new(None);
-    let weighted: Vec<Route> = (0..1000)
-        .map(|_| {
-            let route = router.choose(Engine::Jpsw, FAR).route;
-            let took = Took::Answered(Duration::from_micros(1000));
-            router.record(Engine::Jpsw, FAR, route, took);
-            route
-        })
-        .collect();
+    let weighted = run_as(&mut Router::new(None), Engine::Jpsw, 1000, |_| 1000);
     let jpsw_pair = Route::Pair(PairSearch::race(Engine::Jpsw));
     assert_eq!(
         first_seen(&weighted),
@@ -61,20 +64,16 @@ fn jump_point_pairs_race_and_meet_unless_told() {
 #[test]
 fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
     let mut router = Router::new(Some(JumpPairs::Race));
-    let warm_up = run(&mut router, 500, |route| match route {
-        JPS => 4000,
-        Route::Coordinator => 1000,
-        _ => 2000,
-    });
-    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
-    // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
-    // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
-    // every 192.
     let costs = |route| match route {
         JPS => 4000,
         Route::Coordinator => 1000,
         _ => 2000,
     };
+    let warm_up = run(&mut router, 500, costs);
+    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
+    // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
+    // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
+    // every 192.
     let routes = run(&mut router, 1000, costs);
     let (jps, astar) = (count(&routes, JPS), count(&routes, ASTAR));
     assert!((3..=8).contains(&jps), "{jps} {routes:?}");
@@ -185,17 +184,7 @@ fn a_route_seeded_too_cheap_pays_for_its_try_with_the_budget() {
 #[test]
 fn an_astar_query_has_no_second_pair_route_and_its_own_measures() {
     let mut router = Router::new(Some(JumpPairs::Race));
-    let mut seen = Vec::new();
-    for _ in 0..200 {
-        let route = router.choose(Engine::Astar, FAR).route;
-        seen.push(route);
-        router.record(
-            Engine::Astar,
-            FAR,
-            route,
-            Took::Answered(Duration::from_millis(1)),
-        );
-    }
+    let seen = run_as(&mut router, Engine::Astar, 200, |_| 1000);
     assert_eq!(first_seen(&seen), [Route::Coordinator, ASTAR], "{seen:?}");
     // A jump point query starts its own warm-up, with the coordinator.
     let choice = router.choose(Engine::JpsPlus, FAR);

@@ -30,6 +30,14 @@
 //! another class or on a try given up on (only a lower bound) can make a slow pair look
 //! best, and one such query must not cost the pair's true time.
 //!
+//! A pair sitting idle while others answer is slow on its next query: measured on
+//! maze512-1-0, the A* pair took 1.6 times as long per cell on a query after another route's
+//! as after its own (its processes and tables gone cold). Once chosen, a route runs warm; so a
+//! try is a run of up to [`TRY_RUN`] queries of the engine (it ends when one taken warm is
+//! given up on: a slow route does not pay more), and a pair's measure taken cold (after
+//! another route's query) is left out of its average, once it has one: else a try would
+//! always look worse than the route would run, and a route faster when chosen would never be.
+//!
 //! Until every route of an engine has been measured once, all its queries go to its first
 //! class. The coordinator is measured first (its time limits the others' first tries);
 //! each other route's first try is paid from the budget like any other, as if it were to
@@ -52,6 +60,9 @@ const WEIGHT: f64 = 1.0 / 8.0;
 const GIVE_UP_AFTER: f64 = 3.0;
 /// Distance classes: 1 cell, up to 2, up to 4, ..., and the rest.
 const CLASSES: usize = 14;
+/// How many queries in a row a try of a route runs, until one after the first is given up
+/// on: the first is taken cold, the others as the route runs once chosen.
+const TRY_RUN: u32 = 3;
 
 /// How the two sides of a pair search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,6 +170,14 @@ struct Slot {
     chosen_at: u64,
 }
 
+/// A try under way: the rest of its run of [`TRY_RUN`] queries of `engine`.
+#[derive(Debug, Clone, Copy)]
+struct TryRun {
+    engine: Engine,
+    route: Route,
+    left: u32,
+}
+
 /// The routes of the queries of one engine (the one they resolve to) and distance class.
 #[derive(Debug, Clone)]
 struct Routes {
@@ -178,6 +197,11 @@ pub struct Router {
     routes: Vec<Routes>,
     /// The only way jump point pairs search, if one was asked for; else both are routes.
     jump_pairs: Option<JumpPairs>,
+    /// The try under way, if any: the engine's next queries go the same way.
+    try_run: Option<TryRun>,
+    /// The route of the last query measured: a pair's next query over another route is
+    /// taken cold.
+    last_measured: Option<Route>,
 }
 
 impl Routes {
@@ -187,15 +211,17 @@ impl Routes {
     fn new(engine: Engine, class: usize, jump_pairs: Option<JumpPairs>) -> Self {
         // The coordinator first: its measure sets how long the others' first tries may take.
         let mut routes = vec![Route::Coordinator];
+        // Then the A* pair, tried first: of the pairs it is the one that wins where any does
+        // (a maze, dense random grids), and there the sooner it is found the better.
+        if engine.is_jump_point_search() {
+            routes.push(Route::Pair(PairSearch::race(Engine::Astar)));
+        }
         let meets = matches!(engine, Engine::Jps | Engine::JpsPlus);
         if !(meets && jump_pairs == Some(JumpPairs::Meet)) {
             routes.push(Route::Pair(PairSearch::race(engine)));
         }
         if meets && jump_pairs != Some(JumpPairs::Race) {
             routes.push(Route::Pair(PairSearch::meeting(engine)));
-        }
-        if engine.is_jump_point_search() {
-            routes.push(Route::Pair(PairSearch::race(Engine::Astar)));
         }
         let slot = |route| Slot {
             route,
@@ -244,13 +270,14 @@ impl Routes {
         slot.expect("a route of the class").log_rate.exp()
     }
 
-    fn choose(&mut self, distance: f64) -> Choice {
+    /// The route for a query over `distance` cells, going on with a try of `trying`.
+    fn choose(&mut self, distance: f64, trying: Option<Route>) -> Choice {
         self.queries += 1;
         let cells = distance.max(1.0);
         // The coordinator is measured first: its time limits the others' first tries.
         let choice = match self.best() {
             None => Choice::best(Route::Coordinator),
-            Some(best) => self.try_or_best(best, cells),
+            Some(best) => self.try_or_best(best, cells, trying),
         };
         let queries = self.queries;
         let slot = self.slots.iter_mut().find(|s| s.route == choice.route);
@@ -258,13 +285,14 @@ impl Routes {
         choice
     }
 
-    /// A try of another route, if the budget covers what it is expected to cost beyond
-    /// `best` over `cells`: a route never measured first (expected to cost the most a try
-    /// can: a pair's wake-ups alone can cost many times a short query), then the one longest
-    /// untried for its cost, so that the budget is shared out evenly and a route close to
-    /// the best is tried more often than a far slower one. A try costs at most the time it
-    /// is given and the coordinator's own answer. Else `best`.
-    fn try_or_best(&self, best: Route, cells: f64) -> Choice {
+    /// The route `trying`, whose run goes on, or a try of another route if the budget
+    /// covers what it is expected to cost beyond `best` over `cells`: a route never measured
+    /// (expected to cost the most a try can: a pair's wake-ups alone can cost many times a
+    /// short query); then the one longest untried for its cost, so that the budget is shared
+    /// out evenly and a route close to the best is tried more often than a far slower one.
+    /// A try costs at most the time it is given and the coordinator's own answer. Else
+    /// `best`.
+    fn try_or_best(&self, best: Route, cells: f64, trying: Option<Route>) -> Choice {
         let best_rate = self.rate(best);
         let most = (GIVE_UP_AFTER + 1.0) * best_rate;
         let rate = |s: &Slot| {
@@ -276,6 +304,11 @@ impl Routes {
         };
         let excess = |s: &Slot| (rate(s) - best_rate) * cells;
         let staleness = |s: &Slot| (self.queries - s.chosen_at) as f64 / excess(s);
+        // A run goes on whatever the budget: it was paid for when it started.
+        let going_on = (self.slots.iter()).find(|s| Some(s.route) == trying && s.route != best);
+        if let Some(slot) = going_on {
+            return Choice::limited(slot.route, best_rate * cells);
+        }
         let unmeasured = self.slots.iter().find(|s| !s.known);
         let other = unmeasured
             .or_else(|| {
@@ -296,7 +329,9 @@ impl Routes {
         }
     }
 
-    fn record(&mut self, route: Route, took: Took, distance: f64) {
+    /// Takes what a query over `distance` cells took over `route` into its measure and the
+    /// budget; a pair's measure taken `cold` only into the budget, unless the route has none.
+    fn record(&mut self, route: Route, took: Took, distance: f64, cold: bool) {
         let (sample, spent) = match took {
             Took::Answered(time) => (time, time),
             Took::GaveUp { after, spent } => (after, spent),
@@ -318,12 +353,20 @@ impl Routes {
             }
         }
         let slot = &mut self.slots[at];
+        let cold = cold && matches!(route, Route::Pair(_));
+        tracing::trace!(?route, sample, spent, distance, cold, "route measured");
         let log_rate = (sample / distance.max(1.0)).max(f64::MIN_POSITIVE).ln();
+        if cold {
+            // A seed at most, which the first measure taken warm replaces.
+            if !slot.known {
+                (slot.log_rate, slot.known, slot.samples) = (log_rate, true, 0);
+            }
+            return;
+        }
         slot.samples = slot.samples.saturating_add(1);
         let weight = (1.0 / f64::from(slot.samples)).max(WEIGHT);
         slot.log_rate += weight * (log_rate - slot.log_rate);
         slot.known = true;
-        tracing::trace!(?route, sample, spent, distance, "route measured");
     }
 }
 
@@ -333,6 +376,8 @@ impl Router {
         Self {
             routes: Vec::new(),
             jump_pairs,
+            try_run: None,
+            last_measured: None,
         }
     }
 
@@ -364,12 +409,42 @@ impl Router {
     /// The route for a long query whose engine is `engine`, over a start-goal distance of
     /// `distance` cells ([`distance`]).
     pub fn choose(&mut self, engine: Engine, distance: f64) -> Choice {
-        self.routes(engine, distance).choose(distance)
+        let run = self.try_run.filter(|run| run.engine == engine);
+        let routes = self.routes(engine, distance);
+        let best = routes.best();
+        let choice = routes.choose(distance, run.map(|run| run.route));
+        self.try_run = match run {
+            Some(run) if run.route == choice.route => Some(run),
+            // The coordinator's own search is never cold: a try of it is one query.
+            _ if matches!(choice.route, Route::Pair(_)) && best != Some(choice.route) => {
+                Some(TryRun {
+                    engine,
+                    route: choice.route,
+                    left: TRY_RUN,
+                })
+            }
+            Some(_) => None,
+            // Another engine's run goes on.
+            None => self.try_run,
+        }
+        .map(|run| TryRun {
+            left: run.left - 1,
+            ..run
+        })
+        .filter(|run| run.left > 0);
+        choice
     }
 
     /// Takes in what a long query of `engine` over `distance` cells took over `route`.
     pub fn record(&mut self, engine: Engine, distance: f64, route: Route, took: Took) {
-        self.routes(engine, distance).record(route, took, distance);
+        let cold = self.last_measured.replace(route) != Some(route);
+        let given_up = matches!(took, Took::GaveUp { .. });
+        if given_up && !cold && self.try_run.is_some_and(|r| r.route == route) {
+            // Slower than its limit when warm: the run has shown what it can.
+            self.try_run = None;
+        }
+        self.routes(engine, distance)
+            .record(route, took, distance, cold);
     }
 }
 

@@ -23,7 +23,7 @@ fn first_seen(routes: &[Route]) -> Vec<Route> {
 }
 
 /// Routes `n` `jps+` queries of `FAR` cells, each taking the time (us) `cost` gives its
-/// route.
+/// route, or its limit and then the coordinator's time.
 fn run(router: &mut Router, n: usize, cost: impl FnMut(Route) -> u64) -> Vec<Route> {
     run_as(router, Engine::JpsPlus, n, cost)
 }
@@ -37,10 +37,20 @@ fn run_as(
 ) -> Vec<Route> {
     (0..n)
         .map(|_| {
-            let route = router.choose(engine, FAR).route;
-            let elapsed = Duration::from_micros(cost(route));
-            router.record(engine, FAR, route, Took::Answered(elapsed));
-            route
+            let choice = router.choose(engine, FAR);
+            let elapsed = Duration::from_micros(cost(choice.route));
+            let took = match choice.give_up_after {
+                Some(after) if elapsed > after => {
+                    let own = Duration::from_micros(cost(Route::Coordinator));
+                    Took::GaveUp {
+                        after,
+                        spent: after + own,
+                    }
+                }
+                _ => Took::Answered(elapsed),
+            };
+            router.record(engine, FAR, choice.route, took);
+            choice.route
         })
         .collect()
 }
@@ -50,14 +60,14 @@ fn run_as(
 #[test]
 fn jump_point_pairs_race_and_meet_unless_told() {
     let warm_up = |jump_pairs| first_seen(&run(&mut Router::new(jump_pairs), 1000, |_| 1000));
-    assert_eq!(warm_up(None), [Route::Coordinator, JPS, MEET, ASTAR]);
+    assert_eq!(warm_up(None), [Route::Coordinator, ASTAR, JPS, MEET]);
     let meet_only = warm_up(Some(JumpPairs::Meet));
-    assert_eq!(meet_only, [Route::Coordinator, MEET, ASTAR]);
+    assert_eq!(meet_only, [Route::Coordinator, ASTAR, MEET]);
     let weighted = run_as(&mut Router::new(None), Engine::Jpsw, 1000, |_| 1000);
     let jpsw_pair = Route::Pair(PairSearch::race(Engine::Jpsw));
     assert_eq!(
         first_seen(&weighted),
-        [Route::Coordinator, jpsw_pair, ASTAR]
+        [Route::Coordinator, ASTAR, jpsw_pair]
     );
 }
 
@@ -70,7 +80,7 @@ fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
         _ => 2000,
     };
     let warm_up = run(&mut router, 500, costs);
-    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
+    assert_eq!(first_seen(&warm_up), [Route::Coordinator, ASTAR, JPS]);
     // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
     // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
     // every 192.
@@ -88,11 +98,11 @@ fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
     let class = router.routes(Engine::JpsPlus, FAR);
     assert_eq!(class.best(), Some(Route::Coordinator));
     // The A* pair turns faster: once tried, it takes over.
-    let routes = run(&mut router, 200, |route| match route {
+    let routes = run(&mut router, 400, |route| match route {
         ASTAR => 200,
         other => costs(other),
     });
-    assert_eq!(routes.last(), Some(&ASTAR), "{routes:?}");
+    assert_eq!(routes.last(), Some(&ASTAR), "{:?}", &routes[300..]);
     // Short queries are measured apart, starting from what the longer ones measured.
     assert_eq!(router.choose(Engine::JpsPlus, 3.0).route, ASTAR);
 }
@@ -123,7 +133,7 @@ fn a_try_of_a_pair_is_given_up_on_after_three_times_the_best_expected_time() {
         }
         assert_eq!(second, Choice::best(Route::Coordinator));
     }
-    assert_eq!(second.route, JPS);
+    assert_eq!(second.route, ASTAR);
     let limit = second.give_up_after.expect("a try").as_secs_f64();
     assert!((limit - 3e-3).abs() < 1e-9, "{limit}");
     router.record(
@@ -199,17 +209,17 @@ fn the_best_pair_is_given_up_on_after_three_times_the_coordinators_expected_time
         ASTAR => 200,
         _ => 1000,
     });
-    assert_eq!(first_seen(&warm_up), [Route::Coordinator, JPS, ASTAR]);
+    assert_eq!(first_seen(&warm_up), [Route::Coordinator, ASTAR, JPS]);
     let choice = router.choose(Engine::JpsPlus, FAR);
     assert_eq!(choice.route, ASTAR);
     let after = choice.give_up_after.expect("a limit");
     assert!((after.as_secs_f64() - 3e-3).abs() < 1e-9, "{after:?}");
     // Given up on, it measures at least that: within a few such queries (each 4 ms, not
-    // the pair's true time) the coordinator is the best again.
-    for _ in 0..8 {
+    // the pair's true time; the first may be taken cold) it is not the best any more.
+    for _ in 0..9 {
         let spent = after + Duration::from_millis(1);
         router.record(Engine::JpsPlus, FAR, ASTAR, Took::GaveUp { after, spent });
-        if router.routes(Engine::JpsPlus, FAR).best() == Some(Route::Coordinator) {
+        if router.routes(Engine::JpsPlus, FAR).best() != Some(ASTAR) {
             return;
         }
     }
@@ -247,5 +257,28 @@ fn the_first_tries_are_paid_from_the_budget_too() {
     assert!(
         tries > Duration::ZERO && tries <= allowed,
         "tries {tries:?} of {total:?}"
+    );
+}
+
+#[test]
+fn a_pair_slow_only_when_cold_is_found_by_a_run_of_tries() {
+    // The A* pair takes 600 us after a query of its own and 2 ms after another route's (its
+    // processes and tables gone cold: 1.6 times as long on maze512-1-0); the coordinator
+    // 1 ms. Tried one query at a time, it would only ever be seen cold.
+    let mut router = Router::new(Some(JumpPairs::Race));
+    let mut last = None;
+    let routes = run(&mut router, 2000, |route| {
+        let warm = last.replace(route) == Some(route);
+        match route {
+            ASTAR if warm => 600,
+            Route::Coordinator => 1000,
+            _ => 2000,
+        }
+    });
+    let astar = count(&routes[1000..], ASTAR);
+    assert!(
+        astar > 900,
+        "{astar} of the last 1000: {:?}",
+        &routes[1000..1100]
     );
 }

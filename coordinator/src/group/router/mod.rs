@@ -34,9 +34,12 @@
 //! maze512-1-0, the A* pair took 1.6 times as long per cell on a query after another route's
 //! as after its own (its processes and tables gone cold). Once chosen, a route runs warm; so a
 //! try is a run of up to [`TRY_RUN`] queries of the engine (it ends when one taken warm is
-//! given up on: a slow route does not pay more), and a pair's measure taken cold (after
-//! another route's query) is left out of its average, once it has one: else a try would
-//! always look worse than the route would run, and a route faster when chosen would never be.
+//! given up on: a slow route does not pay more), and a try's measure taken cold (after
+//! another route's query) is left out of the route's average, once it has one: else a try
+//! would always look worse than the route would run, and a route faster when chosen would
+//! never be. The best route's cold measures are kept: where classes with different best
+//! routes take turns, cold is how it runs (left out, they froze a racing pair's average as
+//! the best of a class on the maze for 330 queries at 2.3 times the coordinator's time).
 //!
 //! Until every route of an engine has been measured once, all its queries go to its first
 //! class. The coordinator is measured first (its time limits the others' first tries);
@@ -330,7 +333,8 @@ impl Routes {
     }
 
     /// Takes what a query over `distance` cells took over `route` into its measure and the
-    /// budget; a pair's measure taken `cold` only into the budget, unless the route has none.
+    /// budget; the measure of a try of a pair taken `cold` only into the budget, unless the
+    /// route has none.
     fn record(&mut self, route: Route, took: Took, distance: f64, cold: bool) {
         let (sample, spent) = match took {
             Took::Answered(time) => (time, time),
@@ -341,7 +345,8 @@ impl Routes {
             debug_assert!(false, "{route:?} is not a route of the class");
             return;
         };
-        if let Some(best) = self.best() {
+        let best = self.best();
+        if let Some(best) = best {
             let expected = self.rate(best) * distance.max(1.0);
             if route == best {
                 // What the query is expected to cost, not what it took: a slow run must not
@@ -353,7 +358,9 @@ impl Routes {
             }
         }
         let slot = &mut self.slots[at];
-        let cold = cold && matches!(route, Route::Pair(_));
+        // Only a try's: the best route's cold queries are what it costs as the queries come
+        // (classes whose best routes differ take turns with its processes).
+        let cold = cold && matches!(route, Route::Pair(_)) && best != Some(route);
         tracing::trace!(?route, sample, spent, distance, cold, "route measured");
         let log_rate = (sample / distance.max(1.0)).max(f64::MIN_POSITIVE).ln();
         if cold {
@@ -432,6 +439,7 @@ impl Router {
             ..run
         })
         .filter(|run| run.left > 0);
+        tracing::trace!(?choice, distance, ?best, "route chosen");
         choice
     }
 

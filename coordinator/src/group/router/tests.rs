@@ -82,8 +82,8 @@ fn takes_turns_then_the_fastest_route_and_tries_the_others_within_a_budget() {
     let warm_up = run(&mut router, 500, costs);
     assert_eq!(first_seen(&warm_up), [Route::Coordinator, ASTAR, JPS]);
     // The coordinator is fastest; the others are tried for 1/32 of its time, shared out
-    // evenly: the A* pair (1 ms dearer) about every 64 queries, the jps pair (3 ms)
-    // every 192.
+    // evenly (in runs of queries): the A* pair (1 ms dearer) about one query in 64, the
+    // jps pair (3 ms) one in 192.
     let routes = run(&mut router, 1000, costs);
     let (jps, astar) = (count(&routes, JPS), count(&routes, ASTAR));
     assert!((3..=8).contains(&jps), "{jps} {routes:?}");
@@ -280,5 +280,51 @@ fn a_pair_slow_only_when_cold_is_found_by_a_run_of_tries() {
         astar > 900,
         "{astar} of the last 1000: {:?}",
         &routes[1000..1100]
+    );
+}
+
+#[test]
+fn the_best_pair_is_measured_cold_where_classes_take_turns() {
+    // Far queries (100 cells): the coordinator takes 1 ms, the A* pair 600 us after a query of
+    // its own and 3 ms after another route's. Near ones (10 cells): the coordinator 10 us, a
+    // pair 1 ms. Alone the far ones go to the A* pair; taking turns with near ones, which the
+    // coordinator answers, every far one finds the pair cold, and the coordinator is faster.
+    const NEAR: f64 = 10.0;
+    let mut router = Router::new(Some(JumpPairs::Race));
+    let mut last = None;
+    let mut query = |router: &mut Router, distance: f64| {
+        let choice = router.choose(Engine::JpsPlus, distance);
+        let warm = last.replace(choice.route) == Some(choice.route);
+        let micros = match (choice.route, distance == NEAR) {
+            (Route::Coordinator, true) => 10,
+            (_, true) => 1000,
+            (Route::Coordinator, false) => 1000,
+            (ASTAR, false) if warm => 600,
+            (ASTAR, false) => 3000,
+            (_, false) => 2000,
+        };
+        let elapsed = Duration::from_micros(micros);
+        let took = match choice.give_up_after {
+            Some(after) if elapsed > after => Took::GaveUp {
+                after,
+                spent: after + Duration::from_micros(if distance == NEAR { 10 } else { 1000 }),
+            },
+            _ => Took::Answered(elapsed),
+        };
+        router.record(Engine::JpsPlus, distance, choice.route, took);
+        choice.route
+    };
+    let alone: Vec<Route> = (0..1000).map(|_| query(&mut router, FAR)).collect();
+    assert!(count(&alone[500..], ASTAR) > 450, "{:?}", &alone[900..]);
+    let mut far = Vec::new();
+    for _ in 0..1000 {
+        query(&mut router, NEAR);
+        far.push(query(&mut router, FAR));
+    }
+    let astar = count(&far[500..], ASTAR);
+    assert!(
+        astar < 50,
+        "{astar} of the last 500 far queries: {:?}",
+        &far[900..]
     );
 }

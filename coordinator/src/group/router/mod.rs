@@ -181,6 +181,22 @@ struct TryRun {
     left: u32,
 }
 
+impl TryRun {
+    fn new(engine: Engine, route: Route) -> Self {
+        Self {
+            engine,
+            route,
+            left: TRY_RUN,
+        }
+    }
+
+    /// The run once one more of its queries is taken, if any are left.
+    fn taken(self) -> Option<Self> {
+        let left = self.left - 1;
+        (left > 0).then_some(Self { left, ..self })
+    }
+}
+
 /// The routes of the queries of one engine (the one they resolve to) and distance class.
 #[derive(Debug, Clone)]
 struct Routes {
@@ -421,24 +437,16 @@ impl Router {
         let best = routes.best();
         let choice = routes.choose(distance, run.map(|run| run.route));
         self.try_run = match run {
-            Some(run) if run.route == choice.route => Some(run),
+            Some(run) if run.route == choice.route => run.taken(),
             // The coordinator's own search is never cold: a try of it is one query.
             _ if matches!(choice.route, Route::Pair(_)) && best != Some(choice.route) => {
-                Some(TryRun {
-                    engine,
-                    route: choice.route,
-                    left: TRY_RUN,
-                })
+                let route = choice.route;
+                TryRun::new(engine, route).taken()
             }
             Some(_) => None,
-            // Another engine's run goes on.
+            // Another engine's run waits for that engine's next query.
             None => self.try_run,
-        }
-        .map(|run| TryRun {
-            left: run.left - 1,
-            ..run
-        })
-        .filter(|run| run.left > 0);
+        };
         tracing::trace!(?choice, distance, ?best, "route chosen");
         choice
     }

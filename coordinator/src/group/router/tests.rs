@@ -22,6 +22,18 @@ fn first_seen(routes: &[Route]) -> Vec<Route> {
     seen
 }
 
+/// What a query sent as `choice` took when its route needs `elapsed`: if that is past the
+/// try's limit, the limit and then the coordinator's own answer (`own`).
+fn took(choice: Choice, elapsed: Duration, own: impl FnOnce() -> Duration) -> Took {
+    match choice.give_up_after {
+        Some(after) if elapsed > after => Took::GaveUp {
+            after,
+            spent: after + own(),
+        },
+        _ => Took::Answered(elapsed),
+    }
+}
+
 /// Routes `n` `jps+` queries of `FAR` cells, each taking the time (us) `cost` gives its
 /// route, or its limit and then the coordinator's time.
 fn run(router: &mut Router, n: usize, cost: impl FnMut(Route) -> u64) -> Vec<Route> {
@@ -39,17 +51,8 @@ fn run_as(
         .map(|_| {
             let choice = router.choose(engine, FAR);
             let elapsed = Duration::from_micros(cost(choice.route));
-            let took = match choice.give_up_after {
-                Some(after) if elapsed > after => {
-                    let own = Duration::from_micros(cost(Route::Coordinator));
-                    Took::GaveUp {
-                        after,
-                        spent: after + own,
-                    }
-                }
-                _ => Took::Answered(elapsed),
-            };
-            router.record(engine, FAR, choice.route, took);
+            let own = || Duration::from_micros(cost(Route::Coordinator));
+            router.record(engine, FAR, choice.route, took(choice, elapsed, own));
             choice.route
         })
         .collect()
@@ -304,13 +307,8 @@ fn the_best_pair_is_measured_cold_where_classes_take_turns() {
             (_, false) => 2000,
         };
         let elapsed = Duration::from_micros(micros);
-        let took = match choice.give_up_after {
-            Some(after) if elapsed > after => Took::GaveUp {
-                after,
-                spent: after + Duration::from_micros(if distance == NEAR { 10 } else { 1000 }),
-            },
-            _ => Took::Answered(elapsed),
-        };
+        let own = || Duration::from_micros(if distance == NEAR { 10 } else { 1000 });
+        let took = took(choice, elapsed, own);
         router.record(Engine::JpsPlus, distance, choice.route, took);
         choice.route
     };

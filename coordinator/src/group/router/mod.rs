@@ -173,6 +173,12 @@ struct Slot {
     chosen_at: u64,
 }
 
+/// Whether `route` is a try of a pair: not the `best` route, whose queries come as they come,
+/// nor the coordinator, whose search is never cold.
+fn is_pair_try(route: Route, best: Option<Route>) -> bool {
+    matches!(route, Route::Pair(_)) && best != Some(route)
+}
+
 /// A try under way: the rest of its run of [`TRY_RUN`] queries of `engine`.
 #[derive(Debug, Clone, Copy)]
 struct TryRun {
@@ -376,13 +382,13 @@ impl Routes {
         let slot = &mut self.slots[at];
         // Only a try's: the best route's cold queries are what it costs as the queries come
         // (classes whose best routes differ take turns with its processes).
-        let cold = cold && matches!(route, Route::Pair(_)) && best != Some(route);
+        let cold = cold && is_pair_try(route, best);
         tracing::trace!(?route, sample, spent, distance, cold, "route measured");
         let log_rate = (sample / distance.max(1.0)).max(f64::MIN_POSITIVE).ln();
         if cold {
-            // A seed at most, which the first measure taken warm replaces.
+            // A seed at most (no samples), which the first measure taken warm replaces.
             if !slot.known {
-                (slot.log_rate, slot.known, slot.samples) = (log_rate, true, 0);
+                (slot.log_rate, slot.known) = (log_rate, true);
             }
             return;
         }
@@ -438,11 +444,8 @@ impl Router {
         let choice = routes.choose(distance, run.map(|run| run.route));
         self.try_run = match run {
             Some(run) if run.route == choice.route => run.taken(),
-            // The coordinator's own search is never cold: a try of it is one query.
-            _ if matches!(choice.route, Route::Pair(_)) && best != Some(choice.route) => {
-                let route = choice.route;
-                TryRun::new(engine, route).taken()
-            }
+            // A try of the coordinator is one query.
+            _ if is_pair_try(choice.route, best) => TryRun::new(engine, choice.route).taken(),
             Some(_) => None,
             // Another engine's run waits for that engine's next query.
             None => self.try_run,

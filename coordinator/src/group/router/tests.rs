@@ -265,15 +265,17 @@ fn the_first_tries_are_paid_from_the_budget_too() {
 
 #[test]
 fn a_pair_slow_only_when_cold_is_found_by_a_run_of_tries() {
-    // The A* pair takes 600 us after a query of its own and 2 ms after another route's (its
-    // processes and tables gone cold: 1.6 times as long on maze512-1-0); the coordinator
-    // 1 ms. Tried one query at a time, it would only ever be seen cold.
+    // The A* pair takes 800 us after a query of its own and 3 ms after another route's (its
+    // processes and tables gone cold: on maze512-1-0 its first query after idling took 3.0 ms
+    // where the next took 1.1); the coordinator 1 ms. Tried one query at a time, it would only
+    // ever be seen cold; with its cold measure in its average, slower than the coordinator.
     let mut router = Router::new(Some(JumpPairs::Race));
     let mut last = None;
     let routes = run(&mut router, 2000, |route| {
         let warm = last.replace(route) == Some(route);
         match route {
-            ASTAR if warm => 600,
+            ASTAR if warm => 800,
+            ASTAR => 3000,
             Route::Coordinator => 1000,
             _ => 2000,
         }

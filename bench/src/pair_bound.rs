@@ -78,7 +78,17 @@ pub fn pair_bound(
     let quarter = longest.len().div_ceil(4);
     let long_lines: Vec<usize> = longest[..quarter].iter().map(|s| s.line).collect();
     let mut bounds = [Bound::default(); 2];
-    let mut query = 0;
+    // Adds a query's figures to the whole file's and, if it is one, the longest quarter's.
+    let mut count = |kind: fn(&mut Bound) -> &mut Sides, scenario: &Scenario, one: Sides| {
+        let long = long_lines.contains(&scenario.line);
+        for total in bounds.iter_mut().take(1 + usize::from(long)) {
+            let sides = kind(total);
+            sides.expansions += one.expansions;
+            sides.busy += one.busy;
+        }
+    };
+    // Each kind of search runs all its queries in a pass of its own, so that each meets the
+    // caches as it would on a machine of its own, not as the other kinds left them.
     for scenario in scenarios {
         let (start, goal) = (scenario.start, scenario.goal);
         let code = grid.terrain(start).code();
@@ -91,11 +101,18 @@ pub fn pair_bound(
         };
         let path = outcome.and_then(|o| o.path);
         check(grid, rules, file, scenario, path.as_ref())?;
-        let mut pair = |meet_at_cells| {
+        count(|b| &mut b.in_process, scenario, alone);
+    }
+    let mut query = 0;
+    for (meet_at_cells, kind) in [
+        (false, (|b| &mut b.race) as fn(&mut Bound) -> &mut Sides),
+        (true, |b| &mut b.meet),
+    ] {
+        for scenario in scenarios {
             query += 1;
             let job = Job {
-                start: grid.node(start),
-                goal: grid.node(goal),
+                start: grid.node(scenario.start),
+                goal: grid.node(scenario.goal),
                 heuristic: Heuristic::Octile,
                 meet_rule: MeetRule::Optimal,
                 engine,
@@ -106,30 +123,17 @@ pub fn pair_bound(
                 time_limit: None,
                 map_version: 0,
             };
-            lockstep(&mut sides, graph.view(), query, job)
-                .ok_or(BoundError::Hung {
-                    line: scenario.line,
-                })
-                .and_then(|(path, sides)| {
-                    check(grid, rules, file, scenario, path.as_ref())?;
-                    Ok(sides)
-                })
-        };
-        let (race, meet) = (pair(false)?, pair(true)?);
-        let long = long_lines.contains(&scenario.line);
-        for bound in bounds.iter_mut().take(1 + usize::from(long)) {
-            bound.queries += 1;
-            add(&mut bound.in_process, alone);
-            add(&mut bound.race, race);
-            add(&mut bound.meet, meet);
+            let hung = BoundError::Hung {
+                line: scenario.line,
+            };
+            let (path, sides) = lockstep(&mut sides, graph.view(), query, job).ok_or(hung)?;
+            check(grid, rules, file, scenario, path.as_ref())?;
+            count(kind, scenario, sides);
         }
     }
+    bounds[0].queries = scenarios.len();
+    bounds[1].queries = quarter;
     Ok(bounds)
-}
-
-fn add(total: &mut Sides, one: Sides) {
-    total.expansions += one.expansions;
-    total.busy += one.busy;
 }
 
 fn check(

@@ -165,7 +165,6 @@ fn a_worker_rejects_hostile_messages_and_keeps_working() {
         let header = BatchHeader {
             query,
             seq,
-            seen: 0,
             fmin: 0.0,
             best: f64::INFINITY,
             best_node: NO_NODE,

@@ -142,18 +142,6 @@ impl Case {
             grid,
         }
     }
-
-    /// [`Case::draw_meeting`] with pruning and the smallest batches: the forward side closes
-    /// jump points by the backward side's bound, and a line it holds for the backward side's
-    /// test is most often still on its way when the forward side reports.
-    fn draw_meeting_pruned(rng: &mut ChaCha8Rng) -> Case {
-        let case = Case::draw_meeting(rng);
-        Case {
-            prune: true,
-            batch: rng.random_range(1..3),
-            ..case
-        }
-    }
 }
 
 /// The queues of one pair: index 0 is the forward side's, 1 the backward side's.
@@ -476,11 +464,4 @@ fn every_schedule_answers_as_dijkstra() {
 #[test]
 fn every_schedule_of_a_pair_that_meets_between_jump_points_answers_as_dijkstra() {
     check_seeds(1000, Case::draw_meeting);
-}
-
-#[test]
-fn every_schedule_of_a_meeting_pair_that_prunes_by_the_other_sides_bound_answers_as_dijkstra() {
-    // Without any one of the forward side's holds (its bounds, its state, its whole path)
-    // some of these schedules answer longer than Dijkstra: 2 to 12 in 5,000.
-    check_seeds(5000, Case::draw_meeting_pruned);
 }

@@ -46,7 +46,6 @@ struct Query {
     heuristic: Heuristic,
     track_gmin: bool,
     record_closed: bool,
-    peer_bound: bool,
 }
 
 /// One search direction, reusable across queries.
@@ -69,11 +68,10 @@ pub struct Search {
 
 /// Bounds from the other side of a bidirectional search, for NBA*'s pruning (Pijls & Post
 /// 2009): a node popped from the open list is closed without expansion when no path through
-/// it can be cheaper than `best`, either because its `f >= best`, or (where the query's
-/// [`SearchSpec::peer_bound`] says) because `g + other_fmin - h_other >= best`, where
-/// `h_other` estimates the way back to this side's root (a path through a node the other
-/// side has not closed must cross the other side's frontier). Stale bounds (a larger
-/// `best`, a smaller `other_fmin`) only prune less.
+/// it can be cheaper than `best`, either because its `f >= best`, or because
+/// `g + other_fmin - h_other >= best`, where `h_other` estimates the way back to this side's
+/// root (a path through a node the other side has not closed must cross the other side's
+/// frontier). Stale bounds (a larger `best`, a smaller `other_fmin`) only prune less.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pruning {
     /// Cost of the best start-goal connection known.
@@ -96,12 +94,6 @@ pub struct SearchSpec {
     /// Log every node as it is closed, for [`Search::drain_closed`] (a bidirectional worker
     /// streams its closed set to the other side).
     pub record_closed: bool,
-    /// Prune also with NBA*'s second test, `g + other_fmin - h_other >= best`, whenever
-    /// [`Pruning`] is set. Sound where what the other side has closed, or covered, makes a
-    /// frontier that every path to this side's root crosses: an A* pair, and the forward
-    /// side of a pair of jump point searches meeting between jump points, which holds what
-    /// this test closes ([`crate::jump_frontier::Frontier::take_held`]).
-    pub peer_bound: bool,
 }
 
 impl Search {
@@ -137,7 +129,6 @@ impl Search {
             heuristic: spec.heuristic,
             track_gmin: spec.track_gmin,
             record_closed: spec.record_closed,
-            peer_bound: spec.peer_bound,
         };
         self.query = Some(query);
         self.status = Some(Status::Searching);
@@ -321,8 +312,7 @@ impl Search {
                 let h = H::estimate((x - query.target_x).abs(), (y - query.target_y).abs());
                 let h_other = H::estimate((x - query.root_x).abs(), (y - query.root_y).abs());
                 if g + h >= bounds.best
-                    || (query.peer_bound
-                        && g + bounds.other_fmin - F_TOLERANCE - h_other >= bounds.best)
+                    || g + bounds.other_fmin - F_TOLERANCE - h_other >= bounds.best
                 {
                     self.pruned += 1;
                     self.pruned_log.push(node);
@@ -411,7 +401,6 @@ impl SearchSpec {
             heuristic,
             track_gmin: false,
             record_closed: false,
-            peer_bound: false,
         }
     }
 }

@@ -6,9 +6,8 @@
 
 use crate::astar::{Outcome, Pruning, Status};
 use crate::grid::{Cell, NodeId, padded_cell, padded_node};
-use crate::heuristic::Estimate;
 use crate::node_table::NodeTable;
-use crate::open_list::{F_TOLERANCE, Keyed, OpenEntry};
+use crate::open_list::{Keyed, OpenEntry};
 use crate::sparse_table::SparseTable;
 use std::collections::BinaryHeap;
 
@@ -144,16 +143,8 @@ pub struct Frontier<T: Table> {
     expansions: u64,
     closed_log: Vec<NodeId>,
     pruned_log: Vec<NodeId>,
-    /// Jump points closed unexpanded by the other side's bound, with their `f`: the caller
-    /// holds them ([`Self::take_held`]).
-    held_log: Vec<(NodeId, f64)>,
     /// Jump points with `f` at or above this are closed unexpanded.
     bound: f64,
-    /// The other side's fmin, when this query prunes with it too
-    /// ([`crate::SearchSpec::peer_bound`]).
-    peer_fmin: Option<f64>,
-    peer_bound: bool,
-    root: NodeId,
     pruned: u64,
 }
 
@@ -173,26 +164,22 @@ pub(crate) enum Popped {
 impl<T: Table> Frontier<T> {
     /// Starts a query from `root` to `target` (padded node ids of a map of `nodes` nodes in
     /// rows of `stride`), the root estimated `h` from the target; `record_closed` logs what is
-    /// closed, `peer_bound` prunes with the other side's fmin too.
+    /// closed.
     pub(crate) fn begin(
         &mut self,
         (stride, nodes): (u32, usize),
         (root, target): (NodeId, NodeId),
         h: f64,
-        (record_closed, peer_bound): (bool, bool),
+        record_closed: bool,
     ) {
         self.stride = stride;
         self.target = target;
-        self.root = root;
         self.record_closed = record_closed;
-        self.peer_bound = peer_bound;
         self.table.begin(nodes);
         self.open.clear();
         self.closed_log.clear();
         self.pruned_log.clear();
-        self.held_log.clear();
         self.bound = f64::INFINITY;
-        self.peer_fmin = None;
         self.pruned = 0;
         self.expansions = 0;
         self.push(root, 0.0, root, h);
@@ -209,9 +196,8 @@ impl<T: Table> Frontier<T> {
     }
 
     /// Closes the next jump point on the open list: the target ends the search, one at or
-    /// above the bound, or beyond it by the other side's fmin (`H` estimating the way back
-    /// to the root), is closed unexpanded, any other is counted as expanded and given.
-    pub(crate) fn pop<H: Estimate>(&mut self) -> Popped {
+    /// above the bound is closed unexpanded, any other is counted as expanded and given.
+    pub(crate) fn pop(&mut self) -> Popped {
         loop {
             let Some(top) = self.open.pop() else {
                 return Popped::Exhausted;
@@ -231,20 +217,6 @@ impl<T: Table> Frontier<T> {
                 self.pruned += 1;
                 self.pruned_log.push(node);
                 continue;
-            }
-            if let Some(peer_fmin) = self.peer_fmin {
-                let (at, root) = (self.cell(node), self.cell(self.root));
-                let (dx, dy) = (at.x.abs_diff(root.x), at.y.abs_diff(root.y));
-                let h_other = H::estimate(f64::from(dx), f64::from(dy));
-                if g + peer_fmin - F_TOLERANCE - h_other >= self.bound {
-                    self.pruned += 1;
-                    // Closed, so streamed: the other side tests its line.
-                    if self.record_closed {
-                        self.closed_log.push(node);
-                    }
-                    self.held_log.push((node, top.f()));
-                    continue;
-                }
             }
             if self.record_closed {
                 self.closed_log.push(node);
@@ -336,28 +308,16 @@ impl<T: Table> Frontier<T> {
         into.append(&mut self.pruned_log);
     }
 
-    /// Hands over the jump points closed unexpanded by the other side's bound since the
-    /// last call, with their `f`. Each is also in the closed log: a pair that meets
-    /// between jump points holds its `f` in this side's bounds until the other side has
-    /// tested its line (ARCHITECTURE.md, "Meeting between jump points").
-    pub fn take_held(&mut self, mut each: impl FnMut(NodeId, f64)) {
-        for (node, f) in self.held_log.drain(..) {
-            each(node, f);
-        }
-    }
-
-    /// Jump points closed unexpanded by the bounds, in this query.
+    /// Jump points closed unexpanded by the bound, in this query.
     pub fn pruned(&self) -> u64 {
         self.pruned
     }
 
     /// Prunes with the cost of the best connection known: a jump point whose `f` reaches it
-    /// cannot lie on a cheaper path. NBA*'s second test, with the other side's fmin, only
-    /// where the query's spec asks for it ([`crate::SearchSpec::peer_bound`]): a frontier of
-    /// jump points does not cut every path, the other side's coverage of cells does.
+    /// cannot lie on a cheaper path. Only `best` is used: NBA*'s second test needs the other
+    /// side's frontier to cut every path, and a jump point frontier does not.
     pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
         self.bound = pruning.map_or(f64::INFINITY, |p| p.best);
-        self.peer_fmin = pruning.filter(|_| self.peer_bound).map(|p| p.other_fmin);
     }
 
     /// Smallest `f` on the open list (within [`crate::astar::F_TOLERANCE`]), or `None`.

@@ -155,7 +155,7 @@ proptest! {
         let view = graph.view();
         let mut search = Search::new();
         let heuristic = Heuristic::Octile;
-        search.begin(view, SearchSpec { root: start, target: goal, heuristic, track_gmin: true, record_closed: true, peer_bound: true });
+        search.begin(view, SearchSpec { root: start, target: goal, heuristic, track_gmin: true, record_closed: true });
         // Every closed node is logged once (the heuristic is consistent: nothing reopens).
         let mut logged = 0u64;
         loop {

@@ -194,10 +194,6 @@ pub struct BatchHeader {
     pub query: u64,
     /// 1 for the first batch of a query, then consecutive.
     pub seq: u64,
-    /// The other side's batches the sender had taken in when it sent this one: the forward
-    /// side of a pair meeting between jump points holds what it pruned with the other
-    /// side's bound until the other side has seen it (ARCHITECTURE.md).
-    pub seen: u64,
     /// The sender's smallest f and best connection when it sent the batch: the receiver's
     /// pruning bounds. The receiver adopts the connection, so that the report showing a
     /// frontier raised by pruning always carries the connection that justified the pruning.

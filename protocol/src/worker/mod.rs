@@ -123,41 +123,12 @@ struct Running {
     prune: bool,
     /// The other side's fmin, from its latest batch.
     peer_fmin: f64,
-    /// What the forward side of a meeting pair closed by the other side's bound and has not
-    /// yet seen the other side take in ([`Held`]).
-    held: Vec<Held>,
     /// Every node closed in this query, when the start command asked for them.
     explored: Option<Vec<NodeId>>,
     /// The whole path went out when the target was reached: the stop needs no answer.
     answered: bool,
     /// When the side stops at the job's time limit.
     give_up_at: Option<Instant>,
-}
-
-impl Running {
-    /// The state the coordinator hears: a side that has reached its target or run out of
-    /// nodes while it holds jump points ([`Held`]) has not settled its query yet.
-    fn reported_state(&self) -> WorkerState {
-        match self.state {
-            WorkerState::Reached | WorkerState::Exhausted if !self.held.is_empty() => {
-                WorkerState::Searching
-            }
-            state => state,
-        }
-    }
-}
-
-/// A jump point the forward side of a pair meeting between jump points closed unexpanded by
-/// the other side's bound. The bound holds unless the other side had covered the jump point
-/// at its optimal g, and then the other side finds that connection when it takes in the
-/// jump point's line: until it has (`seq`, the batch that carries the line, is among those
-/// its batches say it has seen), the jump point counts as open in this side's fmin and gmin
-/// (ARCHITECTURE.md, "Meeting between jump points").
-#[derive(Debug, Clone, Copy)]
-struct Held {
-    node: NodeId,
-    f: f64,
-    seq: u64,
 }
 
 #[derive(Default)]
@@ -317,9 +288,6 @@ impl<'map> Worker<'map> {
         tracing::trace!(query = command.query, "start");
         let root = graph.cell(root);
         let target = graph.cell(target);
-        let at_cells = job.meet_at_cells
-            && job.meet_rule == MeetRule::Optimal
-            && matches!(job.engine, Engine::Jps | Engine::JpsPlus);
         self.search.begin(
             self.map,
             job.engine,
@@ -329,11 +297,11 @@ impl<'map> Worker<'map> {
                 heuristic: job.heuristic,
                 track_gmin: job.meet_rule == MeetRule::Optimal && job.engine == Engine::Astar,
                 record_closed: true,
-                // The backward side of a meeting pair covers every cell it reaches; the
-                // forward side keeps only lines, which bound nothing for the other side.
-                peer_bound: job.engine == Engine::Astar || (at_cells && self.side == Side::Forward),
             },
         );
+        let at_cells = job.meet_at_cells
+            && job.meet_rule == MeetRule::Optimal
+            && matches!(job.engine, Engine::Jps | Engine::JpsPlus);
         self.mirror.begin(n);
         if at_cells {
             self.cells.begin(self.map, self.side == Side::Backward);
@@ -358,7 +326,6 @@ impl<'map> Worker<'map> {
             report_due: true,
             prune: job.prune && job.meet_rule == MeetRule::Optimal,
             peer_fmin: 0.0,
-            held: Vec::new(),
             explored: job.explored.then(Vec::new),
             answered: false,
             give_up_at: job.time_limit.map(|limit| now + limit),
@@ -500,9 +467,6 @@ impl<'map> Worker<'map> {
             });
         }
         job.seen += 1;
-        let held = job.held.len();
-        job.held.retain(|h| h.seq > header.seen);
-        job.report_due |= job.held.len() != held;
         // A better connection may end the query: the coordinator hears of it now. Otherwise
         // the count of batches seen goes out with this side's next batch (a report per batch
         // received made the two sides answer each other's batches with tiny ones).

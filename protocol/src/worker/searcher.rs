@@ -165,14 +165,4 @@ impl Searcher {
     pub fn set_pruning(&mut self, pruning: Option<Pruning>) {
         running!(self.set_pruning(pruning))
     }
-
-    /// The jump points closed unexpanded by the other side's bound since the last call,
-    /// with their `f` ([`search::SearchSpec::peer_bound`]; A* holds none).
-    pub fn take_held(&mut self, each: impl FnMut(NodeId, f64)) {
-        match self.running {
-            Engine::Astar => {}
-            Engine::Jps | Engine::JpsPlus => self.jps.take_held(each),
-            Engine::Jpsw => self.jpsw.take_held(each),
-        }
-    }
 }

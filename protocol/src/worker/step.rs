@@ -1,6 +1,6 @@
 //! What a worker does between messages: expand a step, then send what is due.
 
-use super::{Held, Outbox, Running, Step, WHOLE_PATH_SLACK, Worker};
+use super::{Outbox, Running, Step, WHOLE_PATH_SLACK, Worker};
 use search::meeting::Connection;
 use search::{Pruning, Status};
 use shared::*;
@@ -63,9 +63,7 @@ impl Worker<'_> {
         let reached = job.state == WorkerState::Reached;
         let target_g = self.search.g(job.target).unwrap_or(f64::INFINITY);
         let best = target_g <= job.best.cost + WHOLE_PATH_SLACK;
-        // A held jump point may lead to a cheaper connection the other side has yet to find.
-        let settled = job.held.is_empty();
-        if reached && best && settled && !job.answered && job.explored.is_none() {
+        if reached && best && !job.answered && job.explored.is_none() {
             let path = self.search.path_to(job.target).unwrap_or_default();
             let header = self.half_header(&job, !path.is_empty(), true);
             out.half(header, &path)?;
@@ -76,7 +74,6 @@ impl Worker<'_> {
                 fmin: f64::INFINITY,
                 best: target_g,
                 best_node: job.target,
-                seen: job.seen,
                 answered: 1,
             };
             // Best effort: if the other side's buffer is full, the coordinator's stop ends it.
@@ -111,8 +108,6 @@ impl Worker<'_> {
             .batch
             .saturating_sub(self.search.expansions() - job.flushed_at);
         let status = self.search.expand(self.map, budget.max(1));
-        let seq = job.sent + 1;
-        (self.search).take_held(|node, f| job.held.push(Held { node, f, seq }));
         let unsent = self.search.expansions() - job.flushed_at;
         let mut closed = std::mem::take(&mut self.closed);
         if !job.at_cells {
@@ -198,15 +193,11 @@ impl Worker<'_> {
         if !job.report_due {
             return Ok(());
         }
-        // A held jump point whose f reaches the best connection is beyond it anyway.
-        job.held.retain(|h| h.f < job.best.cost);
-        let held_fmin = job.held.iter().map(|h| h.f).fold(f64::INFINITY, f64::min);
-        let fmin = self.search.fmin().unwrap_or(f64::INFINITY).min(held_fmin);
+        let fmin = self.search.fmin().unwrap_or(f64::INFINITY);
         if !self.outbox.is_empty() {
             let header = BatchHeader {
                 query: job.query,
                 seq: job.sent + 1,
-                seen: job.seen,
                 fmin,
                 best: job.best.cost,
                 best_node: job.best.node,
@@ -229,11 +220,7 @@ impl Worker<'_> {
             // The forward side's lines reach only the jump points it closed: what it has not
             // covered lies beyond the parent of an open one.
             let of_parents = self.side == Side::Forward;
-            let open = self.search.jump_gmin_below(job.best.cost, of_parents);
-            let search = &self.search;
-            let parent_g = |h: &Held| search.parent(h.node).and_then(|p| search.g(p));
-            let held = job.held.iter().filter_map(parent_g);
-            held.chain(open).fold(f64::INFINITY, f64::min)
+            (self.search.jump_gmin_below(job.best.cost, of_parents)).unwrap_or(f64::INFINITY)
         } else if job.meet_rule == MeetRule::Optimal {
             self.search.gmin().unwrap_or(f64::INFINITY)
         } else {
@@ -243,7 +230,7 @@ impl Worker<'_> {
             query: job.query,
             pair: self.pair,
             side: self.side.code(),
-            state: job.reported_state().code(),
+            state: job.state.code(),
             meet: job.best.node,
             meet_closed: job.best_closed.node,
             pid: std::process::id(),

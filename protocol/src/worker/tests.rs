@@ -96,7 +96,6 @@ fn batch(query: u64, seq: u64, nodes: &[ClosedNode]) -> (BatchHeader, Vec<Closed
     let header = BatchHeader {
         query,
         seq,
-        seen: 0,
         fmin: 0.0,
         best: f64::INFINITY,
         best_node: NO_NODE,

@@ -165,12 +165,8 @@ impl Jps {
         let (dx, dy) = axis_distances(spec.root, spec.target);
         let h = query.heuristic.estimate(dx, dy);
         let nodes = stride as usize * (height as usize + 2);
-        self.frontier.begin(
-            (stride, nodes),
-            ends,
-            h,
-            (spec.record_closed, spec.peer_bound),
-        );
+        self.frontier
+            .begin((stride, nodes), ends, h, spec.record_closed);
     }
 
     /// Expands up to `budget` jump points and says where the search stands.
@@ -193,7 +189,7 @@ impl Jps {
     fn expand_with<H: Estimate>(&mut self, map: &impl Jumps, budget: u64) -> Status {
         let query = self.query.expect("query begun");
         for _ in 0..budget {
-            let (node, g, parent, f) = match self.frontier.pop::<H>() {
+            let (node, g, parent, f) = match self.frontier.pop() {
                 Popped::Expand { node, g, parent, f } => (node, g, parent, f),
                 Popped::Reached => return Status::Reached,
                 Popped::Exhausted => return Status::Exhausted,

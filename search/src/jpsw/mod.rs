@@ -136,9 +136,7 @@ impl Jpsw {
         let (dx, dy) = axis_distances(spec.root, spec.target);
         let h = query.heuristic.estimate(dx, dy);
         let map = (stride, cells.node_count());
-        // Weighted pairs race: nothing covers cells for the other side's bound.
-        let logs = (spec.record_closed, false);
-        (self.frontier).begin(map, (root, target), h, logs);
+        (self.frontier).begin(map, (root, target), h, spec.record_closed);
         let successors = all_moves(&cells.labels_around(root));
         self.offers[root as usize].successors = successors;
         self.prospect(root, 0.0, true);
@@ -165,7 +163,7 @@ impl Jpsw {
     fn expand_with<H: Estimate>(&mut self, cells: &CostCells, budget: u64) -> Status {
         let query = self.query.expect("query begun");
         for _ in 0..budget {
-            match self.frontier.pop::<H>() {
+            match self.frontier.pop() {
                 Popped::Expand { node, g, .. } => {
                     self.lead_on::<H>(cells, &query, Expanding { node, g });
                 }

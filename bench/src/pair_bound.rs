@@ -1,4 +1,5 @@
-//! What a pair could give at best on a scenario file: both sides of a pair and the
+//! What a pair could give at best on a scenario file (jump point searches racing and meeting
+//! between jump points, A* searches meeting in the middle): both sides of a pair and the
 //! coordinator's stopping rule run in one thread in lockstep (a step of one side, then of the
 //! other, every message delivered at once), so no wake-up, no message latency and no shared
 //! core is paid. Each side's busy time (its steps and the other side's batches it takes in)
@@ -20,6 +21,8 @@ use std::time::{Duration, Instant};
 
 /// Lockstep turns a query may take before it counts as hung.
 const MAX_TURNS: usize = 10_000_000;
+/// Queries each kind of search answers in its turn (as `bench --compare` takes turns).
+const TURN: usize = 50;
 
 /// How a pair searched, summed over queries.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -37,6 +40,9 @@ pub struct Bound {
     pub in_process: Sides,
     pub race: Sides,
     pub meet: Sides,
+    /// A pair of A* searches, meeting in the middle with every rule (the pair the router
+    /// finds best on mazes).
+    pub astar: Sides,
 }
 
 /// What went wrong.
@@ -87,48 +93,55 @@ pub fn pair_bound(
             sides.busy += one.busy;
         }
     };
-    // Each kind of search runs all its queries in a pass of its own, so that each meets the
-    // caches as it would on a machine of its own, not as the other kinds left them.
-    for scenario in scenarios {
-        let (start, goal) = (scenario.start, scenario.goal);
-        let code = grid.terrain(start).code();
-        let source = jump_maps.source(engine, code, grid.width(), grid.height(), terrain);
-        let began = Instant::now();
-        let outcome = source.search_within(&mut one_way, start, goal, Heuristic::Octile, u64::MAX);
-        let alone = Sides {
-            expansions: one_way.expansions(),
-            busy: began.elapsed(),
-        };
-        let path = outcome.and_then(|o| o.path);
-        check(grid, rules, file, scenario, path.as_ref())?;
-        count(|b| &mut b.in_process, scenario, alone);
-    }
+    let race: fn(&mut Bound) -> &mut Sides = |b| &mut b.race;
+    let meet: fn(&mut Bound) -> &mut Sides = |b| &mut b.meet;
+    let astar: fn(&mut Bound) -> &mut Sides = |b| &mut b.astar;
+    // The kinds of search take turns in chunks: each meets the caches much as it would on a
+    // machine of its own (query by query, the search in this process ran in caches the
+    // pairs had filled, up to 2.4 times slower), and all meet the same machine load.
     let mut query = 0;
-    for (meet_at_cells, kind) in [
-        (false, (|b| &mut b.race) as fn(&mut Bound) -> &mut Sides),
-        (true, |b| &mut b.meet),
-    ] {
-        for scenario in scenarios {
-            query += 1;
-            let job = Job {
-                start: grid.node(scenario.start),
-                goal: grid.node(scenario.goal),
-                heuristic: Heuristic::Octile,
-                meet_rule: MeetRule::Optimal,
-                engine,
-                batch,
-                prune: true,
-                explored: false,
-                meet_at_cells,
-                time_limit: None,
-                map_version: 0,
+    for chunk in scenarios.chunks(TURN) {
+        for scenario in chunk {
+            let (start, goal) = (scenario.start, scenario.goal);
+            let code = grid.terrain(start).code();
+            let source = jump_maps.source(engine, code, grid.width(), grid.height(), terrain);
+            let began = Instant::now();
+            let outcome =
+                source.search_within(&mut one_way, start, goal, Heuristic::Octile, u64::MAX);
+            let alone = Sides {
+                expansions: one_way.expansions(),
+                busy: began.elapsed(),
             };
-            let hung = BoundError::Hung {
-                line: scenario.line,
-            };
-            let (path, sides) = lockstep(&mut sides, graph.view(), query, job).ok_or(hung)?;
+            let path = outcome.and_then(|o| o.path);
             check(grid, rules, file, scenario, path.as_ref())?;
-            count(kind, scenario, sides);
+            count(|b| &mut b.in_process, scenario, alone);
+        }
+        let pairs = [(engine, false, race), (engine, true, meet)];
+        for (engine, meet_at_cells, kind) in
+            pairs.into_iter().chain([(Engine::Astar, false, astar)])
+        {
+            for scenario in chunk {
+                query += 1;
+                let job = Job {
+                    start: grid.node(scenario.start),
+                    goal: grid.node(scenario.goal),
+                    heuristic: Heuristic::Octile,
+                    meet_rule: MeetRule::Optimal,
+                    engine,
+                    batch,
+                    prune: true,
+                    explored: false,
+                    meet_at_cells,
+                    time_limit: None,
+                    map_version: 0,
+                };
+                let hung = BoundError::Hung {
+                    line: scenario.line,
+                };
+                let (path, sides) = lockstep(&mut sides, graph.view(), query, job).ok_or(hung)?;
+                check(grid, rules, file, scenario, path.as_ref())?;
+                count(kind, scenario, sides);
+            }
         }
     }
     bounds[0].queries = scenarios.len();

@@ -65,9 +65,10 @@ enum Command {
     /// robot, on the embedded warehouse and converted Moving AI maps (clearance, length,
     /// cost integral, time per query).
     CostBench(cost_bench::CostBenchArgs),
-    /// What a pair of jump point searches could give at best on a Moving AI scenario file,
-    /// racing and meeting between jump points: both sides in one thread in lockstep against
-    /// the search in this process, every answer checked.
+    /// What a pair could give at best on a Moving AI scenario file (jump point searches
+    /// racing and meeting between jump points, A* searches meeting in the middle): both
+    /// sides in one thread in lockstep against the search in this process, every answer
+    /// checked.
     PairBound(pair_bound::PairBoundArgs),
     /// Write a map as a map_server map (YAML and PGM), resampled to a finer scale if asked.
     Convert(convert::ConvertArgs),

@@ -1,6 +1,6 @@
-//! `twinstar pair-bound`: what a pair of jump point searches could give at best on a
-//! scenario file, racing and meeting between jump points, against the search in this
-//! process ([`bench::pair_bound`]).
+//! `twinstar pair-bound`: what a pair could give at best on a scenario file (jump point
+//! searches racing and meeting between jump points, and A* searches meeting in the middle),
+//! against the jump point search in this process ([`bench::pair_bound`]).
 
 use crate::exit::Exit;
 use bench::pair_bound::{Bound, Sides, pair_bound};
@@ -49,20 +49,28 @@ pub fn run(args: PairBoundArgs) -> anyhow::Result<Exit> {
     );
     for (what, bound) in [("all", all), ("longest quarter", long)] {
         println!("{what}:");
-        print_sides("  in process", bound.in_process, &bound);
-        print_sides("  race pair, larger side", bound.race, &bound);
-        print_sides("  meet pair, larger side", bound.meet, &bound);
+        print_sides("  in process", bound.in_process, &bound, true);
+        print_sides("  race pair, larger side", bound.race, &bound, true);
+        print_sides("  meet pair, larger side", bound.meet, &bound, true);
+        // A*'s expansions are cells, not jump points: only its time compares.
+        print_sides("  A* pair, larger side", bound.astar, &bound, false);
     }
     Ok(Exit::Success)
 }
 
-fn print_sides(what: &str, sides: Sides, bound: &Bound) {
+fn print_sides(what: &str, sides: Sides, bound: &Bound, jump_points: bool) {
     let alone = bound.in_process;
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
+    let of_alone = match jump_points {
+        true => format!(
+            "{:.2} of in process",
+            ratio(sides.expansions as f64, alone.expansions as f64)
+        ),
+        false => "cells".to_string(),
+    };
     println!(
-        "{what:<26} expansions {:>10} ({:.2} of in process), busy {:>9.1} ms (in process {:.2}x as long)",
+        "{what:<26} expansions {:>10} ({of_alone}), busy {:>9.1} ms (in process {:.2}x as long)",
         sides.expansions,
-        ratio(sides.expansions as f64, alone.expansions as f64),
         sides.busy.as_secs_f64() * 1e3,
         ratio(alone.busy.as_secs_f64(), sides.busy.as_secs_f64()),
     );

@@ -490,6 +490,49 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
     eprintln!("kill to replacement pair running: {replaced:?}");
 }
 
+/// A backward worker stopped (SIGSTOP) in the middle of a batch of queries while its forward
+/// partner answers alone: its command buffer fills, and the coordinator, which waited for
+/// room for ever, gives the command up after a while, replaces the pair and answers every
+/// query. (Killed workers, above, showed the hang at times: the dead worker's buffer filled
+/// before the coordinator looked for exits.)
+#[test]
+fn a_stuck_worker_is_replaced_and_no_answer_is_lost() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = random_grid(120, 120, 0.2, 5).unwrap();
+    let free: Vec<Cell> = grid.passable_cells().collect();
+    let queries: Vec<(Cell, Cell)> = (0..3000)
+        .map(|i: usize| {
+            (
+                free[(i * 7919) % free.len()],
+                free[(i * 104_729 + 17) % free.len()],
+            )
+        })
+        .collect();
+    let (map, scen) = random_bench(dir.path(), &grid, &queries);
+    let run = bench_on_one_pair(&scen, &map, &["--json"]);
+    let pid = run.pid();
+    wait_for_workers(pid);
+    let workers = leftovers(pid).workers;
+    let Some(&stuck) = workers.iter().find(|&&w| role_of(w) == "planner-bwd") else {
+        panic!("no planner-bwd among {workers:?}");
+    };
+    // SAFETY: kill(2) on a pid this test found as the coordinator's child.
+    unsafe {
+        libc::kill(stuck as i32, libc::SIGSTOP);
+    }
+    let out = run.finish_within(Duration::from_secs(120));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = json(&out);
+    assert_eq!(v["scenarios"], v["matched"], "{v}");
+    assert_eq!(v["mismatched"], 0);
+    assert!(v["worker_restarts"].as_u64() >= Some(1), "{v}");
+    assert!(
+        stderr(&out).contains("of the pair's 2 workers"),
+        "{}",
+        stderr(&out)
+    );
+}
+
 /// The cost the single-process A* gives for a query.
 fn astar_cost(grid: &Grid, start: Cell, goal: Cell) -> Option<f64> {
     let graph = Graph::new(grid, MoveRules::default());

@@ -16,6 +16,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// How long [`Run::finish`] waits for a run to end: far beyond any run of the suite (the
+/// longest take a minute or two), so that a hung group fails its test instead of the suite.
+pub const FINISH_LIMIT: Duration = Duration::from_secs(600);
+
 /// The Moving AI data folder (../shared/data/movingai beside the repository, or the folder
 /// named by TWINSTAR_MOVINGAI); `None` (the test is skipped) only outside CI: where `CI` is
 /// set the data must be there, and its absence fails the test.
@@ -142,14 +146,35 @@ impl Run {
         guard
     }
 
-    /// Waits for the coordinator, then checks that it left nothing behind.
-    pub fn finish(mut self) -> Output {
-        let output = self
-            .child
-            .take()
-            .unwrap()
-            .wait_with_output()
-            .expect("twinstar runs");
+    /// Waits for the coordinator (at most [`FINISH_LIMIT`]), then checks that it left
+    /// nothing behind.
+    pub fn finish(self) -> Output {
+        self.finish_within(FINISH_LIMIT)
+    }
+
+    /// [`Self::finish`], failing (the coordinator killed) if it runs longer than `limit`.
+    pub fn finish_within(mut self, limit: Duration) -> Output {
+        let child = self.child.take().unwrap();
+        let (done, output) = std::sync::mpsc::channel();
+        std::thread::spawn(move || done.send(child.wait_with_output()));
+        let output = match output.recv_timeout(limit) {
+            Ok(output) => output.expect("twinstar runs"),
+            Err(_) => {
+                // Its children too: a stopped one would keep the output pipe open.
+                for worker in leftovers(self.pid).workers {
+                    // SAFETY: kill(2) on a child of the coordinator this test started.
+                    unsafe {
+                        libc::kill(worker as i32, libc::SIGKILL);
+                    }
+                }
+                self.signal(libc::SIGKILL);
+                let output = output.recv().unwrap().expect("twinstar runs");
+                panic!(
+                    "twinstar still ran after {limit:?} (killed):\n{}",
+                    String::from_utf8_lossy(&output.stderr)
+                );
+            }
+        };
         assert_no_leftovers(self.pid, Duration::from_secs(2));
         output
     }

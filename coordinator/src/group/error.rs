@@ -34,8 +34,6 @@ pub enum GroupError {
     },
     #[error("the tracker died {0} times in a row on one path")]
     TrackerKeepsDying(u32),
-    #[error("pair {pair}: a command reached {delivered} of its 2 workers")]
-    CommandUndelivered { pair: usize, delivered: usize },
     #[error("the tracker rejected the path: {0}")]
     TrackerRejected(String),
     #[error("the tracker's answer is malformed")]
@@ -49,4 +47,6 @@ pub enum PairFault {
     Died(#[from] WorkerExit),
     #[error(transparent)]
     Protocol(#[from] ProtocolError),
+    #[error("a command reached {delivered} of the pair's 2 workers within {waited:?}")]
+    Unresponsive { delivered: usize, waited: Duration },
 }

@@ -393,8 +393,10 @@ impl From<GroupError> for PlanError {
 impl Drop for GroupPlanner {
     fn drop(&mut self) {
         for pair in 0..self.pairs.len() {
-            if let Err(e) = self.ports.command(pair, Command::shutdown()) {
-                tracing::debug!(%e, "shutdown command not delivered");
+            match self.ports.command(pair, Command::shutdown(), true) {
+                Ok(2..) => {}
+                Ok(delivered) => tracing::debug!(delivered, "shutdown command not delivered"),
+                Err(e) => tracing::debug!(%e, "shutdown command not delivered"),
             }
         }
         if let Some(tracker) = &self.tracker

@@ -4,7 +4,7 @@
 use super::GroupPlanner;
 use super::error::{GroupError, PairFault};
 use super::query::{Active, Pending};
-use shared::Side;
+use shared::{Command, Side};
 use std::time::{Duration, Instant};
 
 /// How often in a row a thing may fail before the group gives up on it: a pair's start that
@@ -131,6 +131,33 @@ impl GroupPlanner {
             };
             self.replace_pair(pair, PairFault::Died(exit))?;
         }
+    }
+
+    /// Sends `command` to both workers of `pair`, waking them with `wake`. A command that
+    /// does not reach both means a worker is dead or stuck: the pair is replaced (a dead
+    /// worker is reaped as such; its query goes back to be run again) and false returned.
+    pub(super) fn command_pair(
+        &mut self,
+        pair: usize,
+        command: Command,
+        wake: bool,
+    ) -> Result<bool, GroupError> {
+        let delivered = self.ports.command(pair, command, wake)?;
+        if delivered >= 2 {
+            return Ok(true);
+        }
+        tracing::warn!(
+            pair,
+            delivered,
+            ?command,
+            "a command did not reach the pair"
+        );
+        self.supervise()?;
+        if !matches!(self.pairs[pair], PairSlot::Starting(_)) {
+            let waited = super::ports::COMMAND_PATIENCE;
+            self.replace_pair(pair, PairFault::Unresponsive { delivered, waited })?;
+        }
+        Ok(false)
     }
 
     /// Replaces a pair: both workers are stopped (the partner's state belongs to a query that

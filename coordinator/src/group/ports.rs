@@ -5,11 +5,29 @@ use super::error::GroupError;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use search::NodeId;
 use shared::*;
 use std::time::Duration;
+
+/// How long a command waits for room in a worker's full buffer. A worker reads its commands
+/// at every step and is sent at most a start and a stop per query, so one that leaves its
+/// buffer full this long is dead or stuck: the command is dropped for it, and the pair
+/// replaced ([`super::GroupPlanner::command_pair`]), where waiting for room hung the group
+/// when a worker died while its partner answered alone.
+pub const COMMAND_PATIENCE: Duration = Duration::from_millis(100);
+
+/// Waits for room in a full command buffer up to [`COMMAND_PATIENCE`], giving the core
+/// away between tries.
+fn wait_for_room(info: &BackpressureInfo) -> BackpressureAction {
+    if info.elapsed_time >= COMMAND_PATIENCE {
+        return BackpressureAction::DiscardData;
+    }
+    std::thread::yield_now();
+    BackpressureAction::Retry
+}
 
 pub struct Ports {
     /// The move masks, to every worker of every pair.
@@ -45,6 +63,7 @@ impl Ports {
             commands.push(Sender::new(
                 command_service(node, pair, access)?
                     .publisher_builder()
+                    .set_backpressure_handler(wait_for_room)
                     .create()
                     .map_err(ipc_err("publish commands"))?,
                 wake_pair,
@@ -126,21 +145,15 @@ impl Ports {
         Ok(result != WaitSetRunResult::TerminationRequest)
     }
 
-    /// Publishes a command to both workers of a pair without waking them: for a stop that
-    /// wants no answer, which a searching worker reads at its next step (it never blocks)
-    /// and an idle one has no use for.
-    pub fn post(&self, pair: usize, command: Command) -> Result<(), GroupError> {
+    /// Publishes a command to both workers of a pair without waking them (for a stop that
+    /// wants no answer, which a searching worker reads at its next step: it never blocks,
+    /// and an idle one has no use for it), or and wakes them (`wake`); how many workers got
+    /// it. More receivers than two are tools listening in; fewer means a worker is gone.
+    pub fn command(&self, pair: usize, command: Command, wake: bool) -> Result<usize, GroupError> {
         let delivered = self.commands[pair].publish(command)?;
-        if delivered < 2 {
-            return Err(GroupError::CommandUndelivered { pair, delivered });
+        if wake && delivered > 0 {
+            self.commands[pair].wake()?;
         }
-        Ok(())
-    }
-
-    /// Sends a command to both workers of a pair and wakes them. More receivers than two
-    /// are tools listening in; fewer means a worker is gone.
-    pub fn command(&self, pair: usize, command: Command) -> Result<(), GroupError> {
-        self.post(pair, command)?;
-        Ok(self.commands[pair].wake()?)
+        Ok(delivered)
     }
 }

@@ -169,7 +169,7 @@ impl GroupPlanner {
             dx.hypot(dy)
         };
         let exchange = Exchange::new(query, job, distance);
-        self.ports.command(pair, exchange.start_command())?;
+        let start = exchange.start_command();
         self.pairs[pair] = PairSlot::Busy(Active {
             index,
             request,
@@ -182,6 +182,8 @@ impl GroupPlanner {
             stopped_at: None,
             exchange,
         });
+        // A pair that does not take the start is replaced, and the query runs again.
+        self.command_pair(pair, start, true)?;
         Ok(())
     }
 
@@ -235,7 +237,7 @@ impl GroupPlanner {
             Heard::OutOfTime => active.out_of_time = true,
             Heard::Stop(stop) => {
                 active.stopped_at = Some(Instant::now());
-                self.ports.command(pair, stop)?;
+                self.command_pair(pair, stop, true)?;
             }
         }
         Ok(None)
@@ -276,7 +278,9 @@ impl GroupPlanner {
             active.abandoned = true;
             let (index, request, asked) = (active.index, active.request, active.asked);
             let (routed, deadline) = (active.routed, active.deadline());
-            self.ports.command(pair, active.exchange.abandon())?;
+            let abandon = active.exchange.abandon();
+            // A pair that does not take it is replaced; the query, given up on, is not rerun.
+            self.command_pair(pair, abandon, true)?;
             let answer = match deadline {
                 _ if cancelled => Some(Err(PlanError::Cancelled)),
                 Some(at) if now >= at => Some(Err(PlanError::OutOfTime {
@@ -366,11 +370,17 @@ impl GroupPlanner {
             match active.exchange.on_half(side, header, sample.payload()) {
                 Ok(Filed::Pending) => {}
                 Ok(Filed::Complete(stop_other)) => {
-                    if let Some(stop) = stop_other {
-                        active.stopped_at = Some(Instant::now());
-                        self.ports.post(pair, stop)?;
+                    let delivered = match stop_other {
+                        Some(stop) => {
+                            active.stopped_at = Some(Instant::now());
+                            // Replaced, the pair runs the query again.
+                            self.command_pair(pair, stop, false)?
+                        }
+                        None => true,
+                    };
+                    if delivered {
+                        complete.push(pair);
                     }
-                    complete.push(pair);
                 }
                 Err(violation) => self.replace_pair(pair, violation.into())?,
             }

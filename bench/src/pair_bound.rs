@@ -116,10 +116,12 @@ pub fn pair_bound(
             check(grid, rules, file, scenario, path.as_ref())?;
             count(|b| &mut b.in_process, scenario, alone);
         }
-        let pairs = [(engine, false, race), (engine, true, meet)];
-        for (engine, meet_at_cells, kind) in
-            pairs.into_iter().chain([(Engine::Astar, false, astar)])
-        {
+        let pairs = [
+            (engine, false, race),
+            (engine, true, meet),
+            (Engine::Astar, false, astar),
+        ];
+        for (engine, meet_at_cells, kind) in pairs {
             for scenario in chunk {
                 query += 1;
                 let job = Job {

@@ -145,10 +145,10 @@ impl Ports {
         Ok(result != WaitSetRunResult::TerminationRequest)
     }
 
-    /// Publishes a command to both workers of a pair without waking them (for a stop that
-    /// wants no answer, which a searching worker reads at its next step: it never blocks,
-    /// and an idle one has no use for it), or and wakes them (`wake`); how many workers got
-    /// it. More receivers than two are tools listening in; fewer means a worker is gone.
+    /// Publishes a command to both workers of a pair, and wakes them with `wake` (a stop
+    /// that wants no answer goes without: a searching worker reads it at its next step, it
+    /// never blocks, and an idle one has no use for it); how many workers got it. More
+    /// receivers than two are tools listening in; fewer means a worker is gone or stuck.
     pub fn command(&self, pair: usize, command: Command, wake: bool) -> Result<usize, GroupError> {
         let delivered = self.commands[pair].publish(command)?;
         if wake && delivered > 0 {

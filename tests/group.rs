@@ -12,6 +12,7 @@ use proptest::test_runner::Config;
 use search::random::random_grid;
 use search::{Cell, Graph, Grid, Heuristic, MoveRules, Search, astar};
 use std::path::Path;
+use std::process::Output;
 use std::time::Duration;
 
 /// `bench` with one pair that answers every query (`--inline 0`: these tests are of the
@@ -423,6 +424,43 @@ fn role_of(pid: u32) -> String {
         .unwrap_or_default()
 }
 
+/// A bench of `count` queries spread over the free cells of `grid` through one pair, its
+/// answers in JSON, once both workers run.
+fn bench_under_faults(dir: &Path, grid: &Grid, count: usize) -> Run {
+    let free: Vec<Cell> = grid.passable_cells().collect();
+    let queries: Vec<(Cell, Cell)> = (0..count)
+        .map(|i| {
+            let a = free[(i * 7919) % free.len()];
+            let b = free[(i * 104_729 + free.len() / 2) % free.len()];
+            (a, b)
+        })
+        .collect();
+    let (map, scen) = random_bench(dir, grid, &queries);
+    let run = bench_on_one_pair(&scen, &map, &["--json"]);
+    wait_for_workers(run.pid());
+    run
+}
+
+/// Sends `signal` to the worker of `role` among `workers` (the coordinator's children).
+fn signal_worker(workers: &[u32], role: &str, signal: i32) {
+    let Some(&victim) = workers.iter().find(|&&w| role_of(w) == role) else {
+        panic!("no {role} among {workers:?}: did the bench end early?");
+    };
+    // SAFETY: kill(2) on a pid this test found as the coordinator's child.
+    unsafe {
+        libc::kill(victim as i32, signal);
+    }
+}
+
+/// The JSON of a bench that exited 0 with every answer at the published optimum.
+fn every_answer_matched(out: &Output) -> serde_json::Value {
+    assert_eq!(code(out), 0, "{}", stderr(out));
+    let v = json(out);
+    assert_eq!(v["scenarios"], v["matched"], "{v}");
+    assert_eq!(v["mismatched"], 0);
+    v
+}
+
 /// Workers killed with SIGKILL in the middle of a batch of queries, forward and backward in
 /// turn, one of them while its pair is still coming up: the coordinator replaces the pair,
 /// runs the cut query again, and every answer is still the optimum; none is lost, and
@@ -431,18 +469,8 @@ fn role_of(pid: u32) -> String {
 fn killed_workers_are_replaced_and_no_answer_is_lost() {
     let dir = tempfile::tempdir().unwrap();
     let grid = random_grid(300, 300, 0.2, 11).unwrap();
-    let free: Vec<Cell> = grid.passable_cells().collect();
-    let queries: Vec<(Cell, Cell)> = (0..2500)
-        .map(|i: usize| {
-            let a = free[(i * 7919) % free.len()];
-            let b = free[(i * 104_729 + free.len() / 2) % free.len()];
-            (a, b)
-        })
-        .collect();
-    let (map, scen) = random_bench(dir.path(), &grid, &queries);
-    let run = bench_on_one_pair(&scen, &map, &["--json"]);
+    let run = bench_under_faults(dir.path(), &grid, 2500);
     let pid = run.pid();
-    wait_for_workers(pid);
     let mut replaced = Vec::new();
     for round in 0..4 {
         let workers = leftovers(pid).workers;
@@ -451,13 +479,7 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
         } else {
             "planner-bwd"
         };
-        let Some(&victim) = workers.iter().find(|&&w| role_of(w) == wanted) else {
-            panic!("no {wanted} among {workers:?}: did the bench end early?");
-        };
-        // SAFETY: kill(2) on a pid this test found as the coordinator's child.
-        unsafe {
-            libc::kill(victim as i32, libc::SIGKILL);
-        }
+        signal_worker(&workers, wanted, libc::SIGKILL);
         let killed = std::time::Instant::now();
         // Until two workers run again, neither of them one that was there before.
         loop {
@@ -481,11 +503,7 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
             std::thread::sleep(Duration::from_millis(100));
         }
     }
-    let out = run.finish();
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let v = json(&out);
-    assert_eq!(v["scenarios"], v["matched"], "{v}");
-    assert_eq!(v["mismatched"], 0);
+    let v = every_answer_matched(&run.finish());
     assert_eq!(v["worker_restarts"], 4);
     eprintln!("kill to replacement pair running: {replaced:?}");
 }
@@ -499,32 +517,10 @@ fn killed_workers_are_replaced_and_no_answer_is_lost() {
 fn a_stuck_worker_is_replaced_and_no_answer_is_lost() {
     let dir = tempfile::tempdir().unwrap();
     let grid = random_grid(120, 120, 0.2, 5).unwrap();
-    let free: Vec<Cell> = grid.passable_cells().collect();
-    let queries: Vec<(Cell, Cell)> = (0..3000)
-        .map(|i: usize| {
-            (
-                free[(i * 7919) % free.len()],
-                free[(i * 104_729 + 17) % free.len()],
-            )
-        })
-        .collect();
-    let (map, scen) = random_bench(dir.path(), &grid, &queries);
-    let run = bench_on_one_pair(&scen, &map, &["--json"]);
-    let pid = run.pid();
-    wait_for_workers(pid);
-    let workers = leftovers(pid).workers;
-    let Some(&stuck) = workers.iter().find(|&&w| role_of(w) == "planner-bwd") else {
-        panic!("no planner-bwd among {workers:?}");
-    };
-    // SAFETY: kill(2) on a pid this test found as the coordinator's child.
-    unsafe {
-        libc::kill(stuck as i32, libc::SIGSTOP);
-    }
+    let run = bench_under_faults(dir.path(), &grid, 3000);
+    signal_worker(&leftovers(run.pid()).workers, "planner-bwd", libc::SIGSTOP);
     let out = run.finish_within(Duration::from_secs(120));
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let v = json(&out);
-    assert_eq!(v["scenarios"], v["matched"], "{v}");
-    assert_eq!(v["mismatched"], 0);
+    let v = every_answer_matched(&out);
     assert!(v["worker_restarts"].as_u64() >= Some(1), "{v}");
     assert!(
         stderr(&out).contains("of the pair's 2 workers"),

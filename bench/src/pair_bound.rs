@@ -15,7 +15,7 @@ use protocol::exchange::{Exchange, Filed, Heard};
 use protocol::worker::{Carry, Outbox, SharedMap, Worker};
 use search::{Engine, Graph, Grid, Heuristic, Jps, JumpMaps, MoveRules, NodeId, Path};
 use shared::{BatchHeader, ClosedNode, HalfHeader, Job, MeetRule, Report, Side};
-use std::collections::VecDeque;
+use std::collections::{HashSet, VecDeque};
 use std::convert::Infallible;
 use std::time::{Duration, Instant};
 
@@ -43,6 +43,26 @@ pub struct Bound {
     /// A pair of A* searches, meeting in the middle with every rule (the pair the router
     /// finds best on mazes).
     pub astar: Sides,
+}
+
+/// Which of a [`Bound`]'s figures a query adds to.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    InProcess,
+    Race,
+    Meet,
+    Astar,
+}
+
+impl Bound {
+    fn sides_mut(&mut self, kind: Kind) -> &mut Sides {
+        match kind {
+            Kind::InProcess => &mut self.in_process,
+            Kind::Race => &mut self.race,
+            Kind::Meet => &mut self.meet,
+            Kind::Astar => &mut self.astar,
+        }
+    }
 }
 
 /// What went wrong.
@@ -82,23 +102,20 @@ pub fn pair_bound(
     let mut longest: Vec<&Scenario> = scenarios.to_vec();
     longest.sort_by(|a, b| b.optimal_length.total_cmp(&a.optimal_length));
     let quarter = longest.len().div_ceil(4);
-    let long_lines: Vec<usize> = longest[..quarter].iter().map(|s| s.line).collect();
+    let long_lines: HashSet<usize> = longest[..quarter].iter().map(|s| s.line).collect();
     let mut bounds = [Bound::default(); 2];
     // Adds a query's figures to the whole file's and, if it is one, the longest quarter's.
-    let mut count = |kind: fn(&mut Bound) -> &mut Sides, scenario: &Scenario, one: Sides| {
+    let mut count = |kind: Kind, scenario: &Scenario, one: Sides| {
         let long = long_lines.contains(&scenario.line);
         for total in bounds.iter_mut().take(1 + usize::from(long)) {
-            let sides = kind(total);
+            let sides = total.sides_mut(kind);
             sides.expansions += one.expansions;
             sides.busy += one.busy;
         }
     };
-    let race: fn(&mut Bound) -> &mut Sides = |b| &mut b.race;
-    let meet: fn(&mut Bound) -> &mut Sides = |b| &mut b.meet;
-    let astar: fn(&mut Bound) -> &mut Sides = |b| &mut b.astar;
     // The kinds of search take turns in chunks: each meets the caches much as it would on a
     // machine of its own (query by query, the search in this process ran in caches the
-    // pairs had filled, up to 2.4 times slower), and all meet the same machine load.
+    // pairs had filled, up to 3.8 times slower), and all meet the same machine load.
     let mut query = 0;
     for chunk in scenarios.chunks(TURN) {
         for scenario in chunk {
@@ -114,12 +131,12 @@ pub fn pair_bound(
             };
             let path = outcome.and_then(|o| o.path);
             check(grid, rules, file, scenario, path.as_ref())?;
-            count(|b| &mut b.in_process, scenario, alone);
+            count(Kind::InProcess, scenario, alone);
         }
         let pairs = [
-            (engine, false, race),
-            (engine, true, meet),
-            (Engine::Astar, false, astar),
+            (engine, false, Kind::Race),
+            (engine, true, Kind::Meet),
+            (Engine::Astar, false, Kind::Astar),
         ];
         for (engine, meet_at_cells, kind) in pairs {
             for scenario in chunk {
